@@ -1,0 +1,256 @@
+//! The `hcpdem` command line.
+
+use std::io::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::{Parser, Subcommand, ValueEnum};
+
+use hcpdem::calibrate::{self, Flavour, Macro, Plane};
+use hcpdem::lab;
+use hcpdem::lattice::LatticeKind;
+use hcpdem::report;
+use hcpdem::scene::Scene;
+
+#[derive(Parser)]
+#[command(
+    name = "hcpdem",
+    version,
+    about = "Reference 2D DEM on the HCP lattice (Zhou et al. 2023): theory, static oracle, validation"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+enum SolverArg {
+    /// The static lattice stiffness solve (faer sparse Cholesky).
+    Static,
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+enum FlavourArg {
+    /// Table 2's formulas as printed.
+    Paper,
+    /// Exact lattice theory, plane stress.
+    Exact,
+    /// Exact lattice theory, plane strain.
+    ExactPlaneStrain,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// The paper's Section 2 as a table: theory, exact theory, static oracle, paper's DEM.
+    Validate {
+        /// Print JSON instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Also write SVG figures (answers to Figs. 6, 8, 9) into this directory.
+        #[arg(long)]
+        plots: Option<PathBuf>,
+        /// Skip the larger sizes (100×200, 200×400) of the finite-size law.
+        #[arg(long)]
+        quick: bool,
+    },
+    /// Run a scene file.
+    Run {
+        /// Scene file (TOML).
+        scene: PathBuf,
+        /// Which oracle.
+        #[arg(long, value_enum, default_value = "static")]
+        solver: SolverArg,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        /// Write every contact force as CSV (i, j, fn_n, fs_n) to this file.
+        #[arg(long)]
+        contact_forces: Option<PathBuf>,
+    },
+    /// Macro-properties → micro-parameters (and Table 2 recomputed with --table2).
+    Calibrate {
+        /// Lattice.
+        #[arg(long, value_enum, default_value = "hcp")]
+        lattice: LatticeArg,
+        /// Formulas.
+        #[arg(long, value_enum, default_value = "exact")]
+        flavour: FlavourArg,
+        /// Young's modulus, Pa.
+        #[arg(long, default_value_t = 20e9)]
+        young_pa: f64,
+        /// Poisson's ratio.
+        #[arg(long, default_value_t = 0.2)]
+        poisson: f64,
+        /// Tensile strength, Pa.
+        #[arg(long, default_value_t = 15.27e6)]
+        tensile_strength_pa: f64,
+        /// Shear strength, Pa.
+        #[arg(long, default_value_t = 30.54e6)]
+        shear_strength_pa: f64,
+        /// Friction coefficient.
+        #[arg(long, default_value_t = 1.07)]
+        friction: f64,
+        /// Ball radius, m (default: Table 2's inferred R = 4.762e-4 m).
+        #[arg(long)]
+        radius_m: Option<f64>,
+        /// Thickness, m (default: the paper's 0.063 m).
+        #[arg(long, default_value_t = 0.063)]
+        thickness_m: f64,
+        /// Print Table 2, recomputed, instead.
+        #[arg(long)]
+        table2: bool,
+        /// JSON output.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+enum LatticeArg {
+    /// Triangular.
+    Hcp,
+    /// Square.
+    Scc,
+}
+
+fn main() -> std::process::ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    match cli.command {
+        Command::Validate { json, plots, quick } => {
+            let v = lab::validate(!quick)?;
+            if json {
+                writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
+            } else {
+                write!(out, "{}", report::validation_table(&v))?;
+                writeln!(out)?;
+                write!(out, "{}", report::finite_size_table(&v))?;
+            }
+            if let Some(dir) = plots {
+                for p in report::validation_plots(&v, &dir)? {
+                    eprintln!("wrote {}", p.display());
+                }
+            }
+        }
+        Command::Run { scene, solver, json, contact_forces } => {
+            let scene = Scene::from_file(&scene)?;
+            let (rep, model, sol) = match solver {
+                SolverArg::Static => lab::run_static(&scene)?,
+            };
+            if let Some(path) = contact_forces {
+                let mut f = std::io::BufWriter::new(
+                    std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?,
+                );
+                writeln!(f, "i,j,fn_n,fs_n")?;
+                for (k, c) in model.contacts.iter().enumerate() {
+                    writeln!(f, "{},{},{:.12e},{:.12e}", c.i, c.j, sol.contact_fn_n[k], sol.contact_fs_n[k])?;
+                }
+            }
+            if json {
+                writeln!(out, "{}", serde_json::to_string_pretty(&rep)?)?;
+            } else {
+                write!(out, "{}", report::confined_text(&rep))?;
+            }
+        }
+        Command::Calibrate {
+            lattice,
+            flavour,
+            young_pa,
+            poisson,
+            tensile_strength_pa,
+            shear_strength_pa,
+            friction,
+            radius_m,
+            thickness_m,
+            table2,
+            json,
+        } => {
+            if table2 {
+                let rows = calibrate::table2_recomputed();
+                let (rt, _) = calibrate::table2_radius_times_thickness_m2();
+                if json {
+                    writeln!(
+                        out,
+                        "{}",
+                        serde_json::json!({ "radius_times_thickness_m2": rt, "thickness_m": calibrate::PAPER_THICKNESS_M, "radius_m": rt / calibrate::PAPER_THICKNESS_M, "rows": rows })
+                    )?;
+                } else {
+                    writeln!(
+                        out,
+                        "R·t implied by the strength rows: {rt:.6e} m²; with t = {} m, R = {:.6e} m",
+                        calibrate::PAPER_THICKNESS_M,
+                        rt / calibrate::PAPER_THICKNESS_M
+                    )?;
+                    writeln!(
+                        out,
+                        "{:<10} {:<20} {:>12} {:>12} {:>8}  how",
+                        "material", "quantity", "printed", "recomputed", "ratio"
+                    )?;
+                    for r in rows {
+                        writeln!(
+                            out,
+                            "{:<10} {:<20} {:>12.5e} {:>12.5e} {:>8.4}  {}",
+                            r.material, r.quantity, r.printed, r.recomputed, r.ratio, r.how
+                        )?;
+                    }
+                }
+                return Ok(());
+            }
+            let (rt, _) = calibrate::table2_radius_times_thickness_m2();
+            let material = Macro {
+                young_pa,
+                poisson,
+                tensile_strength_pa,
+                shear_strength_pa,
+                friction,
+                radius_m: radius_m.unwrap_or(rt / calibrate::PAPER_THICKNESS_M),
+                thickness_m,
+            };
+            let kind = if lattice == LatticeArg::Hcp { LatticeKind::Hcp } else { LatticeKind::Scc };
+            let fl = match flavour {
+                FlavourArg::Paper => Flavour::Paper,
+                FlavourArg::Exact => Flavour::Exact { plane: Plane::Stress },
+                FlavourArg::ExactPlaneStrain => Flavour::Exact { plane: Plane::Strain },
+            };
+            let micro = match calibrate::calibrate(kind, &material, fl) {
+                Ok(m) => m,
+                Err(e) => bail!("{e}"),
+            };
+            if json {
+                writeln!(
+                    out,
+                    "{}",
+                    serde_json::to_string_pretty(
+                        &serde_json::json!({ "macro": material, "flavour": fl, "lattice": kind, "micro": micro })
+                    )?
+                )?;
+            } else {
+                writeln!(
+                    out,
+                    "kn = {:.6e} N/m, ks = {:.6e} N/m, T_f = {:.6e} N, S_f = {:.6e} N, μ = {}",
+                    micro.kn_n_per_m, micro.ks_n_per_m, micro.tensile_n, micro.shear_n, micro.friction
+                )?;
+                writeln!(
+                    out,
+                    "the lattice then has: E = {:.6e} Pa, ν = {:.6}, constrained modulus {:.6e} Pa",
+                    micro.achieved_young_pa, micro.achieved_poisson, micro.achieved_constrained_pa
+                )?;
+                writeln!(
+                    out,
+                    "first bond break: uniaxial tension at {:.6e} Pa, pure shear at {:.6e} Pa (worst direction)",
+                    micro.achieved_tensile_strength_pa, micro.achieved_shear_strength_pa
+                )?;
+            }
+        }
+    }
+    Ok(())
+}

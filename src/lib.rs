@@ -1,0 +1,24 @@
+//! # hcpdem
+//!
+//! A reference implementation of two-dimensional discrete element models of granular materials on
+//! the hexagonal close-packed (triangular) ball lattice, after Zhou et al., *Materials* 2023, 16,
+//! 3073: the paper's micro-parameter equations and the exact lattice theory they should agree with
+//! ([`theory`], [`calibrate`]), regular lattices ([`lattice`]), the model both solvers consume
+//! ([`model`], [`contact`]), the static stiffness oracle ([`statics`]) and experiments
+//! ([`lab`]) described by scene files ([`scene`]), reported by [`report`].
+//!
+//! Every claim of the paper and its status is in `spec/equations.md`.
+#![warn(missing_docs)]
+
+pub mod calibrate;
+pub mod contact;
+pub mod error;
+pub mod lab;
+pub mod lattice;
+pub mod model;
+pub mod report;
+pub mod scene;
+pub mod statics;
+pub mod theory;
+
+pub use error::{Error, Result};

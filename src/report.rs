@@ -1,0 +1,278 @@
+//! Reports: fixed-precision text tables, JSON, and SVG figures. Solvers never print; this module
+//! formats what they return.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use plotters::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::lab::{ConfinedReport, Validation};
+
+fn opt(v: Option<f64>, prec: usize) -> String {
+    match v {
+        Some(x) if x.is_finite() => format!("{x:.prec$e}"),
+        _ => "-".to_string(),
+    }
+}
+
+fn ratio(v: Option<f64>) -> String {
+    match v {
+        Some(x) if x.is_finite() => format!("{x:.4}"),
+        _ => "-".to_string(),
+    }
+}
+
+/// The validation table at fixed precision, without timings (stable across machines: this is
+/// what the snapshot test pins).
+pub fn validation_table(v: &Validation) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<52} {:>6} {:>11} {:>11} {:>11} {:>11} {:>8} {:>8} {:>8} {:>8}",
+        "case", "sec", "paper_th", "exact", "static", "paper_dem", "st/ex", "pth/ex", "pdem/pth", "pdem/st"
+    );
+    for r in &v.rows {
+        let _ = writeln!(
+            s,
+            "{:<52} {:>6} {:>11} {:>11} {:>11} {:>11} {:>8} {:>8} {:>8} {:>8}",
+            r.case,
+            r.section,
+            opt(r.paper_theory, 4),
+            opt(Some(r.exact_theory), 4),
+            opt(Some(r.static_oracle), 4),
+            opt(r.paper_dem, 4),
+            ratio(Some(r.static_over_exact)),
+            ratio(r.paper_theory_over_exact),
+            ratio(r.paper_dem_over_paper_theory),
+            ratio(r.paper_dem_over_static),
+        );
+    }
+    s
+}
+
+/// The finite-size law with timings (machine-dependent).
+pub fn finite_size_table(v: &Validation) -> String {
+    let mut s = String::new();
+    for law in &v.finite_size {
+        let _ = writeln!(s, "{}: 1 − E_app/E_∞ ≈ {:.4}·rows^(−{:.3})", law.series, law.prefactor, law.exponent);
+        let _ = writeln!(s, "  {:>6} {:>12} {:>10}", "rows", "deficit", "seconds");
+        for (rows, d, secs) in &law.points {
+            let _ = writeln!(s, "  {rows:>6} {d:>12.5e} {secs:>10.4}");
+        }
+    }
+    s
+}
+
+/// A confined report as text.
+pub fn confined_text(r: &ConfinedReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "scene            {}", r.scene);
+    let _ = writeln!(s, "solver           {}", r.solver);
+    let _ = writeln!(
+        s,
+        "lattice          {} {} x {} ({} balls, {} contacts, {} wall contacts)",
+        r.lattice.name(),
+        r.columns,
+        r.rows,
+        r.balls,
+        r.contacts,
+        r.wall_contacts
+    );
+    let _ = writeln!(s, "box              W = {:.6e} m, H = {:.6e} m, t = {} m", r.width_m, r.height_m, r.thickness_m);
+    let _ = writeln!(s, "load             {} at strain {:e}", r.load.name(), r.strain);
+    let _ = writeln!(s, "top wall force   {:.9e} N", r.top_wall_force_n);
+    let _ = writeln!(s, "stress           {:.9e} Pa", r.stress_pa);
+    let _ = writeln!(s, "apparent modulus {:.9e} Pa", r.apparent_modulus_pa);
+    let th = &r.theory;
+    let _ = writeln!(
+        s,
+        "paper theory     {:.9e} Pa   (ratio {:.6})",
+        th.paper_modulus_pa,
+        r.apparent_modulus_pa / th.paper_modulus_pa
+    );
+    let _ = writeln!(
+        s,
+        "exact constrained{:.9e} Pa   (ratio {:.6})",
+        th.exact_constrained_modulus_pa,
+        r.apparent_modulus_pa / th.exact_constrained_modulus_pa
+    );
+    let _ = writeln!(s, "exact Young 2D   {:.9e} Pa, Poisson {:.6}", th.exact_young_pa, th.exact_poisson);
+    if let (Some(fb), Some(b)) = (r.first_break_stress_pa, &r.first_break) {
+        let _ = writeln!(
+            s,
+            "first break      {:.9e} Pa at strain {:.6e}: contact ({}, {}) {:?}",
+            fb,
+            r.first_break_strain.unwrap_or(f64::NAN),
+            b.i,
+            b.j,
+            b.mode
+        );
+        let _ = writeln!(
+            s,
+            "  paper theory   {}   exact (infinite lattice) {}",
+            opt(th.paper_first_break_stress_pa, 6),
+            opt(th.exact_first_break_stress_pa, 6)
+        );
+    }
+    if let Some(c) = &r.static_cost {
+        let _ = writeln!(
+            s,
+            "cost             {} DOFs (rotation {}), {} matrix entries; assembly {:.4} s, factor {:.4} s, solve {:.4} s; residual {:.2e}",
+            c.dofs,
+            if c.rotation_modelled { "modelled" } else { "dropped: ks = 0 decouples it" },
+            c.matrix_nonzeros,
+            c.assembly_s,
+            c.factor_s,
+            c.solve_s,
+            c.relative_residual
+        );
+    }
+    s
+}
+
+fn plot_err<E: std::fmt::Debug>(e: E) -> Error {
+    Error::Invalid(format!("plotting failed: {e:?}"))
+}
+
+/// One line of a plot: label, colour, points, dashed?
+type Series<'a> = (&'a str, RGBColor, Vec<(f64, f64)>, bool);
+
+fn line_plot(path: &Path, caption: &str, xdesc: &str, ydesc: &str, series: &[Series<'_>]) -> Result<()> {
+    let pts = series.iter().flat_map(|s| s.2.iter());
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for &(x, y) in pts {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    let pad = 0.08 * (y1 - y0).max(1e-9 * y1.abs().max(1.0));
+    let root = SVGBackend::new(path, (760, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_err)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(caption, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+        .map_err(plot_err)?;
+    chart.configure_mesh().x_desc(xdesc).y_desc(ydesc).draw().map_err(plot_err)?;
+    for (label, colour, data, dashed) in series {
+        let style = ShapeStyle { color: colour.to_rgba(), filled: false, stroke_width: 2 };
+        if *dashed {
+            chart
+                .draw_series(LineSeries::new(data.clone(), style))
+                .map_err(plot_err)?
+                .label(*label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        } else {
+            chart
+                .draw_series(LineSeries::new(data.clone(), style).point_size(3))
+                .map_err(plot_err)?
+                .label(*label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        }
+    }
+    chart.configure_series_labels().border_style(BLACK).background_style(WHITE.mix(0.85)).draw().map_err(plot_err)?;
+    root.present().map_err(plot_err)?;
+    Ok(())
+}
+
+/// Write the SVG figures answering the paper's Figs. 6, 8 and 9 into `dir`.
+pub fn validation_plots(v: &Validation, dir: &Path) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::Invalid(format!("cannot create {}: {e}", dir.display())))?;
+    let pick = |prefix: &str| -> Vec<&crate::lab::ValidationRow> {
+        v.rows.iter().filter(|r| r.case.starts_with(prefix)).collect()
+    };
+    let cols = |r: &crate::lab::ValidationRow| -> f64 {
+        r.case.rsplit('.').next().and_then(|s| s.split('x').next()).and_then(|s| s.parse().ok()).unwrap_or(0.0)
+    };
+    let kpa = 1e-3;
+    let mut out = Vec::new();
+    // Fig. 6: SCC and HCP without bonding (ks = 0)
+    let mut series = Vec::new();
+    let palette = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189)];
+    for (k, (prefix, name)) in [("stiffness.scc.ks0.", "SCC"), ("stiffness.hcp.ks0.", "HCP")].iter().enumerate() {
+        let rows = pick(prefix);
+        let st: Vec<(f64, f64)> = rows.iter().map(|r| (cols(r), r.static_oracle * kpa)).collect();
+        let ex: Vec<(f64, f64)> = rows.iter().map(|r| (cols(r), r.exact_theory * kpa)).collect();
+        series.push((format!("{name} static oracle (finite box)"), palette[k], st, false));
+        series.push((
+            format!("{name} exact infinite lattice = paper Eq. ({})", if k == 0 { 6 } else { 12 }),
+            palette[k],
+            ex,
+            true,
+        ));
+        let dem: Vec<(f64, f64)> = rows.iter().filter_map(|r| r.paper_dem.map(|d| (cols(r), d * kpa))).collect();
+        if !dem.is_empty() {
+            series.push((format!("{name} paper's reported DEM"), palette[2 + k], dem, false));
+        }
+    }
+    let refs: Vec<Series<'_>> = series.iter().map(|(l, c, d, dash)| (l.as_str(), *c, d.clone(), *dash)).collect();
+    let p = dir.join("fig6_modulus_vs_size_no_bond.svg");
+    line_plot(
+        &p,
+        "Fig. 6 answer: confined modulus vs model size (kn = 1e5 N/m, ks = 0)",
+        "columns (rows = 2 × columns)",
+        "modulus, kPa",
+        &refs,
+    )?;
+    out.push(p);
+    // Fig. 8: HCP with bonding (ks = kn)
+    let rows = pick("stiffness.hcp.ks_eq_kn.");
+    let st: Vec<(f64, f64)> = rows.iter().map(|r| (cols(r), r.static_oracle * kpa)).collect();
+    let ex: Vec<(f64, f64)> = rows.iter().map(|r| (cols(r), r.exact_theory * kpa)).collect();
+    let dem: Vec<(f64, f64)> = rows.iter().filter_map(|r| r.paper_dem.map(|d| (cols(r), d * kpa))).collect();
+    let p = dir.join("fig8_modulus_vs_size_bonded.svg");
+    line_plot(
+        &p,
+        "Fig. 8 answer: HCP confined modulus vs size (kn = ks = 1e5 N/m)",
+        "columns (rows = 2 × columns)",
+        "modulus, kPa",
+        &[
+            ("static oracle (finite box)", palette[1], st, false),
+            ("exact = paper Eq. (17)", palette[1], ex, true),
+            ("paper's reported DEM", palette[3], dem, false),
+        ],
+    )?;
+    out.push(p);
+    // Fig. 9: modulus vs loading direction
+    let deg = |r: &crate::lab::ValidationRow| -> f64 {
+        r.case.rsplit("phi").next().and_then(|s| s.parse().ok()).unwrap_or(0.0)
+    };
+    let mut series = Vec::new();
+    for (k, (prefix, name)) in [
+        ("anisotropy.hcp.ks_eq_kn.young_pa", "HCP ks = kn: Young (homogenised)"),
+        ("anisotropy.hcp.ks_eq_kn.constrained_modulus_pa", "HCP ks = kn: constrained (homogenised)"),
+        ("anisotropy.scc.ks_eq_kn.young_pa", "SCC ks = kn: Young (homogenised)"),
+        ("anisotropy.scc.ks0.5kn.young_pa", "SCC ks = kn/2: Young (homogenised)"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let rows = pick(prefix);
+        series.push((
+            name.to_string(),
+            palette[k],
+            rows.iter().map(|r| (deg(r), r.static_oracle * kpa)).collect::<Vec<_>>(),
+            false,
+        ));
+        if k == 0 {
+            let paper: Vec<(f64, f64)> =
+                rows.iter().filter_map(|r| r.paper_theory.map(|p| (deg(r), p * kpa))).collect();
+            series.push(("paper Sec. 2.4 formula, ks = kn (φ ≤ 30°)".to_string(), RGBColor(0, 0, 0), paper, true));
+        }
+    }
+    let refs: Vec<Series<'_>> = series.iter().map(|(l, c, d, dash)| (l.as_str(), *c, d.clone(), *dash)).collect();
+    let p = dir.join("fig9_modulus_vs_direction.svg");
+    line_plot(
+        &p,
+        "Fig. 9 answer: modulus vs loading direction φ (kn = 1e5 N/m)",
+        "φ, degrees from the x axis",
+        "modulus, kPa",
+        &refs,
+    )?;
+    out.push(p);
+    Ok(out)
+}

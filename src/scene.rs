@@ -1,0 +1,285 @@
+//! Scene files: the TOML description of an experiment, with validation that names the bad key.
+//!
+//! ```toml
+//! name = "hcp 40x80, ks = kn"     # optional
+//! [lattice]
+//! kind = "hcp"            # "hcp" | "scc"
+//! columns = 40
+//! rows = 80
+//! radius_m = 0.01
+//! thickness_m = 1.0       # default 1.0
+//! [contacts]
+//! kn_n_per_m = 1.0e5
+//! ks_n_per_m = 1.0e5      # default 0
+//! friction = 0.5          # default 0.5 (used only by unbonded contacts in the DEM)
+//! [walls]
+//! kn_n_per_m = 1.0e5      # wall–ball normal stiffness (default: the ball–ball kn); frictionless
+//! [load]
+//! kind = "confined_compression"   # or "confined_tension"
+//! strain = 1.0e-4
+//! [bonds]                 # optional: needed for first-break results
+//! tensile_strength_n = 0.5
+//! shear_strength_n = 1.0e30
+//! ```
+//! Unknown keys are errors (a typo never silently falls back to a default).
+
+use serde::{Deserialize, Serialize};
+
+use crate::contact::{BondStrength, ContactLaw};
+use crate::error::{Error, Result, check_non_negative, check_positive, check_range};
+use crate::lattice::{BoxLattice, LatticeKind};
+use crate::model::Model;
+
+/// `[lattice]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LatticeSpec {
+    /// `"hcp"` or `"scc"`.
+    pub kind: LatticeKind,
+    /// Balls per row (1–100000).
+    pub columns: u32,
+    /// Rows (2–100000).
+    pub rows: u32,
+    /// Ball radius, m (1e-9 – 1e3).
+    pub radius_m: f64,
+    /// Out-of-plane thickness, m (default 1.0).
+    #[serde(default = "one")]
+    pub thickness_m: f64,
+}
+
+/// `[contacts]`: the ball–ball springs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactsSpec {
+    /// Normal stiffness, N/m (0 < kn ≤ 1e20).
+    pub kn_n_per_m: f64,
+    /// Shear stiffness, N/m (≥ 0, default 0).
+    #[serde(default)]
+    pub ks_n_per_m: f64,
+    /// Friction coefficient of unbonded contacts (≥ 0, default 0.5).
+    #[serde(default = "half")]
+    pub friction: f64,
+}
+
+/// `[walls]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct WallsSpec {
+    /// Wall–ball normal stiffness, N/m (default: `contacts.kn_n_per_m`).
+    pub kn_n_per_m: Option<f64>,
+}
+
+/// The load case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LoadKind {
+    /// Bottom and side walls fixed, top wall moved down by `strain·H`.
+    ConfinedCompression,
+    /// Bottom and side walls fixed, top wall moved up by `strain·H` (wall contacts hold tension).
+    ConfinedTension,
+}
+
+impl LoadKind {
+    /// Name as in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            LoadKind::ConfinedCompression => "confined_compression",
+            LoadKind::ConfinedTension => "confined_tension",
+        }
+    }
+    /// +1 for tension (top wall moves up), −1 for compression.
+    pub fn sign(self) -> f64 {
+        match self {
+            LoadKind::ConfinedCompression => -1.0,
+            LoadKind::ConfinedTension => 1.0,
+        }
+    }
+}
+
+/// `[load]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadSpec {
+    /// Load case.
+    pub kind: LoadKind,
+    /// Nominal strain of the top-wall displacement, `|Δ|/H` (0 < strain ≤ 0.1).
+    pub strain: f64,
+}
+
+/// `[bonds]`: contact-bond strengths (forces).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BondsSpec {
+    /// Tensile strength `T_f`, N (> 0).
+    pub tensile_strength_n: f64,
+    /// Shear strength `S_f`, N (> 0).
+    pub shear_strength_n: f64,
+}
+
+/// `[static]`: options of the static oracle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct StaticSpec {
+    /// Model rotation DOFs even when `ks = 0` (default false: they are decoupled and dropped).
+    #[serde(default)]
+    pub always_rotate: bool,
+}
+
+/// A confined lattice experiment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Free-text name used in reports.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// `[lattice]`.
+    pub lattice: LatticeSpec,
+    /// `[contacts]`.
+    pub contacts: ContactsSpec,
+    /// `[walls]`.
+    #[serde(default)]
+    pub walls: WallsSpec,
+    /// `[load]`.
+    pub load: LoadSpec,
+    /// `[bonds]`, optional.
+    #[serde(default)]
+    pub bonds: Option<BondsSpec>,
+    /// `[static]`, optional.
+    #[serde(default, rename = "static")]
+    pub statics: StaticSpec,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn half() -> f64 {
+    0.5
+}
+
+impl Scene {
+    /// Parse and validate a scene from TOML text.
+    pub fn from_toml(text: &str) -> Result<Self> {
+        let scene: Scene = toml::from_str(text).map_err(|e| Error::Scene(e.to_string()))?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// Read, parse and validate a scene file.
+    pub fn from_file(path: &std::path::Path) -> Result<Self> {
+        let text =
+            std::fs::read_to_string(path).map_err(|e| Error::Scene(format!("cannot read {}: {e}", path.display())))?;
+        Self::from_toml(&text).map_err(|e| match e {
+            Error::Scene(m) => Error::Scene(format!("{}: {m}", path.display())),
+            other => other,
+        })
+    }
+
+    /// Check every value against its physical range; the error names the key.
+    pub fn validate(&self) -> Result<()> {
+        let l = &self.lattice;
+        check_range("lattice.radius_m", l.radius_m, 1e-9, 1e3)?;
+        check_range("lattice.thickness_m", l.thickness_m, 1e-9, 1e3)?;
+        check_range("contacts.kn_n_per_m", self.contacts.kn_n_per_m, f64::MIN_POSITIVE, 1e20)?;
+        check_range("contacts.ks_n_per_m", self.contacts.ks_n_per_m, 0.0, 1e20)?;
+        check_non_negative("contacts.friction", self.contacts.friction)?;
+        if let Some(kw) = self.walls.kn_n_per_m {
+            check_range("walls.kn_n_per_m", kw, f64::MIN_POSITIVE, 1e20)?;
+        }
+        check_range("load.strain", self.load.strain, f64::MIN_POSITIVE, 0.1)?;
+        if let Some(b) = &self.bonds {
+            check_positive("bonds.tensile_strength_n", b.tensile_strength_n)?;
+            check_positive("bonds.shear_strength_n", b.shear_strength_n)?;
+        }
+        if l.kind == LatticeKind::Scc && self.contacts.ks_n_per_m == 0.0 && self.statics.always_rotate {
+            return Err(Error::Scene(
+                "static.always_rotate = true with contacts.ks_n_per_m = 0: nothing resists ball rotation".into(),
+            ));
+        }
+        crate::lattice::check_dims(l.columns, l.rows, l.radius_m)
+    }
+
+    /// Wall stiffness in force (defaults to the ball–ball `kn`), N/m.
+    pub fn wall_kn_n_per_m(&self) -> f64 {
+        self.walls.kn_n_per_m.unwrap_or(self.contacts.kn_n_per_m)
+    }
+
+    /// The contact law of the scene.
+    pub fn contact_law(&self) -> ContactLaw {
+        ContactLaw {
+            kn_n_per_m: self.contacts.kn_n_per_m,
+            ks_n_per_m: self.contacts.ks_n_per_m,
+            friction: self.contacts.friction,
+            bond: self
+                .bonds
+                .as_ref()
+                .map(|b| BondStrength { tensile_n: b.tensile_strength_n, shear_n: b.shear_strength_n }),
+        }
+    }
+
+    /// Build the lattice and the model this scene describes.
+    pub fn build(&self) -> Result<(BoxLattice, Model)> {
+        let l = &self.lattice;
+        let lattice = BoxLattice::new(l.kind, l.columns, l.rows, l.radius_m)?;
+        let model = Model::from_box_lattice(&lattice, self.contact_law(), self.wall_kn_n_per_m(), l.thickness_m)?;
+        Ok((lattice, model))
+    }
+
+    /// A display name: the `name` key or a generated one.
+    pub fn display_name(&self) -> String {
+        self.name.clone().unwrap_or_else(|| {
+            format!(
+                "{} {}x{} ks/kn={} {}",
+                self.lattice.kind.name(),
+                self.lattice.columns,
+                self.lattice.rows,
+                self.contacts.ks_n_per_m / self.contacts.kn_n_per_m,
+                self.load.kind.name()
+            )
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const OK: &str = r#"
+[lattice]
+kind = "hcp"
+columns = 4
+rows = 8
+radius_m = 0.01
+[contacts]
+kn_n_per_m = 1.0e5
+[load]
+kind = "confined_compression"
+strain = 1.0e-4
+"#;
+
+    #[test]
+    fn defaults_apply() {
+        let s = Scene::from_toml(OK).unwrap();
+        assert_eq!(s.lattice.thickness_m, 1.0);
+        assert_eq!(s.contacts.ks_n_per_m, 0.0);
+        assert_eq!(s.wall_kn_n_per_m(), 1.0e5);
+        assert!(s.bonds.is_none());
+    }
+
+    #[test]
+    fn errors_name_the_key() {
+        let cases = [
+            (OK.replace("radius_m = 0.01", "radius_m = -0.01"), "lattice.radius_m"),
+            (OK.replace("strain = 1.0e-4", "strain = 0.5"), "load.strain"),
+            (OK.replace("kn_n_per_m = 1.0e5", "kn_n_per_m = nan"), "contacts.kn_n_per_m"),
+            (OK.replace("columns = 4", "columns = 0"), "lattice.columns"),
+            (OK.replace("rows = 8", "rows = 1"), "lattice.rows"),
+            (OK.replace("kind = \"hcp\"", "kind = \"fcc\""), "kind"),
+            (OK.replace("radius_m = 0.01", "radius_m = 0.01\nradius = 2"), "radius"),
+            (OK.replace("[load]\nkind = \"confined_compression\"\nstrain = 1.0e-4\n", ""), "load"),
+        ];
+        for (text, key) in cases {
+            let e = Scene::from_toml(&text).unwrap_err().to_string();
+            assert!(e.contains(key), "error for {key} was: {e}");
+        }
+    }
+}

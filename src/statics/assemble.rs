@@ -1,0 +1,266 @@
+//! Stiffness assembly, factorisation, solve and post-processing (forces, residual, timing).
+
+use std::time::Instant;
+
+use faer::prelude::*;
+use faer::sparse::{SparseColMat, Triplet};
+use serde::Serialize;
+
+use crate::contact::ball_ball;
+use crate::error::{Error, Result};
+use crate::model::Model;
+
+/// Whether to give each ball a rotational degree of freedom.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RotationDofs {
+    /// Only when a contact has `k_s > 0` (otherwise rotations are decoupled and are dropped).
+    Auto,
+    /// Always (a ball whose rotation nothing resists makes the matrix singular).
+    Always,
+}
+
+/// Result of a static solve.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StaticSolution {
+    /// Ball displacement x, m.
+    pub ux_m: Vec<f64>,
+    /// Ball displacement y, m.
+    pub uy_m: Vec<f64>,
+    /// Ball rotation, rad (all zero when rotations were not modelled).
+    pub rotation_rad: Vec<f64>,
+    /// Whether rotation DOFs were modelled.
+    pub rotation_modelled: bool,
+    /// Normal force of each of [`Model::contacts`], N, tension positive.
+    pub contact_fn_n: Vec<f64>,
+    /// Shear force of each contact, N (sign convention of [`crate::contact`]).
+    pub contact_fs_n: Vec<f64>,
+    /// Total force exerted by the balls on each wall, N.
+    pub wall_force_n: Vec<[f64; 2]>,
+    /// Number of unknowns.
+    pub dofs: usize,
+    /// Stored entries of the lower triangle of the stiffness matrix.
+    pub matrix_nonzeros: usize,
+    /// Equilibrium residual: ‖net force on every ball‖₂ / ‖applied wall forces‖₂, computed
+    /// element by element from the solved displacements (independent of the matrix).
+    pub relative_residual: f64,
+    /// Seconds spent assembling triplets and building the sparse matrix.
+    pub assembly_s: f64,
+    /// Seconds spent in the sparse Cholesky factorisation.
+    pub factor_s: f64,
+    /// Seconds spent in the triangular solves and post-processing.
+    pub solve_s: f64,
+}
+
+/// Unit normal and tangent of each initial contact, from the model's geometry.
+pub(crate) fn contact_frames(model: &Model) -> Result<Vec<([f64; 2], [f64; 2])>> {
+    let b = &model.balls;
+    model
+        .contacts
+        .iter()
+        .map(|c| {
+            let (i, j) = (c.i as usize, c.j as usize);
+            ball_ball(b.x_m[i], b.y_m[i], b.radius_m[i], b.x_m[j], b.y_m[j], b.radius_m[j])
+                .map(|k| (k.normal, k.tangent))
+                .ok_or_else(|| Error::Invalid(format!("balls {i} and {j} have coincident centres")))
+        })
+        .collect()
+}
+
+/// The two strain rows of a contact over its local DOFs
+/// `[u_ix, u_iy, u_jx, u_jy, a_i, a_j]`: `δ_n = B_n·q`, `δ_s = B_s·q`.
+#[inline]
+pub(crate) fn contact_rows(n: [f64; 2], t: [f64; 2]) -> ([f64; 6], [f64; 6]) {
+    ([-n[0], -n[1], n[0], n[1], 0.0, 0.0], [-t[0], -t[1], t[0], t[1], -1.0, -1.0])
+}
+
+/// Global DOF indices of a contact's local DOFs (`usize::MAX` for an absent rotation, or a DOF
+/// removed by `map`).
+#[inline]
+pub(crate) fn contact_dofs(i: usize, j: usize, per_ball: usize, map: &dyn Fn(usize) -> usize) -> [usize; 6] {
+    let d = |ball: usize, k: usize| if k < per_ball { map(ball * per_ball + k) } else { usize::MAX };
+    [d(i, 0), d(i, 1), d(j, 0), d(j, 1), d(i, 2), d(j, 2)]
+}
+
+/// Push `k · B_aᵀ B_b` lower-triangle entries for a contact.
+pub(crate) fn push_element(trip: &mut Vec<Triplet<usize, usize, f64>>, dofs: &[usize; 6], rows: &[([f64; 6], f64)]) {
+    for a in 0..6 {
+        if dofs[a] == usize::MAX {
+            continue;
+        }
+        for b in 0..6 {
+            if dofs[b] == usize::MAX || dofs[b] > dofs[a] {
+                continue;
+            }
+            let v: f64 = rows.iter().map(|(r, k)| k * r[a] * r[b]).sum();
+            if v != 0.0 {
+                trip.push(Triplet::new(dofs[a], dofs[b], v));
+            }
+        }
+    }
+}
+
+/// Factor and solve `K x = f` for one or more right-hand sides.
+pub(crate) fn factor_and_solve(
+    n: usize,
+    trip: &[Triplet<usize, usize, f64>],
+    rhs: &[Vec<f64>],
+) -> Result<(Vec<Vec<f64>>, f64, f64, f64)> {
+    let t0 = Instant::now();
+    let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, trip)
+        .map_err(|e| Error::Solve(format!("assembly: {e:?}")))?;
+    let assembly_s = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let llt = a.sp_cholesky(faer::Side::Lower).map_err(|e| {
+        Error::Solve(format!(
+            "sparse Cholesky failed ({e:?}): the stiffness matrix is not positive definite — a ball or a \
+             cluster of balls is not held by any contact or wall, or a rotation is unresisted"
+        ))
+    })?;
+    let factor_s = t1.elapsed().as_secs_f64();
+    let t2 = Instant::now();
+    let mut out = Vec::with_capacity(rhs.len());
+    for f in rhs {
+        let b = Col::<f64>::from_fn(n, |k| f[k]);
+        let x = llt.solve(&b);
+        let v: Vec<f64> = (0..n).map(|k| x[k]).collect();
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(Error::Solve("the solve produced a non-finite displacement".into()));
+        }
+        out.push(v);
+    }
+    Ok((out, assembly_s, factor_s, t2.elapsed().as_secs_f64()))
+}
+
+/// Solve the model with each wall displaced rigidly by `wall_displacement_m[w]` (m).
+///
+/// `pinned_rotations` lists balls whose rotation is held at zero: needed only to remove a
+/// zero-energy mechanism, such as the counter-rotating ("gear") mode of the square lattice with
+/// `k_s > 0`, which carries no force — pinning one ball's rotation leaves every force unchanged.
+pub fn solve(
+    model: &Model,
+    wall_displacement_m: &[[f64; 2]],
+    rotation: RotationDofs,
+    pinned_rotations: &[u32],
+) -> Result<StaticSolution> {
+    if wall_displacement_m.len() != model.walls.len() {
+        return Err(Error::Invalid(format!(
+            "{} wall displacements given for {} walls",
+            wall_displacement_m.len(),
+            model.walls.len()
+        )));
+    }
+    let t0 = Instant::now();
+    let nb = model.balls.len();
+    let rotation_modelled = rotation == RotationDofs::Always || model.needs_rotation();
+    let per_ball = if rotation_modelled { 3 } else { 2 };
+    let mut dof_index: Vec<usize> = vec![0; nb * per_ball];
+    if rotation_modelled {
+        for &b in pinned_rotations {
+            if let Some(slot) = dof_index.get_mut(b as usize * 3 + 2) {
+                *slot = usize::MAX;
+            }
+        }
+    }
+    let mut n = 0;
+    for slot in dof_index.iter_mut() {
+        if *slot != usize::MAX {
+            *slot = n;
+            n += 1;
+        }
+    }
+    let frames = contact_frames(model)?;
+    let identity = |k: usize| dof_index[k];
+    let mut trip = Vec::with_capacity(model.contacts.len() * 21 + model.wall_contacts.len() * 3);
+    for (c, &(nrm, tan)) in model.contacts.iter().zip(&frames) {
+        let law = &model.laws[c.law as usize];
+        let (bn, bs) = contact_rows(nrm, tan);
+        let dofs = contact_dofs(c.i as usize, c.j as usize, per_ball, &identity);
+        push_element(&mut trip, &dofs, &[(bn, law.kn_n_per_m), (bs, law.ks_n_per_m)]);
+    }
+    let mut rhs = vec![0.0; n];
+    for wc in &model.wall_contacts {
+        let wall = &model.walls[wc.wall as usize];
+        let (m, kw) = (wall.normal, wall.kn_n_per_m);
+        let b = dof_index[wc.ball as usize * per_ball];
+        trip.push(Triplet::new(b, b, kw * m[0] * m[0]));
+        trip.push(Triplet::new(b + 1, b + 1, kw * m[1] * m[1]));
+        trip.push(Triplet::new(b + 1, b, kw * m[0] * m[1]));
+        let d = wall_displacement_m[wc.wall as usize];
+        let dm = d[0] * m[0] + d[1] * m[1];
+        rhs[b] += kw * dm * m[0];
+        rhs[b + 1] += kw * dm * m[1];
+    }
+    let nnz = trip.len();
+    let build_s = t0.elapsed().as_secs_f64();
+    let (sol, assembly_s, factor_s, solve_s) = factor_and_solve(n, &trip, std::slice::from_ref(&rhs))?;
+    let t3 = Instant::now();
+    let q = &sol[0];
+    let dof = |ball: usize, k: usize| {
+        if k < per_ball {
+            let d = dof_index[ball * per_ball + k];
+            if d == usize::MAX { 0.0 } else { q[d] }
+        } else {
+            0.0
+        }
+    };
+    // post-processing: contact forces and the per-ball net force (equilibrium residual)
+    let mut net = vec![0.0; n];
+    let mut contact_fn_n = Vec::with_capacity(model.contacts.len());
+    let mut contact_fs_n = Vec::with_capacity(model.contacts.len());
+    for (c, &(nrm, tan)) in model.contacts.iter().zip(&frames) {
+        let law = &model.laws[c.law as usize];
+        let (i, j) = (c.i as usize, c.j as usize);
+        let local = [dof(i, 0), dof(i, 1), dof(j, 0), dof(j, 1), dof(i, 2), dof(j, 2)];
+        let (bn, bs) = contact_rows(nrm, tan);
+        let dn: f64 = bn.iter().zip(&local).map(|(a, b)| a * b).sum();
+        let ds: f64 = bs.iter().zip(&local).map(|(a, b)| a * b).sum();
+        let (fnn, fs) = (law.kn_n_per_m * dn, law.ks_n_per_m * ds);
+        contact_fn_n.push(fnn);
+        contact_fs_n.push(fs);
+        // generalised force −∂E/∂q = −(F_n B_n + F_s B_s)
+        let dofs = contact_dofs(i, j, per_ball, &identity);
+        for k in 0..6 {
+            if dofs[k] != usize::MAX {
+                net[dofs[k]] -= fnn * bn[k] + fs * bs[k];
+            }
+        }
+    }
+    let mut wall_force_n = vec![[0.0; 2]; model.walls.len()];
+    let mut applied_sq = 0.0;
+    for wc in &model.wall_contacts {
+        let wall = &model.walls[wc.wall as usize];
+        let (m, kw) = (wall.normal, wall.kn_n_per_m);
+        let ball = wc.ball as usize;
+        let d = wall_displacement_m[wc.wall as usize];
+        let delta = (dof(ball, 0) - d[0]) * m[0] + (dof(ball, 1) - d[1]) * m[1];
+        let f_wall = kw * delta;
+        wall_force_n[wc.wall as usize][0] += f_wall * m[0];
+        wall_force_n[wc.wall as usize][1] += f_wall * m[1];
+        let b = dof_index[ball * per_ball];
+        net[b] -= f_wall * m[0];
+        net[b + 1] -= f_wall * m[1];
+        let dm = d[0] * m[0] + d[1] * m[1];
+        applied_sq += (kw * dm).powi(2);
+    }
+    let res = net.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let relative_residual = if applied_sq > 0.0 { res / applied_sq.sqrt() } else { res };
+    let ux_m = (0..nb).map(|b| dof(b, 0)).collect();
+    let uy_m = (0..nb).map(|b| dof(b, 1)).collect();
+    let rotation_rad = (0..nb).map(|b| dof(b, 2) / model.balls.radius_m[b]).collect();
+    Ok(StaticSolution {
+        ux_m,
+        uy_m,
+        rotation_rad,
+        rotation_modelled,
+        contact_fn_n,
+        contact_fs_n,
+        wall_force_n,
+        dofs: n,
+        matrix_nonzeros: nnz,
+        relative_residual,
+        assembly_s: build_s + assembly_s,
+        factor_s,
+        solve_s: solve_s + t3.elapsed().as_secs_f64(),
+    })
+}

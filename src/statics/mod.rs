@@ -1,0 +1,13 @@
+//! The static oracle: linear small-strain stiffness solve of a [`Model`](crate::model::Model) with
+//! faer's sparse Cholesky factorisation, and periodic-cell homogenisation of the infinite lattices.
+//!
+//! Degrees of freedom per ball: `u_x`, `u_y` and — only when some contact has `k_s > 0` — the
+//! rotation, carried as the arc length `a = R·ω` (m) so that every unknown has the unit of length
+//! and the matrix stays well scaled for any radius. The reference state is stress-free: every
+//! spring is at rest in the model's initial geometry.
+
+mod assemble;
+mod homogenise;
+
+pub use self::assemble::{RotationDofs, StaticSolution, solve};
+pub use self::homogenise::{Homogenised, homogenise};

@@ -1,0 +1,378 @@
+//! Closed forms: one function per equation of the paper (each doc names its ID in
+//! `spec/equations.md`) and the exact elasticity of the regular lattices they should agree with.
+//!
+//! All moduli are 3D-equivalent stresses for a 2D model of thickness `t`: a lattice of springs
+//! `k_n`, `k_s` (N/m) gives moduli in Pa once divided by `t` (m). The paper sets `t = 1` and drops
+//! it; the functions here take `thickness_m` explicitly (pass 1.0 to reproduce the paper).
+
+use serde::{Deserialize, Serialize};
+
+use crate::lattice::LatticeKind;
+
+const SQRT3: f64 = 1.732_050_807_568_877_2;
+
+// ---------------------------------------------------------------- the paper's equations
+
+/// `EQ05` — Paper Eq. (5): $E = \frac{L}{S}k_n$ with `L` the contact length and `S` the
+/// contact-plane area (per unit thickness; `S = 2R·t`).
+pub fn eq05_modulus_from_unit(kn_n_per_m: f64, length_m: f64, area_m2: f64) -> f64 {
+    length_m / area_m2 * kn_n_per_m
+}
+
+/// `EQ06` — Paper Eq. (6): SCC modulus $E = k_n$ (here $k_n/t$, Pa).
+pub fn eq06_scc_modulus_pa(kn_n_per_m: f64, thickness_m: f64) -> f64 {
+    kn_n_per_m / thickness_m
+}
+
+/// `EQ10` — Paper Eq. (10): vertical force of the HCP truss unit,
+/// $F = 2\cos^2\theta\,k_n\,\delta$ ($= \tfrac32 k_n\delta$ at θ = 30°), N.
+pub fn eq10_hcp_truss_force_n(kn_n_per_m: f64, delta_m: f64, theta_rad: f64) -> f64 {
+    2.0 * theta_rad.cos().powi(2) * kn_n_per_m * delta_m
+}
+
+/// `EQ12` — Paper Eq. (12): HCP "modulus" $E = \frac{3\sqrt3}{4}k_n$ (here divided by `t`), Pa.
+/// It is the constrained (uniaxial-strain) modulus of the triangular lattice with `k_s = 0`,
+/// not its Young's modulus (see `spec/equations.md#EQ12`).
+pub fn eq12_hcp_modulus_pa(kn_n_per_m: f64, thickness_m: f64) -> f64 {
+    3.0 * SQRT3 / 4.0 * kn_n_per_m / thickness_m
+}
+
+/// `EQ16` — Paper Eq. (16): vertical force of the bonded HCP unit,
+/// $F = 2(k_n\cos^2\theta + k_s\sin^2\theta)\delta$, N.
+pub fn eq16_hcp_bonded_force_n(kn_n_per_m: f64, ks_n_per_m: f64, delta_m: f64, theta_rad: f64) -> f64 {
+    2.0 * (kn_n_per_m * theta_rad.cos().powi(2) + ks_n_per_m * theta_rad.sin().powi(2)) * delta_m
+}
+
+/// `EQ17` — Paper Eq. (17) and Table 2's `E` row:
+/// $E = \frac{3\sqrt3}{4}k_n + \frac{\sqrt3}{4}k_s$ (here divided by `t`), Pa. The constrained
+/// modulus $\lambda + 2\mu$ of the triangular lattice, not its Young's modulus.
+pub fn eq17_hcp_bonded_modulus_pa(kn_n_per_m: f64, ks_n_per_m: f64, thickness_m: f64) -> f64 {
+    (3.0 * SQRT3 / 4.0 * kn_n_per_m + SQRT3 / 4.0 * ks_n_per_m) / thickness_m
+}
+
+/// `EQ19` — Paper Eqs. (18)–(19): SCC tensile strength $T_\sigma = \frac{T_F}{2Rt}$, Pa.
+pub fn eq19_scc_tensile_strength_pa(tensile_force_n: f64, radius_m: f64, thickness_m: f64) -> f64 {
+    tensile_force_n / (2.0 * radius_m * thickness_m)
+}
+
+/// `EQ20` — Paper Eq. (20) as printed: $T_F = 2T_\sigma\cos\theta = \sqrt3 T_\sigma$ (a force
+/// equated to a stress; inconsistent with Eq. (21), see the spec).
+pub fn eq20_hcp_bond_force_as_printed(tensile_stress_pa: f64) -> f64 {
+    SQRT3 * tensile_stress_pa
+}
+
+/// `EQ21` — Paper Eq. (21): HCP tensile strength $T_\sigma = \frac{\sqrt3 T_F}{2Rt}$, Pa.
+/// Exact for confined tension of the lattice with `k_s = 0` (see [`confined_first_break_stress_pa`]).
+pub fn eq21_hcp_tensile_strength_pa(tensile_force_n: f64, radius_m: f64, thickness_m: f64) -> f64 {
+    SQRT3 * tensile_force_n / (2.0 * radius_m * thickness_m)
+}
+
+/// `EQ22` — Paper Eq. (22) as printed: the interface stiffness as two springs in series,
+/// $\frac1{k_n} = \frac1{k_{n1}} + \frac1{k_{n2}}$, N/m.
+pub fn eq22_interface_series(k1_n_per_m: f64, k2_n_per_m: f64) -> f64 {
+    k1_n_per_m * k2_n_per_m / (k1_n_per_m + k2_n_per_m)
+}
+
+/// `EQ22T` — The interface rule that reproduces Table 2: the harmonic mean
+/// $k = \frac{2k_1k_2}{k_1+k_2}$ (two half-contacts of stiffness `2k₁` and `2k₂` in series;
+/// a contact between equal phases keeps its own stiffness), N/m.
+pub fn eq22_interface_harmonic(k1_n_per_m: f64, k2_n_per_m: f64) -> f64 {
+    2.0 * k1_n_per_m * k2_n_per_m / (k1_n_per_m + k2_n_per_m)
+}
+
+/// `EQ23` — the anisotropy formula of Paper Sec. 2.4, as printed:
+/// $E(\varphi) = \frac{\sin\varphi}{\sin\theta}|i|k_n + \left(\cos\varphi - \frac{\sin\varphi}{\sin\theta}\cos\theta\right)|j|k_s$
+/// with θ = 30°, |i| = 2√3/3, |j| = 3√3/4, for φ in 0–30° (here divided by `t`), Pa.
+pub fn eq23_paper_anisotropy_pa(phi_rad: f64, kn_n_per_m: f64, ks_n_per_m: f64, thickness_m: f64) -> f64 {
+    let theta = std::f64::consts::FRAC_PI_6;
+    let (i_const, j_const) = (2.0 * SQRT3 / 3.0, 3.0 * SQRT3 / 4.0);
+    let a = phi_rad.sin() / theta.sin();
+    (a * i_const * kn_n_per_m + (phi_rad.cos() - a * theta.cos()) * j_const * ks_n_per_m) / thickness_m
+}
+
+/// `T2NU` — Table 2's Poisson row: $\nu = \frac{E}{2G} - 1$ (3D isotropic continuum).
+pub fn t2_poisson(young_pa: f64, shear_modulus_pa: f64) -> f64 {
+    young_pa / (2.0 * shear_modulus_pa) - 1.0
+}
+
+/// `T2SIG` — Table 2's tensile-strength row: $\sigma = \frac{\sqrt3}{2}\frac{T_f}{R}$ (no `t`), Pa·m.
+pub fn t2_tensile_strength(tf_n: f64, radius_m: f64) -> f64 {
+    SQRT3 / 2.0 * tf_n / radius_m
+}
+
+/// `T2TAU` — Table 2's shear-strength row: $\tau = \frac{2S_f}{R}$ (no `t`).
+pub fn t2_shear_strength(sf_n: f64, radius_m: f64) -> f64 {
+    2.0 * sf_n / radius_m
+}
+
+/// `T2KSTAR` — Table 2's stiffness ratio: $k^* = \frac{k_n}{k_s} = 2(\nu + 1)$.
+pub fn t2_stiffness_ratio(nu: f64) -> f64 {
+    2.0 * (nu + 1.0)
+}
+
+/// `T2KN` — Table 2's normal stiffness: $k_n = \frac{4\sqrt3 E}{3(3 + k^*)}t$, N/m.
+pub fn t2_kn(young_pa: f64, kstar: f64, thickness_m: f64) -> f64 {
+    4.0 * SQRT3 * young_pa / (3.0 * (3.0 + kstar)) * thickness_m
+}
+
+/// `T2KS` — Table 2's shear stiffness: $k_s = \frac{k_n}{k^*}$, N/m.
+pub fn t2_ks(kn_n_per_m: f64, kstar: f64) -> f64 {
+    kn_n_per_m / kstar
+}
+
+/// `T2TF` — Table 2's tensile bond force: $T_f = \frac{2\sqrt3 R\sigma}{3}t$, N.
+pub fn t2_tf(radius_m: f64, tensile_strength_pa: f64, thickness_m: f64) -> f64 {
+    2.0 * SQRT3 * radius_m * tensile_strength_pa / 3.0 * thickness_m
+}
+
+/// `T2SF` — Table 2's shear bond force: $S_f = \frac{R\tau}{2}t$, N.
+pub fn t2_sf(radius_m: f64, shear_strength_pa: f64, thickness_m: f64) -> f64 {
+    radius_m * shear_strength_pa / 2.0 * thickness_m
+}
+
+// ---------------------------------------------------------------- exact lattice elasticity
+
+/// In-plane linear elastic stiffness of a 2D medium in Voigt form
+/// `[σxx, σyy, σxy] = C·[εxx, εyy, γxy]` (γ = 2εxy), Pa (3D-equivalent: per thickness `t`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Stiffness2d {
+    /// Voigt matrix, row-major.
+    pub c: [[f64; 3]; 3],
+}
+
+impl Stiffness2d {
+    /// Isotropic stiffness from the 2D Lamé constants λ, μ (Pa).
+    pub fn isotropic(lambda_pa: f64, mu_pa: f64) -> Self {
+        let m = lambda_pa + 2.0 * mu_pa;
+        Stiffness2d { c: [[m, lambda_pa, 0.0], [lambda_pa, m, 0.0], [0.0, 0.0, mu_pa]] }
+    }
+
+    /// The stiffness of the same medium seen in axes rotated by `phi_rad` anticlockwise: entry
+    /// `c[0][0]` of the result is the constrained modulus along direction φ.
+    pub fn rotated(&self, phi_rad: f64) -> Self {
+        // ε' = T_ε ε, σ' = T_σ σ, C' = T_σ C T_ε⁻¹ = T_σ C T_σᵀ (Voigt with engineering shear)
+        let (c, s) = (phi_rad.cos(), phi_rad.sin());
+        let ts = [[c * c, s * s, 2.0 * s * c], [s * s, c * c, -2.0 * s * c], [-s * c, s * c, c * c - s * s]];
+        let mut out = [[0.0; 3]; 3];
+        for (a, row) in out.iter_mut().enumerate() {
+            for (b, v) in row.iter_mut().enumerate() {
+                let mut acc = 0.0;
+                for k in 0..3 {
+                    for l in 0..3 {
+                        acc += ts[a][k] * self.c[k][l] * ts[b][l];
+                    }
+                }
+                *v = acc;
+            }
+        }
+        Stiffness2d { c: out }
+    }
+
+    /// Compliance `S = C⁻¹` (Voigt), 1/Pa; `None` when singular.
+    pub fn compliance(&self) -> Option<[[f64; 3]; 3]> {
+        let m = nalgebra::Matrix3::from_fn(|a, b| self.c[a][b]);
+        m.try_inverse().map(|s| {
+            let mut out = [[0.0; 3]; 3];
+            for (a, row) in out.iter_mut().enumerate() {
+                for (b, v) in row.iter_mut().enumerate() {
+                    *v = s[(a, b)];
+                }
+            }
+            out
+        })
+    }
+
+    /// Constrained (uniaxial-strain) modulus along direction φ: σ/ε for ε along φ only, Pa.
+    pub fn constrained_modulus_pa(&self, phi_rad: f64) -> f64 {
+        self.rotated(phi_rad).c[0][0]
+    }
+
+    /// Response `(ε_axial, ε_lateral)` to a unit uniaxial stress along φ, or `None` when the
+    /// medium cannot carry it (a mechanism). A medium with no shear stiffness still carries a
+    /// uniaxial stress along a direction in which shear is decoupled (the SCC lattice with
+    /// `k_s = 0` along its axes).
+    fn uniaxial_response(&self, phi_rad: f64) -> Option<(f64, f64)> {
+        let r = self.rotated(phi_rad);
+        if let Some(s) = r.compliance() {
+            return Some((s[0][0], s[1][0]));
+        }
+        let scale = r.c.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        let decoupled = r.c[0][2].abs() <= 1e-12 * scale && r.c[1][2].abs() <= 1e-12 * scale;
+        let det = r.c[0][0] * r.c[1][1] - r.c[0][1] * r.c[1][0];
+        (decoupled && det > 1e-24 * scale * scale).then(|| (r.c[1][1] / det, -r.c[1][0] / det))
+    }
+
+    /// In-plane Young's modulus along direction φ: σ/ε for uniaxial stress along φ, Pa
+    /// (0 when the medium is a mechanism under that load).
+    pub fn young_pa(&self, phi_rad: f64) -> f64 {
+        match self.uniaxial_response(phi_rad) {
+            Some((axial, _)) if axial > 0.0 => 1.0 / axial,
+            _ => 0.0,
+        }
+    }
+
+    /// In-plane Poisson's ratio for uniaxial stress along φ (lateral contraction / axial strain);
+    /// NaN when the medium is a mechanism under that load.
+    pub fn poisson(&self, phi_rad: f64) -> f64 {
+        match self.uniaxial_response(phi_rad) {
+            Some((axial, lateral)) if axial > 0.0 => -lateral / axial,
+            _ => f64::NAN,
+        }
+    }
+
+    /// Largest absolute entry difference, relative to the largest entry of `self`.
+    pub fn relative_difference(&self, other: &Stiffness2d) -> f64 {
+        let scale = self.c.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        let diff = self.c.iter().flatten().zip(other.c.iter().flatten()).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        diff / scale
+    }
+}
+
+/// Exact 2D Lamé constants of the triangular (HCP) lattice with bond length 2R, normal and shear
+/// springs and thickness `t`: $\lambda = \frac{\sqrt3}{4}\frac{k_n - k_s}{t}$,
+/// $\mu = \frac{\sqrt3}{4}\frac{k_n + k_s}{t}$ (Pa). Independent of R.
+pub fn hcp_lame_pa(kn_n_per_m: f64, ks_n_per_m: f64, thickness_m: f64) -> (f64, f64) {
+    (SQRT3 / 4.0 * (kn_n_per_m - ks_n_per_m) / thickness_m, SQRT3 / 4.0 * (kn_n_per_m + ks_n_per_m) / thickness_m)
+}
+
+/// Exact in-plane stiffness of an infinite lattice (affine: one ball per primitive cell, no ball
+/// rotation under symmetric strain). HCP: isotropic with [`hcp_lame_pa`]. SCC: cubic with
+/// `C11 = C22 = k_n/t`, `C12 = 0`, `C66 = k_s/(2t)`.
+pub fn exact_stiffness(kind: LatticeKind, kn_n_per_m: f64, ks_n_per_m: f64, thickness_m: f64) -> Stiffness2d {
+    match kind {
+        LatticeKind::Hcp => {
+            let (l, m) = hcp_lame_pa(kn_n_per_m, ks_n_per_m, thickness_m);
+            Stiffness2d::isotropic(l, m)
+        }
+        LatticeKind::Scc => {
+            let c11 = kn_n_per_m / thickness_m;
+            let c66 = ks_n_per_m / (2.0 * thickness_m);
+            Stiffness2d { c: [[c11, 0.0, 0.0], [0.0, c11, 0.0], [0.0, 0.0, c66]] }
+        }
+    }
+}
+
+/// Exact constrained modulus of the HCP lattice, $\lambda + 2\mu = \frac{\sqrt3}{4}\frac{3k_n + k_s}{t}$, Pa
+/// (numerically equal to Paper Eq. (17)).
+pub fn hcp_constrained_modulus_pa(kn_n_per_m: f64, ks_n_per_m: f64, thickness_m: f64) -> f64 {
+    SQRT3 / 4.0 * (3.0 * kn_n_per_m + ks_n_per_m) / thickness_m
+}
+
+/// Exact 2D Young's modulus of the HCP lattice, $E = \frac{2\sqrt3\,k_n(k_n + k_s)}{t(3k_n + k_s)}$, Pa.
+pub fn hcp_young_pa(kn_n_per_m: f64, ks_n_per_m: f64, thickness_m: f64) -> f64 {
+    2.0 * SQRT3 * kn_n_per_m * (kn_n_per_m + ks_n_per_m) / (thickness_m * (3.0 * kn_n_per_m + ks_n_per_m))
+}
+
+/// Exact 2D Poisson's ratio of the HCP lattice, $\nu = \frac{k_n - k_s}{3k_n + k_s}$ (≤ 1/3).
+pub fn hcp_poisson(kn_n_per_m: f64, ks_n_per_m: f64) -> f64 {
+    (kn_n_per_m - ks_n_per_m) / (3.0 * kn_n_per_m + ks_n_per_m)
+}
+
+/// Exact confined modulus of a finite SCC box (any `k_s`): each of the `columns` vertical chains
+/// is `rows − 1` ball–ball springs and two wall springs in series, and horizontal and shear springs
+/// stay unstrained, so $E_{app} = \frac{rows}{t\,((rows-1)/k_n + 2/k_w)}$, Pa (with the
+/// [`crate::lattice`] box convention `W = 2·columns·R`, `H = 2·rows·R`).
+pub fn scc_box_confined_modulus_pa(rows: u32, kn_n_per_m: f64, wall_kn_n_per_m: f64, thickness_m: f64) -> f64 {
+    rows as f64 / (thickness_m * ((rows as f64 - 1.0) / kn_n_per_m + 2.0 / wall_kn_n_per_m))
+}
+
+/// Bond forces of the infinite lattice under a homogeneous strain `[εxx, εyy, γxy]`: for each of
+/// the lattice's bond directions (HCP 0°, 60°, 120°; SCC 0°, 90°) the tension-positive normal
+/// force `k_n·2R·(n·ε·n)` and shear force `k_s·2R·(t·ε·n)` (no ball rotation — exact for both
+/// lattices under symmetric strain).
+pub fn affine_bond_forces(
+    kind: LatticeKind,
+    kn_n_per_m: f64,
+    ks_n_per_m: f64,
+    radius_m: f64,
+    strain: [f64; 3],
+) -> Vec<(f64, f64)> {
+    let angles: &[f64] = match kind {
+        LatticeKind::Hcp => &[0.0, 60.0, 120.0],
+        LatticeKind::Scc => &[0.0, 90.0],
+    };
+    let (exx, eyy, exy) = (strain[0], strain[1], strain[2] / 2.0);
+    angles
+        .iter()
+        .map(|deg| {
+            let a = deg.to_radians();
+            let (nx, ny) = (a.cos(), a.sin());
+            let (tx, ty) = (-ny, nx);
+            let en = [exx * nx + exy * ny, exy * nx + eyy * ny];
+            let d = 2.0 * radius_m;
+            (kn_n_per_m * d * (nx * en[0] + ny * en[1]), ks_n_per_m * d * (tx * en[0] + ty * en[1]))
+        })
+        .collect()
+}
+
+/// Exact stress at first bond break of the infinite lattice in confined (uniaxial-strain) tension
+/// along y: the strain at which the most loaded bond reaches `T_f` in tension or `S_f` in shear,
+/// times the constrained modulus, Pa. With `k_s = 0` this equals Paper Eq. (21) (HCP) and Eq. (19)
+/// (SCC).
+pub fn confined_first_break_stress_pa(
+    kind: LatticeKind,
+    kn_n_per_m: f64,
+    ks_n_per_m: f64,
+    radius_m: f64,
+    thickness_m: f64,
+    tensile_n: f64,
+    shear_n: f64,
+) -> f64 {
+    let bond = crate::contact::BondStrength { tensile_n, shear_n };
+    let forces = affine_bond_forces(kind, kn_n_per_m, ks_n_per_m, radius_m, [0.0, 1.0, 0.0]);
+    let factor = forces.iter().map(|&(f, s)| crate::contact::break_factor(f, s, &bond).0).fold(f64::INFINITY, f64::min);
+    let modulus = exact_stiffness(kind, kn_n_per_m, ks_n_per_m, thickness_m).c[1][1];
+    factor * modulus
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eq17_equals_constrained_modulus_and_eq12_is_its_ks0_case() {
+        for (kn, ks) in [(1e5, 0.0), (1e5, 1e5), (3.0, 7.0)] {
+            let exact = exact_stiffness(LatticeKind::Hcp, kn, ks, 1.0);
+            assert!((eq17_hcp_bonded_modulus_pa(kn, ks, 1.0) / exact.c[1][1] - 1.0).abs() < 1e-14);
+        }
+        assert!((eq12_hcp_modulus_pa(1e5, 1.0) - eq17_hcp_bonded_modulus_pa(1e5, 0.0, 1.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn young_and_poisson_from_the_tensor_match_closed_forms() {
+        for (kn, ks) in [(1e5, 0.0), (1e5, 1e5), (1.0, 0.3), (1.0, 10.0)] {
+            let c = exact_stiffness(LatticeKind::Hcp, kn, ks, 1.0);
+            for phi in [0.0, 0.3, 1.0] {
+                assert!((c.young_pa(phi) / hcp_young_pa(kn, ks, 1.0) - 1.0).abs() < 1e-12);
+                assert!((c.poisson(phi) - hcp_poisson(kn, ks)).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn scc_is_anisotropic_unless_ks_equals_kn() {
+        let c = exact_stiffness(LatticeKind::Scc, 1.0, 0.5, 1.0);
+        let e45 = c.young_pa(std::f64::consts::FRAC_PI_4);
+        // 1/E45 = (S11 + S12)/2 + S66/4 with S11 = 1, S12 = 0, S66 = 4 → E45 = 2/3
+        assert!((e45 - 2.0 / 3.0).abs() < 1e-12);
+        let iso = exact_stiffness(LatticeKind::Scc, 1.0, 1.0, 1.0);
+        assert!((iso.young_pa(0.7) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn eq21_is_exact_for_ks_zero() {
+        let s = confined_first_break_stress_pa(LatticeKind::Hcp, 1e5, 0.0, 0.01, 1.0, 0.5, 1e30);
+        assert!((s / eq21_hcp_tensile_strength_pa(0.5, 0.01, 1.0) - 1.0).abs() < 1e-12);
+        let s = confined_first_break_stress_pa(LatticeKind::Scc, 1e5, 1e5, 0.01, 1.0, 0.5, 1e30);
+        assert!((s / eq19_scc_tensile_strength_pa(0.5, 0.01, 1.0) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn table2_interface_values_follow_the_harmonic_rule() {
+        // Table 2 prints kn 7.23e8 (aggregate), 7.11e6 (mastic), 1.41e7 (interface)
+        let h = eq22_interface_harmonic(7.23e8, 7.11e6);
+        assert!((h / 1.41e7 - 1.0).abs() < 0.002, "{h}");
+        let s = eq22_interface_series(7.23e8, 7.11e6);
+        assert!((s / 1.41e7 - 0.5).abs() < 0.002, "{s}");
+    }
+}
