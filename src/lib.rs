@@ -12,12 +12,14 @@
 
 pub mod calibrate;
 pub mod contact;
+pub mod dynamics;
 pub mod error;
 pub mod lab;
 pub mod lattice;
 pub mod model;
 pub mod report;
 pub mod scene;
+pub mod specimen;
 pub mod statics;
 pub mod theory;
 

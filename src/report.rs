@@ -136,9 +136,10 @@ fn plot_err<E: std::fmt::Debug>(e: E) -> Error {
 }
 
 /// One line of a plot: label, colour, points, dashed?
-type Series<'a> = (&'a str, RGBColor, Vec<(f64, f64)>, bool);
+pub type Series<'a> = (&'a str, RGBColor, Vec<(f64, f64)>, bool);
 
-fn line_plot(path: &Path, caption: &str, xdesc: &str, ydesc: &str, series: &[Series<'_>]) -> Result<()> {
+/// Write an SVG line plot of `series` to `path` (axes fitted to the data).
+pub fn line_plot(path: &Path, caption: &str, xdesc: &str, ydesc: &str, series: &[Series<'_>]) -> Result<()> {
     let pts = series.iter().flat_map(|s| s.2.iter());
     let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for &(x, y) in pts {

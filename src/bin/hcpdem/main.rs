@@ -12,6 +12,9 @@ use hcpdem::lattice::LatticeKind;
 use hcpdem::report;
 use hcpdem::scene::Scene;
 
+mod dem;
+mod specimen;
+
 #[derive(Parser)]
 #[command(
     name = "hcpdem",
@@ -27,6 +30,8 @@ struct Cli {
 enum SolverArg {
     /// The static lattice stiffness solve (faer sparse Cholesky).
     Static,
+    /// The explicit DEM solver.
+    Dem,
 }
 
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
@@ -103,6 +108,10 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    #[command(flatten)]
+    Dem(dem::DemCommand),
+    #[command(flatten)]
+    Specimen(specimen::SpecimenCommand),
 }
 
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
@@ -145,6 +154,7 @@ fn run(cli: Cli) -> Result<()> {
             let scene = Scene::from_file(&scene)?;
             let (rep, model, sol) = match solver {
                 SolverArg::Static => lab::run_static(&scene)?,
+                SolverArg::Dem => return dem::run_scene(&scene, json, contact_forces.as_deref()),
             };
             if let Some(path) = contact_forces {
                 let mut f = std::io::BufWriter::new(
@@ -251,6 +261,8 @@ fn run(cli: Cli) -> Result<()> {
                 )?;
             }
         }
+        Command::Dem(cmd) => dem::run(cmd)?,
+        Command::Specimen(cmd) => specimen::run(cmd)?,
     }
     Ok(())
 }

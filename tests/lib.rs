@@ -1,0 +1,5 @@
+//! Integration tests: one crate, one module per area (fewer binaries to link).
+
+mod dem;
+mod specimen;
+mod statics;
