@@ -3,6 +3,7 @@
 use std::time::Instant;
 
 use faer::prelude::*;
+use faer::sparse::linalg::solvers::Llt;
 use faer::sparse::{SparseColMat, Triplet};
 use serde::Serialize;
 
@@ -100,6 +101,25 @@ pub(crate) fn push_element(trip: &mut Vec<Triplet<usize, usize, f64>>, dofs: &[u
     }
 }
 
+fn cholesky(a: &SparseColMat<usize, f64>) -> Result<Llt<usize, f64>> {
+    a.sp_cholesky(faer::Side::Lower).map_err(|e| {
+        Error::Solve(format!(
+            "sparse Cholesky failed ({e:?}): the stiffness matrix is not positive definite — a ball or a \
+             cluster of balls is not held by any contact or wall, or a rotation is unresisted"
+        ))
+    })
+}
+
+fn solve_one(llt: &Llt<usize, f64>, f: &[f64]) -> Result<Vec<f64>> {
+    let b = Col::<f64>::from_fn(f.len(), |k| f[k]);
+    let x = llt.solve(&b);
+    let v: Vec<f64> = (0..f.len()).map(|k| x[k]).collect();
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(Error::Solve("the solve produced a non-finite displacement".into()));
+    }
+    Ok(v)
+}
+
 /// Factor and solve `K x = f` for one or more right-hand sides.
 pub(crate) fn factor_and_solve(
     n: usize,
@@ -111,38 +131,40 @@ pub(crate) fn factor_and_solve(
         .map_err(|e| Error::Solve(format!("assembly: {e:?}")))?;
     let assembly_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let llt = a.sp_cholesky(faer::Side::Lower).map_err(|e| {
-        Error::Solve(format!(
-            "sparse Cholesky failed ({e:?}): the stiffness matrix is not positive definite — a ball or a \
-             cluster of balls is not held by any contact or wall, or a rotation is unresisted"
-        ))
-    })?;
+    let llt = cholesky(&a)?;
     let factor_s = t1.elapsed().as_secs_f64();
     let t2 = Instant::now();
-    let mut out = Vec::with_capacity(rhs.len());
-    for f in rhs {
-        let b = Col::<f64>::from_fn(n, |k| f[k]);
-        let x = llt.solve(&b);
-        let v: Vec<f64> = (0..n).map(|k| x[k]).collect();
-        if v.iter().any(|x| !x.is_finite()) {
-            return Err(Error::Solve("the solve produced a non-finite displacement".into()));
-        }
-        out.push(v);
-    }
+    let out = rhs.iter().map(|f| solve_one(&llt, f)).collect::<Result<Vec<_>>>()?;
     Ok((out, assembly_s, factor_s, t2.elapsed().as_secs_f64()))
 }
 
-/// Solve the model with each wall displaced rigidly by `wall_displacement_m[w]` (m).
-///
-/// `pinned_rotations` lists balls whose rotation is held at zero: needed only to remove a
-/// zero-energy mechanism, such as the counter-rotating ("gear") mode of the square lattice with
-/// `k_s > 0`, which carries no force — pinning one ball's rotation leaves every force unchanged.
-pub fn solve(
+/// The assembled linear system of a model: the lower triangle of the stiffness matrix `K`, the
+/// load vector `f` of the prescribed wall displacements and the DOF numbering.
+pub struct Assembly {
+    /// Lower triangle of `K` (faer sparse, column-major).
+    pub matrix: SparseColMat<usize, f64>,
+    /// Right-hand side `f`, N.
+    pub rhs: Vec<f64>,
+    /// For ball `b` and local DOF `k` (0 = x, 1 = y, 2 = `R·ω`), the unknown's index at
+    /// `b·per_ball + k`, or `usize::MAX` when pinned.
+    pub dof_index: Vec<usize>,
+    /// 2 or 3.
+    pub per_ball: usize,
+    /// Whether rotation DOFs were modelled.
+    pub rotation_modelled: bool,
+    /// Triplets pushed (lower triangle, before summing duplicates).
+    pub triplets: usize,
+    frames: Vec<([f64; 2], [f64; 2])>,
+}
+
+/// Assemble `K` and `f` for `model` with each wall displaced rigidly by `wall_displacement_m[w]` (m).
+/// See [`solve`] for `rotation` and `pinned_rotations`.
+pub fn assemble(
     model: &Model,
     wall_displacement_m: &[[f64; 2]],
     rotation: RotationDofs,
     pinned_rotations: &[u32],
-) -> Result<StaticSolution> {
+) -> Result<Assembly> {
     if wall_displacement_m.len() != model.walls.len() {
         return Err(Error::Invalid(format!(
             "{} wall displacements given for {} walls",
@@ -150,7 +172,6 @@ pub fn solve(
             model.walls.len()
         )));
     }
-    let t0 = Instant::now();
     let nb = model.balls.len();
     let rotation_modelled = rotation == RotationDofs::Always || model.needs_rotation();
     let per_ball = if rotation_modelled { 3 } else { 2 };
@@ -191,11 +212,42 @@ pub fn solve(
         rhs[b] += kw * dm * m[0];
         rhs[b + 1] += kw * dm * m[1];
     }
-    let nnz = trip.len();
-    let build_s = t0.elapsed().as_secs_f64();
-    let (sol, assembly_s, factor_s, solve_s) = factor_and_solve(n, &trip, std::slice::from_ref(&rhs))?;
+    let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip)
+        .map_err(|e| Error::Solve(format!("assembly: {e:?}")))?;
+    Ok(Assembly { matrix, rhs, dof_index, per_ball, rotation_modelled, triplets: trip.len(), frames })
+}
+
+/// Sparse Cholesky factorisation of an assembled system.
+pub fn factor(assembly: &Assembly) -> Result<Llt<usize, f64>> {
+    cholesky(&assembly.matrix)
+}
+
+/// Solve the model with each wall displaced rigidly by `wall_displacement_m[w]` (m).
+///
+/// `pinned_rotations` lists balls whose rotation is held at zero: needed only to remove a
+/// zero-energy mechanism, such as the counter-rotating ("gear") mode of the square lattice with
+/// `k_s > 0`, which carries no force — pinning one ball's rotation leaves every force unchanged.
+pub fn solve(
+    model: &Model,
+    wall_displacement_m: &[[f64; 2]],
+    rotation: RotationDofs,
+    pinned_rotations: &[u32],
+) -> Result<StaticSolution> {
+    let t0 = Instant::now();
+    let asm = assemble(model, wall_displacement_m, rotation, pinned_rotations)?;
+    let assembly_s = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let llt = factor(&asm)?;
+    let factor_s = t1.elapsed().as_secs_f64();
+    let t2 = Instant::now();
+    let q = solve_one(&llt, &asm.rhs)?;
+    let solve_s = t2.elapsed().as_secs_f64();
+    let (nb, per_ball, dof_index, frames) = (model.balls.len(), asm.per_ball, &asm.dof_index, &asm.frames);
+    let rotation_modelled = asm.rotation_modelled;
+    let n = asm.rhs.len();
+    let nnz = asm.triplets;
+    let identity = |k: usize| dof_index[k];
     let t3 = Instant::now();
-    let q = &sol[0];
     let dof = |ball: usize, k: usize| {
         if k < per_ball {
             let d = dof_index[ball * per_ball + k];
@@ -208,7 +260,7 @@ pub fn solve(
     let mut net = vec![0.0; n];
     let mut contact_fn_n = Vec::with_capacity(model.contacts.len());
     let mut contact_fs_n = Vec::with_capacity(model.contacts.len());
-    for (c, &(nrm, tan)) in model.contacts.iter().zip(&frames) {
+    for (c, &(nrm, tan)) in model.contacts.iter().zip(frames) {
         let law = &model.laws[c.law as usize];
         let (i, j) = (c.i as usize, c.j as usize);
         let local = [dof(i, 0), dof(i, 1), dof(j, 0), dof(j, 1), dof(i, 2), dof(j, 2)];
@@ -259,7 +311,7 @@ pub fn solve(
         dofs: n,
         matrix_nonzeros: nnz,
         relative_residual,
-        assembly_s: build_s + assembly_s,
+        assembly_s,
         factor_s,
         solve_s: solve_s + t3.elapsed().as_secs_f64(),
     })
