@@ -1,22 +1,222 @@
-//! CLI of the virtual specimens: `specimen`, `search-bench` (issue 3).
+//! CLI of the virtual specimens: `specimen`, `search-bench`, `templates` (issue 3).
 
-use anyhow::{Result, bail};
-use clap::Subcommand;
+use std::io::IsTerminal as _;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use hcpdem::calibrate::InterfaceRule;
+use hcpdem::specimen::{self, DatabaseSpec, Mix, PebbleSpec, SpecimenParams, TemplateDb};
+
+/// Interface stiffness rule.
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+pub enum RuleArg {
+    /// Harmonic mean 2k₁k₂/(k₁+k₂): reproduces Table 2's printed interface values.
+    Table2,
+    /// Paper Eq. (22) as printed: springs in series k₁k₂/(k₁+k₂).
+    Eq22,
+}
 
 /// Specimen subcommands.
 #[derive(Subcommand)]
 pub enum SpecimenCommand {
-    /// Build a virtual asphalt specimen.
+    /// Build a virtual asphalt specimen (Section 3): JSON, summary and SVG.
     Specimen {
         /// Mix number of Table 1 (1, 2, 3).
         #[arg(long, default_value_t = 1)]
         mix: u32,
+        /// A user mix file (TOML or JSON: name, sieves_mm, passing_pct, asphalt_pct) instead of --mix.
+        #[arg(long)]
+        mix_file: Option<PathBuf>,
+        /// RNG seed.
+        #[arg(long, default_value_t = 7)]
+        seed: u64,
+        /// Output directory for specimen.json, summary.txt, summary.json and specimen.svg.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print the summary as JSON instead of text (and no progress bar).
+        #[arg(long)]
+        json: bool,
+        /// Pebbles per clump (fidelity knob: more pebbles, smaller area error).
+        #[arg(long, default_value_t = 40)]
+        pebbles: u32,
+        /// Mastic cut-off sieve, mm.
+        #[arg(long, default_value_t = 2.36)]
+        cutoff_mm: f64,
+        /// Air voids, % of the specimen volume.
+        #[arg(long, default_value_t = 4.0)]
+        air_voids_pct: f64,
+        /// Rubber, % by mass of the mix.
+        #[arg(long, default_value_t = 1.0)]
+        rubber_pct: f64,
+        /// HCP ball radius, m (default: Table 2's R = 4.76e-4 m).
+        #[arg(long)]
+        ball_radius_m: Option<f64>,
+        /// Interface stiffness rule.
+        #[arg(long, value_enum, default_value = "table2")]
+        interface_rule: RuleArg,
     },
+    /// The three grouping searches at the paper's scale (88,489 balls, 142,266 pebbles).
+    SearchBench {
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        /// Mix of the clump skeleton.
+        #[arg(long, default_value_t = 1)]
+        mix: u32,
+        /// Seed of the clump skeleton.
+        #[arg(long, default_value_t = 7)]
+        seed: u64,
+        /// Balls of the naive method's subsample (its time is extrapolated; the second
+        /// linearity point uses twice as many).
+        #[arg(long, default_value_t = 400)]
+        naive_balls: usize,
+    },
+    /// The aggregate template database: shape measures and pebble area errors.
+    Templates {
+        /// Regenerate the database from its generator and write it here
+        /// (the shipped one: data/aggregate_templates.json).
+        #[arg(long)]
+        write: Option<PathBuf>,
+        /// Pebble counts to report the area error for.
+        #[arg(long, value_delimiter = ',', default_value = "10,20,40,80,160")]
+        pebbles: Vec<u32>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn progress(n: u64, hidden: bool) -> ProgressBar {
+    let hidden = hidden || !std::io::stderr().is_terminal() || !std::io::stdout().is_terminal();
+    let pb = ProgressBar::with_draw_target(
+        Some(n),
+        if hidden { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() },
+    );
+    pb.set_style(
+        ProgressStyle::with_template("expansion {bar:30} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    pb
 }
 
 /// Dispatch a specimen subcommand.
 pub fn run(cmd: SpecimenCommand) -> Result<()> {
     match cmd {
-        SpecimenCommand::Specimen { .. } => bail!("specimen is not implemented yet (issue 3)"),
+        SpecimenCommand::Specimen {
+            mix,
+            mix_file,
+            seed,
+            out,
+            json,
+            pebbles,
+            cutoff_mm,
+            air_voids_pct,
+            rubber_pct,
+            ball_radius_m,
+            interface_rule,
+        } => {
+            let mix = match mix_file {
+                Some(p) => Mix::from_file(&p)?,
+                None => specimen::table1(mix)?,
+            };
+            let mut params = SpecimenParams::with_mix(mix, seed);
+            params.pebbles = PebbleSpec { max_pebbles: pebbles, ..PebbleSpec::default() };
+            params.cutoff_mm = cutoff_mm;
+            params.volumetrics.air_voids_pct = air_voids_pct;
+            params.volumetrics.rubber_pct = rubber_pct;
+            if let Some(r) = ball_radius_m {
+                params.ball_radius_m = r;
+            }
+            params.interface_rule = match interface_rule {
+                RuleArg::Table2 => InterfaceRule::Table2Harmonic,
+                RuleArg::Eq22 => InterfaceRule::Eq22Series,
+            };
+            let pb = progress(params.expansion.steps as u64, json);
+            let s = specimen::build(&params, |rec| {
+                pb.set_message(format!("scale {:.4}, {} DEM steps", rec.scale, rec.relaxation.steps));
+                pb.inc(1);
+            })?;
+            pb.finish_and_clear();
+            let doc = specimen::specimen_json(&s);
+            if json {
+                println!("{}", serde_json::to_string_pretty(&doc.summary)?);
+            } else {
+                print!("{}", specimen::summary_text(&doc));
+            }
+            if let Some(dir) = out {
+                std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+                std::fs::write(dir.join("specimen.json"), serde_json::to_string(&doc)?)?;
+                std::fs::write(dir.join("summary.json"), serde_json::to_string_pretty(&doc.summary)?)?;
+                std::fs::write(dir.join("summary.txt"), specimen::summary_text(&doc))?;
+                std::fs::write(dir.join("specimen.svg"), specimen::svg_picture(&s))?;
+                if !json {
+                    println!("\nwrote specimen.json, summary.json, summary.txt, specimen.svg in {}", dir.display());
+                }
+            }
+        }
+        SpecimenCommand::SearchBench { json, mix, seed, naive_balls } => {
+            let b = specimen::search_bench(mix, seed, naive_balls)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&b)?);
+            } else {
+                println!(
+                    "{} seed {}: {} clumps, ball radius {:.4e} m (paper's 88,489 balls), paper's narrowed estimate {} steps",
+                    b.mix, b.seed, b.clumps, b.ball_radius_m, b.paper_narrowed_steps
+                );
+                print!("{}", specimen::search_table(&b.reports));
+                for (n, s) in &b.naive_linearity {
+                    println!("  naive subsample {n:>6} balls: {s:.4} s = {:.3e} s/ball", s / *n as f64);
+                }
+            }
+        }
+        SpecimenCommand::Templates { write, pebbles, json } => {
+            let db = match &write {
+                Some(path) => {
+                    let db = specimen::generate_database(&DatabaseSpec::default())?;
+                    std::fs::write(path, serde_json::to_string_pretty(&db)? + "\n")
+                        .with_context(|| format!("writing {}", path.display()))?;
+                    db
+                }
+                None => TemplateDb::shipped()?,
+            };
+            let mut rows = Vec::new();
+            for t in &db.templates {
+                let mut errs = Vec::new();
+                for &k in &pebbles {
+                    let d = specimen::decompose(&t.outline, &PebbleSpec { max_pebbles: k, ..PebbleSpec::default() })?;
+                    errs.push((k, d.area_error()));
+                }
+                rows.push((t.id, t.spec, t.measures, errs));
+            }
+            if json {
+                println!("{}", serde_json::to_string_pretty(&rows)?);
+            } else {
+                print!(
+                    "{:>3} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6}",
+                    "id", "D2", "D3", "D8", "elong", "circ", "convex", "round", "regul"
+                );
+                for k in &pebbles {
+                    print!(" {:>7}", format!("err@{k}"));
+                }
+                println!();
+                for (id, s, m, errs) in &rows {
+                    print!(
+                        "{id:>3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.2}",
+                        s.d2, s.d3, s.d8, m.elongation, m.circularity, m.convexity, m.roundness, m.regularity
+                    );
+                    for (_, e) in errs {
+                        print!(" {:>6.2}%", 100.0 * e);
+                    }
+                    println!();
+                }
+                if let Some(p) = write {
+                    println!("wrote {}", p.display());
+                }
+            }
+        }
     }
+    Ok(())
 }
