@@ -11,9 +11,11 @@
 //! - **Contacts.** Pebble–pebble between different clumps: linear normal spring
 //!   `F = k_n·δ` (δ the overlap), frictionless (friction is not modelled: the expansion only has to
 //!   remove overlaps). Pebble–container: a rigid circular wall, `F = k_wall·δ` inward.
-//! - **Broad phase.** A uniform cell grid; each pebble is entered in every cell its bounding box
-//!   touches, and a pair is tested only in the one cell holding the lower-left corner of the
-//!   intersection of their boxes (so once). No pair loop over all pebbles.
+//! - **Broad phase.** A uniform cell grid over the clumps' bounding circles; each is entered in
+//!   every cell its bounding box touches, and a pair is tested only in the one cell holding the
+//!   lower-left corner of the intersection of their boxes (so once). For two clumps whose bounding
+//!   circles overlap, only the pebbles of each that reach into the other's circle are paired. No
+//!   pair loop over all clumps or pebbles.
 //! - **Integration.** Kick–drift–kick leapfrog (velocity Verlet) with local (Cundall) damping per
 //!   degree of freedom `F_d = −α·|F|·sign(v)`; time step `dt = safety·min √(m_eff/k_n)`, with
 //!   `m_eff = min(m, J/r_b²)` (`r_b` the clump's bounding radius). Fixed loop orders: same input →
@@ -53,7 +55,7 @@ impl Default for ClumpDemParams {
             kn_n_per_m: 7.23e8,
             wall_kn_n_per_m: 7.23e8,
             damping: 0.7,
-            dt_safety: 0.05,
+            dt_safety: 0.15,
             container_centre_m: [0.05, 0.05],
             container_radius_m: 0.05,
         }
@@ -137,6 +139,12 @@ impl RigidClump {
         p.density_kg_per_m3 * p.thickness_m * self.unit_polar_moment * (self.breadth_m * scale).powi(4)
     }
 
+    /// Equivalent radius `√(A/π)` of the outline at `scale`, m: the size the overlap ratio is
+    /// measured against.
+    pub fn equivalent_radius_m(&self, scale: f64) -> f64 {
+        (self.unit_area / std::f64::consts::PI).sqrt() * self.breadth_m * scale
+    }
+
     /// World position and radius of pebble `k` at `scale`.
     #[inline]
     pub fn world_pebble(&self, k: usize, scale: f64) -> Pebble {
@@ -154,7 +162,8 @@ pub struct ContactStats {
     pub contacts: u32,
     /// Pebble–wall contacts.
     pub wall_contacts: u32,
-    /// Largest exact overlap ratio `δ / min(r_a, r_b)` (wall: `δ / r`).
+    /// Largest exact overlap ratio `δ / min(R_a, R_b)` over the pebble contacts, with `R` the
+    /// equivalent radius `√(A/π)` of the clump's outline (wall: the clump's own `R`).
     pub max_overlap_ratio: f64,
     /// Largest contact force, N (the paper's "leading contact force").
     pub max_force_n: f64,
@@ -269,6 +278,12 @@ pub struct ClumpDem {
     owner: Vec<u32>,
     grid: CellGrid,
     forces_valid: bool,
+    /// Equivalent radius `√(A/π)` of each clump at the current scale, m.
+    req: Vec<f64>,
+    bounds: Vec<Pebble>,
+    first: Vec<u32>,
+    near_a: Vec<u32>,
+    near_b: Vec<u32>,
 }
 
 impl ClumpDem {
@@ -290,6 +305,11 @@ impl ClumpDem {
             owner: Vec::new(),
             grid: CellGrid::default(),
             forces_valid: false,
+            req: Vec::new(),
+            bounds: Vec::new(),
+            first: Vec::new(),
+            near_a: Vec::new(),
+            near_b: Vec::new(),
         };
         s.set_scale(scale);
         Ok(s)
@@ -299,6 +319,7 @@ impl ClumpDem {
     pub fn set_scale(&mut self, scale: f64) {
         self.scale = scale;
         let p = self.params;
+        self.req = self.clumps.iter().map(|c| c.equivalent_radius_m(scale)).collect();
         let mut dt = f64::INFINITY;
         for c in &self.clumps {
             let m = c.mass_kg(&p, scale);
@@ -307,9 +328,8 @@ impl ClumpDem {
             dt = dt.min((m_eff / p.kn_n_per_m.max(p.wall_kn_n_per_m)).sqrt());
         }
         self.dt_s = if dt.is_finite() { p.dt_safety * dt } else { 1.0 };
-        // grid cell ≈ twice the median pebble radius, at most 512 cells a side
-        let mut radii: Vec<f64> =
-            self.clumps.iter().flat_map(|c| c.pebbles.iter().map(move |q| q.r * c.breadth_m * scale)).collect();
+        // grid cell ≈ twice the median clump bounding radius, at most 512 cells a side
+        let mut radii: Vec<f64> = self.clumps.iter().map(|c| c.unit_bounding_radius * c.breadth_m * scale).collect();
         radii.sort_by(f64::total_cmp);
         let side = 2.0 * p.container_radius_m * 1.02;
         let median = radii.get(radii.len() / 2).copied().unwrap_or(side);
@@ -339,7 +359,18 @@ impl ClumpDem {
         let (peb, own) = self.world_pebbles();
         self.pebbles = peb;
         self.owner = own;
-        self.grid.build(&self.pebbles);
+        // broad phase on the clumps' bounding circles
+        self.bounds.clear();
+        self.first.clear();
+        let mut offset = 0u32;
+        for c in &self.clumps {
+            self.first.push(offset);
+            offset += c.pebbles.len() as u32;
+            let r = c.unit_bounding_radius * c.breadth_m * self.scale;
+            self.bounds.push(Pebble { x: c.pos_m[0], y: c.pos_m[1], r });
+        }
+        self.first.push(offset);
+        self.grid.build(&self.bounds);
         self.force.clear();
         self.force.resize(self.clumps.len(), [0.0; 3]);
         for (f, e) in self.force.iter_mut().zip(external) {
@@ -347,37 +378,49 @@ impl ClumpDem {
         }
         let p = self.params;
         let mut st = ContactStats::default();
-        let (pebbles, owner, clumps, force) = (&self.pebbles, &self.owner, &self.clumps, &mut self.force);
+        let (pebbles, clumps, force, req, bounds, first) =
+            (&self.pebbles, &self.clumps, &mut self.force, &self.req, &self.bounds, &self.first);
+        let (near_a, near_b) = (&mut self.near_a, &mut self.near_b);
         let mut pair_tests = 0u64;
-        self.grid.for_each_pair(|a, b| {
-            let (ca, cb) = (owner[a as usize] as usize, owner[b as usize] as usize);
-            if ca == cb {
+        let touches = |q: &Pebble, c: &Pebble| (q.x - c.x).powi(2) + (q.y - c.y).powi(2) < (q.r + c.r).powi(2);
+        self.grid.for_each_pair(|ca, cb| {
+            let (ca, cb) = (ca as usize, cb as usize);
+            if !touches(&bounds[ca], &bounds[cb]) {
                 return;
             }
-            pair_tests += 1;
-            let (pa, pb) = (pebbles[a as usize], pebbles[b as usize]);
-            let (dx, dy) = (pb.x - pa.x, pb.y - pa.y);
-            let d2 = dx * dx + dy * dy;
-            let rs = pa.r + pb.r;
-            if d2 >= rs * rs {
-                return;
+            // narrow phase: only the pebbles of each clump that reach into the other's bound
+            near_a.clear();
+            near_a.extend((first[ca]..first[ca + 1]).filter(|&k| touches(&pebbles[k as usize], &bounds[cb])));
+            near_b.clear();
+            near_b.extend((first[cb]..first[cb + 1]).filter(|&k| touches(&pebbles[k as usize], &bounds[ca])));
+            for &a in near_a.iter() {
+                for &b in near_b.iter() {
+                    pair_tests += 1;
+                    let (pa, pb) = (pebbles[a as usize], pebbles[b as usize]);
+                    let (dx, dy) = (pb.x - pa.x, pb.y - pa.y);
+                    let d2 = dx * dx + dy * dy;
+                    let rs = pa.r + pb.r;
+                    if d2 >= rs * rs {
+                        continue;
+                    }
+                    let d = d2.sqrt();
+                    let overlap = rs - d;
+                    let (nx, ny) = if d > 0.0 { (dx / d, dy / d) } else { (1.0, 0.0) };
+                    let fmag = p.kn_n_per_m * overlap;
+                    // on a: −F·n; on b: +F·n; torques about each centroid
+                    let (fx, fy) = (-fmag * nx, -fmag * ny);
+                    let (ra, rb) = (clumps[ca].pos_m, clumps[cb].pos_m);
+                    force[ca][0] += fx;
+                    force[ca][1] += fy;
+                    force[ca][2] += (pa.x - ra[0]) * fy - (pa.y - ra[1]) * fx;
+                    force[cb][0] -= fx;
+                    force[cb][1] -= fy;
+                    force[cb][2] -= (pb.x - rb[0]) * fy - (pb.y - rb[1]) * fx;
+                    st.contacts += 1;
+                    st.max_overlap_ratio = st.max_overlap_ratio.max(overlap / req[ca].min(req[cb]));
+                    st.max_force_n = st.max_force_n.max(fmag);
+                }
             }
-            let d = d2.sqrt();
-            let overlap = rs - d;
-            let (nx, ny) = if d > 0.0 { (dx / d, dy / d) } else { (1.0, 0.0) };
-            let fmag = p.kn_n_per_m * overlap;
-            // on a: −F·n; on b: +F·n; torques about each centroid
-            let (fx, fy) = (-fmag * nx, -fmag * ny);
-            let (ra, rb) = (clumps[ca].pos_m, clumps[cb].pos_m);
-            force[ca][0] += fx;
-            force[ca][1] += fy;
-            force[ca][2] += (pa.x - ra[0]) * fy - (pa.y - ra[1]) * fx;
-            force[cb][0] -= fx;
-            force[cb][1] -= fy;
-            force[cb][2] -= (pb.x - rb[0]) * fy - (pb.y - rb[1]) * fx;
-            st.contacts += 1;
-            st.max_overlap_ratio = st.max_overlap_ratio.max(overlap / pa.r.min(pb.r));
-            st.max_force_n = st.max_force_n.max(fmag);
         });
         st.pair_tests = pair_tests;
         let (cx, cy, rc) = (p.container_centre_m[0], p.container_centre_m[1], p.container_radius_m);
@@ -394,7 +437,7 @@ impl ClumpDem {
                 self.force[c][1] += fy;
                 self.force[c][2] += (q.x - r0[0]) * fy - (q.y - r0[1]) * fx;
                 st.wall_contacts += 1;
-                st.max_overlap_ratio = st.max_overlap_ratio.max(overlap / q.r);
+                st.max_overlap_ratio = st.max_overlap_ratio.max(overlap / self.req[c]);
                 st.max_force_n = st.max_force_n.max(fmag);
             }
         }
@@ -434,12 +477,10 @@ impl ClumpDem {
         st
     }
 
-    /// Median pebble radius at the current scale, m (the reference size of the paper's overlap
-    /// estimate).
-    pub fn median_pebble_radius_m(&self) -> f64 {
-        let mut r: Vec<f64> = self.clumps.iter().flat_map(|c| c.pebbles.iter().map(|q| q.r * c.breadth_m)).collect();
-        r.sort_by(f64::total_cmp);
-        r.get(r.len() / 2).copied().unwrap_or(0.0) * self.scale
+    /// Smallest clump equivalent radius at the current scale, m: the one reference size the
+    /// paper's single-number overlap estimate can use (it does not know which clumps touch).
+    pub fn smallest_equivalent_radius_m(&self) -> f64 {
+        self.req.iter().copied().fold(f64::INFINITY, f64::min)
     }
 
     /// Run until the exact maximum overlap ratio is below `target` (checked after every step).
@@ -460,7 +501,7 @@ impl ClumpDem {
             }
             st = self.step(&[]);
             let bad = self.clumps.iter().any(|c| !(c.pos_m[0].is_finite() && c.angle_rad.is_finite()));
-            if bad || st.max_overlap_ratio > 5.0 {
+            if bad || st.max_overlap_ratio > 0.5 {
                 return Err(Error::Unstable {
                     step: self.steps,
                     quantity: format!("max overlap ratio {:.3e}", st.max_overlap_ratio),
@@ -468,7 +509,7 @@ impl ClumpDem {
                 });
             }
         }
-        let r_ref = self.median_pebble_radius_m();
+        let r_ref = self.smallest_equivalent_radius_m();
         Ok(Relaxation {
             steps: self.steps - start,
             initial_max_overlap_ratio: first.max_overlap_ratio,
@@ -499,9 +540,10 @@ pub struct Relaxation {
     pub steps: u64,
     /// Exact maximum overlap ratio before relaxing.
     pub initial_max_overlap_ratio: f64,
-    /// Exact maximum overlap ratio at the end (`max δ/min(r_a, r_b)` over every contact).
+    /// Exact maximum overlap ratio at the end (see [`ContactStats::max_overlap_ratio`]).
     pub max_overlap_ratio: f64,
-    /// The paper's cheap estimate at the end: leading contact force / `k_n` / median pebble radius.
+    /// The paper's cheap estimate at the end: leading contact force / `k_n` / smallest clump
+    /// equivalent radius.
     pub estimated_max_overlap_ratio: f64,
     /// Contacts at the end.
     pub contacts: u32,

@@ -374,19 +374,24 @@ pub struct SearchBench {
     pub paper_narrowed_steps: u64,
 }
 
-/// The grouping searches at the paper's scale: the clump skeleton of `mix`/`seed` (built at the
-/// default fidelity), each clump then re-decomposed so that the specimen holds exactly
-/// [`PAPER_PEBBLES`] pebbles, and the ball radius giving the ball count closest to
-/// [`PAPER_BALLS`]. The naive method runs on subsamples of `naive_balls` and `2·naive_balls`
+/// The grouping searches at the paper's scale: the ball radius giving the ball count closest to
+/// [`PAPER_BALLS`] (≈ 0.16 mm), the clump skeleton of `mix`/`seed` with the mastic cut-off at
+/// 1.18 mm (built at the default fidelity), each clump then re-decomposed so that the specimen
+/// holds exactly [`PAPER_PEBBLES`] pebbles. The naive method runs on subsamples of `naive_balls` and `2·naive_balls`
 /// balls and is extrapolated.
 pub fn search_bench(mix: u32, seed: u64, naive_balls: usize) -> Result<SearchBench> {
-    let params = SpecimenParams::table1(mix, seed)?;
+    let mut params = SpecimenParams::table1(mix, seed)?;
+    let (r, _) = radius_for_ball_count(params.diameter_m, PAPER_BALLS)?;
+    params.ball_radius_m = r;
+    // at R ≈ 0.16 mm a 1.18 mm particle spans ~3.7 ball diameters: the finer cut-off the paper's
+    // ball count allows (and it gives the clump count that makes 142,266 pebbles ≈ 250 per clump)
+    params.cutoff_mm = 1.18;
     let db = TemplateDb::shipped()?;
     let dec = decompose_all(&db, &params.pebbles)?;
     let (_, mut clumps, _) = build_skeleton(&params, &db, &dec, |_| {})?;
     let per = PAPER_PEBBLES / clumps.len();
     let extra = PAPER_PEBBLES % clumps.len();
-    let fine_spec = PebbleSpec { max_pebbles: per as u32 + 1, target_coverage: 1.0, grid_per_breadth: 160 };
+    let fine_spec = PebbleSpec { max_pebbles: per as u32 + 1, target_coverage: 1.0, grid_per_breadth: 32 };
     let fine = decompose_all(&db, &fine_spec)?;
     for (k, c) in clumps.iter_mut().enumerate() {
         let want = per + usize::from(k < extra);
@@ -401,7 +406,6 @@ pub fn search_bench(mix: u32, seed: u64, naive_balls: usize) -> Result<SearchBen
         }
         c.pebbles = d.pebbles[..want].to_vec();
     }
-    let (r, _) = radius_for_ball_count(params.diameter_m, PAPER_BALLS)?;
     let c = 0.5 * params.diameter_m;
     let lat = DiscLattice::new(LatticeKind::Hcp, r, [c, c], c)?;
     let (pebbles, owner) = world_pebbles(&clumps);

@@ -100,10 +100,11 @@ impl Grid {
     fn site_y(&self, j: i64) -> f64 {
         self.origin[1] + (self.r + j as f64 * 3f64.sqrt() * self.r)
     }
-    /// Rows whose centre line may be within `reach` of `y` (widened by one row for rounding).
+    /// Rows whose centre line lies within `reach` of `y`, widened by 1e-9 of a row for rounding
+    /// (the row positions' own rounding is ~1e-13 of a row at specimen scale).
     fn rows_near(&self, y: f64, reach: f64) -> (i64, i64) {
-        let lo = ((y - reach - self.origin[1] - self.r) / self.row_pitch).floor() as i64 - 1;
-        let hi = ((y + reach - self.origin[1] - self.r) / self.row_pitch).ceil() as i64 + 1;
+        let lo = ((y - reach - self.origin[1] - self.r) / self.row_pitch - 1e-9).ceil() as i64;
+        let hi = ((y + reach - self.origin[1] - self.r) / self.row_pitch + 1e-9).floor() as i64;
         (lo.max(0), hi.min(self.rows - 1))
     }
 }

@@ -352,7 +352,9 @@ impl Decomposition {
 /// each with its largest inscribed circle (radius = distance to the boundary); coverage is counted
 /// on a 3× finer grid. The greedy step adds the candidate covering the most uncovered samples (lazy
 /// evaluation: coverage gains only shrink, so a popped candidate whose stored gain is still exact
-/// is a true maximum; ties go to the lower candidate index). Deterministic.
+/// is a true maximum; ties go to the lower candidate index). Once every sample is covered and
+/// `target_coverage` is 1, any further pebbles asked for are the remaining candidates nearest the
+/// boundary (smallest first). Deterministic.
 pub fn decompose(outline: &[Point], spec: &PebbleSpec) -> Result<Decomposition> {
     spec.check()?;
     // coverage samples on a grid 3× finer than the candidate centres, so that a candidate's own
@@ -383,6 +385,7 @@ pub fn decompose(outline: &[Point], spec: &PebbleSpec) -> Result<Decomposition> 
         return Err(Error::Invalid("outline contains no sample point: raise pebbles.grid_per_breadth".into()));
     }
     let mut covered = vec![false; nx * ny];
+    let mut chosen = vec![false; nx * ny];
     // visit the fine samples inside candidate k's circle
     let for_disc = |k: usize, f: &mut dyn FnMut(usize)| {
         let (a0, b0) = (k % nx, k / nx);
@@ -441,6 +444,19 @@ pub fn decompose(outline: &[Point], spec: &PebbleSpec) -> Result<Decomposition> 
         let c = pos(k % nx, k / nx);
         pebbles.push(Pebble { x: c[0], y: c[1], r: radius[k] });
         coverage.push(n_covered as f64 / samples as f64);
+        chosen[k] = true;
+    }
+    if pebbles.len() < spec.max_pebbles as usize && spec.target_coverage >= 1.0 {
+        // every sample is covered: what the union still misses lies between the circles and the
+        // outline, so further pebbles are the remaining candidates nearest the boundary, i.e.
+        // smallest first (ties by index); they refine the union below the sampling resolution
+        let mut rest: Vec<usize> = candidates.iter().copied().filter(|&k| !chosen[k]).collect();
+        rest.sort_by(|&a, &b| radius[a].total_cmp(&radius[b]).then(a.cmp(&b)));
+        for k in rest.into_iter().take(spec.max_pebbles as usize - pebbles.len()) {
+            let c = pos(k % nx, k / nx);
+            pebbles.push(Pebble { x: c[0], y: c[1], r: radius[k] });
+            coverage.push(n_covered as f64 / samples as f64);
+        }
     }
     Ok(Decomposition { pebbles, coverage, samples: samples as u32 })
 }
