@@ -488,7 +488,23 @@ impl ClumpDem {
         let start = self.steps;
         let mut st = self.compute_forces(&[]);
         let first = st;
+        let (mut best, mut best_step) = (st.max_overlap_ratio, self.steps);
         while st.max_overlap_ratio >= target {
+            if st.max_overlap_ratio < 0.99 * best {
+                (best, best_step) = (st.max_overlap_ratio, self.steps);
+            }
+            if self.steps - best_step >= STALL_STEPS {
+                return Err(Error::Unstable {
+                    step: self.steps,
+                    quantity: format!(
+                        "max overlap ratio stuck at {:.3e} (no 1% improvement in {STALL_STEPS} steps)",
+                        st.max_overlap_ratio
+                    ),
+                    cause: "the clumps are jammed: the coarse aggregate is too dense for the container — lower the \
+                            coarse fractions or raise the cut-off sieve"
+                        .into(),
+                });
+            }
             if self.steps - start >= max_steps {
                 return Err(Error::Unstable {
                     step: self.steps,
@@ -533,6 +549,9 @@ fn sign(v: f64) -> f64 {
     }
 }
 
+/// A relaxation whose maximum overlap ratio has not improved by 1% in this many steps is jammed.
+pub const STALL_STEPS: u64 = 20_000;
+
 /// The result of one relaxation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Relaxation {
@@ -575,7 +594,7 @@ pub struct ExpansionParams {
 
 impl Default for ExpansionParams {
     fn default() -> Self {
-        ExpansionParams { initial_scale: 0.7, steps: 10, target_overlap_ratio: 1e-3, max_steps: 2_000_000 }
+        ExpansionParams { initial_scale: 0.7, steps: 10, target_overlap_ratio: 1e-3, max_steps: 1_000_000 }
     }
 }
 

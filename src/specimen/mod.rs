@@ -1,6 +1,6 @@
 //! Virtual asphalt specimens (the paper's Section 3): aggregate templates, gradation to clumps,
 //! non-overlapping placement, grain-size expansion with a rigid-clump DEM, HCP fill, grouping
-//! searches, phases and contact laws, and the [`Model`](crate::model::Model) for the experiments.
+//! searches, phases and contact laws, and the [`Model`] for the experiments.
 //!
 //! [`build`] runs the whole pipeline from [`SpecimenParams`]; same parameters → same bits.
 //! [`search_bench`] runs the three grouping searches at the paper's scale.
@@ -180,7 +180,16 @@ pub fn stream(seed: u64, k: u64) -> Pcg64 {
     Pcg64::seed_from_u64(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15).wrapping_add(k))
 }
 
-/// Draw, place and expand the clumps: the coarse-aggregate skeleton of a specimen.
+/// Largest coarse-aggregate area fraction accepted (see [`build_skeleton`]).
+pub const MAX_COARSE_AREA_FRACTION: f64 = 0.7;
+
+fn coarse_fraction(plan: &ClumpPlan, area_m2: f64) -> f64 {
+    plan.classes.iter().map(|c| c.achieved_area_m2).sum::<f64>() / area_m2
+}
+
+/// Draw, place and expand the clumps: the coarse-aggregate skeleton of a specimen. Fails early
+/// when the coarse area fraction exceeds [`MAX_COARSE_AREA_FRACTION`] or the voids and rubber
+/// exceed the mastic.
 pub fn build_skeleton(
     params: &SpecimenParams,
     db: &TemplateDb,
@@ -194,6 +203,32 @@ pub fn build_skeleton(
     let area = std::f64::consts::PI * radius * radius;
     let plan =
         plan_clumps(&params.mix, &params.volumetrics, params.cutoff_mm, area, &areas, &mut stream(params.seed, 0))?;
+    // clumps of irregular shapes jam near 75–80% area coverage in 2D; beyond 70% there is no room
+    // left to separate them
+    if coarse_fraction(&plan, area) > MAX_COARSE_AREA_FRACTION {
+        return Err(Error::Invalid(format!(
+            "the gradation cannot fit: its coarse aggregate (above the {} mm cut-off) covers {:.1}% of the section, more \
+             than the {:.0}% that irregular clumps can pack to without jamming; lower the coarse fractions (percent \
+             retained above the cut-off) or raise the cut-off sieve",
+            params.cutoff_mm,
+            100.0 * coarse_fraction(&plan, area),
+            100.0 * MAX_COARSE_AREA_FRACTION
+        )));
+    }
+    // the mastic must hold the voids and the rubber: check before the expensive steps (the exact
+    // ball counts are checked again after the grouping)
+    let coarse = coarse_fraction(&plan, area);
+    let v = &params.volumetrics;
+    let (voids, rubber) = (v.air_voids_pct / 100.0, v.rubber_volume_fraction(params.mix.asphalt_pct));
+    if voids + rubber > 1.0 - coarse {
+        return Err(Error::Invalid(format!(
+            "air voids ({:.1}% of the area) and rubber ({:.1}%) exceed the mastic ({:.1}%): lower \
+             volumetrics.air_voids_pct or volumetrics.rubber_pct, or the coarse aggregate content",
+            100.0 * voids,
+            100.0 * rubber,
+            100.0 * (1.0 - coarse)
+        )));
+    }
     let pebbles: Vec<Vec<Pebble>> = decompositions.iter().map(|d| d.pebbles.clone()).collect();
     let clumps = place(
         &plan,
@@ -374,12 +409,9 @@ pub struct SearchBench {
     pub paper_narrowed_steps: u64,
 }
 
-/// The grouping searches at the paper's scale: the ball radius giving the ball count closest to
-/// [`PAPER_BALLS`] (≈ 0.16 mm), the clump skeleton of `mix`/`seed` with the mastic cut-off at
-/// 1.18 mm (built at the default fidelity), each clump then re-decomposed so that the specimen
-/// holds exactly [`PAPER_PEBBLES`] pebbles. The naive method runs on subsamples of `naive_balls` and `2·naive_balls`
-/// balls and is extrapolated.
-pub fn search_bench(mix: u32, seed: u64, naive_balls: usize) -> Result<SearchBench> {
+/// The input of the paper-scale search (see [`search_bench`]): lattice, world pebbles, owners and
+/// the number of clumps.
+pub fn paper_scale_input(mix: u32, seed: u64) -> Result<(DiscLattice, Vec<Pebble>, Vec<u32>, usize)> {
     let mut params = SpecimenParams::table1(mix, seed)?;
     let (r, _) = radius_for_ball_count(params.diameter_m, PAPER_BALLS)?;
     params.ball_radius_m = r;
@@ -409,6 +441,17 @@ pub fn search_bench(mix: u32, seed: u64, naive_balls: usize) -> Result<SearchBen
     let c = 0.5 * params.diameter_m;
     let lat = DiscLattice::new(LatticeKind::Hcp, r, [c, c], c)?;
     let (pebbles, owner) = world_pebbles(&clumps);
+    Ok((lat, pebbles, owner, clumps.len()))
+}
+
+/// The grouping searches at the paper's scale: the ball radius giving the ball count closest to
+/// [`PAPER_BALLS`] (≈ 0.16 mm), the clump skeleton of `mix`/`seed` with the mastic cut-off at
+/// 1.18 mm (built at the default fidelity), each clump then re-decomposed so that the specimen
+/// holds exactly [`PAPER_PEBBLES`] pebbles. The naive method runs on subsamples of `naive_balls` and `2·naive_balls`
+/// balls and is extrapolated.
+pub fn search_bench(mix: u32, seed: u64, naive_balls: usize) -> Result<SearchBench> {
+    let (lat, pebbles, owner, n_clumps) = paper_scale_input(mix, seed)?;
+    let mix_name = table1(mix)?.name;
     let (_, reports) = run_searches(&lat, &pebbles, &owner, Some(naive_balls))?;
     let mut naive_linearity = Vec::new();
     for m in [naive_balls, 2 * naive_balls] {
@@ -421,10 +464,10 @@ pub fn search_bench(mix: u32, seed: u64, naive_balls: usize) -> Result<SearchBen
         naive_linearity.push((subset.len() as u64, secs));
     }
     Ok(SearchBench {
-        mix: params.mix.name.clone(),
+        mix: mix_name,
         seed,
-        ball_radius_m: r,
-        clumps: clumps.len() as u64,
+        ball_radius_m: lat.radius_m,
+        clumps: n_clumps as u64,
         reports,
         naive_linearity,
         paper_narrowed_steps: 21_400_000,
