@@ -183,3 +183,37 @@ fn user_mix_file_round_trips() {
         .unwrap();
     assert!(Mix::from_file(&path).unwrap_err().to_string().contains("passing_pct[1]"));
 }
+
+/// FNV-1a over the bits of everything a specimen decides: clump poses, ball phases and clumps.
+fn digest(s: &specimen::Specimen) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |v: u64| {
+        for b in v.to_le_bytes() {
+            h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    for c in &s.clumps {
+        eat(c.pos_m[0].to_bits());
+        eat(c.pos_m[1].to_bits());
+        eat(c.angle_rad.to_bits());
+    }
+    for (p, c) in s.phase.iter().zip(&s.clump_of_ball) {
+        eat(*p as u64);
+        eat(*c as u64);
+    }
+    h
+}
+
+/// Golden digest of `hcpdem specimen --mix 1 --seed 7`: any change to the templates, gradation,
+/// placement, clump DEM, fill or phases changes it. Review the change, then re-bless with
+/// `HCPDEM_BLESS=1 cargo test --release specimen::golden`.
+#[test]
+fn golden_digest_of_mix1_seed7() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/golden/specimen/mix1_seed7.digest");
+    let got = format!("{:016x}\n", digest(&build(1, 7)));
+    if std::env::var_os("HCPDEM_BLESS").is_some() {
+        std::fs::write(path, &got).unwrap();
+    }
+    let want = std::fs::read_to_string(path).expect("golden digest missing: run with HCPDEM_BLESS=1");
+    assert_eq!(got, want, "the mix-1 seed-7 specimen changed; review and re-bless");
+}
