@@ -391,6 +391,34 @@ pub fn table2_recomputed() -> Vec<Table2Row> {
         );
         let e17 = theory::eq17_hcp_bonded_modulus_pa(m.kn_n_per_m, m.ks_n_per_m, t);
         push(m.name, "young_pa", m.young_pa, e17, format!("E = (3√3/4)kn + (√3/4)ks over t = {t} m, printed kn, ks"));
+        // the thickness each printed kn would need under each reading of the kn row
+        let per_t = theory::t2_kn(m.young_pa, m.kstar, 1.0);
+        push(
+            m.name,
+            "t_implied_m",
+            t,
+            m.kn_n_per_m / per_t,
+            "t that makes 4√3·E·t/(3(3 + k*)) equal the printed kn".into(),
+        );
+        let per_t_inv = kn_inv / t;
+        push(
+            m.name,
+            "t_implied_m",
+            t,
+            m.kn_n_per_m / per_t_inv,
+            "t that makes 4√3·E·t/(3(3 + 1/k*)) equal the printed kn".into(),
+        );
+        // what the printed springs really give on the HCP lattice
+        let young = theory::hcp_young_pa(m.kn_n_per_m, m.ks_n_per_m, t);
+        push(
+            m.name,
+            "lattice_young_pa",
+            m.young_pa,
+            young,
+            format!("exact 2D Young's modulus of HCP with printed kn, ks, t = {t} m"),
+        );
+        let nu = theory::hcp_poisson(m.kn_n_per_m, m.ks_n_per_m);
+        push(m.name, "lattice_poisson", m.poisson, nu, "exact HCP ν = (kn − ks)/(3kn + ks), printed kn, ks".into());
     }
     for m in [agg, mas, int] {
         push(

@@ -18,7 +18,7 @@ pub enum Error {
     /// A Poisson's ratio the lattice cannot produce.
     #[error(
         "Poisson's ratio ν = {nu} is unreachable for the {lattice} lattice with normal and shear springs: \
-         reachable range is {min} ≤ ν ≤ {max}{note}"
+         reachable range is {min} ≤ ν ≤ {max:.6}{note}"
     )]
     PoissonUnreachable {
         /// The requested ratio.
