@@ -8,6 +8,8 @@ use plotters::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::lab::{ConfinedReport, Validation};
+use crate::lattice::{LatticeKind, PeriodicLattice};
+use crate::statics::homogenise;
 
 fn opt(v: Option<f64>, prec: usize) -> String {
     match v {
@@ -140,6 +142,18 @@ pub type Series<'a> = (&'a str, RGBColor, Vec<(f64, f64)>, bool);
 
 /// Write an SVG line plot of `series` to `path` (axes fitted to the data).
 pub fn line_plot(path: &Path, caption: &str, xdesc: &str, ydesc: &str, series: &[Series<'_>]) -> Result<()> {
+    line_plot_at(path, caption, xdesc, ydesc, series, SeriesLabelPosition::LowerRight)
+}
+
+/// [`line_plot`] with the legend at `legend`.
+pub fn line_plot_at(
+    path: &Path,
+    caption: &str,
+    xdesc: &str,
+    ydesc: &str,
+    series: &[Series<'_>],
+    legend: SeriesLabelPosition,
+) -> Result<()> {
     let pts = series.iter().flat_map(|s| s.2.iter());
     let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for &(x, y) in pts {
@@ -161,21 +175,36 @@ pub fn line_plot(path: &Path, caption: &str, xdesc: &str, ydesc: &str, series: &
     chart.configure_mesh().x_desc(xdesc).y_desc(ydesc).draw().map_err(plot_err)?;
     for (label, colour, data, dashed) in series {
         let style = ShapeStyle { color: colour.to_rgba(), filled: false, stroke_width: 2 };
+        let legend_line = move |(x, y): (i32, i32)| PathElement::new(vec![(x, y), (x + 20, y)], style);
         if *dashed {
             chart
-                .draw_series(LineSeries::new(data.clone(), style))
+                .draw_series(DashedLineSeries::new(data.clone(), 8, 5, style))
                 .map_err(plot_err)?
                 .label(*label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
-        } else {
+                .legend(legend_line);
+        } else if data.len() == 1 {
             chart
-                .draw_series(LineSeries::new(data.clone(), style).point_size(3))
+                .draw_series(data.iter().map(|&p| Circle::new(p, 5, style.filled())))
                 .map_err(plot_err)?
                 .label(*label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                .legend(move |(x, y)| Circle::new((x + 10, y), 5, style.filled()));
+        } else {
+            // markers only where the points are few enough to be data, not a sampled curve
+            let markers = if data.len() <= 30 { 3 } else { 0 };
+            chart
+                .draw_series(LineSeries::new(data.clone(), style).point_size(markers))
+                .map_err(plot_err)?
+                .label(*label)
+                .legend(legend_line);
         }
     }
-    chart.configure_series_labels().border_style(BLACK).background_style(WHITE.mix(0.85)).draw().map_err(plot_err)?;
+    chart
+        .configure_series_labels()
+        .position(legend)
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.85))
+        .draw()
+        .map_err(plot_err)?;
     root.present().map_err(plot_err)?;
     Ok(())
 }
@@ -212,12 +241,13 @@ pub fn validation_plots(v: &Validation, dir: &Path) -> Result<Vec<PathBuf>> {
     }
     let refs: Vec<Series<'_>> = series.iter().map(|(l, c, d, dash)| (l.as_str(), *c, d.clone(), *dash)).collect();
     let p = dir.join("fig6_modulus_vs_size_no_bond.svg");
-    line_plot(
+    line_plot_at(
         &p,
         "Fig. 6 answer: confined modulus vs model size (kn = 1e5 N/m, ks = 0)",
         "columns (rows = 2 × columns)",
         "modulus, kPa",
         &refs,
+        SeriesLabelPosition::MiddleRight,
     )?;
     out.push(p);
     // Fig. 8: HCP with bonding (ks = kn)
@@ -238,41 +268,48 @@ pub fn validation_plots(v: &Validation, dir: &Path) -> Result<Vec<PathBuf>> {
         ],
     )?;
     out.push(p);
-    // Fig. 9: modulus vs loading direction
-    let deg = |r: &crate::lab::ValidationRow| -> f64 {
-        r.case.rsplit("phi").next().and_then(|s| s.parse().ok()).unwrap_or(0.0)
-    };
-    let mut series = Vec::new();
-    for (k, (prefix, name)) in [
-        ("anisotropy.hcp.ks_eq_kn.young_pa", "HCP ks = kn: Young (homogenised)"),
-        ("anisotropy.hcp.ks_eq_kn.constrained_modulus_pa", "HCP ks = kn: constrained (homogenised)"),
-        ("anisotropy.scc.ks_eq_kn.young_pa", "SCC ks = kn: Young (homogenised)"),
-        ("anisotropy.scc.ks0.5kn.young_pa", "SCC ks = kn/2: Young (homogenised)"),
-    ]
-    .iter()
-    .enumerate()
-    {
-        let rows = pick(prefix);
-        series.push((
-            name.to_string(),
-            palette[k],
-            rows.iter().map(|r| (deg(r), r.static_oracle * kpa)).collect::<Vec<_>>(),
-            false,
-        ));
-        if k == 0 {
-            let paper: Vec<(f64, f64)> =
-                rows.iter().filter_map(|r| r.paper_theory.map(|p| (deg(r), p * kpa))).collect();
-            series.push(("paper Sec. 2.4 formula, ks = kn (φ ≤ 30°)".to_string(), RGBColor(0, 0, 0), paper, true));
-        }
+    // Fig. 9: modulus vs loading direction, from the homogenised periodic lattices at 1° steps
+    // (the validation table samples the same tensors every 15°)
+    let (kn, r) = (crate::theory::PAPER_KN_N_PER_M, crate::theory::PAPER_RADIUS_M);
+    let degrees: Vec<f64> = (0..=90).map(f64::from).collect();
+    let mut series: Vec<(String, RGBColor, Vec<(f64, f64)>, bool)> = Vec::new();
+    let curves: [(LatticeKind, f64, &str, bool, RGBColor); 5] = [
+        (LatticeKind::Hcp, 1.0, "HCP ks = kn: Young = constrained (homogenised)", true, palette[1]),
+        (LatticeKind::Hcp, 0.0, "HCP ks = 0: constrained (homogenised)", false, palette[0]),
+        (LatticeKind::Hcp, 0.0, "HCP ks = 0: Young (homogenised)", true, RGBColor(255, 127, 14)),
+        (LatticeKind::Scc, 1.0, "SCC ks = kn: Young (homogenised)", true, palette[2]),
+        (LatticeKind::Scc, 0.5, "SCC ks = kn/2: Young (homogenised)", true, palette[3]),
+    ];
+    for (kind, ks_ratio, name, young, colour) in curves {
+        let cell = PeriodicLattice::new(kind, 4, 4, r)?;
+        let h = homogenise(&cell, kn, ks_ratio * kn, 1.0)?;
+        let pts = degrees
+            .iter()
+            .map(|&d| {
+                let phi = d.to_radians();
+                let v = if young { h.stiffness.young_pa(phi) } else { h.stiffness.constrained_modulus_pa(phi) };
+                (d, v * kpa)
+            })
+            .collect();
+        series.push((name.to_string(), colour, pts, false));
+    }
+    for (ks_ratio, name) in [(1.0, "paper Sec. 2.4 formula, ks = kn"), (0.0, "paper Sec. 2.4 formula, ks = 0")] {
+        let pts = degrees
+            .iter()
+            .filter(|&&d| d <= 30.0)
+            .map(|&d| (d, crate::theory::eq23_paper_anisotropy_pa(d.to_radians(), kn, ks_ratio * kn, 1.0) * kpa))
+            .collect();
+        series.push((name.to_string(), if ks_ratio == 1.0 { palette[1] } else { palette[0] }, pts, true));
     }
     let refs: Vec<Series<'_>> = series.iter().map(|(l, c, d, dash)| (l.as_str(), *c, d.clone(), *dash)).collect();
     let p = dir.join("fig9_modulus_vs_direction.svg");
-    line_plot(
+    line_plot_at(
         &p,
-        "Fig. 9 answer: modulus vs loading direction φ (kn = 1e5 N/m)",
-        "φ, degrees from the x axis",
+        "Fig. 9 answer: modulus vs loading direction φ (kn = 1e5 N/m; dashed: the paper's formula)",
+        "φ, degrees from the x axis (a lattice bond direction)",
         "modulus, kPa",
         &refs,
+        SeriesLabelPosition::LowerRight,
     )?;
     out.push(p);
     Ok(out)

@@ -11,6 +11,11 @@ use crate::lattice::LatticeKind;
 
 const SQRT3: f64 = 1.732_050_807_568_877_2;
 
+/// Contact stiffness of the paper's validation models (Secs. 2.1.3, 2.2.3), N/m.
+pub const PAPER_KN_N_PER_M: f64 = 1.0e5;
+/// Ball radius of the paper's validation models (Sec. 2.3.3), m.
+pub const PAPER_RADIUS_M: f64 = 0.01;
+
 // ---------------------------------------------------------------- the paper's equations
 
 /// `EQ05` — Paper Eq. (5): $E = \frac{L}{S}k_n$ with `L` the contact length and `S` the
