@@ -140,6 +140,13 @@ fn plot_err<E: std::fmt::Debug>(e: E) -> Error {
 /// One line of a plot: label, colour, points, dashed?
 pub type Series<'a> = (&'a str, RGBColor, Vec<(f64, f64)>, bool);
 
+/// A series with an owned label.
+type OwnedSeries = (String, RGBColor, Vec<(f64, f64)>, bool);
+
+fn borrow(series: &[OwnedSeries]) -> Vec<Series<'_>> {
+    series.iter().map(|(l, c, d, dash)| (l.as_str(), *c, d.clone(), *dash)).collect()
+}
+
 /// Write an SVG line plot of `series` to `path` (axes fitted to the data).
 pub fn line_plot(path: &Path, caption: &str, xdesc: &str, ydesc: &str, series: &[Series<'_>]) -> Result<()> {
     line_plot_at(path, caption, xdesc, ydesc, series, SeriesLabelPosition::LowerRight)
@@ -239,7 +246,7 @@ pub fn validation_plots(v: &Validation, dir: &Path) -> Result<Vec<PathBuf>> {
             series.push((format!("{name} paper's reported DEM"), palette[2 + k], dem, false));
         }
     }
-    let refs: Vec<Series<'_>> = series.iter().map(|(l, c, d, dash)| (l.as_str(), *c, d.clone(), *dash)).collect();
+    let refs = borrow(&series);
     let p = dir.join("fig6_modulus_vs_size_no_bond.svg");
     line_plot_at(
         &p,
@@ -272,7 +279,7 @@ pub fn validation_plots(v: &Validation, dir: &Path) -> Result<Vec<PathBuf>> {
     // (the validation table samples the same tensors every 15°)
     let (kn, r) = (crate::theory::PAPER_KN_N_PER_M, crate::theory::PAPER_RADIUS_M);
     let degrees: Vec<f64> = (0..=90).map(f64::from).collect();
-    let mut series: Vec<(String, RGBColor, Vec<(f64, f64)>, bool)> = Vec::new();
+    let mut series: Vec<OwnedSeries> = Vec::new();
     let curves: [(LatticeKind, f64, &str, bool, RGBColor); 5] = [
         (LatticeKind::Hcp, 1.0, "HCP ks = kn: Young = constrained (homogenised)", true, palette[1]),
         (LatticeKind::Hcp, 0.0, "HCP ks = 0: constrained (homogenised)", false, palette[0]),
@@ -301,7 +308,7 @@ pub fn validation_plots(v: &Validation, dir: &Path) -> Result<Vec<PathBuf>> {
             .collect();
         series.push((name.to_string(), if ks_ratio == 1.0 { palette[1] } else { palette[0] }, pts, true));
     }
-    let refs: Vec<Series<'_>> = series.iter().map(|(l, c, d, dash)| (l.as_str(), *c, d.clone(), *dash)).collect();
+    let refs = borrow(&series);
     let p = dir.join("fig9_modulus_vs_direction.svg");
     line_plot_at(
         &p,
