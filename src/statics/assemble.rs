@@ -32,6 +32,9 @@ pub struct StaticSolution {
     pub rotation_rad: Vec<f64>,
     /// Whether rotation DOFs were modelled.
     pub rotation_modelled: bool,
+    /// Balls whose rotation was pinned to remove a force-free gear mechanism (see
+    /// [`gear_mode_pins`]); empty for HCP lattices.
+    pub gear_pins: Vec<u32>,
     /// Normal force of each of [`Model::contacts`], N, tension positive.
     pub contact_fn_n: Vec<f64>,
     /// Shear force of each contact, N (sign convention of [`crate::contact`]).
@@ -152,6 +155,9 @@ pub struct Assembly {
     pub per_ball: usize,
     /// Whether rotation DOFs were modelled.
     pub rotation_modelled: bool,
+    /// Balls whose rotation was pinned automatically, one per bipartite component of the contact
+    /// graph (see [`gear_mode_pins`]).
+    pub gear_pins: Vec<u32>,
     /// Triplets pushed (lower triangle, before summing duplicates).
     pub triplets: usize,
     frames: Vec<([f64; 2], [f64; 2])>,
@@ -176,8 +182,10 @@ pub fn assemble(
     let rotation_modelled = rotation == RotationDofs::Always || model.needs_rotation();
     let per_ball = if rotation_modelled { 3 } else { 2 };
     let mut dof_index: Vec<usize> = vec![0; nb * per_ball];
+    let gear_pins =
+        if rotation_modelled { gear_mode_pins(nb, model.contacts.iter().map(|c| (c.i, c.j))) } else { Vec::new() };
     if rotation_modelled {
-        for &b in pinned_rotations {
+        for &b in pinned_rotations.iter().chain(&gear_pins) {
             if let Some(slot) = dof_index.get_mut(b as usize * 3 + 2) {
                 *slot = usize::MAX;
             }
@@ -214,7 +222,62 @@ pub fn assemble(
     }
     let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip)
         .map_err(|e| Error::Solve(format!("assembly: {e:?}")))?;
-    Ok(Assembly { matrix, rhs, dof_index, per_ball, rotation_modelled, triplets: trip.len(), frames })
+    Ok(Assembly { matrix, rhs, dof_index, per_ball, rotation_modelled, gear_pins, triplets: trip.len(), frames })
+}
+
+/// The force-free rotation mechanisms of a ball assembly and one ball per mechanism to pin.
+///
+/// With rotations free, a pattern `ω_j = −ω_i` on every contact (neighbours counter-rotating like
+/// gears) leaves every `δs = (u_j − u_i)·t − (R_iω_i + R_jω_j)` unchanged, so it carries no force
+/// and the stiffness matrix is singular. Such a pattern exists on a connected component of the
+/// contact graph exactly when the component is bipartite (no odd cycle: the square lattice, a
+/// one-column HCP zig-zag, a lone ball); the triangles of the HCP lattice forbid it. Pinning one
+/// ball's rotation per bipartite component removes the mechanism and changes no force. Returns the
+/// lowest ball id of each bipartite component, in increasing order.
+pub fn gear_mode_pins(balls: usize, contacts: impl Iterator<Item = (u32, u32)> + Clone) -> Vec<u32> {
+    // adjacency in compressed form, built in a fixed order
+    let mut degree = vec![0usize; balls + 1];
+    for (i, j) in contacts.clone() {
+        degree[i as usize + 1] += 1;
+        degree[j as usize + 1] += 1;
+    }
+    for k in 0..balls {
+        degree[k + 1] += degree[k];
+    }
+    let mut fill = degree.clone();
+    let mut adjacent = vec![0u32; degree[balls]];
+    for (i, j) in contacts {
+        adjacent[fill[i as usize]] = j;
+        fill[i as usize] += 1;
+        adjacent[fill[j as usize]] = i;
+        fill[j as usize] += 1;
+    }
+    let mut colour = vec![u8::MAX; balls];
+    let mut pins = Vec::new();
+    let mut stack = Vec::new();
+    for start in 0..balls {
+        if colour[start] != u8::MAX {
+            continue;
+        }
+        colour[start] = 0;
+        stack.push(start);
+        let mut bipartite = true;
+        while let Some(b) = stack.pop() {
+            for &other in &adjacent[degree[b]..degree[b + 1]] {
+                let o = other as usize;
+                if colour[o] == u8::MAX {
+                    colour[o] = 1 - colour[b];
+                    stack.push(o);
+                } else if colour[o] == colour[b] {
+                    bipartite = false;
+                }
+            }
+        }
+        if bipartite {
+            pins.push(start as u32);
+        }
+    }
+    pins
 }
 
 /// Sparse Cholesky factorisation of an assembled system.
@@ -305,6 +368,7 @@ pub fn solve(
         uy_m,
         rotation_rad,
         rotation_modelled,
+        gear_pins: asm.gear_pins.clone(),
         contact_fn_n,
         contact_fs_n,
         wall_force_n,
@@ -315,4 +379,27 @@ pub fn solve(
         factor_s,
         solve_s: solve_s + t3.elapsed().as_secs_f64(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lattice::{BoxLattice, LatticeKind, PeriodicLattice};
+
+    #[test]
+    fn gear_modes_exist_exactly_on_bipartite_components() {
+        let scc = BoxLattice::new(LatticeKind::Scc, 4, 3, 1.0).unwrap();
+        assert_eq!(gear_mode_pins(scc.len(), scc.contacts.iter().copied()), vec![0]);
+        let hcp = BoxLattice::new(LatticeKind::Hcp, 4, 3, 1.0).unwrap();
+        assert!(gear_mode_pins(hcp.len(), hcp.contacts.iter().copied()).is_empty());
+        let zigzag = BoxLattice::new(LatticeKind::Hcp, 1, 9, 1.0).unwrap();
+        assert_eq!(gear_mode_pins(zigzag.len(), zigzag.contacts.iter().copied()), vec![0]);
+        // two separate components, one lone ball
+        assert_eq!(gear_mode_pins(3, [(0u32, 1u32)].into_iter()), vec![0, 2]);
+        // periodic cells: SCC bipartite for even sizes, odd periodic SCC ring is not
+        let p = PeriodicLattice::new(LatticeKind::Scc, 4, 4, 1.0).unwrap();
+        assert_eq!(gear_mode_pins(p.len(), p.bonds.iter().map(|b| (b.0, b.1))), vec![0]);
+        let p = PeriodicLattice::new(LatticeKind::Scc, 3, 4, 1.0).unwrap();
+        assert!(gear_mode_pins(p.len(), p.bonds.iter().map(|b| (b.0, b.1))).is_empty());
+    }
 }

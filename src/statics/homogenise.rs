@@ -33,9 +33,10 @@ pub fn homogenise(cell: &PeriodicLattice, kn_n_per_m: f64, ks_n_per_m: f64, thic
     let rotation = ks_n_per_m != 0.0;
     let per_ball = if rotation { 3 } else { 2 };
     let nb = cell.len();
-    // ball 0's translation is pinned (removes the rigid translation). The square lattice with
-    // k_s > 0 also has a force-free counter-rotating ("gear") mode: pin ball 0's rotation too.
-    let pinned = if rotation && cell.kind == crate::lattice::LatticeKind::Scc { 3 } else { 2 };
+    // ball 0's translation is pinned (removes the rigid translation); a bipartite cell (the
+    // square lattice) also has a force-free counter-rotating mode: pin ball 0's rotation too
+    let gear = rotation && !super::assemble::gear_mode_pins(nb, cell.bonds.iter().map(|b| (b.0, b.1))).is_empty();
+    let pinned = if gear { 3 } else { 2 };
     let map = |k: usize| if k < pinned { usize::MAX } else { k - pinned };
     let n = nb * per_ball - pinned;
     let frames: Vec<([f64; 2], [f64; 2])> = cell

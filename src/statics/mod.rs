@@ -9,5 +9,5 @@
 mod assemble;
 mod homogenise;
 
-pub use self::assemble::{Assembly, RotationDofs, StaticSolution, assemble, factor, solve};
+pub use self::assemble::{Assembly, RotationDofs, StaticSolution, assemble, factor, gear_mode_pins, solve};
 pub use self::homogenise::{Homogenised, homogenise};
