@@ -498,12 +498,25 @@ fn same_scene_same_bits() {
 
 /// BUG (lab::first_break, src/lab/mod.rs): in confined compression of an SCC box no bond is in
 /// tension (every horizontal bond is exactly unstrained), but round-off leaves forces of ~1e-17 N
-/// and `first_break` divides T_f by them, reporting a first-break stress of ~1e15 Pa. A force
-/// below round-off of the largest contact force should not count as tension.
+/// and `first_break` divides T_f by them, reporting a first-break stress of ~1e15 Pa (the same
+/// happens with round-off shear forces: HCP 1 × 10, ks = kn, compression reports a ShearBreak at
+/// 6.8e45 Pa). A force below round-off of the largest contact force should not count.
 #[test]
 #[ignore = "bug: lab::first_break treats round-off forces as tension (SCC 20x40 compression reports ~1.3e15 Pa)"]
 fn no_first_break_from_round_off() {
     let (rep, _, _) = confined(LatticeKind::Scc, 20, 40, 0.01, 1e5, 1e5, 1e5, LoadKind::ConfinedCompression, 1e-4, 0.5);
     let fb = rep.first_break_stress_pa;
     assert!(fb.is_none_or(|s| s < 1e6), "first break {fb:?} Pa from round-off forces");
+}
+
+/// BUG (lab::run_static, src/lab/mod.rs: rotations are pinned only for SCC): a 1-column HCP box
+/// is a zig-zag chain, so with ks > 0 its rotations have the same force-free alternating ("gear")
+/// mode as the square lattice. The matrix is singular: sometimes the Cholesky reports a
+/// non-positive pivot (1 × 9, ks = 2.5·kn, walls 2·kn), sometimes it passes on a round-off pivot
+/// (1 × 10, ks = kn) and the rotations are undefined. Pinning one rotation (as for SCC) fixes it.
+#[test]
+#[ignore = "bug: HCP 1-column box with ks > 0 has an unpinned gear mode (NonPositivePivot)"]
+fn hcp_single_column_with_shear_solves() {
+    let s = scene(LatticeKind::Hcp, 1, 9, 0.01, 1.0, 1e5, 2.5e5, 2e5, LoadKind::ConfinedCompression, 1e-4, None);
+    assert!(lab::run_static(&s).is_ok(), "{:?}", lab::run_static(&s).err());
 }
