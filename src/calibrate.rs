@@ -82,7 +82,7 @@ pub struct Micro {
     pub ks_n_per_m: f64,
     /// Tensile bond strength, N.
     pub tensile_n: f64,
-    /// Shear bond strength, N.
+    /// Shear bond strength, N (`f64::MAX` when the springs never load a bond in shear, ks = 0).
     pub shear_n: f64,
     /// Friction coefficient.
     pub friction: f64,
@@ -205,7 +205,9 @@ pub fn calibrate(lattice: LatticeKind, material: &Macro, flavour: Flavour) -> Re
             };
             let (fn_per_pa, _, _) = worst_bond_response(kind, kn, ks, r, t, [1.0, 0.0, 0.0], None)?;
             let (_, fs_per_pa, _) = worst_bond_response(kind, kn, ks, r, t, [0.0, 0.0, 1.0], None)?;
-            (kn, ks, material.tensile_strength_pa * fn_per_pa, material.shear_strength_pa * fs_per_pa)
+            // with ks = 0 (ν = 1/3) no bond ever carries shear: the shear strength is never reached
+            let shear_n = if fs_per_pa > 0.0 { material.shear_strength_pa * fs_per_pa } else { f64::MAX };
+            (kn, ks, material.tensile_strength_pa * fn_per_pa, shear_n)
         }
     };
     achieved(lattice, kn, ks, tf, sf, material.friction, r, t)

@@ -46,7 +46,9 @@ pub struct StaticSolution {
     /// Stored entries of the lower triangle of the stiffness matrix.
     pub matrix_nonzeros: usize,
     /// Equilibrium residual: ‖net force on every ball‖₂ / ‖applied wall forces‖₂, computed
-    /// element by element from the solved displacements (independent of the matrix).
+    /// element by element from the solved displacements (independent of the matrix). This is a
+    /// backward error: with a stiffness contrast `c` between regions the forward error of the
+    /// displacements can be ~`c`·1e-16 while this stays ~1e-16 (measured in tests/statics).
     pub relative_residual: f64,
     /// Seconds spent assembling triplets and building the sparse matrix.
     pub assembly_s: f64,

@@ -509,13 +509,12 @@ fn no_first_break_from_round_off() {
     assert!(fb.is_none_or(|s| s < 1e6), "first break {fb:?} Pa from round-off forces");
 }
 
-/// BUG (lab::run_static, src/lab/mod.rs: rotations are pinned only for SCC): a 1-column HCP box
+/// Was a bug (rotations were pinned only for SCC; now `statics::gear_mode_pins`): a 1-column HCP box
 /// is a zig-zag chain, so with ks > 0 its rotations have the same force-free alternating ("gear")
 /// mode as the square lattice. The matrix is singular: sometimes the Cholesky reports a
 /// non-positive pivot (1 × 9, ks = 2.5·kn, walls 2·kn), sometimes it passes on a round-off pivot
 /// (1 × 10, ks = kn) and the rotations are undefined. Pinning one rotation (as for SCC) fixes it.
 #[test]
-#[ignore = "bug: HCP 1-column box with ks > 0 has an unpinned gear mode (NonPositivePivot)"]
 fn hcp_single_column_with_shear_solves() {
     let s = scene(LatticeKind::Hcp, 1, 9, 0.01, 1.0, 1e5, 2.5e5, 2e5, LoadKind::ConfinedCompression, 1e-4, None);
     assert!(lab::run_static(&s).is_ok(), "{:?}", lab::run_static(&s).err());
