@@ -323,11 +323,31 @@ pub fn confined_first_break_stress_pa(
     tensile_n: f64,
     shear_n: f64,
 ) -> f64 {
+    confined_first_break_pa(kind, kn_n_per_m, ks_n_per_m, radius_m, thickness_m, tensile_n, shear_n, true)
+        .unwrap_or(f64::INFINITY)
+}
+
+/// Exact stress magnitude at first bond break of the infinite lattice under confined loading along
+/// y, for tension (`tension = true`) or compression: in compression only the shear bonds can break
+/// (inclined bonds carry `F_s = k_s·(√3/2)·R·ε`), so with `k_s = 0` or an unreachable shear
+/// strength nothing ever breaks and the result is `None`. Pa.
+#[allow(clippy::too_many_arguments)]
+pub fn confined_first_break_pa(
+    kind: LatticeKind,
+    kn_n_per_m: f64,
+    ks_n_per_m: f64,
+    radius_m: f64,
+    thickness_m: f64,
+    tensile_n: f64,
+    shear_n: f64,
+    tension: bool,
+) -> Option<f64> {
     let bond = crate::contact::BondStrength { tensile_n, shear_n };
-    let forces = affine_bond_forces(kind, kn_n_per_m, ks_n_per_m, radius_m, [0.0, 1.0, 0.0]);
+    let sign = if tension { 1.0 } else { -1.0 };
+    let forces = affine_bond_forces(kind, kn_n_per_m, ks_n_per_m, radius_m, [0.0, sign, 0.0]);
     let factor = forces.iter().map(|&(f, s)| crate::contact::break_factor(f, s, &bond).0).fold(f64::INFINITY, f64::min);
     let modulus = exact_stiffness(kind, kn_n_per_m, ks_n_per_m, thickness_m).c[1][1];
-    factor * modulus
+    (factor.is_finite() && factor * modulus < f64::MAX).then_some(factor * modulus)
 }
 
 #[cfg(test)]
@@ -370,6 +390,12 @@ mod tests {
         assert!((s / eq21_hcp_tensile_strength_pa(0.5, 0.01, 1.0) - 1.0).abs() < 1e-12);
         let s = confined_first_break_stress_pa(LatticeKind::Scc, 1e5, 1e5, 0.01, 1.0, 0.5, 1e30);
         assert!((s / eq19_scc_tensile_strength_pa(0.5, 0.01, 1.0) - 1.0).abs() < 1e-12);
+        // compression: nothing breaks with ks = 0; with ks = kn the inclined bonds fail in shear at
+        // ε = S_f/(ks·(√3/2)·R), σ = M·ε
+        assert_eq!(confined_first_break_pa(LatticeKind::Hcp, 1e5, 0.0, 0.01, 1.0, 0.5, 1.0, false), None);
+        let s = confined_first_break_pa(LatticeKind::Hcp, 1e5, 1e5, 0.01, 1.0, 0.5, 1.0, false).unwrap();
+        let expected = hcp_constrained_modulus_pa(1e5, 1e5, 1.0) * 1.0 / (1e5 * 3f64.sqrt() / 2.0 * 0.01);
+        assert!((s / expected - 1.0).abs() < 1e-12, "{s} vs {expected}");
     }
 
     #[test]
