@@ -20,6 +20,9 @@
 //! [bonds]                 # optional: needed for first-break results
 //! tensile_strength_n = 0.5
 //! shear_strength_n = 1.0e30
+//! [dem]                   # optional: the explicit solver's knobs, see `dynamics::DemParams`
+//! density_kg_per_m3 = 2650.0
+//! local_damping = 0.7
 //! ```
 //! Unknown keys are errors (a typo never silently falls back to a default).
 
@@ -147,6 +150,9 @@ pub struct Scene {
     /// `[static]`, optional.
     #[serde(default, rename = "static")]
     pub statics: StaticSpec,
+    /// `[dem]`, optional: the explicit solver's parameters (every key has a documented default).
+    #[serde(default)]
+    pub dem: crate::dynamics::DemParams,
 }
 
 fn one() -> f64 {
@@ -195,6 +201,7 @@ impl Scene {
                 "static.always_rotate = true with contacts.ks_n_per_m = 0: nothing resists ball rotation".into(),
             ));
         }
+        self.dem.validate()?;
         crate::lattice::check_dims(l.columns, l.rows, l.radius_m)
     }
 
@@ -263,6 +270,7 @@ strain = 1.0e-4
         assert_eq!(s.contacts.ks_n_per_m, 0.0);
         assert_eq!(s.wall_kn_n_per_m(), 1.0e5);
         assert!(s.bonds.is_none());
+        assert_eq!(s.dem, crate::dynamics::DemParams::default());
     }
 
     #[test]
@@ -275,6 +283,8 @@ strain = 1.0e-4
             (OK.replace("rows = 8", "rows = 1"), "lattice.rows"),
             (OK.replace("kind = \"hcp\"", "kind = \"fcc\""), "kind"),
             (OK.replace("radius_m = 0.01", "radius_m = 0.01\nradius = 2"), "radius"),
+            (format!("{OK}[dem]\nlocal_damping = 1.5\n"), "dem.local_damping"),
+            (format!("{OK}[dem]\ndamping = 0.5\n"), "damping"),
             (OK.replace("[load]\nkind = \"confined_compression\"\nstrain = 1.0e-4\n", ""), "load"),
         ];
         for (text, key) in cases {

@@ -1,7 +1,13 @@
 //! Experiments: a scene becomes a model, a solver runs it, the measurements become a report.
 //! Each experiment states what it needs so the solver models only that.
 
-mod validate;
+mod dem;
+pub(crate) mod validate;
+
+pub use self::dem::{
+    CHECK_EVERY, DemCost, DemReport, HistorySample, LoadSchedule, TWIN_TOLERANCE, TradeoffRow, TwinCheck,
+    ramp_fraction, run_dem, tradeoff, tradeoff_plot, twin_check,
+};
 
 pub use self::validate::{FiniteSizeLaw, Validation, ValidationRow, validate};
 

@@ -1,31 +1,196 @@
 //! CLI of the DEM solver: `run --solver dem`, `check`, `tradeoff`, `bench-dem` (issue 4).
 
-use std::path::Path;
+use std::io::{IsTerminal as _, Write as _};
+use std::path::{Path, PathBuf};
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use clap::Subcommand;
+use indicatif::{ProgressBar, ProgressStyle};
 
+use hcpdem::lab::{self, HistorySample};
+use hcpdem::report;
 use hcpdem::scene::Scene;
 
 /// DEM subcommands.
 #[derive(Subcommand)]
 pub enum DemCommand {
-    /// Step a bonded HCP lattice and print ball-steps per second.
+    /// Run a scene with both oracles and print their difference against the stated tolerance
+    /// (exit status 1 when it fails).
+    Check {
+        /// Scene files (TOML).
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Step a bonded HCP lattice (normal + shear springs, rotation) and print ball-steps per second.
     BenchDem {
-        /// Balls in the lattice.
+        /// Balls in the lattice (a square-ish HCP box of about this many balls).
         #[arg(long, default_value_t = 100_000)]
         balls: u32,
+        /// Steps to time.
+        #[arg(long, default_value_t = 200)]
+        steps: u64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Sweep loading rate, damping and time-step factor on the 40×80 and 60×120 HCP cases; write
+    /// CSV and SVG of the error against the static oracle versus wall time and steps.
+    Tradeoff {
+        /// Output directory.
+        #[arg(long, default_value = "tradeoff")]
+        out: PathBuf,
+        /// Only the 40×80 case and a reduced grid (for a quick look).
+        #[arg(long)]
+        quick: bool,
     },
 }
 
-/// Run a scene with the DEM solver.
-pub fn run_scene(_scene: &Scene, _json: bool, _contact_forces: Option<&Path>) -> Result<()> {
-    bail!("the DEM solver is not implemented yet (issue 4)")
+/// Run a scene with the DEM solver (`run SCENE --solver dem`).
+pub fn run_scene(scene: &Scene, json: bool, contact_forces: Option<&Path>, history: Option<&Path>) -> Result<()> {
+    let bar = progress(json);
+    let mut rows: Vec<HistorySample> = Vec::new();
+    let (rep, sim) = lab::run_dem(scene, &mut |s, frac| {
+        rows.push(*s);
+        if let Some(b) = &bar {
+            b.set_position((frac * 1000.0) as u64);
+        }
+    })?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    if let Some(path) = history {
+        let mut f = std::io::BufWriter::new(
+            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
+        );
+        writeln!(f, "{}", HistorySample::CSV_HEADER)?;
+        for r in &rows {
+            writeln!(f, "{}", r.csv_row())?;
+        }
+    }
+    if let Some(path) = contact_forces {
+        let mut f = std::io::BufWriter::new(
+            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
+        );
+        writeln!(f, "i,j,fn_n,fs_n,bonded")?;
+        for c in &sim.contacts {
+            writeln!(f, "{},{},{:.12e},{:.12e},{}", c.i, c.j, c.state.fn_n, c.state.fs_n, c.state.bonded)?;
+        }
+    }
+    let mut out = std::io::stdout().lock();
+    if json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&rep)?)?;
+    } else {
+        write!(out, "{}", report::confined_text(&rep.confined))?;
+        let d = &rep.dem;
+        writeln!(
+            out,
+            "DEM: {} steps ({} ramp + {} hold), dt = {:.4e} s = {:.3}·dt_crit, α = {}, final mean force ratio {:.3e} \
+             (target {:.1e}, {}), {:.3} s wall, {:.3e} ball-steps/s",
+            d.steps,
+            rep.schedule.ramp_steps,
+            d.hold_steps,
+            d.dt_s,
+            d.dt_factor,
+            d.local_damping,
+            d.final_ratio,
+            d.target_ratio,
+            if d.converged { "converged" } else { "NOT converged" },
+            d.wall_s,
+            d.ball_steps_per_s
+        )?;
+        writeln!(
+            out,
+            "peak stress {:.6e} Pa; bonds broken (tension, shear) {:?}",
+            rep.peak_stress_pa, rep.bonds_broken
+        )?;
+    }
+    Ok(())
+}
+
+fn progress(quiet: bool) -> Option<ProgressBar> {
+    if quiet || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let b = ProgressBar::new(1000);
+    b.set_style(ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {percent}%").ok()?);
+    // shown only when the run lasts more than a moment
+    b.enable_steady_tick(std::time::Duration::from_millis(500));
+    Some(b)
 }
 
 /// Dispatch a DEM subcommand.
 pub fn run(cmd: DemCommand) -> Result<()> {
     match cmd {
-        DemCommand::BenchDem { .. } => bail!("bench-dem is not implemented yet (issue 4)"),
+        DemCommand::Check { scenes, json } => check(&scenes, json),
+        DemCommand::BenchDem { balls, steps, json } => {
+            let r = hcpdem::dynamics::bench::run(balls, steps)?;
+            let mut out = std::io::stdout().lock();
+            if json {
+                writeln!(out, "{}", serde_json::to_string_pretty(&r)?)?;
+            } else {
+                writeln!(
+                    out,
+                    "{} balls, {} contacts, {} steps in {:.3} s: {:.3e} ball-steps/s ({:.3e} contact-steps/s), single thread",
+                    r.balls, r.contacts, r.steps, r.seconds, r.ball_steps_per_s, r.contact_steps_per_s
+                )?;
+            }
+            Ok(())
+        }
+        DemCommand::Tradeoff { out, quick } => tradeoff(&out, quick),
     }
+}
+
+fn check(paths: &[PathBuf], json: bool) -> Result<()> {
+    let mut all = true;
+    let mut results = Vec::new();
+    let mut out = std::io::stdout().lock();
+    for path in paths {
+        let scene = Scene::from_file(path)?;
+        let c = lab::twin_check(&scene)?;
+        all &= c.pass;
+        if !json {
+            writeln!(
+                out,
+                "{}: static {:.9e} Pa, dem {:.9e} Pa, difference {:+.3e} (tolerance {:.1e}) {}  [{} steps, {:.2} s]",
+                c.scene,
+                c.static_modulus_pa,
+                c.dem_modulus_pa,
+                c.relative_difference,
+                c.tolerance,
+                if c.pass { "PASS" } else { "FAIL" },
+                c.dem.steps,
+                c.dem.wall_s
+            )?;
+            if let (Some(a), Some(b)) = (c.static_first_break_stress_pa, c.dem_first_break_stress_pa) {
+                writeln!(out, "  first break: static {a:.6e} Pa, dem {b:.6e} Pa, difference {:+.3e}", b / a - 1.0)?;
+            }
+        }
+        results.push(c);
+    }
+    if json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&results)?)?;
+    }
+    if !all {
+        bail!("twin check failed");
+    }
+    Ok(())
+}
+
+fn tradeoff(dir: &Path, quick: bool) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let rows = lab::tradeoff(quick, &mut |r| eprintln!("{}", r.csv_row()))?;
+    let csv = dir.join("tradeoff.csv");
+    let mut f = std::io::BufWriter::new(std::fs::File::create(&csv)?);
+    writeln!(f, "{}", lab::TradeoffRow::CSV_HEADER)?;
+    for r in &rows {
+        writeln!(f, "{}", r.csv_row())?;
+    }
+    drop(f);
+    let svg = dir.join("tradeoff.svg");
+    lab::tradeoff_plot(&rows, &svg)?;
+    eprintln!("wrote {} and {}", csv.display(), svg.display());
+    Ok(())
 }

@@ -71,6 +71,9 @@ enum Command {
         /// Write every contact force as CSV (i, j, fn_n, fs_n) to this file.
         #[arg(long)]
         contact_forces: Option<PathBuf>,
+        /// DEM only: write the run's history (wall force, energies, force ratio) as CSV.
+        #[arg(long)]
+        history: Option<PathBuf>,
     },
     /// Macro-properties → micro-parameters (and Table 2 recomputed with --table2).
     Calibrate {
@@ -150,11 +153,13 @@ fn run(cli: Cli) -> Result<()> {
                 }
             }
         }
-        Command::Run { scene, solver, json, contact_forces } => {
+        Command::Run { scene, solver, json, contact_forces, history } => {
             let scene = Scene::from_file(&scene)?;
             let (rep, model, sol) = match solver {
                 SolverArg::Static => lab::run_static(&scene)?,
-                SolverArg::Dem => return dem::run_scene(&scene, json, contact_forces.as_deref()),
+                SolverArg::Dem => {
+                    return dem::run_scene(&scene, json, contact_forces.as_deref(), history.as_deref());
+                }
             };
             if let Some(path) = contact_forces {
                 let mut f = std::io::BufWriter::new(

@@ -1,0 +1,82 @@
+//! The performance kernel: a bonded HCP lattice (normal + shear springs, rotation) stepped with
+//! the production [`Simulation::step`], energy tracking off. Used by `hcpdem bench-dem` and the
+//! criterion bench so that both time the same code.
+
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+use serde::Serialize;
+
+use super::{DemParams, Simulation};
+use crate::contact::{BondStrength, ContactLaw};
+use crate::error::Result;
+use crate::lattice::{BoxLattice, LatticeKind};
+use crate::model::Model;
+
+/// A bench measurement (machine-dependent).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BenchResult {
+    /// Balls.
+    pub balls: usize,
+    /// Ball–ball contacts (bonds).
+    pub contacts: usize,
+    /// Steps timed.
+    pub steps: u64,
+    /// Wall-clock seconds of the timed steps.
+    pub seconds: f64,
+    /// Balls × steps / seconds.
+    pub ball_steps_per_s: f64,
+    /// Contacts × steps / seconds.
+    pub contact_steps_per_s: f64,
+    /// Threads used (always 1).
+    pub threads: u32,
+    /// Final state digest (to show that the bench did the work and is deterministic).
+    pub digest: String,
+}
+
+/// The bench lattice: an HCP box of about `balls` balls, R = 0.01 m, kn = ks = 1e5 N/m, bonded with
+/// strengths no force reaches, at rest with seeded random velocities of 1e-3·R per critical step.
+pub fn lattice_simulation(balls: u32) -> Result<Simulation> {
+    // square-ish box: columns·2R ≈ rows·√3R
+    let columns = ((balls as f64 / 1.1547).sqrt().round() as u32).max(2);
+    let rows = (balls / columns).max(2);
+    let lattice = BoxLattice::new(LatticeKind::Hcp, columns, rows, 0.01)?;
+    let law = ContactLaw {
+        kn_n_per_m: 1e5,
+        ks_n_per_m: 1e5,
+        friction: 0.5,
+        bond: Some(BondStrength { tensile_n: 1e30, shear_n: 1e30 }),
+    };
+    let model = Model::from_box_lattice(&lattice, law, 1e5, 1.0)?;
+    let mut sim = Simulation::new(&model, &DemParams::default(), true)?;
+    sim.track_energy = false;
+    let mut rng = Pcg64::seed_from_u64(2023);
+    let v = 1e-3 * 0.01 / sim.dt_crit_s;
+    for k in 0..model.balls.len() {
+        sim.state.vx_m_per_s[k] = v * rng.random_range(-1.0..1.0);
+        sim.state.vy_m_per_s[k] = v * rng.random_range(-1.0..1.0);
+        sim.state.omega_rad_per_s[k] = v / 0.01 * rng.random_range(-1.0..1.0);
+    }
+    Ok(sim)
+}
+
+/// Time `steps` steps of [`lattice_simulation`].
+pub fn run(balls: u32, steps: u64) -> Result<BenchResult> {
+    let mut sim = lattice_simulation(balls)?;
+    sim.step()?; // warm the caches
+    let t0 = std::time::Instant::now();
+    for _ in 0..steps {
+        sim.step()?;
+    }
+    let seconds = t0.elapsed().as_secs_f64();
+    let (nb, nc) = (sim.bodies.len(), sim.contacts.len());
+    Ok(BenchResult {
+        balls: nb,
+        contacts: nc,
+        steps,
+        seconds,
+        ball_steps_per_s: nb as f64 * steps as f64 / seconds,
+        contact_steps_per_s: nc as f64 * steps as f64 / seconds,
+        threads: 1,
+        digest: format!("{:016x}", sim.digest()),
+    })
+}

@@ -1,0 +1,694 @@
+//! The explicit solver: contacts, walls, the force–integrate step, energy and stability checks.
+
+use serde::Serialize;
+
+use super::params::DemParams;
+use super::search::Grid;
+use super::state::{Bodies, State};
+use super::timestep::{SpringRow, critical_step_s, lambda_bound};
+use crate::contact::{ContactEvent, ContactLaw, ContactState, ball_wall, update_linear_bond};
+use crate::error::{Error, Result};
+use crate::model::Model;
+
+/// A ball–ball contact of the running simulation (forces in the convention of [`crate::contact`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Contact {
+    /// Lower ball id.
+    pub i: u32,
+    /// Higher ball id.
+    pub j: u32,
+    /// Law index into [`Model::laws`].
+    pub law: u32,
+    /// Index into [`Model::contacts`] for an initial contact, `u32::MAX` for one formed later.
+    pub origin: u32,
+    /// Forces and bond flag.
+    pub state: ContactState,
+}
+
+/// A ball–wall contact. Initial contacts (`glued`) are linear bilateral springs that never break,
+/// exactly as in the static oracle; contacts that form later are compression-only. All are
+/// frictionless (walls carry normal force only).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WallLink {
+    /// Wall index.
+    pub wall: u32,
+    /// Ball id.
+    pub ball: u32,
+    /// Initial (bilateral) contact.
+    pub glued: bool,
+    /// Normal force, N, tension positive.
+    pub fn_n: f64,
+}
+
+/// A rigid wall line with a prescribed position.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WallBody {
+    /// Name.
+    pub name: String,
+    /// Current point of the line, m.
+    pub point_m: [f64; 2],
+    /// Initial point, m.
+    pub initial_point_m: [f64; 2],
+    /// Inward unit normal.
+    pub normal: [f64; 2],
+    /// Normal stiffness, N/m.
+    pub kn_n_per_m: f64,
+    /// Force the balls exert on the wall at the current step, N.
+    pub force_n: [f64; 2],
+}
+
+/// Energy bookkeeping, J. Balance: `wall_work = strain + kinetic + damping + slip + break`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Energy {
+    /// Elastic energy in contact and wall springs `Σ F_n²/2k_n + F_s²/2k_s`.
+    pub strain_j: f64,
+    /// Kinetic energy (translation + rotation) `½ v_{n−½}·M v_{n+½}` (the leapfrog-consistent form).
+    pub kinetic_j: f64,
+    /// Dissipated by local damping.
+    pub damping_j: f64,
+    /// Dissipated by Coulomb slip.
+    pub slip_j: f64,
+    /// Elastic energy released by bond breaks.
+    pub break_j: f64,
+    /// Work done by the walls on the balls.
+    pub wall_work_j: f64,
+}
+
+impl Energy {
+    /// `wall_work − (strain + kinetic + damping + slip + break)`.
+    pub fn imbalance_j(&self) -> f64 {
+        self.wall_work_j - (self.strain_j + self.kinetic_j + self.damping_j + self.slip_j + self.break_j)
+    }
+}
+
+/// Counters of what happened during the run.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Counters {
+    /// Steps taken.
+    pub steps: u64,
+    /// Cell-grid contact searches run.
+    pub contact_searches: u64,
+    /// Bonds broken in tension.
+    pub tensile_breaks: u64,
+    /// Bonds broken in shear.
+    pub shear_breaks: u64,
+    /// Step of the first bond break.
+    pub first_break_step: Option<u64>,
+}
+
+/// The explicit DEM solver on one model.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    /// Constant ball properties.
+    pub bodies: Bodies,
+    /// Ball state.
+    pub state: State,
+    /// Ball–ball contacts, sorted by `(i, j)`.
+    pub contacts: Vec<Contact>,
+    /// Walls.
+    pub walls: Vec<WallBody>,
+    /// Ball–wall contacts, sorted by `(wall, ball)`, glued ones first per wall.
+    pub wall_links: Vec<WallLink>,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Guaranteed-stable critical step (see [`super::timestep`]), s.
+    pub dt_crit_s: f64,
+    /// Energies (tracked when [`Simulation::track_energy`] is on).
+    pub energy: Energy,
+    /// Counters.
+    pub counters: Counters,
+    /// Track energy terms (costs ~20 % per step; off in benchmarks).
+    pub track_energy: bool,
+    laws: Vec<ContactLaw>,
+    group_laws: Vec<u32>,
+    n_groups: usize,
+    damping: f64,
+    skin_m: f64,
+    travel_m: f64,
+    wall_travel_m: f64,
+    wall_at_search_m: Vec<[f64; 2]>,
+    domain: [f64; 4],
+    grid: Grid,
+    pairs: Vec<(u32, u32)>,
+    scratch: Vec<Contact>,
+    prev_wall_force_n: Vec<[f64; 2]>,
+    prev_wall_point_m: Vec<[f64; 2]>,
+    time_s: f64,
+}
+
+/// What the solver reports for a step (or a sample of the run).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Balance {
+    /// Mean |net force| over balls, N.
+    pub mean_unbalanced_n: f64,
+    /// Mean |contact force| over active (force-carrying) contacts, ball–ball and ball–wall, N.
+    pub mean_contact_n: f64,
+    /// Their ratio (PFC's mean force ratio).
+    pub ratio: f64,
+}
+
+impl Simulation {
+    /// Set up the model at rest. When `glue_initial` is true, every initial ball–ball contact is
+    /// bonded (with the law's strengths, infinite when the law has none): the static oracle's
+    /// linear-spring assumption. Otherwise only contacts whose law has a bond are bonded.
+    pub fn new(model: &Model, params: &DemParams, glue_initial: bool) -> Result<Self> {
+        params.validate()?;
+        let bodies = Bodies::from_model(model, params.density_kg_per_m3);
+        let state = State::at_rest(model);
+        let contacts: Vec<Contact> = model
+            .contacts
+            .iter()
+            .enumerate()
+            .map(|(k, c)| Contact {
+                i: c.i,
+                j: c.j,
+                law: c.law,
+                origin: k as u32,
+                state: ContactState {
+                    fn_n: 0.0,
+                    fs_n: 0.0,
+                    bonded: glue_initial || model.laws[c.law as usize].bond.is_some(),
+                },
+            })
+            .collect();
+        let walls: Vec<WallBody> = model
+            .walls
+            .iter()
+            .map(|w| WallBody {
+                name: w.name.clone(),
+                point_m: w.point_m,
+                initial_point_m: w.point_m,
+                normal: w.normal,
+                kn_n_per_m: w.kn_n_per_m,
+                force_n: [0.0; 2],
+            })
+            .collect();
+        let wall_links: Vec<WallLink> = model
+            .wall_contacts
+            .iter()
+            .map(|wc| WallLink { wall: wc.wall, ball: wc.ball, glued: true, fn_n: 0.0 })
+            .collect();
+        let rmin = bodies.radius_m.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+        let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for k in 0..bodies.len() {
+            let r = bodies.radius_m[k];
+            x0 = x0.min(state.x_m[k] - r);
+            x1 = x1.max(state.x_m[k] + r);
+            y0 = y0.min(state.y_m[k] - r);
+            y1 = y1.max(state.y_m[k] + r);
+        }
+        let span = (x1 - x0).max(y1 - y0);
+        let nw = walls.len();
+        let mut sim = Simulation {
+            bodies,
+            state,
+            contacts,
+            wall_links,
+            dt_s: 0.0,
+            dt_crit_s: 0.0,
+            energy: Energy::default(),
+            counters: Counters::default(),
+            track_energy: true,
+            laws: model.laws.clone(),
+            group_laws: model.group_laws.clone(),
+            n_groups: model.group_names.len(),
+            damping: params.local_damping,
+            skin_m: params.skin_fraction * rmin,
+            travel_m: 0.0,
+            wall_travel_m: 0.0,
+            wall_at_search_m: walls.iter().map(|w| w.point_m).collect(),
+            domain: [x0 - span, y0 - span, x1 + span, y1 + span],
+            grid: Grid::default(),
+            pairs: Vec::new(),
+            scratch: Vec::new(),
+            prev_wall_force_n: vec![[0.0; 2]; nw],
+            prev_wall_point_m: walls.iter().map(|w| w.point_m).collect(),
+            walls,
+            time_s: 0.0,
+        };
+        sim.search()?;
+        sim.dt_crit_s = sim.critical_step()?;
+        sim.dt_s = match params.dt_s {
+            Some(dt) if dt > sim.dt_crit_s => {
+                return Err(Error::OutOfRange {
+                    field: "dem.dt_s".into(),
+                    value: dt,
+                    allowed: format!("0 < dt_s ≤ dt_crit = {:.6e} s (the guaranteed-stable step)", sim.dt_crit_s),
+                });
+            }
+            Some(dt) => dt,
+            None => params.dt_factor * sim.dt_crit_s,
+        };
+        if !sim.dt_s.is_finite() {
+            return Err(Error::Invalid(
+                "no contact or wall holds any ball: the critical time step is undefined".into(),
+            ));
+        }
+        Ok(sim)
+    }
+
+    /// Simulated time, s.
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    fn critical_step(&self) -> Result<f64> {
+        let (x, y) = (&self.state.x_m, &self.state.y_m);
+        let mut springs = Vec::with_capacity(self.contacts.len() + self.wall_links.len());
+        for c in &self.contacts {
+            let (i, j) = (c.i as usize, c.j as usize);
+            let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
+            let d = (dx * dx + dy * dy).sqrt();
+            if !(d > 0.0) {
+                return Err(Error::Invalid(format!("balls {i} and {j} have coincident centres")));
+            }
+            let law = &self.laws[c.law as usize];
+            springs.push(SpringRow {
+                i,
+                j: Some(j),
+                normal: [dx / d, dy / d],
+                kn_n_per_m: law.kn_n_per_m,
+                ks_n_per_m: law.ks_n_per_m,
+            });
+        }
+        for l in &self.wall_links {
+            let w = &self.walls[l.wall as usize];
+            springs.push(SpringRow {
+                i: l.ball as usize,
+                j: None,
+                normal: w.normal,
+                kn_n_per_m: w.kn_n_per_m,
+                ks_n_per_m: 0.0,
+            });
+        }
+        let b = &self.bodies;
+        Ok(critical_step_s((1.0 + self.damping) * lambda_bound(&springs, &b.radius_m, &b.mass_kg, &b.inertia_kg_m2)))
+    }
+
+    /// Move wall `w` to `initial point + displacement_m` (applied at the next step).
+    pub fn set_wall_displacement(&mut self, w: usize, displacement_m: [f64; 2]) {
+        let wall = &mut self.walls[w];
+        let p = [wall.initial_point_m[0] + displacement_m[0], wall.initial_point_m[1] + displacement_m[1]];
+        let moved = ((p[0] - wall.point_m[0]).powi(2) + (p[1] - wall.point_m[1]).powi(2)).sqrt();
+        wall.point_m = p;
+        self.wall_travel_m = self
+            .wall_travel_m
+            .max(((p[0] - self.wall_at_search_m[w][0]).powi(2) + (p[1] - self.wall_at_search_m[w][1]).powi(2)).sqrt());
+        let _ = moved;
+    }
+
+    /// Rebuild the contact lists from a cell-grid search; keeps the state of surviving contacts,
+    /// keeps every bonded contact, adds touching-candidate pairs within the skin.
+    fn search(&mut self) -> Result<()> {
+        self.check_domain()?;
+        let s = &self.state;
+        let b = &self.bodies;
+        self.grid.pairs_within(&s.x_m, &s.y_m, &b.radius_m, self.skin_m, &mut self.pairs);
+        let old = std::mem::take(&mut self.contacts);
+        let mut merged = std::mem::take(&mut self.scratch);
+        merged.clear();
+        let (mut a, mut p) = (0, 0);
+        let mut added = false;
+        while a < old.len() || p < self.pairs.len() {
+            let ka = old.get(a).map(|c| (c.i, c.j));
+            let kp = self.pairs.get(p).copied();
+            match (ka, kp) {
+                (Some(x), Some(y)) if x == y => {
+                    merged.push(old[a]);
+                    a += 1;
+                    p += 1;
+                }
+                (Some(x), Some(y)) if x < y => {
+                    if old[a].state.bonded {
+                        merged.push(old[a]);
+                    }
+                    a += 1;
+                }
+                (Some(_), None) => {
+                    if old[a].state.bonded {
+                        merged.push(old[a]);
+                    }
+                    a += 1;
+                }
+                (_, Some((i, j))) => {
+                    let (gi, gj) = (b.group[i as usize] as usize, b.group[j as usize] as usize);
+                    merged.push(Contact {
+                        i,
+                        j,
+                        law: self.group_laws[gi * self.n_groups + gj],
+                        origin: u32::MAX,
+                        state: ContactState::default(),
+                    });
+                    added = true;
+                    p += 1;
+                }
+                (None, None) => break,
+            }
+        }
+        self.contacts = merged;
+        self.scratch = old;
+        // wall candidates: glued links stay; other balls within the skin of a wall become candidates
+        self.wall_links.retain(|l| l.glued || l.fn_n != 0.0);
+        let mut links = std::mem::take(&mut self.wall_links);
+        let have: Vec<(u32, u32)> = links.iter().map(|l| (l.wall, l.ball)).collect();
+        for (w, wall) in self.walls.iter().enumerate() {
+            for k in 0..b.len() {
+                let gap = ball_wall([s.x_m[k], s.y_m[k]], b.radius_m[k], wall.point_m, wall.normal);
+                if gap < self.skin_m && have.binary_search(&(w as u32, k as u32)).is_err() {
+                    links.push(WallLink { wall: w as u32, ball: k as u32, glued: false, fn_n: 0.0 });
+                    added = true;
+                }
+            }
+        }
+        links.sort_by_key(|l| (l.wall, l.ball));
+        self.wall_links = links;
+        self.travel_m = 0.0;
+        self.wall_travel_m = 0.0;
+        for (w, wall) in self.walls.iter().enumerate() {
+            self.wall_at_search_m[w] = wall.point_m;
+        }
+        self.counters.contact_searches += 1;
+        if added && self.dt_s > 0.0 {
+            let crit = self.critical_step()?;
+            if self.dt_s > crit {
+                return Err(Error::Unstable {
+                    step: self.counters.steps,
+                    quantity: format!(
+                        "time step {:.4e} s > critical {:.4e} s after new contacts formed",
+                        self.dt_s, crit
+                    ),
+                    cause: "contacts formed during the run stiffen the assembly; lower [dem] dt_factor or dt_s".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn check_domain(&self) -> Result<()> {
+        let [x0, y0, x1, y1] = self.domain;
+        for k in 0..self.bodies.len() {
+            let (x, y) = (self.state.x_m[k], self.state.y_m[k]);
+            if !(x >= x0 && x <= x1 && y >= y0 && y <= y1) {
+                return Err(Error::Unstable {
+                    step: self.counters.steps,
+                    quantity: format!("ball {k} at ({x:.4e}, {y:.4e}) m left the domain"),
+                    cause: "the motion is unbounded: time step too large for the stiffness, or a ball is not held \
+                            by any contact or wall"
+                        .into(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// One step: forces at `x_n` (contacts, walls), then damped velocities `v_{n+½}` and positions
+    /// `x_{n+1}`. Allocates nothing unless a contact search is due.
+    pub fn step(&mut self) -> Result<()> {
+        if 2.0 * self.travel_m + self.wall_travel_m >= self.skin_m {
+            self.search()?;
+        }
+        if self.track_energy { self.forces::<true>() } else { self.forces::<false>() }?;
+        self.wall_forces();
+        let v2 = if self.track_energy { self.integrate::<true>() } else { self.integrate::<false>() };
+        if !v2.is_finite() {
+            return Err(self.unstable_nan());
+        }
+        self.time_s += self.dt_s;
+        self.counters.steps += 1;
+        Ok(())
+    }
+
+    fn unstable_nan(&self) -> Error {
+        let s = &self.state;
+        let bad = (0..self.bodies.len())
+            .find(|&k| !(s.x_m[k].is_finite() && s.vx_m_per_s[k].is_finite() && s.vy_m_per_s[k].is_finite()))
+            .unwrap_or(0);
+        Error::Unstable {
+            step: self.counters.steps,
+            quantity: format!("non-finite velocity or position of ball {bad}"),
+            cause: format!(
+                "numerical blow-up: dt = {:.4e} s against dt_crit = {:.4e} s, or non-finite input",
+                self.dt_s, self.dt_crit_s
+            ),
+        }
+    }
+
+    /// Contact forces into `fx, fy, moment`. The shear increment uses `v_{n−½}`:
+    /// `Δδ_s = [(v_j − v_i)·t − (R_i ω_i + R_j ω_j)]·dt`.
+    #[inline(never)]
+    fn forces<const TRACK: bool>(&mut self) -> Result<()> {
+        let s = &mut self.state;
+        let r = &self.bodies.radius_m;
+        let n = r.len();
+        s.fx_n[..n].fill(0.0);
+        s.fy_n[..n].fill(0.0);
+        s.moment_n_m[..n].fill(0.0);
+        let (x, y) = (&s.x_m[..n], &s.y_m[..n]);
+        let (vx, vy, w) = (&s.vx_m_per_s[..n], &s.vy_m_per_s[..n], &s.omega_rad_per_s[..n]);
+        let (fx, fy, mz) = (&mut s.fx_n[..n], &mut s.fy_n[..n], &mut s.moment_n_m[..n]);
+        let dt = self.dt_s;
+        let laws = &self.laws;
+        let (mut slip_j, mut break_j) = (0.0, 0.0);
+        let mut bad = None;
+        for c in self.contacts.iter_mut() {
+            let (i, j) = (c.i as usize, c.j as usize);
+            let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
+            let d2 = dx * dx + dy * dy;
+            let (ri, rj) = (r[i], r[j]);
+            if !c.state.bonded && d2 > (ri + rj) * (ri + rj) {
+                c.state.fn_n = 0.0;
+                c.state.fs_n = 0.0;
+                continue;
+            }
+            let d = d2.sqrt();
+            if !(d > 0.0) {
+                bad = Some((i, j));
+                continue;
+            }
+            let inv = 1.0 / d;
+            let (nx, ny) = (dx * inv, dy * inv);
+            let (tx, ty) = (-ny, nx);
+            let gap = d - ri - rj;
+            let ds = ((vx[j] - vx[i]) * tx + (vy[j] - vy[i]) * ty - (ri * w[i] + rj * w[j])) * dt;
+            let law = &laws[c.law as usize];
+            let fs_old = c.state.fs_n;
+            let ev = update_linear_bond(law, &mut c.state, gap, ds);
+            if TRACK && ev != ContactEvent::None && ev != ContactEvent::Separated {
+                let fn_t = law.kn_n_per_m * gap;
+                let fs_t = fs_old + law.ks_n_per_m * ds;
+                let mut released = (fn_t * fn_t - c.state.fn_n * c.state.fn_n) / (2.0 * law.kn_n_per_m);
+                if law.ks_n_per_m > 0.0 {
+                    released += (fs_t * fs_t - c.state.fs_n * c.state.fs_n) / (2.0 * law.ks_n_per_m);
+                }
+                if ev == ContactEvent::Slip { slip_j += released } else { break_j += released }
+            }
+            match ev {
+                ContactEvent::TensileBreak => {
+                    self.counters.tensile_breaks += 1;
+                    self.counters.first_break_step.get_or_insert(self.counters.steps);
+                }
+                ContactEvent::ShearBreak => {
+                    self.counters.shear_breaks += 1;
+                    self.counters.first_break_step.get_or_insert(self.counters.steps);
+                }
+                _ => {}
+            }
+            let (f_n, f_s) = (c.state.fn_n, c.state.fs_n);
+            let gx = f_n * nx + f_s * tx;
+            let gy = f_n * ny + f_s * ty;
+            fx[i] += gx;
+            fy[i] += gy;
+            fx[j] -= gx;
+            fy[j] -= gy;
+            mz[i] += ri * f_s;
+            mz[j] += rj * f_s;
+        }
+        if let Some((i, j)) = bad {
+            return Err(Error::Unstable {
+                step: self.counters.steps,
+                quantity: format!("balls {i} and {j} have coincident centres"),
+                cause: "a blow-up or an invalid model put two centres on top of each other".into(),
+            });
+        }
+        if TRACK {
+            self.energy.slip_j += slip_j;
+            self.energy.break_j += break_j;
+        }
+        Ok(())
+    }
+
+    /// Ball–wall forces; wall forces and (trapezoidal) wall work.
+    fn wall_forces(&mut self) {
+        let s = &mut self.state;
+        for wall in self.walls.iter_mut() {
+            wall.force_n = [0.0; 2];
+        }
+        for l in self.wall_links.iter_mut() {
+            let wall = &mut self.walls[l.wall as usize];
+            let k = l.ball as usize;
+            let gap = ball_wall([s.x_m[k], s.y_m[k]], self.bodies.radius_m[k], wall.point_m, wall.normal);
+            let f = if l.glued || gap < 0.0 { wall.kn_n_per_m * gap } else { 0.0 };
+            l.fn_n = f;
+            s.fx_n[k] -= f * wall.normal[0];
+            s.fy_n[k] -= f * wall.normal[1];
+            wall.force_n[0] += f * wall.normal[0];
+            wall.force_n[1] += f * wall.normal[1];
+        }
+        if self.track_energy {
+            for (w, wall) in self.walls.iter().enumerate() {
+                let (p0, f0) = (self.prev_wall_point_m[w], self.prev_wall_force_n[w]);
+                let dp = [wall.point_m[0] - p0[0], wall.point_m[1] - p0[1]];
+                self.energy.wall_work_j -=
+                    0.5 * ((f0[0] + wall.force_n[0]) * dp[0] + (f0[1] + wall.force_n[1]) * dp[1]);
+            }
+        }
+        for (w, wall) in self.walls.iter().enumerate() {
+            self.prev_wall_point_m[w] = wall.point_m;
+            self.prev_wall_force_n[w] = wall.force_n;
+        }
+    }
+
+    /// Local damping and the staggered update; returns Σ|v|² (non-finite on blow-up).
+    #[inline(never)]
+    fn integrate<const TRACK: bool>(&mut self) -> f64 {
+        let s = &mut self.state;
+        let b = &self.bodies;
+        let n = b.len();
+        let (dt, alpha) = (self.dt_s, self.damping);
+        let (mut vmax2, mut vsum2, mut kin, mut damp) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        let (x, y, th) = (&mut s.x_m[..n], &mut s.y_m[..n], &mut s.rotation_rad[..n]);
+        let (vx, vy, w) = (&mut s.vx_m_per_s[..n], &mut s.vy_m_per_s[..n], &mut s.omega_rad_per_s[..n]);
+        let (fx, fy, mz) = (&s.fx_n[..n], &s.fy_n[..n], &s.moment_n_m[..n]);
+        let (im, ii) = (&b.inv_mass[..n], &b.inv_inertia[..n]);
+        #[inline(always)]
+        fn damped(f: f64, v: f64, alpha: f64) -> f64 {
+            let p = f * v;
+            f * (1.0 - alpha * (((p > 0.0) as i32 - (p < 0.0) as i32) as f64))
+        }
+        for k in 0..n {
+            let (gx, gy, gm) = (damped(fx[k], vx[k], alpha), damped(fy[k], vy[k], alpha), damped(mz[k], w[k], alpha));
+            let (ux, uy, uw) = (vx[k] + gx * im[k] * dt, vy[k] + gy * im[k] * dt, w[k] + gm * ii[k] * dt);
+            if TRACK {
+                let (m, inertia) = (1.0 / im[k], 1.0 / ii[k]);
+                kin += 0.5 * (m * (vx[k] * ux + vy[k] * uy) + inertia * w[k] * uw);
+                damp -=
+                    0.5 * dt * ((gx - fx[k]) * (vx[k] + ux) + (gy - fy[k]) * (vy[k] + uy) + (gm - mz[k]) * (w[k] + uw));
+            }
+            vx[k] = ux;
+            vy[k] = uy;
+            w[k] = uw;
+            x[k] += ux * dt;
+            y[k] += uy * dt;
+            th[k] += uw * dt;
+            let v2 = ux * ux + uy * uy;
+            vmax2 = vmax2.max(v2);
+            vsum2 += v2 + uw * uw;
+        }
+        self.travel_m += vmax2.sqrt() * dt;
+        if TRACK {
+            self.energy.kinetic_j = kin;
+            self.energy.damping_j += damp;
+        }
+        vsum2
+    }
+
+    /// Recompute the elastic energy of contacts and walls (O(contacts); call when sampling).
+    pub fn update_strain_energy(&mut self) {
+        let mut e = 0.0;
+        for c in &self.contacts {
+            let law = &self.laws[c.law as usize];
+            e += c.state.fn_n * c.state.fn_n / (2.0 * law.kn_n_per_m);
+            if law.ks_n_per_m > 0.0 {
+                e += c.state.fs_n * c.state.fs_n / (2.0 * law.ks_n_per_m);
+            }
+        }
+        for l in &self.wall_links {
+            e += l.fn_n * l.fn_n / (2.0 * self.walls[l.wall as usize].kn_n_per_m);
+        }
+        self.energy.strain_j = e;
+    }
+
+    /// PFC's mean force ratio at the current step (forces of the last [`Simulation::step`]).
+    pub fn balance(&self) -> Balance {
+        let s = &self.state;
+        let n = self.bodies.len();
+        let unb: f64 = (0..n).map(|k| (s.fx_n[k] * s.fx_n[k] + s.fy_n[k] * s.fy_n[k]).sqrt()).sum::<f64>();
+        let (mut sum, mut count) = (0.0, 0usize);
+        for c in &self.contacts {
+            let f = (c.state.fn_n * c.state.fn_n + c.state.fs_n * c.state.fs_n).sqrt();
+            if f > 0.0 {
+                sum += f;
+                count += 1;
+            }
+        }
+        for l in &self.wall_links {
+            if l.fn_n != 0.0 {
+                sum += l.fn_n.abs();
+                count += 1;
+            }
+        }
+        let mean_unbalanced_n = if n > 0 { unb / n as f64 } else { 0.0 };
+        let mean_contact_n = if count > 0 { sum / count as f64 } else { 0.0 };
+        let ratio = if mean_contact_n > 0.0 { mean_unbalanced_n / mean_contact_n } else { f64::INFINITY };
+        Balance { mean_unbalanced_n, mean_contact_n, ratio }
+    }
+
+    /// Check the energy against blow-up: kinetic energy far above the work put in.
+    pub fn check_energy(&self) -> Result<()> {
+        let e = &self.energy;
+        let budget = e.wall_work_j.abs() + e.strain_j + 1e-300;
+        if !e.kinetic_j.is_finite() || e.kinetic_j > 10.0 * budget {
+            return Err(Error::Unstable {
+                step: self.counters.steps,
+                quantity: format!("kinetic energy {:.4e} J against {:.4e} J of wall work", e.kinetic_j, e.wall_work_j),
+                cause: format!(
+                    "energy is growing: dt = {:.4e} s, dt_crit = {:.4e} s — lower [dem] dt_factor",
+                    self.dt_s, self.dt_crit_s
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// Forces of the model's initial contacts, in the order of [`Model::contacts`] (zero for a
+    /// contact no longer in the list).
+    pub fn initial_contact_forces(&self, n_initial: usize) -> (Vec<f64>, Vec<f64>) {
+        let (mut fnn, mut fs) = (vec![0.0; n_initial], vec![0.0; n_initial]);
+        for c in &self.contacts {
+            if (c.origin as usize) < n_initial {
+                fnn[c.origin as usize] = c.state.fn_n;
+                fs[c.origin as usize] = c.state.fs_n;
+            }
+        }
+        (fnn, fs)
+    }
+
+    /// FNV-1a hash of the bits of the whole state (positions, velocities, rotations, contact
+    /// forces and bond flags): equal digests mean bit-identical states.
+    pub fn digest(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |v: u64| {
+            for byte in v.to_le_bytes() {
+                h ^= byte as u64;
+                h = h.wrapping_mul(0x0100_0000_01b3);
+            }
+        };
+        let s = &self.state;
+        for arr in [&s.x_m, &s.y_m, &s.vx_m_per_s, &s.vy_m_per_s, &s.omega_rad_per_s, &s.rotation_rad] {
+            for v in arr.iter() {
+                eat(v.to_bits());
+            }
+        }
+        for c in &self.contacts {
+            eat(((c.i as u64) << 32) | c.j as u64);
+            eat(c.state.fn_n.to_bits());
+            eat(c.state.fs_n.to_bits());
+            eat(c.state.bonded as u64);
+        }
+        for w in &self.walls {
+            eat(w.force_n[0].to_bits());
+            eat(w.force_n[1].to_bits());
+        }
+        h
+    }
+}

@@ -1,0 +1,459 @@
+//! The confined experiments run with the explicit DEM solver: the quasi-static protocol, the twin
+//! check against the static oracle, and the speed/accuracy trade-off sweep.
+//!
+//! # Quasi-static protocol
+//! The top wall is moved from rest to its target displacement `Δ = ±strain·H` along a half-cosine
+//! ramp `Δ(τ) = Δ·(1 − cos πτ)/2`, `τ = step/ramp_steps` (zero velocity at both ends, so it excites
+//! little), over `ramp_transits` P-wave transit times `H/c`, `c = √(M/ρ_eff)` (`M` the exact
+//! constrained modulus, `ρ_eff = m/(A_ball·t)`). It is then held while local damping removes the
+//! kinetic energy, until PFC's mean force ratio (mean |unbalanced force| / mean |contact force|)
+//! falls below `[dem] unbalanced_ratio`, checked every [`CHECK_EVERY`] steps.
+//!
+//! Initial ball–ball contacts are bonded (glued: tension allowed) with the scene's strengths, or
+//! with infinite strengths when the scene has no `[bonds]` — the static oracle's linear springs.
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::{ConfinedReport, confined_report, confined_theory, run_static};
+use crate::dynamics::{Energy, Simulation};
+use crate::error::Result;
+use crate::scene::Scene;
+
+/// Steps between two equilibrium checks during the hold.
+pub const CHECK_EVERY: u64 = 20;
+
+/// Relative tolerance of the twin check on the apparent modulus at small strain (≤ 1e-4).
+pub const TWIN_TOLERANCE: f64 = 1e-3;
+
+/// The loading schedule of a DEM run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LoadSchedule {
+    /// `half_cosine_ramp_then_hold`.
+    pub profile: String,
+    /// Target top-wall displacement along y, m (negative: down, compression).
+    pub target_displacement_m: f64,
+    /// Steps of the ramp.
+    pub ramp_steps: u64,
+    /// Ramp duration, s.
+    pub ramp_duration_s: f64,
+    /// P-wave speed `√(M/ρ_eff)`, m/s.
+    pub wave_speed_m_per_s: f64,
+    /// Transit time `H/c`, s.
+    pub transit_time_s: f64,
+    /// Mean nominal strain rate of the ramp, 1/s.
+    pub mean_strain_rate_per_s: f64,
+}
+
+/// What the DEM run cost and how it ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DemCost {
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Guaranteed-stable critical step, s.
+    pub dt_crit_s: f64,
+    /// `dt / dt_crit`.
+    pub dt_factor: f64,
+    /// Local damping α.
+    pub local_damping: f64,
+    /// Ball density, kg/m³.
+    pub density_kg_per_m3: f64,
+    /// Steps taken in total.
+    pub steps: u64,
+    /// Steps of the hold after the ramp.
+    pub hold_steps: u64,
+    /// `mean_unbalanced_over_mean_contact_force`.
+    pub criterion: String,
+    /// Target of the criterion.
+    pub target_ratio: f64,
+    /// Its final value.
+    pub final_ratio: f64,
+    /// Whether the criterion was met before `max_steps`.
+    pub converged: bool,
+    /// Cell-grid contact searches.
+    pub contact_searches: u64,
+    /// Wall-clock seconds of the stepping (machine-dependent).
+    pub wall_s: f64,
+    /// Ball-steps per second of this run (machine-dependent).
+    pub ball_steps_per_s: f64,
+}
+
+/// A DEM confined run: the same fields as the static report (flattened) plus the DEM's own.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DemReport {
+    /// The fields shared with the static oracle (`solver = "dem"`).
+    #[serde(flatten)]
+    pub confined: ConfinedReport,
+    /// The loading schedule.
+    pub schedule: LoadSchedule,
+    /// Cost and convergence.
+    pub dem: DemCost,
+    /// Energies at the end, J.
+    pub energy: Energy,
+    /// Bonds broken during the run (tension, shear).
+    pub bonds_broken: [u64; 2],
+    /// Wall stress at the step of the first bond break, Pa (when one broke).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub measured_first_break_stress_pa: Option<f64>,
+    /// Largest top-wall stress seen during the run, Pa (positive = resisting).
+    pub peak_stress_pa: f64,
+}
+
+/// One history sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct HistorySample {
+    /// Step.
+    pub step: u64,
+    /// Simulated time, s.
+    pub time_s: f64,
+    /// Top-wall displacement along y, m.
+    pub top_displacement_m: f64,
+    /// Force of the balls on the top wall against its motion, N.
+    pub top_wall_force_n: f64,
+    /// `top_wall_force_n/(W·t)`, Pa.
+    pub stress_pa: f64,
+    /// Kinetic energy, J.
+    pub kinetic_j: f64,
+    /// Elastic energy, J.
+    pub strain_j: f64,
+    /// Damping dissipation so far, J.
+    pub damping_j: f64,
+    /// Wall work so far, J.
+    pub wall_work_j: f64,
+    /// Mean force ratio at this step.
+    pub unbalanced_ratio: f64,
+    /// Bonds broken so far.
+    pub bonds_broken: u64,
+}
+
+impl HistorySample {
+    /// CSV header matching [`HistorySample::csv_row`].
+    pub const CSV_HEADER: &'static str = "step,time_s,top_displacement_m,top_wall_force_n,stress_pa,kinetic_j,strain_j,damping_j,wall_work_j,unbalanced_ratio,bonds_broken";
+    /// One CSV row.
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{},{:.9e},{:.9e},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e},{:.6e},{:.4e},{}",
+            self.step,
+            self.time_s,
+            self.top_displacement_m,
+            self.top_wall_force_n,
+            self.stress_pa,
+            self.kinetic_j,
+            self.strain_j,
+            self.damping_j,
+            self.wall_work_j,
+            self.unbalanced_ratio,
+            self.bonds_broken
+        )
+    }
+}
+
+/// The ramp profile: fraction of the target displacement at `step` of `ramp_steps`.
+pub fn ramp_fraction(step: u64, ramp_steps: u64) -> f64 {
+    if step >= ramp_steps { 1.0 } else { 0.5 * (1.0 - (std::f64::consts::PI * step as f64 / ramp_steps as f64).cos()) }
+}
+
+/// Run a confined scene with the DEM quasi-statically. `observe(sample, fraction_done)` is called
+/// at every history sample (progress bars, CSV writers observe from outside).
+pub fn run_dem(scene: &Scene, observe: &mut dyn FnMut(&HistorySample, f64)) -> Result<(DemReport, Simulation)> {
+    let p = &scene.dem;
+    let (lattice, model) = scene.build()?;
+    let mut sim = Simulation::new(&model, p, true)?;
+    let top = model.wall_index("top").unwrap_or(1);
+    let sign = scene.load.kind.sign();
+    let target = sign * scene.load.strain * lattice.height_m;
+    // P-wave transit time of the specimen
+    let modulus = confined_theory(scene).exact_constrained_modulus_pa;
+    let t = scene.lattice.thickness_m;
+    let r = scene.lattice.radius_m;
+    let rho_eff = p.density_kg_per_m3 * std::f64::consts::PI * r * r / scene.lattice.kind.area_per_ball_m2(r);
+    let wave_speed = (modulus * t / (rho_eff * t)).sqrt();
+    let transit = lattice.height_m / wave_speed;
+    let ramp_steps = p.ramp_steps.unwrap_or_else(|| ((p.ramp_transits * transit / sim.dt_s).ceil() as u64).max(1));
+    let every = if p.history_every > 0 { p.history_every } else { (ramp_steps * 2 / 400).max(1) };
+    let area = lattice.width_m * t;
+    let wall_force = |sim: &Simulation| -sign * sim.walls[top].force_n[1];
+    let mut peak = f64::NEG_INFINITY;
+    let mut first_break_stress = None;
+    let mut ratio = f64::INFINITY;
+    let mut converged = false;
+    let started = Instant::now();
+    let sample = |sim: &mut Simulation, ratio: f64, observe: &mut dyn FnMut(&HistorySample, f64), frac: f64| {
+        sim.update_strain_energy();
+        let f = -sign * sim.walls[top].force_n[1];
+        let e = sim.energy;
+        let s = HistorySample {
+            step: sim.counters.steps,
+            time_s: sim.time_s(),
+            top_displacement_m: sim.walls[top].point_m[1] - sim.walls[top].initial_point_m[1],
+            top_wall_force_n: f,
+            stress_pa: f / area,
+            kinetic_j: e.kinetic_j,
+            strain_j: e.strain_j,
+            damping_j: e.damping_j,
+            wall_work_j: e.wall_work_j,
+            unbalanced_ratio: ratio,
+            bonds_broken: sim.counters.tensile_breaks + sim.counters.shear_breaks,
+        };
+        observe(&s, frac);
+    };
+    while sim.counters.steps < p.max_steps {
+        let n = sim.counters.steps;
+        sim.set_wall_displacement(top, [0.0, target * ramp_fraction(n + 1, ramp_steps)]);
+        let broken_before = sim.counters.tensile_breaks + sim.counters.shear_breaks;
+        sim.step()?;
+        let f = wall_force(&sim);
+        peak = peak.max(f / area);
+        if first_break_stress.is_none() && sim.counters.tensile_breaks + sim.counters.shear_breaks > broken_before {
+            first_break_stress = Some(f / area);
+        }
+        let done = sim.counters.steps;
+        if done >= ramp_steps && (done - ramp_steps) % CHECK_EVERY == 0 {
+            ratio = sim.balance().ratio;
+            if ratio < p.unbalanced_ratio {
+                converged = true;
+            }
+        }
+        if done % every == 0 || converged {
+            if sim.track_energy {
+                sim.update_strain_energy();
+                sim.check_energy()?;
+            }
+            let frac = if done < ramp_steps {
+                0.5 * done as f64 / ramp_steps as f64
+            } else {
+                0.5 + 0.5 * (ratio.ln() / p.unbalanced_ratio.ln()).clamp(0.0, 1.0)
+            };
+            sample(&mut sim, ratio, observe, frac);
+        }
+        if converged {
+            break;
+        }
+    }
+    let wall_s = started.elapsed().as_secs_f64();
+    sim.update_strain_energy();
+    let top_wall_force_n = wall_force(&sim);
+    let (fnn, fs) = sim.initial_contact_forces(model.contacts.len());
+    let confined = confined_report(scene, &lattice, &model, "dem", top_wall_force_n, &fnn, &fs);
+    let steps = sim.counters.steps;
+    let report = DemReport {
+        confined,
+        schedule: LoadSchedule {
+            profile: "half_cosine_ramp_then_hold".into(),
+            target_displacement_m: target,
+            ramp_steps,
+            ramp_duration_s: ramp_steps as f64 * sim.dt_s,
+            wave_speed_m_per_s: wave_speed,
+            transit_time_s: transit,
+            mean_strain_rate_per_s: scene.load.strain / (ramp_steps as f64 * sim.dt_s),
+        },
+        dem: DemCost {
+            dt_s: sim.dt_s,
+            dt_crit_s: sim.dt_crit_s,
+            dt_factor: sim.dt_s / sim.dt_crit_s,
+            local_damping: p.local_damping,
+            density_kg_per_m3: p.density_kg_per_m3,
+            steps,
+            hold_steps: steps.saturating_sub(ramp_steps),
+            criterion: "mean_unbalanced_over_mean_contact_force".into(),
+            target_ratio: p.unbalanced_ratio,
+            final_ratio: ratio,
+            converged,
+            contact_searches: sim.counters.contact_searches,
+            wall_s,
+            ball_steps_per_s: (steps as f64 * model.balls.len() as f64) / wall_s.max(1e-12),
+        },
+        energy: sim.energy,
+        bonds_broken: [sim.counters.tensile_breaks, sim.counters.shear_breaks],
+        measured_first_break_stress_pa: first_break_stress,
+        peak_stress_pa: peak,
+    };
+    Ok((report, sim))
+}
+
+/// The twin check of one scene: both oracles and their relative difference.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TwinCheck {
+    /// Scene name.
+    pub scene: String,
+    /// Static apparent modulus, Pa.
+    pub static_modulus_pa: f64,
+    /// DEM apparent modulus, Pa.
+    pub dem_modulus_pa: f64,
+    /// `dem/static − 1`.
+    pub relative_difference: f64,
+    /// The tolerance that applies (`TWIN_TOLERANCE` at strain ≤ 1e-4).
+    pub tolerance: f64,
+    /// `|relative_difference| ≤ tolerance` and the DEM converged.
+    pub pass: bool,
+    /// Static first-break stress, Pa (bonded scenes).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub static_first_break_stress_pa: Option<f64>,
+    /// DEM first-break stress (linear scaling of its equilibrium forces, as the static), Pa.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dem_first_break_stress_pa: Option<f64>,
+    /// The DEM run.
+    pub dem: DemCost,
+}
+
+/// Run both oracles on a scene and compare.
+pub fn twin_check(scene: &Scene) -> Result<TwinCheck> {
+    let (st, _, _) = run_static(scene)?;
+    let (dm, _) = run_dem(scene, &mut |_, _| {})?;
+    let rel = dm.confined.apparent_modulus_pa / st.apparent_modulus_pa - 1.0;
+    // beyond 1e-4 the geometric nonlinearity (relative size ~ strain) is physics, not error
+    let tolerance = TWIN_TOLERANCE.max(10.0 * scene.load.strain);
+    Ok(TwinCheck {
+        scene: st.scene.clone(),
+        static_modulus_pa: st.apparent_modulus_pa,
+        dem_modulus_pa: dm.confined.apparent_modulus_pa,
+        relative_difference: rel,
+        tolerance,
+        pass: rel.abs() <= tolerance && dm.dem.converged,
+        static_first_break_stress_pa: st.first_break_stress_pa,
+        dem_first_break_stress_pa: dm.confined.first_break_stress_pa,
+        dem: dm.dem,
+    })
+}
+
+/// One run of the trade-off sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TradeoffRow {
+    /// `40x80` or `60x120`.
+    pub size: String,
+    /// Which knob this row varies (`ramp_transits`, `local_damping`, `dt_factor`, `unbalanced_ratio`).
+    pub varied: String,
+    /// Ramp duration in transit times.
+    pub ramp_transits: f64,
+    /// Local damping α.
+    pub local_damping: f64,
+    /// dt / dt_crit.
+    pub dt_factor: f64,
+    /// Equilibrium criterion.
+    pub unbalanced_ratio: f64,
+    /// `|E_dem/E_static − 1|`.
+    pub error: f64,
+    /// Steps.
+    pub steps: u64,
+    /// Wall-clock seconds (machine-dependent).
+    pub wall_s: f64,
+    /// Converged within `max_steps`.
+    pub converged: bool,
+}
+
+impl TradeoffRow {
+    /// CSV header.
+    pub const CSV_HEADER: &'static str =
+        "size,varied,ramp_transits,local_damping,dt_factor,unbalanced_ratio,error,steps,wall_s,converged";
+    /// CSV row.
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{},{},{},{},{},{:e},{:.4e},{},{:.4},{}",
+            self.size,
+            self.varied,
+            self.ramp_transits,
+            self.local_damping,
+            self.dt_factor,
+            self.unbalanced_ratio,
+            self.error,
+            self.steps,
+            self.wall_s,
+            self.converged
+        )
+    }
+}
+
+/// Sweep loading rate, damping, time-step factor and equilibrium criterion one at a time around the
+/// defaults, on the paper's HCP confined-compression cases (ks = 0) 40×80 and 60×120 (`quick`:
+/// 40×80 only, fewer points). `each` sees every row as it is produced.
+pub fn tradeoff(quick: bool, each: &mut dyn FnMut(&TradeoffRow)) -> Result<Vec<TradeoffRow>> {
+    use crate::lattice::LatticeKind;
+    use crate::scene::LoadKind;
+    let sizes: &[(u32, u32)] = if quick { &[(40, 80)] } else { &[(40, 80), (60, 120)] };
+    let d = crate::dynamics::DemParams::default();
+    let ramps: &[f64] = if quick { &[2.0, 10.0] } else { &[1.0, 2.0, 5.0, 10.0, 20.0, 40.0] };
+    let damps: &[f64] = if quick { &[0.3, 0.7] } else { &[0.1, 0.3, 0.5, 0.7, 0.8, 0.9] };
+    let dts: &[f64] = if quick { &[0.5, 0.95] } else { &[0.3, 0.5, 0.8, 0.9, 1.0] };
+    let ratios: &[f64] = if quick { &[1e-5, 1e-8] } else { &[1e-4, 1e-5, 1e-6, 1e-7, 1e-8] };
+    let mut rows = Vec::new();
+    for &(c, r) in sizes {
+        let base = super::validate::paper_scene(LatticeKind::Hcp, c, r, 0.0, LoadKind::ConfinedCompression, false);
+        let (st, _, _) = run_static(&base)?;
+        let mut grid: Vec<(&str, crate::dynamics::DemParams)> = Vec::new();
+        for &v in ramps {
+            grid.push(("ramp_transits", crate::dynamics::DemParams { ramp_transits: v, ..d.clone() }));
+        }
+        for &v in damps {
+            grid.push(("local_damping", crate::dynamics::DemParams { local_damping: v, ..d.clone() }));
+        }
+        for &v in dts {
+            grid.push(("dt_factor", crate::dynamics::DemParams { dt_factor: v, ..d.clone() }));
+        }
+        for &v in ratios {
+            grid.push(("unbalanced_ratio", crate::dynamics::DemParams { unbalanced_ratio: v, ..d.clone() }));
+        }
+        for (varied, p) in grid {
+            let scene = Scene { dem: crate::dynamics::DemParams { max_steps: 2_000_000, ..p.clone() }, ..base.clone() };
+            let (rep, _) = run_dem(&scene, &mut |_, _| {})?;
+            let row = TradeoffRow {
+                size: format!("{c}x{r}"),
+                varied: varied.into(),
+                ramp_transits: p.ramp_transits,
+                local_damping: p.local_damping,
+                dt_factor: p.dt_factor,
+                unbalanced_ratio: p.unbalanced_ratio,
+                error: (rep.confined.apparent_modulus_pa / st.apparent_modulus_pa - 1.0).abs(),
+                steps: rep.dem.steps,
+                wall_s: rep.dem.wall_s,
+                converged: rep.dem.converged,
+            };
+            each(&row);
+            rows.push(row);
+        }
+    }
+    Ok(rows)
+}
+
+/// The trade-off plot: error against steps, one series per (size, knob).
+pub fn tradeoff_plot(rows: &[TradeoffRow], path: &std::path::Path) -> Result<()> {
+    use plotters::style::RGBColor;
+    let colours = [
+        RGBColor(31, 119, 180),
+        RGBColor(255, 127, 14),
+        RGBColor(44, 160, 44),
+        RGBColor(214, 39, 40),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(127, 127, 127),
+    ];
+    let mut keys: Vec<(String, String)> = Vec::new();
+    for r in rows {
+        let k = (r.size.clone(), r.varied.clone());
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    let labels: Vec<String> = keys.iter().map(|(s, v)| format!("{s} {v}")).collect();
+    let series: Vec<crate::report::Series<'_>> = keys
+        .iter()
+        .enumerate()
+        .map(|(n, (s, v))| {
+            let mut pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| &r.size == s && &r.varied == v)
+                .map(|r| ((r.steps as f64).log10(), r.error.max(1e-12).log10()))
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            (labels[n].as_str(), colours[n % colours.len()], pts, s != "40x80")
+        })
+        .collect();
+    crate::report::line_plot(
+        path,
+        "DEM vs static oracle: error against cost (one knob varied at a time)",
+        "log10(steps)",
+        "log10 |E_dem/E_static - 1|",
+        &series,
+    )
+}
