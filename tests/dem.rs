@@ -1,1 +1,278 @@
-//! Integration tests: dem.
+//! Integration tests: the explicit DEM solver against the static oracle (the twin check),
+//! determinism, energy balance, stability limits and extremes.
+
+use hcpdem::Error;
+use hcpdem::contact::ContactLaw;
+use hcpdem::dynamics::{DemParams, Simulation};
+use hcpdem::lab::{self, TWIN_TOLERANCE};
+use hcpdem::lattice::{BoxLattice, LatticeKind};
+use hcpdem::model::Model;
+use hcpdem::scene::Scene;
+use hcpdem::statics::{self, RotationDofs};
+use proptest::prelude::*;
+
+fn scene(kind: &str, columns: u32, rows: u32, ks: f64, load: &str, extra: &str) -> Scene {
+    Scene::from_toml(&format!(
+        r#"
+[lattice]
+kind = "{kind}"
+columns = {columns}
+rows = {rows}
+radius_m = 0.01
+[contacts]
+kn_n_per_m = 1.0e5
+ks_n_per_m = {ks:e}
+[load]
+kind = "{load}"
+strain = 1.0e-4
+{extra}
+"#
+    ))
+    .unwrap()
+}
+
+/// The issue's twin check at small sizes: every lattice, ks = 0 and ks = kn, compression and
+/// tension. Tolerance 1e-3 (the issue's 0.1 %); measured differences are ≤ 4e-5 (HCP ks = 0 shows
+/// the geometric nonlinearity, ~0.4·strain, with the sign of the load).
+#[test]
+fn twin_check_small_scenes() {
+    for kind in ["hcp", "scc"] {
+        for ks in [0.0, 1.0e5] {
+            for load in ["confined_compression", "confined_tension"] {
+                for (c, r) in [(5, 10), (10, 20)] {
+                    let s = scene(kind, c, r, ks, load, "");
+                    let t = lab::twin_check(&s).unwrap();
+                    assert!(t.dem.converged, "{}: not converged", t.scene);
+                    assert!(
+                        t.relative_difference.abs() <= TWIN_TOLERANCE,
+                        "{}: static {} dem {} rel {:e}",
+                        t.scene,
+                        t.static_modulus_pa,
+                        t.dem_modulus_pa,
+                        t.relative_difference
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Bonded scene below its first-break strain: the DEM's equilibrium contact forces scaled to the
+/// first break agree with the static first-break stress (same 1e-3 tolerance: they are the same
+/// forces up to the geometric nonlinearity).
+#[test]
+fn twin_first_break_stress_in_confined_tension() {
+    let s =
+        scene("hcp", 10, 20, 0.0, "confined_tension", "[bonds]\ntensile_strength_n = 0.5\nshear_strength_n = 1e30\n");
+    let t = lab::twin_check(&s).unwrap();
+    let (a, b) = (t.static_first_break_stress_pa.unwrap(), t.dem_first_break_stress_pa.unwrap());
+    assert!((b / a - 1.0).abs() < 1e-3, "static {a} dem {b}");
+}
+
+/// Loaded past the first break, the DEM measures the break during the ramp. Loading slowly
+/// (ramp of 40 transits), the measured first-break stress is within 2 % of the static (measured −0.10 %)
+/// linear-scaling value (the difference is the dynamic overshoot of a finite loading rate and the
+/// nonlinearity; both shrink with the rate).
+#[test]
+fn dem_breaks_bonds_near_the_static_first_break() {
+    let bonds = "[bonds]\ntensile_strength_n = 0.5\nshear_strength_n = 1e30\n";
+    let s = scene("hcp", 10, 20, 0.0, "confined_tension", bonds);
+    let (st, _, _) = lab::run_static(&s).unwrap();
+    let fb = st.first_break_strain.unwrap();
+    let text = format!(
+        "[lattice]\nkind = \"hcp\"\ncolumns = 10\nrows = 20\nradius_m = 0.01\n[contacts]\nkn_n_per_m = 1.0e5\n\
+         [load]\nkind = \"confined_tension\"\nstrain = {:e}\n{bonds}[dem]\nramp_transits = 40.0\nmax_steps = 200000\n",
+        1.5 * fb
+    );
+    let s2 = Scene::from_toml(&text).unwrap();
+    let (rep, _) = lab::run_dem(&s2, &mut |_, _| {}).unwrap();
+    let measured = rep.measured_first_break_stress_pa.expect("a bond broke");
+    let expect = st.first_break_stress_pa.unwrap();
+    eprintln!("first break: DEM measured {measured} Pa, static {expect} Pa, rel {:e}", measured / expect - 1.0);
+    assert!(rep.bonds_broken[0] > 0);
+    assert!((measured / expect - 1.0).abs() < 0.02, "measured {measured} static {expect}");
+}
+
+fn final_digest(s: &Scene) -> (u64, Vec<u64>) {
+    let (rep, sim) = lab::run_dem(s, &mut |_, _| {}).unwrap();
+    let bits = vec![rep.confined.top_wall_force_n.to_bits(), rep.dem.steps, rep.energy.kinetic_j.to_bits()];
+    (sim.digest(), bits)
+}
+
+/// Same scene, same bits (digest of every position, velocity, rotation and contact force).
+#[test]
+fn runs_are_bit_identical() {
+    let s = scene("hcp", 10, 20, 1.0e5, "confined_compression", "");
+    assert_eq!(final_digest(&s), final_digest(&s));
+}
+
+/// The golden digest of a fixed scene catches drift of the solver's arithmetic: any change to the
+/// force law, the integrator or an iteration order changes it. Regenerate (after review) with
+/// `HCPDEM_BLESS=1 cargo test --release golden_digest`.
+#[test]
+fn golden_digest() {
+    let s = scene(
+        "hcp",
+        10,
+        20,
+        1.0e5,
+        "confined_tension",
+        "[dem]\nramp_steps = 300\nmax_steps = 600\nunbalanced_ratio = 1e-15\n",
+    );
+    let (digest, _) = final_digest(&s);
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/dem/hcp10x20_tension_600steps.digest");
+    let got = format!("{digest:016x}\n");
+    if std::env::var_os("HCPDEM_BLESS").is_some() {
+        std::fs::write(&path, &got).unwrap();
+    }
+    let want = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(got, want, "DEM state digest changed (golden/dem/)");
+}
+
+/// Undamped elastic run: wall work = strain + kinetic energy. The leapfrog-consistent kinetic term
+/// ½v₋·Mv₊ and the trapezoidal wall work close the balance to O(dt²); we require 1e-4 of the
+/// wall work (measured 9.6e-6), with no damping, slip or break terms.
+#[test]
+fn energy_balance_closes_undamped() {
+    let s = scene(
+        "hcp",
+        10,
+        20,
+        1.0e5,
+        "confined_compression",
+        "[dem]\nlocal_damping = 0.0\nramp_transits = 2.0\nmax_steps = 3000\nunbalanced_ratio = 1e-15\n",
+    );
+    let (rep, _) = lab::run_dem(&s, &mut |_, _| {}).unwrap();
+    let e = rep.energy;
+    assert!(e.wall_work_j > 0.0 && e.kinetic_j > 1e-3 * e.wall_work_j, "{e:?}");
+    assert_eq!((e.damping_j, e.slip_j, e.break_j), (0.0, 0.0, 0.0));
+    let rel = e.imbalance_j().abs() / e.wall_work_j;
+    eprintln!("undamped energy imbalance / wall work = {rel:e}");
+    assert!(rel < 1e-4, "energy imbalance {rel:e}: {e:?}");
+}
+
+/// Damped run: the balance including damping dissipation closes too (1e-3: the damping work is
+/// integrated with the mid-step velocity, O(dt) in the switching of sign(v); measured 1.1e-8).
+#[test]
+fn energy_balance_closes_damped() {
+    let s = scene("hcp", 10, 20, 1.0e5, "confined_compression", "");
+    let (rep, _) = lab::run_dem(&s, &mut |_, _| {}).unwrap();
+    let e = rep.energy;
+    assert!(e.damping_j > 0.0);
+    let rel = e.imbalance_j().abs() / e.wall_work_j;
+    eprintln!("damped energy imbalance / wall work = {rel:e}");
+    assert!(rel < 1e-3, "energy imbalance {rel:e}: {e:?}");
+}
+
+/// A fixed time step above the guaranteed-stable one is refused with an error naming `dem.dt_s`.
+#[test]
+fn dt_above_critical_is_a_clear_error() {
+    let s = scene("hcp", 5, 10, 1.0e5, "confined_compression", "");
+    let (_, model) = s.build().unwrap();
+    let crit = Simulation::new(&model, &DemParams::default(), true).unwrap().dt_crit_s;
+    let p = DemParams { dt_s: Some(1.01 * crit), ..DemParams::default() };
+    match Simulation::new(&model, &p, true) {
+        Err(Error::OutOfRange { field, .. }) => assert_eq!(field, "dem.dt_s"),
+        other => panic!("expected an OutOfRange error, got {other:?}"),
+    }
+}
+
+/// A ball not held by anything and flung away stops the run with an `Unstable` error naming it.
+#[test]
+fn ball_leaving_the_domain_is_reported() {
+    let lattice = BoxLattice::new(LatticeKind::Hcp, 4, 4, 0.01).unwrap();
+    let law = ContactLaw { kn_n_per_m: 1e5, ks_n_per_m: 0.0, friction: 0.5, bond: None };
+    let model = Model::from_box_lattice(&lattice, law, 1e5, 1.0).unwrap();
+    let mut sim = Simulation::new(&model, &DemParams { local_damping: 0.0, ..DemParams::default() }, false).unwrap();
+    // interior ball 5, flung upwards: unbonded contacts cannot hold it, walls are lines it has left
+    sim.wall_links.clear();
+    sim.state.vy_m_per_s[5] = 1e3;
+    let err = (0..100_000).try_for_each(|_| sim.step()).unwrap_err();
+    match err {
+        Error::Unstable { quantity, .. } => assert!(quantity.contains("left the domain"), "{quantity}"),
+        other => panic!("{other:?}"),
+    }
+}
+
+/// Two groups with a stiffness contrast: the lower half soft, the upper half `contrast` times
+/// stiffer, their interface in series. The DEM's wall force agrees with the static oracle on the
+/// same model within 1e-3.
+fn contrast_case(contrast: f64) {
+    let lattice = BoxLattice::new(LatticeKind::Hcp, 5, 10, 0.01).unwrap();
+    let soft = ContactLaw { kn_n_per_m: 1e4, ks_n_per_m: 1e4, friction: 0.5, bond: None };
+    let mut model = Model::from_box_lattice(&lattice, soft, 1e4 * contrast, 1.0).unwrap();
+    let stiff = ContactLaw { kn_n_per_m: 1e4 * contrast, ks_n_per_m: 1e4 * contrast, ..soft };
+    let series = 1e4 * contrast / (1.0 + contrast);
+    let iface = ContactLaw { kn_n_per_m: series, ks_n_per_m: series, ..soft };
+    model.laws = vec![soft, stiff, iface];
+    model.group_names = vec!["soft".into(), "stiff".into()];
+    model.group_laws = vec![0, 2, 2, 1];
+    let half = lattice.height_m / 2.0;
+    for k in 0..model.balls.len() {
+        model.balls.group[k] = (model.balls.y_m[k] > half) as u32;
+    }
+    let laws: Vec<u32> = model
+        .contacts
+        .iter()
+        .map(|c| model.law_between(model.balls.group[c.i as usize], model.balls.group[c.j as usize]))
+        .collect();
+    for (c, law) in model.contacts.iter_mut().zip(laws) {
+        c.law = law;
+    }
+    let target = -1e-4 * lattice.height_m;
+    let sol = statics::solve(&model, &[[0.0; 2], [0.0, target], [0.0; 2], [0.0; 2]], RotationDofs::Auto, &[]).unwrap();
+    let p = DemParams { max_steps: 3_000_000, ..DemParams::default() };
+    let mut sim = Simulation::new(&model, &p, true).unwrap();
+    // ramp over ~ a few periods of the slowest (soft) mode
+    let qs = lab::quasi_static(&mut sim, &p, 1, target, 20 * contrast.sqrt() as u64 * 10, 1 << 40, 1.0, &mut |_, _| {})
+        .unwrap();
+    assert!(qs.converged, "contrast {contrast}: ratio {}", qs.final_ratio);
+    let (fs, fd) = (sol.wall_force_n[1][1], sim.walls[1].force_n[1]);
+    eprintln!("contrast {contrast}: rel {:e}, {} steps", fd / fs - 1.0, sim.counters.steps);
+    assert!((fd / fs - 1.0).abs() < 1e-3, "contrast {contrast}: static {fs} dem {fd}");
+}
+
+#[test]
+fn stiffness_contrast_1e4_matches_static() {
+    contrast_case(1e4);
+}
+
+#[test]
+fn stiffness_contrast_1e5_matches_static() {
+    contrast_case(1e5);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+    /// Generated scenes over the extremes: radii 1e-5–1 m, kn 1e2–1e9 N/m, ks/kn ∈ {0, ½, 1},
+    /// both lattices, dt up to 0.9 of critical, damping 0.3–0.9, strains 1e-6–1e-4: the DEM
+    /// converges and its modulus agrees with the static oracle within 1e-3.
+    #[test]
+    fn twin_check_holds_over_extremes(
+        scc in any::<bool>(),
+        columns in 3u32..9,
+        rows in 4u32..14,
+        log_r in -5.0f64..0.0,
+        log_kn in 2.0f64..9.0,
+        ks_ratio in prop::sample::select(vec![0.0, 0.5, 1.0]),
+        dt_factor in 0.1f64..0.9,
+        damping in 0.3f64..0.9,
+        log_strain in -6.0f64..-4.0,
+        tension in any::<bool>(),
+    ) {
+        let kn = 10f64.powf(log_kn);
+        let text = format!(
+            "[lattice]\nkind = \"{}\"\ncolumns = {columns}\nrows = {rows}\nradius_m = {:e}\n[contacts]\nkn_n_per_m = {kn:e}\n\
+             ks_n_per_m = {:e}\n[load]\nkind = \"{}\"\nstrain = {:e}\n[dem]\ndt_factor = {dt_factor}\nlocal_damping = {damping}\n",
+            if scc { "scc" } else { "hcp" },
+            10f64.powf(log_r),
+            ks_ratio * kn,
+            if tension { "confined_tension" } else { "confined_compression" },
+            10f64.powf(log_strain),
+        );
+        let s = Scene::from_toml(&text).unwrap();
+        let t = lab::twin_check(&s).unwrap();
+        prop_assert!(t.dem.converged, "{text}: not converged ({:e})", t.dem.final_ratio);
+        prop_assert!(t.relative_difference.abs() <= TWIN_TOLERANCE, "{text}: rel {:e}", t.relative_difference);
+    }
+}

@@ -259,7 +259,7 @@ impl Simulation {
             let (i, j) = (c.i as usize, c.j as usize);
             let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
             let d = (dx * dx + dy * dy).sqrt();
-            if !(d > 0.0) {
+            if d.is_nan() || d <= 0.0 {
                 return Err(Error::Invalid(format!("balls {i} and {j} have coincident centres")));
             }
             let law = &self.laws[c.law as usize];
@@ -388,7 +388,7 @@ impl Simulation {
         let [x0, y0, x1, y1] = self.domain;
         for k in 0..self.bodies.len() {
             let (x, y) = (self.state.x_m[k], self.state.y_m[k]);
-            if !(x >= x0 && x <= x1 && y >= y0 && y <= y1) {
+            if !((x0..=x1).contains(&x) && (y0..=y1).contains(&y)) {
                 return Err(Error::Unstable {
                     step: self.counters.steps,
                     quantity: format!("ball {k} at ({x:.4e}, {y:.4e}) m left the domain"),
@@ -461,7 +461,7 @@ impl Simulation {
                 continue;
             }
             let d = d2.sqrt();
-            if !(d > 0.0) {
+            if d.is_nan() || d <= 0.0 {
                 bad = Some((i, j));
                 continue;
             }

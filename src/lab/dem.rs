@@ -154,41 +154,54 @@ pub fn ramp_fraction(step: u64, ramp_steps: u64) -> f64 {
     if step >= ramp_steps { 1.0 } else { 0.5 * (1.0 - (std::f64::consts::PI * step as f64 / ramp_steps as f64).cos()) }
 }
 
-/// Run a confined scene with the DEM quasi-statically. `observe(sample, fraction_done)` is called
-/// at every history sample (progress bars, CSV writers observe from outside).
-pub fn run_dem(scene: &Scene, observe: &mut dyn FnMut(&HistorySample, f64)) -> Result<(DemReport, Simulation)> {
-    let p = &scene.dem;
-    let (lattice, model) = scene.build()?;
-    let mut sim = Simulation::new(&model, p, true)?;
-    let top = model.wall_index("top").unwrap_or(1);
-    let sign = scene.load.kind.sign();
-    let target = sign * scene.load.strain * lattice.height_m;
-    // P-wave transit time of the specimen
-    let modulus = confined_theory(scene).exact_constrained_modulus_pa;
-    let t = scene.lattice.thickness_m;
-    let r = scene.lattice.radius_m;
-    let rho_eff = p.density_kg_per_m3 * std::f64::consts::PI * r * r / scene.lattice.kind.area_per_ball_m2(r);
-    let wave_speed = (modulus * t / (rho_eff * t)).sqrt();
-    let transit = lattice.height_m / wave_speed;
-    let ramp_steps = p.ramp_steps.unwrap_or_else(|| ((p.ramp_transits * transit / sim.dt_s).ceil() as u64).max(1));
-    let every = if p.history_every > 0 { p.history_every } else { (ramp_steps * 2 / 400).max(1) };
-    let area = lattice.width_m * t;
-    let wall_force = |sim: &Simulation| -sign * sim.walls[top].force_n[1];
+/// How a quasi-static load ended.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct QuasiStatic {
+    /// Final mean force ratio.
+    pub final_ratio: f64,
+    /// The criterion was met.
+    pub converged: bool,
+    /// Largest wall force against the motion seen, N.
+    pub peak_force_n: f64,
+    /// Wall force at the step of the first bond break, N.
+    pub first_break_force_n: Option<f64>,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+}
+
+/// The quasi-static protocol on any model: move wall `wall` along y to `target_m` on the
+/// half-cosine ramp of `ramp_steps` steps, then hold until the mean force ratio is below
+/// `params.unbalanced_ratio` (or `params.max_steps`). `observe(sample, fraction_done)` sees a
+/// history sample every `every` steps; `area_m2` turns the wall force into a stress.
+#[allow(clippy::too_many_arguments)]
+pub fn quasi_static(
+    sim: &mut Simulation,
+    params: &crate::dynamics::DemParams,
+    wall: usize,
+    target_m: f64,
+    ramp_steps: u64,
+    every: u64,
+    area_m2: f64,
+    observe: &mut dyn FnMut(&HistorySample, f64),
+) -> Result<QuasiStatic> {
+    // the balls' force on the wall against its motion (positive when the specimen resists)
+    let sign = if target_m < 0.0 { -1.0 } else { 1.0 };
+    let wall_force = |sim: &Simulation| -sign * sim.walls[wall].force_n[1];
     let mut peak = f64::NEG_INFINITY;
-    let mut first_break_stress = None;
+    let mut first_break = None;
     let mut ratio = f64::INFINITY;
     let mut converged = false;
     let started = Instant::now();
     let sample = |sim: &mut Simulation, ratio: f64, observe: &mut dyn FnMut(&HistorySample, f64), frac: f64| {
         sim.update_strain_energy();
-        let f = -sign * sim.walls[top].force_n[1];
+        let f = wall_force(sim);
         let e = sim.energy;
         let s = HistorySample {
             step: sim.counters.steps,
             time_s: sim.time_s(),
-            top_displacement_m: sim.walls[top].point_m[1] - sim.walls[top].initial_point_m[1],
+            top_displacement_m: sim.walls[wall].point_m[1] - sim.walls[wall].initial_point_m[1],
             top_wall_force_n: f,
-            stress_pa: f / area,
+            stress_pa: f / area_m2,
             kinetic_j: e.kinetic_j,
             strain_j: e.strain_j,
             damping_j: e.damping_j,
@@ -198,22 +211,20 @@ pub fn run_dem(scene: &Scene, observe: &mut dyn FnMut(&HistorySample, f64)) -> R
         };
         observe(&s, frac);
     };
-    while sim.counters.steps < p.max_steps {
+    while sim.counters.steps < params.max_steps {
         let n = sim.counters.steps;
-        sim.set_wall_displacement(top, [0.0, target * ramp_fraction(n + 1, ramp_steps)]);
+        sim.set_wall_displacement(wall, [0.0, target_m * ramp_fraction(n + 1, ramp_steps)]);
         let broken_before = sim.counters.tensile_breaks + sim.counters.shear_breaks;
         sim.step()?;
-        let f = wall_force(&sim);
-        peak = peak.max(f / area);
-        if first_break_stress.is_none() && sim.counters.tensile_breaks + sim.counters.shear_breaks > broken_before {
-            first_break_stress = Some(f / area);
+        let f = wall_force(sim);
+        peak = peak.max(f);
+        if first_break.is_none() && sim.counters.tensile_breaks + sim.counters.shear_breaks > broken_before {
+            first_break = Some(f);
         }
         let done = sim.counters.steps;
         if done >= ramp_steps && (done - ramp_steps) % CHECK_EVERY == 0 {
             ratio = sim.balance().ratio;
-            if ratio < p.unbalanced_ratio {
-                converged = true;
-            }
+            converged = ratio < params.unbalanced_ratio;
         }
         if done % every == 0 || converged {
             if sim.track_energy {
@@ -223,17 +234,45 @@ pub fn run_dem(scene: &Scene, observe: &mut dyn FnMut(&HistorySample, f64)) -> R
             let frac = if done < ramp_steps {
                 0.5 * done as f64 / ramp_steps as f64
             } else {
-                0.5 + 0.5 * (ratio.ln() / p.unbalanced_ratio.ln()).clamp(0.0, 1.0)
+                0.5 + 0.5 * (ratio.ln() / params.unbalanced_ratio.ln()).clamp(0.0, 1.0)
             };
-            sample(&mut sim, ratio, observe, frac);
+            sample(sim, ratio, observe, frac);
         }
         if converged {
             break;
         }
     }
-    let wall_s = started.elapsed().as_secs_f64();
     sim.update_strain_energy();
-    let top_wall_force_n = wall_force(&sim);
+    Ok(QuasiStatic {
+        final_ratio: ratio,
+        converged,
+        peak_force_n: peak,
+        first_break_force_n: first_break,
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// Run a confined scene with the DEM quasi-statically (see the module docs). `observe(sample,
+/// fraction_done)` is called at every history sample (progress bars, CSV writers observe from
+/// outside).
+pub fn run_dem(scene: &Scene, observe: &mut dyn FnMut(&HistorySample, f64)) -> Result<(DemReport, Simulation)> {
+    let p = &scene.dem;
+    let (lattice, model) = scene.build()?;
+    let mut sim = Simulation::new(&model, p, true)?;
+    let top = model.wall_index("top").unwrap_or(1);
+    let sign = scene.load.kind.sign();
+    let target = sign * scene.load.strain * lattice.height_m;
+    // P-wave transit time of the specimen: c = √(M/ρ_eff), ρ_eff = m/(A_ball·t)
+    let modulus = confined_theory(scene).exact_constrained_modulus_pa;
+    let r = scene.lattice.radius_m;
+    let rho_eff = p.density_kg_per_m3 * std::f64::consts::PI * r * r / scene.lattice.kind.area_per_ball_m2(r);
+    let wave_speed = (modulus / rho_eff).sqrt();
+    let transit = lattice.height_m / wave_speed;
+    let ramp_steps = p.ramp_steps.unwrap_or_else(|| ((p.ramp_transits * transit / sim.dt_s).ceil() as u64).max(1));
+    let every = if p.history_every > 0 { p.history_every } else { (ramp_steps * 2 / 400).max(1) };
+    let area = lattice.width_m * scene.lattice.thickness_m;
+    let qs = quasi_static(&mut sim, p, top, target, ramp_steps, every, area, observe)?;
+    let top_wall_force_n = -sign * sim.walls[top].force_n[1];
     let (fnn, fs) = sim.initial_contact_forces(model.contacts.len());
     let confined = confined_report(scene, &lattice, &model, "dem", top_wall_force_n, &fnn, &fs);
     let steps = sim.counters.steps;
@@ -258,16 +297,16 @@ pub fn run_dem(scene: &Scene, observe: &mut dyn FnMut(&HistorySample, f64)) -> R
             hold_steps: steps.saturating_sub(ramp_steps),
             criterion: "mean_unbalanced_over_mean_contact_force".into(),
             target_ratio: p.unbalanced_ratio,
-            final_ratio: ratio,
-            converged,
+            final_ratio: qs.final_ratio,
+            converged: qs.converged,
             contact_searches: sim.counters.contact_searches,
-            wall_s,
-            ball_steps_per_s: (steps as f64 * model.balls.len() as f64) / wall_s.max(1e-12),
+            wall_s: qs.wall_s,
+            ball_steps_per_s: (steps as f64 * model.balls.len() as f64) / qs.wall_s.max(1e-12),
         },
         energy: sim.energy,
         bonds_broken: [sim.counters.tensile_breaks, sim.counters.shear_breaks],
-        measured_first_break_stress_pa: first_break_stress,
-        peak_stress_pa: peak,
+        measured_first_break_stress_pa: qs.first_break_force_n.map(|f| f / area),
+        peak_stress_pa: qs.peak_force_n / area,
     };
     Ok((report, sim))
 }

@@ -5,8 +5,8 @@ mod dem;
 pub(crate) mod validate;
 
 pub use self::dem::{
-    CHECK_EVERY, DemCost, DemReport, HistorySample, LoadSchedule, TWIN_TOLERANCE, TradeoffRow, TwinCheck,
-    ramp_fraction, run_dem, tradeoff, tradeoff_plot, twin_check,
+    CHECK_EVERY, DemCost, DemReport, HistorySample, LoadSchedule, QuasiStatic, TWIN_TOLERANCE, TradeoffRow, TwinCheck,
+    quasi_static, ramp_fraction, run_dem, tradeoff, tradeoff_plot, twin_check,
 };
 
 pub use self::validate::{FiniteSizeLaw, Validation, ValidationRow, validate};
