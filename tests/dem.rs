@@ -276,3 +276,42 @@ proptest! {
         prop_assert!(t.relative_difference.abs() <= TWIN_TOLERANCE, "{text}: rel {:e}", t.relative_difference);
     }
 }
+
+fn spec_scenes(filter: &dyn Fn(&Scene) -> bool) -> Vec<(String, Scene)> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("spec/scenes");
+    let mut paths: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    paths.sort();
+    paths
+        .into_iter()
+        .map(|p| (p.display().to_string(), Scene::from_file(&p).unwrap()))
+        .filter(|(_, s)| filter(s))
+        .collect()
+}
+
+fn assert_twins(scenes: &[(String, Scene)]) {
+    assert!(!scenes.is_empty());
+    for (path, s) in scenes {
+        let t = lab::twin_check(s).unwrap();
+        assert!(t.pass, "{path}: rel {:e}, converged {}", t.relative_difference, t.dem.converged);
+        if let (Some(a), Some(b)) = (t.static_first_break_stress_pa, t.dem_first_break_stress_pa) {
+            assert!((b / a - 1.0).abs() < 1e-3, "{path}: first break static {a} dem {b}");
+        }
+    }
+}
+
+/// The "done": the twin check holds on every elastic scene in `spec/scenes/` (this test:
+/// up to 40 × 80; the 60 × 120 ones are in the next). Tolerance 1e-3 (measured ≤ 4e-5).
+#[test]
+fn twin_check_spec_scenes_up_to_40x80() {
+    assert_twins(&spec_scenes(&|s| s.lattice.rows <= 80));
+}
+
+/// The 60 × 120 scenes of `spec/scenes/` (~10 s in release on a 2-core box).
+#[test]
+fn twin_check_spec_scenes_60x120() {
+    assert_twins(&spec_scenes(&|s| s.lattice.rows > 80));
+}

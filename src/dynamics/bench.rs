@@ -27,6 +27,8 @@ pub struct BenchResult {
     pub ball_steps_per_s: f64,
     /// Contacts × steps / seconds.
     pub contact_steps_per_s: f64,
+    /// Cell-grid contact searches during the timed steps.
+    pub contact_searches: u64,
     /// Threads used (always 1).
     pub threads: u32,
     /// Final state digest (to show that the bench did the work and is deterministic).
@@ -63,6 +65,7 @@ pub fn lattice_simulation(balls: u32) -> Result<Simulation> {
 pub fn run(balls: u32, steps: u64) -> Result<BenchResult> {
     let mut sim = lattice_simulation(balls)?;
     sim.step()?; // warm the caches
+    let searches = sim.counters.contact_searches;
     let t0 = std::time::Instant::now();
     for _ in 0..steps {
         sim.step()?;
@@ -76,6 +79,7 @@ pub fn run(balls: u32, steps: u64) -> Result<BenchResult> {
         seconds,
         ball_steps_per_s: nb as f64 * steps as f64 / seconds,
         contact_steps_per_s: nc as f64 * steps as f64 / seconds,
+        contact_searches: sim.counters.contact_searches - searches,
         threads: 1,
         digest: format!("{:016x}", sim.digest()),
     })

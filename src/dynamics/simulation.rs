@@ -96,6 +96,23 @@ pub struct Counters {
     pub first_break_step: Option<u64>,
 }
 
+/// A law flattened for the hot loop (strengths infinite when the law has no bond).
+#[derive(Debug, Clone, Copy)]
+struct FastLaw {
+    kn_n_per_m: f64,
+    ks_n_per_m: f64,
+    tensile_n: f64,
+    shear_n: f64,
+}
+
+impl FastLaw {
+    fn new(law: &ContactLaw) -> Self {
+        // `update_linear_bond` treats a bonded contact of a bond-less law as unbreakable
+        let (tensile_n, shear_n) = law.bond.map_or((f64::INFINITY, f64::INFINITY), |b| (b.tensile_n, b.shear_n));
+        FastLaw { kn_n_per_m: law.kn_n_per_m, ks_n_per_m: law.ks_n_per_m, tensile_n, shear_n }
+    }
+}
+
 /// The explicit DEM solver on one model.
 #[derive(Debug, Clone)]
 pub struct Simulation {
@@ -120,6 +137,7 @@ pub struct Simulation {
     /// Track energy terms (costs ~20 % per step; off in benchmarks).
     pub track_energy: bool,
     laws: Vec<ContactLaw>,
+    fast_laws: Vec<FastLaw>,
     group_laws: Vec<u32>,
     n_groups: usize,
     damping: f64,
@@ -210,6 +228,7 @@ impl Simulation {
             counters: Counters::default(),
             track_energy: true,
             laws: model.laws.clone(),
+            fast_laws: model.laws.iter().map(FastLaw::new).collect(),
             group_laws: model.group_laws.clone(),
             n_groups: model.group_names.len(),
             damping: params.local_damping,
@@ -435,6 +454,11 @@ impl Simulation {
 
     /// Contact forces into `fx, fy, moment`. The shear increment uses `v_{n−½}`:
     /// `Δδ_s = [(v_j − v_i)·t − (R_i ω_i + R_j ω_j)]·dt`.
+    ///
+    /// Hot loop. Contacts are sorted by `i`, so the forces on `i` are accumulated in registers and
+    /// stored once per run of equal `i`. A bonded contact that stays within its strengths takes a
+    /// fast path that performs exactly the arithmetic of [`update_linear_bond`] (same bits); every
+    /// other case calls it.
     #[inline(never)]
     fn forces<const TRACK: bool>(&mut self) -> Result<()> {
         let s = &mut self.state;
@@ -448,10 +472,21 @@ impl Simulation {
         let (fx, fy, mz) = (&mut s.fx_n[..n], &mut s.fy_n[..n], &mut s.moment_n_m[..n]);
         let dt = self.dt_s;
         let laws = &self.laws;
+        let fast = &self.fast_laws;
         let (mut slip_j, mut break_j) = (0.0, 0.0);
         let mut bad = None;
+        // running sums of the force on the current `i`
+        let (mut cur, mut ax, mut ay, mut am) = (usize::MAX, 0.0, 0.0, 0.0);
         for c in self.contacts.iter_mut() {
             let (i, j) = (c.i as usize, c.j as usize);
+            if i != cur {
+                if cur != usize::MAX {
+                    fx[cur] += ax;
+                    fy[cur] += ay;
+                    mz[cur] += am;
+                }
+                (cur, ax, ay, am) = (i, 0.0, 0.0, 0.0);
+            }
             let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
             let d2 = dx * dx + dy * dy;
             let (ri, rj) = (r[i], r[j]);
@@ -470,38 +505,51 @@ impl Simulation {
             let (tx, ty) = (-ny, nx);
             let gap = d - ri - rj;
             let ds = ((vx[j] - vx[i]) * tx + (vy[j] - vy[i]) * ty - (ri * w[i] + rj * w[j])) * dt;
-            let law = &laws[c.law as usize];
-            let fs_old = c.state.fs_n;
-            let ev = update_linear_bond(law, &mut c.state, gap, ds);
-            if TRACK && ev != ContactEvent::None && ev != ContactEvent::Separated {
-                let fn_t = law.kn_n_per_m * gap;
-                let fs_t = fs_old + law.ks_n_per_m * ds;
-                let mut released = (fn_t * fn_t - c.state.fn_n * c.state.fn_n) / (2.0 * law.kn_n_per_m);
-                if law.ks_n_per_m > 0.0 {
-                    released += (fs_t * fs_t - c.state.fs_n * c.state.fs_n) / (2.0 * law.ks_n_per_m);
+            let fl = &fast[c.law as usize];
+            let fn_t = fl.kn_n_per_m * gap;
+            let fs_t = c.state.fs_n + fl.ks_n_per_m * ds;
+            // intact bond: the outcome of `update_linear_bond` without its branches
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let intact = c.state.bonded && !(fn_t > fl.tensile_n) && !(fs_t.abs() > fl.shear_n);
+            if intact {
+                c.state.fn_n = fn_t;
+                c.state.fs_n = fs_t;
+            } else {
+                let law = &laws[c.law as usize];
+                let ev = update_linear_bond(law, &mut c.state, gap, ds);
+                if TRACK && ev != ContactEvent::None && ev != ContactEvent::Separated {
+                    let mut released = (fn_t * fn_t - c.state.fn_n * c.state.fn_n) / (2.0 * law.kn_n_per_m);
+                    if law.ks_n_per_m > 0.0 {
+                        released += (fs_t * fs_t - c.state.fs_n * c.state.fs_n) / (2.0 * law.ks_n_per_m);
+                    }
+                    if ev == ContactEvent::Slip { slip_j += released } else { break_j += released }
                 }
-                if ev == ContactEvent::Slip { slip_j += released } else { break_j += released }
-            }
-            match ev {
-                ContactEvent::TensileBreak => {
-                    self.counters.tensile_breaks += 1;
-                    self.counters.first_break_step.get_or_insert(self.counters.steps);
+                match ev {
+                    ContactEvent::TensileBreak => {
+                        self.counters.tensile_breaks += 1;
+                        self.counters.first_break_step.get_or_insert(self.counters.steps);
+                    }
+                    ContactEvent::ShearBreak => {
+                        self.counters.shear_breaks += 1;
+                        self.counters.first_break_step.get_or_insert(self.counters.steps);
+                    }
+                    _ => {}
                 }
-                ContactEvent::ShearBreak => {
-                    self.counters.shear_breaks += 1;
-                    self.counters.first_break_step.get_or_insert(self.counters.steps);
-                }
-                _ => {}
             }
             let (f_n, f_s) = (c.state.fn_n, c.state.fs_n);
             let gx = f_n * nx + f_s * tx;
             let gy = f_n * ny + f_s * ty;
-            fx[i] += gx;
-            fy[i] += gy;
+            ax += gx;
+            ay += gy;
+            am += ri * f_s;
             fx[j] -= gx;
             fy[j] -= gy;
-            mz[i] += ri * f_s;
             mz[j] += rj * f_s;
+        }
+        if cur != usize::MAX {
+            fx[cur] += ax;
+            fy[cur] += ay;
+            mz[cur] += am;
         }
         if let Some((i, j)) = bad {
             return Err(Error::Unstable {
