@@ -371,8 +371,13 @@ pub struct TradeoffRow {
     pub dt_factor: f64,
     /// Equilibrium criterion.
     pub unbalanced_ratio: f64,
-    /// `|E_dem/E_static − 1|`.
+    /// Nominal strain.
+    pub strain: f64,
+    /// `|E_dem/E_static − 1|` (includes the geometric nonlinearity, ~0.4·strain for HCP ks = 0).
     pub error: f64,
+    /// `|E_dem/E_ref − 1|` against a tightly converged DEM run at the same strain (ratio 1e-11):
+    /// the error of the protocol alone.
+    pub error_vs_converged: f64,
     /// Steps.
     pub steps: u64,
     /// Wall-clock seconds (machine-dependent).
@@ -383,19 +388,20 @@ pub struct TradeoffRow {
 
 impl TradeoffRow {
     /// CSV header.
-    pub const CSV_HEADER: &'static str =
-        "size,varied,ramp_transits,local_damping,dt_factor,unbalanced_ratio,error,steps,wall_s,converged";
+    pub const CSV_HEADER: &'static str = "size,varied,ramp_transits,local_damping,dt_factor,unbalanced_ratio,strain,error,error_vs_converged,steps,wall_s,converged";
     /// CSV row.
     pub fn csv_row(&self) -> String {
         format!(
-            "{},{},{},{},{},{:e},{:.4e},{},{:.4},{}",
+            "{},{},{},{},{},{:e},{:e},{:.4e},{:.4e},{},{:.4},{}",
             self.size,
             self.varied,
             self.ramp_transits,
             self.local_damping,
             self.dt_factor,
             self.unbalanced_ratio,
+            self.strain,
             self.error,
+            self.error_vs_converged,
             self.steps,
             self.wall_s,
             self.converged
@@ -403,8 +409,8 @@ impl TradeoffRow {
     }
 }
 
-/// Sweep loading rate, damping, time-step factor and equilibrium criterion one at a time around the
-/// defaults, on the paper's HCP confined-compression cases (ks = 0) 40×80 and 60×120 (`quick`:
+/// Sweep loading rate, damping, time-step factor, equilibrium criterion and strain one at a time
+/// around the defaults, on the paper's HCP confined-compression cases (ks = 0) 40×80 and 60×120 (`quick`:
 /// 40×80 only, fewer points). `each` sees every row as it is produced.
 pub fn tradeoff(quick: bool, each: &mut dyn FnMut(&TradeoffRow)) -> Result<Vec<TradeoffRow>> {
     use crate::lattice::LatticeKind;
@@ -415,6 +421,7 @@ pub fn tradeoff(quick: bool, each: &mut dyn FnMut(&TradeoffRow)) -> Result<Vec<T
     let damps: &[f64] = if quick { &[0.3, 0.7] } else { &[0.1, 0.3, 0.5, 0.7, 0.8, 0.9] };
     let dts: &[f64] = if quick { &[0.5, 0.95] } else { &[0.3, 0.5, 0.8, 0.9, 1.0] };
     let ratios: &[f64] = if quick { &[1e-5, 1e-8] } else { &[1e-4, 1e-5, 1e-6, 1e-7, 1e-8] };
+    let strains: &[f64] = if quick { &[1e-3] } else { &[1e-5, 1e-3, 1e-2] };
     let mut rows = Vec::new();
     for &(c, r) in sizes {
         let base = super::validate::paper_scene(LatticeKind::Hcp, c, r, 0.0, LoadKind::ConfinedCompression, false);
@@ -432,8 +439,31 @@ pub fn tradeoff(quick: bool, each: &mut dyn FnMut(&TradeoffRow)) -> Result<Vec<T
         for &v in ratios {
             grid.push(("unbalanced_ratio", crate::dynamics::DemParams { unbalanced_ratio: v, ..d.clone() }));
         }
-        for (varied, p) in grid {
-            let scene = Scene { dem: crate::dynamics::DemParams { max_steps: 2_000_000, ..p.clone() }, ..base.clone() };
+        let mut grid: Vec<(&str, crate::dynamics::DemParams, f64)> =
+            grid.into_iter().map(|(v, p)| (v, p, base.load.strain)).collect();
+        for &e in strains {
+            grid.push(("strain", d.clone(), e));
+        }
+        let mut references: Vec<(f64, f64)> = Vec::new();
+        for (varied, p, strain) in grid {
+            let mut scene =
+                Scene { dem: crate::dynamics::DemParams { max_steps: 2_000_000, ..p.clone() }, ..base.clone() };
+            scene.load.strain = strain;
+            let reference = match references.iter().find(|(e, _)| *e == strain) {
+                Some(&(_, m)) => m,
+                None => {
+                    let tight =
+                        crate::dynamics::DemParams { unbalanced_ratio: 1e-11, max_steps: 4_000_000, ..d.clone() };
+                    let (r, _) = run_dem(&Scene { dem: tight, ..scene.clone() }, &mut |_, _| {})?;
+                    references.push((strain, r.confined.apparent_modulus_pa));
+                    r.confined.apparent_modulus_pa
+                }
+            };
+            let static_modulus_pa = if strain == base.load.strain {
+                st.apparent_modulus_pa
+            } else {
+                run_static(&scene)?.0.apparent_modulus_pa
+            };
             let (rep, _) = run_dem(&scene, &mut |_, _| {})?;
             let row = TradeoffRow {
                 size: format!("{c}x{r}"),
@@ -442,7 +472,9 @@ pub fn tradeoff(quick: bool, each: &mut dyn FnMut(&TradeoffRow)) -> Result<Vec<T
                 local_damping: p.local_damping,
                 dt_factor: p.dt_factor,
                 unbalanced_ratio: p.unbalanced_ratio,
-                error: (rep.confined.apparent_modulus_pa / st.apparent_modulus_pa - 1.0).abs(),
+                strain,
+                error: (rep.confined.apparent_modulus_pa / static_modulus_pa - 1.0).abs(),
+                error_vs_converged: (rep.confined.apparent_modulus_pa / reference - 1.0).abs(),
                 steps: rep.dem.steps,
                 wall_s: rep.dem.wall_s,
                 converged: rep.dem.converged,
@@ -478,11 +510,12 @@ pub fn tradeoff_plot(rows: &[TradeoffRow], path: &std::path::Path) -> Result<()>
     let series: Vec<crate::report::Series<'_>> = keys
         .iter()
         .enumerate()
+        .filter(|(_, (_, v))| v != "strain")
         .map(|(n, (s, v))| {
             let mut pts: Vec<(f64, f64)> = rows
                 .iter()
                 .filter(|r| &r.size == s && &r.varied == v)
-                .map(|r| ((r.steps as f64).log10(), r.error.max(1e-12).log10()))
+                .map(|r| ((r.steps as f64).log10(), r.error_vs_converged.max(1e-12).log10()))
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             (labels[n].as_str(), colours[n % colours.len()], pts, s != "40x80")
@@ -492,7 +525,7 @@ pub fn tradeoff_plot(rows: &[TradeoffRow], path: &std::path::Path) -> Result<()>
         path,
         "DEM vs static oracle: error against cost (one knob varied at a time)",
         "log10(steps)",
-        "log10 |E_dem/E_static - 1|",
+        "log10 |E_dem/E_converged - 1|",
         &series,
     )
 }

@@ -9,7 +9,7 @@ pub use self::dem::{
     quasi_static, ramp_fraction, run_dem, tradeoff, tradeoff_plot, twin_check,
 };
 
-pub use self::validate::{FiniteSizeLaw, Validation, ValidationRow, validate};
+pub use self::validate::{FiniteSizeLaw, Validation, ValidationRow, validate, validate_with_dem};
 
 use serde::Serialize;
 

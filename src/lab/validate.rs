@@ -47,6 +47,11 @@ pub struct ValidationRow {
     pub paper_dem_over_paper_theory: Option<f64>,
     /// `paper_dem / static_oracle`.
     pub paper_dem_over_static: Option<f64>,
+    /// This crate's explicit DEM (quasi-static protocol of [`super::run_dem`]) on the same scene,
+    /// when `validate_with_dem` was asked for it (modulus rows: apparent modulus; bond rows: the
+    /// first-break stress from the DEM's equilibrium forces scaled like the static oracle's), Pa.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dem: Option<f64>,
     /// Balls in the model (0 for homogenised rows: the periodic cell is reported in `dofs`).
     pub balls: usize,
     /// Unknowns solved for.
@@ -125,6 +130,7 @@ fn row(
         paper_theory_over_exact: paper_theory.map(|p| p / exact),
         paper_dem_over_paper_theory: paper_dem.zip(paper_theory).map(|(d, p)| d / p),
         paper_dem_over_static: paper_dem.map(|d| d / stat),
+        dem: None,
         balls,
         dofs,
         seconds,
@@ -143,6 +149,19 @@ fn paper_dem_value(kind: LatticeKind, ks_over_kn: f64, columns: u32) -> Option<f
 
 /// Run the validation. `law` adds the larger sizes of the finite-size law.
 pub fn validate(law: bool) -> Result<Validation> {
+    validate_with_dem(law, false)
+}
+
+/// [`validate`], and with `dem` also run the explicit DEM on every modulus and bond row of the
+/// paper's sizes (about 30 s in release on a 2-core box), filling [`ValidationRow::dem`].
+pub fn validate_with_dem(law: bool, dem: bool) -> Result<Validation> {
+    let dem_value = |scene: &Scene, bond: bool| -> Result<Option<f64>> {
+        if !dem {
+            return Ok(None);
+        }
+        let (rep, _) = super::run_dem(scene, &mut |_, _| {})?;
+        Ok(if bond { rep.confined.first_break_stress_pa } else { Some(rep.confined.apparent_modulus_pa) })
+    };
     let mut rows = Vec::new();
     let mut finite_size = Vec::new();
     let series: [(LatticeKind, f64, &str); 3] =
@@ -159,18 +178,22 @@ pub fn validate(law: bool) -> Result<Validation> {
             let secs = sol.assembly_s + sol.factor_s + sol.solve_s;
             points.push((r, 1.0 - rep.apparent_modulus_pa / exact, secs));
             if PAPER_SIZES.contains(&(c, r)) {
-                rows.push(row(
-                    format!("{id}.{c}x{r}"),
-                    section,
-                    "modulus_pa",
-                    Some(rep.theory.paper_modulus_pa),
-                    exact,
-                    rep.apparent_modulus_pa,
-                    paper_dem_value(kind, ks_ratio, c),
-                    rep.balls,
-                    sol.dofs,
-                    secs,
-                ));
+                let dem = dem_value(&scene, false)?;
+                rows.push(ValidationRow {
+                    dem,
+                    ..row(
+                        format!("{id}.{c}x{r}"),
+                        section,
+                        "modulus_pa",
+                        Some(rep.theory.paper_modulus_pa),
+                        exact,
+                        rep.apparent_modulus_pa,
+                        paper_dem_value(kind, ks_ratio, c),
+                        rep.balls,
+                        sol.dofs,
+                        secs,
+                    )
+                });
             }
         }
         let n = points.len();
@@ -188,18 +211,22 @@ pub fn validate(law: bool) -> Result<Validation> {
             let scene = paper_scene(kind, c, r, ks_ratio, LoadKind::ConfinedTension, true);
             let (rep, _, sol) = super::run_static(&scene)?;
             let secs = sol.assembly_s + sol.factor_s + sol.solve_s;
-            rows.push(row(
-                format!("bond.{}.{}.{c}x{r}", kind.name(), ks_label(ks_ratio)),
-                "2.3.3",
-                "first_break_stress_pa",
-                rep.theory.paper_first_break_stress_pa,
-                rep.theory.exact_first_break_stress_pa.unwrap_or(f64::NAN),
-                rep.first_break_stress_pa.unwrap_or(f64::NAN),
-                if c == 40 { paper_dem } else { None },
-                rep.balls,
-                sol.dofs,
-                secs,
-            ));
+            let dem = dem_value(&scene, true)?;
+            rows.push(ValidationRow {
+                dem,
+                ..row(
+                    format!("bond.{}.{}.{c}x{r}", kind.name(), ks_label(ks_ratio)),
+                    "2.3.3",
+                    "first_break_stress_pa",
+                    rep.theory.paper_first_break_stress_pa,
+                    rep.theory.exact_first_break_stress_pa.unwrap_or(f64::NAN),
+                    rep.first_break_stress_pa.unwrap_or(f64::NAN),
+                    if c == 40 { paper_dem } else { None },
+                    rep.balls,
+                    sol.dofs,
+                    secs,
+                )
+            });
         }
     }
     // Sec. 2.4: modulus against loading direction, homogenised periodic lattice

@@ -52,9 +52,17 @@ pub enum DemCommand {
 pub fn run_scene(scene: &Scene, json: bool, contact_forces: Option<&Path>, history: Option<&Path>) -> Result<()> {
     let bar = progress(json);
     let mut rows: Vec<HistorySample> = Vec::new();
+    let started = std::time::Instant::now();
+    let mut shown = false;
     let (rep, sim) = lab::run_dem(scene, &mut |s, frac| {
         rows.push(*s);
         if let Some(b) = &bar {
+            // appear only once the run has lasted a couple of seconds
+            if !shown && started.elapsed().as_secs_f64() > 2.0 {
+                b.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+                b.enable_steady_tick(std::time::Duration::from_millis(500));
+                shown = true;
+            }
             b.set_position((frac * 1000.0) as u64);
         }
     })?;
@@ -114,10 +122,11 @@ fn progress(quiet: bool) -> Option<ProgressBar> {
     if quiet || !std::io::stderr().is_terminal() {
         return None;
     }
-    let b = ProgressBar::new(1000);
-    b.set_style(ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {percent}%").ok()?);
-    // shown only when the run lasts more than a moment
-    b.enable_steady_tick(std::time::Duration::from_millis(500));
+    let b = ProgressBar::with_draw_target(Some(1000), indicatif::ProgressDrawTarget::hidden());
+    b.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {percent}% (ramp, then hold to equilibrium)")
+            .ok()?,
+    );
     Some(b)
 }
 
@@ -193,4 +202,29 @@ fn tradeoff(dir: &Path, quick: bool) -> Result<()> {
     lab::tradeoff_plot(&rows, &svg)?;
     eprintln!("wrote {} and {}", csv.display(), svg.display());
     Ok(())
+}
+
+/// The DEM column of `validate --dem`: the static oracle, this crate's DEM and the paper's DEM.
+pub fn validation_dem_table(v: &lab::Validation) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<34} {:>14} {:>14} {:>14} {:>12} {:>14}",
+        "case (DEM column)", "static", "dem", "paper DEM", "dem/static-1", "dem/paper DEM"
+    );
+    for r in v.rows.iter().filter(|r| r.dem.is_some()) {
+        let d = r.dem.unwrap_or(f64::NAN);
+        let _ = writeln!(
+            s,
+            "{:<34} {:>14.6e} {:>14.6e} {:>14} {:>+12.3e} {:>14}",
+            r.case,
+            r.static_oracle,
+            d,
+            r.paper_dem.map_or("-".to_string(), |p| format!("{p:.6e}")),
+            d / r.static_oracle - 1.0,
+            r.paper_dem.map_or("-".to_string(), |p| format!("{:.4}", d / p)),
+        );
+    }
+    s
 }

@@ -57,6 +57,9 @@ enum Command {
         /// Skip the larger sizes (100×200, 200×400) of the finite-size law.
         #[arg(long)]
         quick: bool,
+        /// Also run the explicit DEM on every modulus and bond case (adds a DEM column; ~30 s).
+        #[arg(long)]
+        dem: bool,
     },
     /// Run a scene file.
     Run {
@@ -138,14 +141,18 @@ fn main() -> std::process::ExitCode {
 fn run(cli: Cli) -> Result<()> {
     let mut out = std::io::stdout().lock();
     match cli.command {
-        Command::Validate { json, plots, quick } => {
-            let v = lab::validate(!quick)?;
+        Command::Validate { json, plots, quick, dem: with_dem } => {
+            let v = lab::validate_with_dem(!quick, with_dem)?;
             if json {
                 writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
             } else {
                 write!(out, "{}", report::validation_table(&v))?;
                 writeln!(out)?;
                 write!(out, "{}", report::finite_size_table(&v))?;
+                if with_dem {
+                    writeln!(out)?;
+                    write!(out, "{}", dem::validation_dem_table(&v))?;
+                }
             }
             if let Some(dir) = plots {
                 for p in report::validation_plots(&v, &dir)? {
