@@ -25,6 +25,12 @@ pub struct BenchResult {
     pub seconds: f64,
     /// Balls × steps / seconds.
     pub ball_steps_per_s: f64,
+    /// Seconds this thread was actually on a CPU during the timed steps (Linux
+    /// `/proc/thread-self/schedstat`; absent elsewhere). On a shared machine this is the honest
+    /// denominator.
+    pub cpu_seconds: Option<f64>,
+    /// Balls × steps / CPU seconds.
+    pub ball_steps_per_cpu_s: Option<f64>,
     /// Contacts × steps / seconds.
     pub contact_steps_per_s: f64,
     /// Cell-grid contact searches during the timed steps.
@@ -66,11 +72,13 @@ pub fn run(balls: u32, steps: u64) -> Result<BenchResult> {
     let mut sim = lattice_simulation(balls)?;
     sim.step()?; // warm the caches
     let searches = sim.counters.contact_searches;
+    let c0 = thread_cpu_s();
     let t0 = std::time::Instant::now();
     for _ in 0..steps {
         sim.step()?;
     }
     let seconds = t0.elapsed().as_secs_f64();
+    let cpu_seconds = c0.zip(thread_cpu_s()).map(|(a, b)| b - a);
     let (nb, nc) = (sim.bodies.len(), sim.contacts.len());
     Ok(BenchResult {
         balls: nb,
@@ -78,9 +86,18 @@ pub fn run(balls: u32, steps: u64) -> Result<BenchResult> {
         steps,
         seconds,
         ball_steps_per_s: nb as f64 * steps as f64 / seconds,
+        cpu_seconds,
+        ball_steps_per_cpu_s: cpu_seconds.map(|c| nb as f64 * steps as f64 / c),
         contact_steps_per_s: nc as f64 * steps as f64 / seconds,
         contact_searches: sim.counters.contact_searches - searches,
         threads: 1,
         digest: format!("{:016x}", sim.digest()),
     })
+}
+
+/// On-CPU time of the calling thread, s (Linux only; reporting only, never used to decide).
+fn thread_cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
 }

@@ -375,7 +375,7 @@ pub struct TradeoffRow {
     pub strain: f64,
     /// `|E_dem/E_static − 1|` (includes the geometric nonlinearity, ~0.4·strain for HCP ks = 0).
     pub error: f64,
-    /// `|E_dem/E_ref − 1|` against a tightly converged DEM run at the same strain (ratio 1e-11):
+    /// `|E_dem/E_ref − 1|` against a tightly converged DEM run at the same strain (ratio 1e-9; local damping stalls near 1.4e-10 on 40×80, and 1e-9 moves the modulus by 1e-8 relative to that floor):
     /// the error of the protocol alone.
     pub error_vs_converged: f64,
     /// Steps.
@@ -453,7 +453,7 @@ pub fn tradeoff(quick: bool, each: &mut dyn FnMut(&TradeoffRow)) -> Result<Vec<T
                 Some(&(_, m)) => m,
                 None => {
                     let tight =
-                        crate::dynamics::DemParams { unbalanced_ratio: 1e-11, max_steps: 4_000_000, ..d.clone() };
+                        crate::dynamics::DemParams { unbalanced_ratio: 1e-9, max_steps: 1_000_000, ..d.clone() };
                     let (r, _) = run_dem(&Scene { dem: tight, ..scene.clone() }, &mut |_, _| {})?;
                     references.push((strain, r.confined.apparent_modulus_pa));
                     r.confined.apparent_modulus_pa

@@ -145,6 +145,9 @@ pub fn run(cmd: DemCommand) -> Result<()> {
                     "{} balls, {} contacts, {} steps in {:.3} s: {:.3e} ball-steps/s ({:.3e} contact-steps/s), single thread",
                     r.balls, r.contacts, r.steps, r.seconds, r.ball_steps_per_s, r.contact_steps_per_s
                 )?;
+                if let (Some(c), Some(b)) = (r.cpu_seconds, r.ball_steps_per_cpu_s) {
+                    writeln!(out, "on-CPU time {c:.3} s: {b:.3e} ball-steps per CPU-second (shared machines)")?;
+                }
             }
             Ok(())
         }
