@@ -9,6 +9,12 @@
 //! confined tension); contacts with a wall that form later are compression-only. All wall contacts
 //! are frictionless. Walls are infinite lines.
 //!
+//! Time step: the staggered central difference is stable for `ω_max·dt < 2`; local damping scales
+//! the force at the highest mode by `1 + α`, so the limit is `ω_max·dt·√(1 + α) < 2`. We bound
+//! `ω_max² ≤ λ_bound` by Gershgorin's theorem on the mass-scaled stiffness (summing each contact's
+//! element rows), so `dt_crit = 2/√((1 + α)·λ_bound)` is *guaranteed* stable (≤ the true critical
+//! step); `[dem] dt_s` above it is refused. It is recomputed whenever new contacts form.
+//!
 //! Single-threaded and deterministic by construction: fixed iteration orders (contacts sorted by
 //! `(i, j)`), no hashing, no time-dependent decisions.
 

@@ -128,7 +128,8 @@ pub struct Simulation {
     pub wall_links: Vec<WallLink>,
     /// Time step, s.
     pub dt_s: f64,
-    /// Guaranteed-stable critical step (see [`super::timestep`]), s.
+    /// Guaranteed-stable critical step `2/√((1 + α)·λ_bound)`, λ_bound a Gershgorin bound of the
+    /// mass-scaled stiffness (see the [module docs](super)), s.
     pub dt_crit_s: f64,
     /// Energies (tracked when [`Simulation::track_energy`] is on).
     pub energy: Energy,

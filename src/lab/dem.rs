@@ -375,8 +375,9 @@ pub struct TradeoffRow {
     pub strain: f64,
     /// `|E_dem/E_static − 1|` (includes the geometric nonlinearity, ~0.4·strain for HCP ks = 0).
     pub error: f64,
-    /// `|E_dem/E_ref − 1|` against a tightly converged DEM run at the same strain (ratio 1e-9; local damping stalls near 1.4e-10 on 40×80, and 1e-9 moves the modulus by 1e-8 relative to that floor):
-    /// the error of the protocol alone.
+    /// `|E_dem/E_ref − 1|` against a tightly converged DEM run at the same strain: the error of the
+    /// protocol alone. The reference uses a mean force ratio of 1e-9 (local damping stalls near
+    /// 1.4e-10 on 40×80; 1e-9 is within 1e-8 of that floor in modulus).
     pub error_vs_converged: f64,
     /// Steps.
     pub steps: u64,
