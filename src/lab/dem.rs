@@ -376,8 +376,9 @@ pub struct TradeoffRow {
     /// `|E_dem/E_static − 1|` (includes the geometric nonlinearity, ~0.4·strain for HCP ks = 0).
     pub error: f64,
     /// `|E_dem/E_ref − 1|` against a tightly converged DEM run at the same strain: the error of the
-    /// protocol alone. The reference uses a mean force ratio of 1e-9 (local damping stalls near
-    /// 1.4e-10 on 40×80; 1e-9 is within 1e-8 of that floor in modulus).
+    /// protocol alone. The reference asks for a mean force ratio of 1e-9 within 100,000 steps (local
+    /// damping stalls near 1.4e-10 on 40×80 at strain 1e-4 and near 2e-9 on 60×120 at 1e-5; the
+    /// modulus there is stationary to ~1e-8).
     pub error_vs_converged: f64,
     /// Steps.
     pub steps: u64,
@@ -454,7 +455,7 @@ pub fn tradeoff(quick: bool, each: &mut dyn FnMut(&TradeoffRow)) -> Result<Vec<T
                 Some(&(_, m)) => m,
                 None => {
                     let tight =
-                        crate::dynamics::DemParams { unbalanced_ratio: 1e-9, max_steps: 1_000_000, ..d.clone() };
+                        crate::dynamics::DemParams { unbalanced_ratio: 1e-9, max_steps: 100_000, ..d.clone() };
                     let (r, _) = run_dem(&Scene { dem: tight, ..scene.clone() }, &mut |_, _| {})?;
                     references.push((strain, r.confined.apparent_modulus_pa));
                     r.confined.apparent_modulus_pa
