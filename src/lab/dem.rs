@@ -454,8 +454,7 @@ pub fn tradeoff(quick: bool, each: &mut dyn FnMut(&TradeoffRow)) -> Result<Vec<T
             let reference = match references.iter().find(|(e, _)| *e == strain) {
                 Some(&(_, m)) => m,
                 None => {
-                    let tight =
-                        crate::dynamics::DemParams { unbalanced_ratio: 1e-9, max_steps: 100_000, ..d.clone() };
+                    let tight = crate::dynamics::DemParams { unbalanced_ratio: 1e-9, max_steps: 100_000, ..d.clone() };
                     let (r, _) = run_dem(&Scene { dem: tight, ..scene.clone() }, &mut |_, _| {})?;
                     references.push((strain, r.confined.apparent_modulus_pa));
                     r.confined.apparent_modulus_pa
