@@ -82,7 +82,7 @@ pub struct Micro {
     pub ks_n_per_m: f64,
     /// Tensile bond strength, N.
     pub tensile_n: f64,
-    /// Shear bond strength, N.
+    /// Shear bond strength, N (`f64::MAX` when the springs never load a bond in shear, ks = 0).
     pub shear_n: f64,
     /// Friction coefficient.
     pub friction: f64,
@@ -205,7 +205,9 @@ pub fn calibrate(lattice: LatticeKind, material: &Macro, flavour: Flavour) -> Re
             };
             let (fn_per_pa, _, _) = worst_bond_response(kind, kn, ks, r, t, [1.0, 0.0, 0.0], None)?;
             let (_, fs_per_pa, _) = worst_bond_response(kind, kn, ks, r, t, [0.0, 0.0, 1.0], None)?;
-            (kn, ks, material.tensile_strength_pa * fn_per_pa, material.shear_strength_pa * fs_per_pa)
+            // with ks = 0 (ν = 1/3) no bond ever carries shear: the shear strength is never reached
+            let shear_n = if fs_per_pa > 0.0 { material.shear_strength_pa * fs_per_pa } else { f64::MAX };
+            (kn, ks, material.tensile_strength_pa * fn_per_pa, shear_n)
         }
     };
     achieved(lattice, kn, ks, tf, sf, material.friction, r, t)
@@ -391,6 +393,34 @@ pub fn table2_recomputed() -> Vec<Table2Row> {
         );
         let e17 = theory::eq17_hcp_bonded_modulus_pa(m.kn_n_per_m, m.ks_n_per_m, t);
         push(m.name, "young_pa", m.young_pa, e17, format!("E = (3√3/4)kn + (√3/4)ks over t = {t} m, printed kn, ks"));
+        // the thickness each printed kn would need under each reading of the kn row
+        let per_t = theory::t2_kn(m.young_pa, m.kstar, 1.0);
+        push(
+            m.name,
+            "t_implied_m",
+            t,
+            m.kn_n_per_m / per_t,
+            "t that makes 4√3·E·t/(3(3 + k*)) equal the printed kn".into(),
+        );
+        let per_t_inv = kn_inv / t;
+        push(
+            m.name,
+            "t_implied_m",
+            t,
+            m.kn_n_per_m / per_t_inv,
+            "t that makes 4√3·E·t/(3(3 + 1/k*)) equal the printed kn".into(),
+        );
+        // what the printed springs really give on the HCP lattice
+        let young = theory::hcp_young_pa(m.kn_n_per_m, m.ks_n_per_m, t);
+        push(
+            m.name,
+            "lattice_young_pa",
+            m.young_pa,
+            young,
+            format!("exact 2D Young's modulus of HCP with printed kn, ks, t = {t} m"),
+        );
+        let nu = theory::hcp_poisson(m.kn_n_per_m, m.ks_n_per_m);
+        push(m.name, "lattice_poisson", m.poisson, nu, "exact HCP ν = (kn − ks)/(3kn + ks), printed kn, ks".into());
     }
     for m in [agg, mas, int] {
         push(

@@ -57,6 +57,9 @@ enum Command {
         /// Skip the larger sizes (100×200, 200×400) of the finite-size law.
         #[arg(long)]
         quick: bool,
+        /// Also run the explicit DEM on every modulus and bond case (adds a DEM column; ~30 s).
+        #[arg(long)]
+        dem: bool,
     },
     /// Run a scene file.
     Run {
@@ -71,6 +74,9 @@ enum Command {
         /// Write every contact force as CSV (i, j, fn_n, fs_n) to this file.
         #[arg(long)]
         contact_forces: Option<PathBuf>,
+        /// DEM only: write the run's history (wall force, energies, force ratio) as CSV.
+        #[arg(long)]
+        history: Option<PathBuf>,
     },
     /// Macro-properties → micro-parameters (and Table 2 recomputed with --table2).
     Calibrate {
@@ -135,14 +141,18 @@ fn main() -> std::process::ExitCode {
 fn run(cli: Cli) -> Result<()> {
     let mut out = std::io::stdout().lock();
     match cli.command {
-        Command::Validate { json, plots, quick } => {
-            let v = lab::validate(!quick)?;
+        Command::Validate { json, plots, quick, dem: with_dem } => {
+            let v = lab::validate_with_dem(!quick, with_dem)?;
             if json {
                 writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
             } else {
                 write!(out, "{}", report::validation_table(&v))?;
                 writeln!(out)?;
                 write!(out, "{}", report::finite_size_table(&v))?;
+                if with_dem {
+                    writeln!(out)?;
+                    write!(out, "{}", dem::validation_dem_table(&v))?;
+                }
             }
             if let Some(dir) = plots {
                 for p in report::validation_plots(&v, &dir)? {
@@ -150,11 +160,13 @@ fn run(cli: Cli) -> Result<()> {
                 }
             }
         }
-        Command::Run { scene, solver, json, contact_forces } => {
+        Command::Run { scene, solver, json, contact_forces, history } => {
             let scene = Scene::from_file(&scene)?;
             let (rep, model, sol) = match solver {
                 SolverArg::Static => lab::run_static(&scene)?,
-                SolverArg::Dem => return dem::run_scene(&scene, json, contact_forces.as_deref()),
+                SolverArg::Dem => {
+                    return dem::run_scene(&scene, json, contact_forces.as_deref(), history.as_deref());
+                }
             };
             if let Some(path) = contact_forces {
                 let mut f = std::io::BufWriter::new(
