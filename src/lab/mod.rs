@@ -47,9 +47,11 @@ pub struct ConfinedTheory {
     pub exact_young_pa: f64,
     /// The exact 2D Poisson's ratio along y.
     pub exact_poisson: f64,
-    /// The paper's tensile strength (Eq. (19) SCC, Eq. (21) HCP), Pa, when bonds are given.
+    /// The paper's tensile strength (Eq. (19) SCC, Eq. (21) HCP), Pa, when bonds are given and the
+    /// load is confined tension.
     pub paper_first_break_stress_pa: Option<f64>,
-    /// Exact first-break stress of the infinite lattice in confined tension, Pa, when bonds are given.
+    /// Exact first-break stress of the infinite lattice under the scene's confined load, Pa, when
+    /// bonds are given and something can break (in compression only a finite shear strength can).
     pub exact_first_break_stress_pa: Option<f64>,
 }
 
@@ -140,13 +142,15 @@ pub fn confined_theory(scene: &Scene) -> ConfinedTheory {
         LatticeKind::Scc => theory::eq06_scc_modulus_pa(kn, t),
         LatticeKind::Hcp => theory::eq17_hcp_bonded_modulus_pa(kn, ks, t),
     };
+    let tension = scene.load.kind == LoadKind::ConfinedTension;
     let (paper_fb, exact_fb) = match &scene.bonds {
         Some(b) => (
-            Some(match kind {
+            // Eqs. (19) and (21) are tensile strengths: they say nothing about a compression test
+            tension.then(|| match kind {
                 LatticeKind::Scc => theory::eq19_scc_tensile_strength_pa(b.tensile_strength_n, r, t),
                 LatticeKind::Hcp => theory::eq21_hcp_tensile_strength_pa(b.tensile_strength_n, r, t),
             }),
-            Some(theory::confined_first_break_stress_pa(kind, kn, ks, r, t, b.tensile_strength_n, b.shear_strength_n)),
+            theory::confined_first_break_pa(kind, kn, ks, r, t, b.tensile_strength_n, b.shear_strength_n, tension),
         ),
         None => (None, None),
     };
@@ -161,11 +165,17 @@ pub fn confined_theory(scene: &Scene) -> ConfinedTheory {
 }
 
 /// The first bond to break when the solved forces are scaled proportionally.
+///
+/// Forces below `1e-12` of the largest contact force are round-off of a force that is exactly zero
+/// (e.g. the unstrained horizontal bonds of a confined box) and are not scaled up into a break.
 pub fn first_break(model: &Model, fn_n: &[f64], fs_n: &[f64]) -> Option<(f64, FirstBreak)> {
+    let largest = fn_n.iter().chain(fs_n).fold(0.0f64, |m, f| m.max(f.abs()));
+    let floor = 1e-12 * largest;
+    let significant = |f: f64| if f.abs() > floor { f } else { 0.0 };
     let mut best: Option<(f64, FirstBreak)> = None;
     for (k, c) in model.contacts.iter().enumerate() {
         let Some(bond) = model.laws[c.law as usize].bond else { continue };
-        let (factor, mode) = break_factor(fn_n[k], fs_n[k], &bond);
+        let (factor, mode) = break_factor(significant(fn_n[k]), significant(fs_n[k]), &bond);
         if factor.is_finite() && best.as_ref().is_none_or(|(f, _)| factor < *f) {
             best = Some((factor, FirstBreak { i: c.i, j: c.j, mode, fn_n: fn_n[k] * factor, fs_n: fs_n[k] * factor }));
         }

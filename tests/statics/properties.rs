@@ -496,13 +496,12 @@ fn same_scene_same_bits() {
     );
 }
 
-/// BUG (lab::first_break, src/lab/mod.rs): in confined compression of an SCC box no bond is in
+/// Was a bug (fixed in lab::first_break with a round-off floor): in confined compression of an SCC box no bond is in
 /// tension (every horizontal bond is exactly unstrained), but round-off leaves forces of ~1e-17 N
 /// and `first_break` divides T_f by them, reporting a first-break stress of ~1e15 Pa (the same
 /// happens with round-off shear forces: HCP 1 × 10, ks = kn, compression reports a ShearBreak at
 /// 6.8e45 Pa). A force below round-off of the largest contact force should not count.
 #[test]
-#[ignore = "bug: lab::first_break treats round-off forces as tension (SCC 20x40 compression reports ~1.3e15 Pa)"]
 fn no_first_break_from_round_off() {
     let (rep, _, _) = confined(LatticeKind::Scc, 20, 40, 0.01, 1e5, 1e5, 1e5, LoadKind::ConfinedCompression, 1e-4, 0.5);
     let fb = rep.first_break_stress_pa;

@@ -28,6 +28,7 @@ pub fn scene(
         load: LoadSpec { kind: load, strain },
         bonds: bonds.map(|(t, s)| BondsSpec { tensile_strength_n: t, shear_strength_n: s }),
         statics: StaticSpec::default(),
+        dem: Default::default(),
     }
 }
 
