@@ -87,8 +87,11 @@ pub struct BoxLattice {
     pub wall_contacts: Vec<(u32, Side)>,
 }
 
-/// Grid position of ball `(i, j)` of a lattice of `kind` with radius `r` (the box convention).
-fn grid_position(kind: LatticeKind, i: i64, j: i64, r: f64) -> (f64, f64) {
+/// Grid position of ball `(i, j)` of a lattice of `kind` with radius `r` (the box convention),
+/// relative to the grid's bottom-left corner, m. Every lattice of this module places its balls
+/// with this function, so positions computed from indices elsewhere agree bit for bit.
+#[inline]
+pub fn grid_position(kind: LatticeKind, i: i64, j: i64, r: f64) -> (f64, f64) {
     match kind {
         LatticeKind::Hcp => {
             let shift = if j.rem_euclid(2) == 1 { r } else { 0.0 };

@@ -89,16 +89,12 @@ impl Grid {
         }
     }
     #[inline(always)]
-    fn shift(&self, j: i64) -> f64 {
-        if j.rem_euclid(2) == 1 { self.r } else { 0.0 }
-    }
-    #[inline(always)]
     fn site_x(&self, i: i64, j: i64) -> f64 {
-        self.origin[0] + (self.r + 2.0 * self.r * i as f64 + self.shift(j))
+        self.origin[0] + crate::lattice::grid_position(LatticeKind::Hcp, i, j, self.r).0
     }
     #[inline(always)]
     fn site_y(&self, j: i64) -> f64 {
-        self.origin[1] + (self.r + j as f64 * 3f64.sqrt() * self.r)
+        self.origin[1] + crate::lattice::grid_position(LatticeKind::Hcp, 0, j, self.r).1
     }
     /// Rows whose centre line lies within `reach` of `y`, widened by 1e-9 of a row for rounding
     /// (the row positions' own rounding is ~1e-13 of a row at specimen scale).
@@ -122,7 +118,7 @@ pub fn group_narrowed(lat: &DiscLattice, pebbles: &[Pebble], owner: &[u32]) -> G
             (((p.y + reach - g.origin[1] - g.r) / g.row_pitch).ceil() as i64).min(g.rows - 1),
         );
         for j in j0..=j1 {
-            let x0 = g.origin[0] + g.r + g.shift(j);
+            let x0 = g.site_x(0, j);
             let i0 = (((p.x - reach - x0) / (2.0 * g.r)).floor() as i64).max(0);
             let i1 = (((p.x + reach - x0) / (2.0 * g.r)).ceil() as i64).min(g.cols - 1);
             for i in i0..=i1 {
@@ -168,7 +164,7 @@ pub fn group_lattice(lat: &DiscLattice, pebbles: &[Pebble], owner: &[u32]) -> Gr
             // |h − h_exact| ≤ min(tol/h, √tol); plus the rounding of the x differences; in index units
             let err_h = if h > 0.0 { (tol_h2 / h).min(tol_h2.sqrt()) } else { tol_h2.sqrt() };
             let guard = (err_h + 16.0 * eps * scale) / (2.0 * g.r);
-            let x0 = g.origin[0] + g.r + g.shift(j);
+            let x0 = g.site_x(0, j);
             let u_lo = (p.x - h - x0) / (2.0 * g.r);
             let u_hi = (p.x + h - x0) / (2.0 * g.r);
             // sites within `guard` of a chord end are uncertain and get the exact test; sites
