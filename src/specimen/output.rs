@@ -224,14 +224,19 @@ pub fn summary_text(j: &SpecimenJson) -> String {
         let r = &e.relaxation;
         let _ = writeln!(
             o,
-            "  {:>2} {:.6} {:>7} {:>10.3e} → {:>9.3e}  est {:>9.3e}  ×{:.3}",
+            "  {:>2} {:.6} {:>7} {:>10.3e} → {:>9.3e}  est {:>9.3e}  {}",
             e.step,
             e.scale,
             r.steps,
             r.initial_max_overlap_ratio,
             r.max_overlap_ratio,
             r.estimated_max_overlap_ratio,
-            if r.max_overlap_ratio > 0.0 { r.estimated_max_overlap_ratio / r.max_overlap_ratio } else { f64::NAN }
+            // no overlap left at all: the ratio is undefined, say so instead of printing NaN
+            if r.max_overlap_ratio > 0.0 {
+                format!("×{:.3}", r.estimated_max_overlap_ratio / r.max_overlap_ratio)
+            } else {
+                "(no overlap)".to_string()
+            }
         );
     }
     let _ = writeln!(o, "\ngrouping searches:");
