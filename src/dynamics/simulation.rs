@@ -478,79 +478,96 @@ impl Simulation {
         let mut bad = None;
         // running sums of the force on the current `i`
         let (mut cur, mut ax, mut ay, mut am) = (usize::MAX, 0.0, 0.0, 0.0);
-        for c in self.contacts.iter_mut() {
-            let (i, j) = (c.i as usize, c.j as usize);
-            if i != cur {
-                if cur != usize::MAX {
-                    fx[cur] += ax;
-                    fy[cur] += ay;
-                    mz[cur] += am;
-                }
-                (cur, ax, ay, am) = (i, 0.0, 0.0, 0.0);
+        // kinematics of the current `i`, loaded once per run
+        let (mut vxi, mut vyi, mut wi, mut ri) = (0.0, 0.0, 0.0, 0.0);
+        // Contacts go in blocks: first the geometry of the whole block (independent iterations,
+        // so the square roots and divisions of different contacts overlap in the pipeline instead
+        // of sitting on one long dependency chain per contact), then the law for each contact.
+        const BLOCK: usize = 64;
+        let (mut b_nx, mut b_ny, mut b_d, mut b_d2) = ([0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]);
+        for block in self.contacts.chunks_mut(BLOCK) {
+            for (q, c) in block.iter().enumerate() {
+                let (i, j) = (c.i as usize, c.j as usize);
+                let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
+                let d2 = dx * dx + dy * dy;
+                let d = d2.sqrt();
+                let inv = 1.0 / d;
+                (b_nx[q], b_ny[q], b_d[q], b_d2[q]) = (dx * inv, dy * inv, d, d2);
             }
-            let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
-            let d2 = dx * dx + dy * dy;
-            let (ri, rj) = (r[i], r[j]);
-            if !c.state.bonded && d2 > (ri + rj) * (ri + rj) {
-                c.state.fn_n = 0.0;
-                c.state.fs_n = 0.0;
-                continue;
-            }
-            let d = d2.sqrt();
-            if d.is_nan() || d <= 0.0 {
-                bad = Some((i, j));
-                continue;
-            }
-            let inv = 1.0 / d;
-            let (nx, ny) = (dx * inv, dy * inv);
-            let (tx, ty) = (-ny, nx);
-            let gap = d - ri - rj;
-            let ds = ((vx[j] - vx[i]) * tx + (vy[j] - vy[i]) * ty - (ri * w[i] + rj * w[j])) * dt;
-            let fl = &fast[c.law as usize];
-            let fn_t = fl.kn_n_per_m * gap;
-            let fs_t = c.state.fs_n + fl.ks_n_per_m * ds;
-            // intact bond: the outcome of `update_linear_bond` without its branches
-            #[allow(clippy::neg_cmp_op_on_partial_ord)]
-            let intact = c.state.bonded && !(fn_t > fl.tensile_n) && !(fs_t.abs() > fl.shear_n);
-            if intact {
-                c.state.fn_n = fn_t;
-                c.state.fs_n = fs_t;
-            } else {
-                let law = &laws[c.law as usize];
-                let ev = update_linear_bond(law, &mut c.state, gap, ds);
-                if TRACK && ev != ContactEvent::None && ev != ContactEvent::Separated {
-                    let mut released = (fn_t * fn_t - c.state.fn_n * c.state.fn_n) / (2.0 * law.kn_n_per_m);
-                    if law.ks_n_per_m > 0.0 {
-                        released += (fs_t * fs_t - c.state.fs_n * c.state.fs_n) / (2.0 * law.ks_n_per_m);
+            for (q, c) in block.iter_mut().enumerate() {
+                let (i, j) = (c.i as usize, c.j as usize);
+                if i != cur {
+                    if cur != usize::MAX {
+                        let (ox, oy, om) = (fx[cur], fy[cur], mz[cur]);
+                        (fx[cur], fy[cur], mz[cur]) = (ox + ax, oy + ay, om + am);
                     }
-                    if ev == ContactEvent::Slip { slip_j += released } else { break_j += released }
+                    (cur, ax, ay, am) = (i, 0.0, 0.0, 0.0);
+                    (vxi, vyi, wi, ri) = (vx[i], vy[i], w[i], r[i]);
                 }
-                match ev {
-                    ContactEvent::TensileBreak => {
-                        self.counters.tensile_breaks += 1;
-                        self.counters.first_break_step.get_or_insert(self.counters.steps);
-                    }
-                    ContactEvent::ShearBreak => {
-                        self.counters.shear_breaks += 1;
-                        self.counters.first_break_step.get_or_insert(self.counters.steps);
-                    }
-                    _ => {}
+                let d2 = b_d2[q];
+                let rj = r[j];
+                if !c.state.bonded && d2 > (ri + rj) * (ri + rj) {
+                    c.state.fn_n = 0.0;
+                    c.state.fs_n = 0.0;
+                    continue;
                 }
+                let d = b_d[q];
+                if d.is_nan() || d <= 0.0 {
+                    bad = Some((i, j));
+                    continue;
+                }
+                let (nx, ny) = (b_nx[q], b_ny[q]);
+                let (tx, ty) = (-ny, nx);
+                let gap = d - ri - rj;
+                let ds = ((vx[j] - vxi) * tx + (vy[j] - vyi) * ty - (ri * wi + rj * w[j])) * dt;
+                let fl = &fast[c.law as usize];
+                let fn_t = fl.kn_n_per_m * gap;
+                let fs_t = c.state.fs_n + fl.ks_n_per_m * ds;
+                // intact bond: the outcome of `update_linear_bond` without its branches
+                #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                let intact = c.state.bonded && !(fn_t > fl.tensile_n) && !(fs_t.abs() > fl.shear_n);
+                // the forces are taken from registers on the fast path (re-loading the just-stored
+                // pair as one 16-byte load would defeat store-to-load forwarding)
+                let (f_n, f_s) = if intact {
+                    c.state.fn_n = fn_t;
+                    c.state.fs_n = fs_t;
+                    (fn_t, fs_t)
+                } else {
+                    let law = &laws[c.law as usize];
+                    let ev = update_linear_bond(law, &mut c.state, gap, ds);
+                    if TRACK && ev != ContactEvent::None && ev != ContactEvent::Separated {
+                        let mut released = (fn_t * fn_t - c.state.fn_n * c.state.fn_n) / (2.0 * law.kn_n_per_m);
+                        if law.ks_n_per_m > 0.0 {
+                            released += (fs_t * fs_t - c.state.fs_n * c.state.fs_n) / (2.0 * law.ks_n_per_m);
+                        }
+                        if ev == ContactEvent::Slip { slip_j += released } else { break_j += released }
+                    }
+                    match ev {
+                        ContactEvent::TensileBreak => {
+                            self.counters.tensile_breaks += 1;
+                            self.counters.first_break_step.get_or_insert(self.counters.steps);
+                        }
+                        ContactEvent::ShearBreak => {
+                            self.counters.shear_breaks += 1;
+                            self.counters.first_break_step.get_or_insert(self.counters.steps);
+                        }
+                        _ => {}
+                    }
+                    (c.state.fn_n, c.state.fs_n)
+                };
+                let gx = f_n * nx + f_s * tx;
+                let gy = f_n * ny + f_s * ty;
+                ax += gx;
+                ay += gy;
+                am += ri * f_s;
+                // loads before stores (the three arrays share their 4 KiB page offset)
+                let (ox, oy, om) = (fx[j], fy[j], mz[j]);
+                (fx[j], fy[j], mz[j]) = (ox - gx, oy - gy, om + rj * f_s);
             }
-            let (f_n, f_s) = (c.state.fn_n, c.state.fs_n);
-            let gx = f_n * nx + f_s * tx;
-            let gy = f_n * ny + f_s * ty;
-            ax += gx;
-            ay += gy;
-            am += ri * f_s;
-            fx[j] -= gx;
-            fy[j] -= gy;
-            mz[j] += rj * f_s;
         }
         if cur != usize::MAX {
-            fx[cur] += ax;
-            fy[cur] += ay;
-            mz[cur] += am;
+            let (ox, oy, om) = (fx[cur], fy[cur], mz[cur]);
+            (fx[cur], fy[cur], mz[cur]) = (ox + ax, oy + ay, om + am);
         }
         if let Some((i, j)) = bad {
             return Err(Error::Unstable {
@@ -615,20 +632,23 @@ impl Simulation {
             f * (1.0 - alpha * (((p > 0.0) as i32 - (p < 0.0) as i32) as f64))
         }
         for k in 0..n {
-            let (gx, gy, gm) = (damped(fx[k], vx[k], alpha), damped(fy[k], vy[k], alpha), damped(mz[k], w[k], alpha));
-            let (ux, uy, uw) = (vx[k] + gx * im[k] * dt, vy[k] + gy * im[k] * dt, w[k] + gm * ii[k] * dt);
+            // every load of ball `k` before any store to it: the arrays share their offset within
+            // a 4 KiB page, and a load queued behind a store to the same page offset stalls
+            let (f_x, f_y, f_m, v_x, v_y, v_w) = (fx[k], fy[k], mz[k], vx[k], vy[k], w[k]);
+            let (i_m, i_i, p_x, p_y, p_th) = (im[k], ii[k], x[k], y[k], th[k]);
+            let (gx, gy, gm) = (damped(f_x, v_x, alpha), damped(f_y, v_y, alpha), damped(f_m, v_w, alpha));
+            let (ux, uy, uw) = (v_x + gx * i_m * dt, v_y + gy * i_m * dt, v_w + gm * i_i * dt);
             if TRACK {
-                let (m, inertia) = (1.0 / im[k], 1.0 / ii[k]);
-                kin += 0.5 * (m * (vx[k] * ux + vy[k] * uy) + inertia * w[k] * uw);
-                damp -=
-                    0.5 * dt * ((gx - fx[k]) * (vx[k] + ux) + (gy - fy[k]) * (vy[k] + uy) + (gm - mz[k]) * (w[k] + uw));
+                let (m, inertia) = (1.0 / i_m, 1.0 / i_i);
+                kin += 0.5 * (m * (v_x * ux + v_y * uy) + inertia * v_w * uw);
+                damp -= 0.5 * dt * ((gx - f_x) * (v_x + ux) + (gy - f_y) * (v_y + uy) + (gm - f_m) * (v_w + uw));
             }
             vx[k] = ux;
             vy[k] = uy;
             w[k] = uw;
-            x[k] += ux * dt;
-            y[k] += uy * dt;
-            th[k] += uw * dt;
+            x[k] = p_x + ux * dt;
+            y[k] = p_y + uy * dt;
+            th[k] = p_th + uw * dt;
             let v2 = ux * ux + uy * uy;
             vmax2 = vmax2.max(v2);
             vsum2 += v2 + uw * uw;
