@@ -17,6 +17,19 @@
 //!
 //! Single-threaded and deterministic by construction: fixed iteration orders (contacts sorted by
 //! `(i, j)`), no hashing, no time-dependent decisions.
+//!
+//! # Performance
+//! A step is three passes: clear the force arrays, the contact loop (forces, scattered to `j`
+//! and accumulated in registers for the run of equal `i`), and the integrator. The contact loop
+//! goes in blocks of 64 contacts: first the geometry of the block (`d = √(dx² + dy²)`, `n = d·(1/d)`),
+//! then the law. All of it is scalar `f64` with plain IEEE operations in a fixed order, so the
+//! result does not depend on the CPU (no runtime feature dispatch, no fused multiply–add).
+//! Measured with `hcpdem bench-dem --balls 100000 --steps 300` (99,960 balls, 298,613 bonds) on a
+//! shared 2-core AMD EPYC box (load ≈ 3.4): about 1.5e7 ball-steps per CPU-second, 70 % in the
+//! contact loop, 22 % in the integrator. On this machine the kernel is largely memory-bound once
+//! the model exceeds the caches: a 5,000-ball lattice (cache-resident) runs at about 1.8e7; each
+//! step streams the 40-byte [`Contact`]s in and out (≈ 24 MB for 100k balls) and the nine ball
+//! arrays twice.
 
 pub mod bench;
 mod params;
