@@ -83,17 +83,8 @@ pub fn convex_hull(points: &[Point]) -> Vec<Point> {
 /// Smallest and largest caliper (Feret) widths of a convex polygon: `(min, max)`.
 /// The minimum is attained with a caliper flush with a hull edge; the maximum is the diameter.
 pub fn feret_widths(hull: &[Point]) -> (f64, f64) {
+    let (min_w, _) = min_caliper(hull);
     let n = hull.len();
-    let mut min_w = f64::INFINITY;
-    for k in 0..n {
-        let (p, q) = (hull[k], hull[(k + 1) % n]);
-        let len = dist(p, q);
-        if len == 0.0 {
-            continue;
-        }
-        let w = hull.iter().map(|&r| cross(p, q, r).abs() / len).fold(0.0, f64::max);
-        min_w = min_w.min(w);
-    }
     let mut max_w: f64 = 0.0;
     for a in 0..n {
         for b in a + 1..n {
@@ -105,6 +96,13 @@ pub fn feret_widths(hull: &[Point]) -> (f64, f64) {
 
 /// Direction (radians) of the minimum caliper width's normal.
 pub fn min_width_direction(hull: &[Point]) -> f64 {
+    min_caliper(hull).1
+}
+
+/// The minimum caliper width of a convex hull (over its edges: the width perpendicular to an
+/// edge is the largest distance of a vertex from that edge's line) and the direction of that
+/// width's normal (radians); the first edge wins a tie.
+fn min_caliper(hull: &[Point]) -> (f64, f64) {
     let n = hull.len();
     let (mut best, mut dir) = (f64::INFINITY, 0.0);
     for k in 0..n {
@@ -119,7 +117,7 @@ pub fn min_width_direction(hull: &[Point]) -> f64 {
             dir = (q[1] - p[1]).atan2(q[0] - p[0]) + std::f64::consts::FRAC_PI_2;
         }
     }
-    dir
+    (best, dir)
 }
 
 fn circle_two(a: Point, b: Point) -> (Point, f64) {
