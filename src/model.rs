@@ -43,7 +43,8 @@ pub struct BallContact {
 }
 
 /// A rigid straight wall: the line through `point_m` with inward unit normal `normal`
-/// (pointing into the domain). Walls are frictionless and carry only normal force.
+/// (pointing into the domain), or, when `segment_m` is given, the finite segment between its two
+/// end points (which must lie on that line). Walls are frictionless and carry only normal force.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Wall {
     /// Name used in reports (`bottom`, `top`, …).
@@ -54,6 +55,12 @@ pub struct Wall {
     pub normal: [f64; 2],
     /// Wall–ball normal stiffness, N/m.
     pub kn_n_per_m: f64,
+    /// Optional finite extent: the end points of the wall segment at the start, m (on the line
+    /// through `point_m` ⟂ `normal`). `None` (the default, and what every box scene uses): an
+    /// infinite line. The DEM measures a ball against the segment (end caps act as points); the
+    /// static oracle uses only the line and the model's initial wall contacts.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub segment_m: Option<[[f64; 2]; 2]>,
 }
 
 /// A ball–wall contact present at the start.
@@ -134,7 +141,7 @@ impl Model {
                     Side::Left => ("left", [0.0, 0.0], [1.0, 0.0]),
                     Side::Right => ("right", [w, 0.0], [-1.0, 0.0]),
                 };
-                Wall { name: name.to_string(), point_m, normal, kn_n_per_m: wall_kn_n_per_m }
+                Wall { name: name.to_string(), point_m, normal, kn_n_per_m: wall_kn_n_per_m, segment_m: None }
             })
             .collect();
         let mut wall_contacts: Vec<WallContact> = lattice

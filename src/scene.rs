@@ -155,6 +155,9 @@ pub struct Scene {
     pub dem: crate::dynamics::DemParams,
 }
 
+/// The walls of a box scene, in the model's order.
+pub const BOX_WALLS: [&str; 4] = ["bottom", "top", "left", "right"];
+
 fn one() -> f64 {
     1.0
 }
@@ -202,6 +205,20 @@ impl Scene {
             ));
         }
         self.dem.validate()?;
+        let names = BOX_WALLS.join(", ");
+        if let Some(w) = &self.dem.servo_wall
+            && !BOX_WALLS.contains(&w.as_str())
+        {
+            return Err(Error::Scene(format!("dem.servo_wall = \"{w}\": no such wall (the box has {names})")));
+        }
+        if let Some(w) = self.dem.wall_velocity_m_per_s.keys().find(|w| !BOX_WALLS.contains(&w.as_str())) {
+            return Err(Error::Scene(format!("dem.wall_velocity_m_per_s.{w}: no such wall (the box has {names})")));
+        }
+        if self.dem.servo_wall.is_none() && self.dem.wall_velocity_m_per_s.contains_key("top") {
+            return Err(Error::Scene(
+                "dem.wall_velocity_m_per_s.top: the top wall is already driven by the [load] ramp".into(),
+            ));
+        }
         crate::lattice::check_dims(l.columns, l.rows, l.radius_m)
     }
 

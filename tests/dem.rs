@@ -315,3 +315,158 @@ fn twin_check_spec_scenes_up_to_40x80() {
 fn twin_check_spec_scenes_60x120() {
     assert_twins(&spec_scenes(&|s| s.lattice.rows > 80));
 }
+
+/// One ball of radius 0.01 m and one wall along y = 0 (inward normal +y), `segment` its finite
+/// extent; steps once (from rest, so the force is that of the initial position) and returns the
+/// wall link's normal force (tension positive) and the balls' force on the wall.
+fn one_ball_against_wall(x: [f64; 2], segment: Option<[[f64; 2]; 2]>) -> (f64, [f64; 2]) {
+    let law = ContactLaw { kn_n_per_m: 1.0e5, ks_n_per_m: 0.0, friction: 0.5, bond: None };
+    let model = Model {
+        thickness_m: 1.0,
+        balls: hcpdem::model::Balls { x_m: vec![x[0]], y_m: vec![x[1]], radius_m: vec![0.01], group: vec![0] },
+        group_names: vec!["ball".into()],
+        laws: vec![law],
+        group_laws: vec![0],
+        contacts: vec![],
+        walls: vec![hcpdem::model::Wall {
+            name: "floor".into(),
+            point_m: [0.0, 0.0],
+            normal: [0.0, 1.0],
+            kn_n_per_m: 1.0e5,
+            segment_m: segment,
+        }],
+        wall_contacts: vec![],
+    };
+    // a fixed step: the ball clear of every wall has no spring to take a critical step from
+    let params = DemParams { dt_s: Some(1e-7), ..DemParams::default() };
+    let mut sim = Simulation::new(&model, &params, true).unwrap();
+    sim.step().unwrap();
+    let f = sim.wall_links.first().map_or(0.0, |l| l.fn_n);
+    (f, sim.walls[0].force_n)
+}
+
+/// A ball pressed 1 mm into a segment's interior gets exactly the force of the infinite line
+/// (same bits: the interior uses the line's arithmetic), `k_n·overlap = 100 N` (to rounding).
+#[test]
+fn segment_interior_acts_as_the_line() {
+    let seg = Some([[0.0, 0.0], [1.0, 0.0]]);
+    let x = [0.5, 0.009];
+    let (f_seg, w_seg) = one_ball_against_wall(x, seg);
+    let (f_line, w_line) = one_ball_against_wall(x, None);
+    assert_eq!(f_seg.to_bits(), f_line.to_bits());
+    assert_eq!(w_seg, w_line);
+    // 1e-9 relative: the overlap 0.001 m comes from 0.009 − 0.01 in floating point
+    assert!((f_seg + 100.0).abs() < 1e-9 * 100.0, "force {f_seg}");
+    assert!((w_seg[1] + 100.0).abs() < 1e-9 * 100.0 && w_seg[0] == 0.0, "wall force {w_seg:?}");
+}
+
+/// Beyond an end point the end cap acts as a point: the force is along the line from the end
+/// point to the centre, with magnitude `k_n·(R − |x − e|)`.
+#[test]
+fn segment_end_cap_pushes_along_the_end_point_normal() {
+    let seg = Some([[0.0, 0.0], [1.0, 0.0]]);
+    let x = [1.006, 0.006];
+    let (f, w) = one_ball_against_wall(x, seg);
+    let d = (0.006f64 * 0.006 * 2.0).sqrt();
+    let want = 1.0e5 * (d - 0.01);
+    // 1e-9 relative: rounding of the positions
+    assert!((f - want).abs() < 1e-9 * want.abs(), "force {f}, want {want}");
+    let n = std::f64::consts::FRAC_1_SQRT_2;
+    for (got, exp) in w.iter().zip([want * n, want * n]) {
+        assert!((got - exp).abs() < 1e-9 * exp.abs(), "wall force {w:?}, want {want}·(1,1)/√2");
+    }
+    // the same ball against the infinite line: overlap 0.004 m along +y only
+    let (f_line, w_line) = one_ball_against_wall(x, None);
+    assert!((f_line + 400.0).abs() < 1e-9 * 400.0 && w_line[0] == 0.0, "line: {f_line} {w_line:?}");
+}
+
+/// Past the end and clear of the end point: no force (the infinite line would push with 900 N).
+#[test]
+fn segment_past_the_end_and_clear_gets_nothing() {
+    let x = [1.012, 0.001];
+    let (f, w) = one_ball_against_wall(x, Some([[0.0, 0.0], [1.0, 0.0]]));
+    assert_eq!((f, w), (0.0, [0.0, 0.0]));
+    let (f_line, _) = one_ball_against_wall(x, None);
+    assert!((f_line + 900.0).abs() < 1e-9 * 900.0, "line: {f_line}");
+}
+
+/// A segment off the wall's line is refused with the field named.
+#[test]
+fn segment_off_its_line_is_an_error() {
+    let law = ContactLaw { kn_n_per_m: 1.0e5, ks_n_per_m: 0.0, friction: 0.5, bond: None };
+    let lat = BoxLattice::new(LatticeKind::Hcp, 4, 8, 0.01).unwrap();
+    let mut model = Model::from_box_lattice(&lat, law, 1.0e5, 1.0).unwrap();
+    model.walls[0].segment_m = Some([[0.0, 0.001], [1.0, 0.0]]);
+    let e = Simulation::new(&model, &DemParams::default(), true).unwrap_err().to_string();
+    assert!(e.contains("walls[0].segment_m"), "{e}");
+}
+
+/// The stress servo against the static oracle: confined compression of a 10×20 HCP box (ks = kn)
+/// held by the top-wall servo at σ* = E_static·1e-4. At equilibrium the wall stress is σ* within
+/// the servo tolerance (1e-6 relative here) and the strain is σ*/E_static within 1e-3 relative
+/// (the twin tolerance; geometric nonlinearity at strain 1e-4 is ~1e-5 on HCP ks = kn, the
+/// equilibrium criterion 1e-8 leaves ~1e-6).
+#[test]
+fn servo_holds_the_target_stress_at_the_static_strain() {
+    let base = scene("hcp", 10, 20, 1.0e5, "confined_compression", "");
+    let (st, _, _) = lab::run_static(&base).unwrap();
+    let target = st.apparent_modulus_pa * 1e-4;
+    let s = scene(
+        "hcp",
+        10,
+        20,
+        1.0e5,
+        "confined_compression",
+        &format!(
+            "[dem]\nservo_wall = \"top\"\nservo_stress_pa = {target:e}\nservo_tolerance = 1e-6\nunbalanced_ratio = 1e-8\n"
+        ),
+    );
+    let (rep, sim) = lab::run_dem(&s, &mut |_, _| {}).unwrap();
+    assert!(rep.dem.converged, "servo did not converge: {:?}", rep.dem);
+    let stress_err = rep.confined.stress_pa / target - 1.0;
+    let strain_err = rep.confined.strain / 1e-4 - 1.0;
+    let modulus_err = rep.confined.apparent_modulus_pa / st.apparent_modulus_pa - 1.0;
+    eprintln!(
+        "servo 10x20: target {target:.6e} Pa, stress err {stress_err:.3e}, strain {:.6e} (err {strain_err:.3e}), \
+         modulus err {modulus_err:.3e}, steps {} (reached at {}), peak/target {:.4}",
+        rep.confined.strain,
+        rep.dem.steps,
+        rep.schedule.ramp_steps,
+        rep.peak_stress_pa / target
+    );
+    assert!(stress_err.abs() <= 1e-6, "stress {} vs {target}", rep.confined.stress_pa);
+    assert!(strain_err.abs() <= 1e-3, "strain {} vs 1e-4", rep.confined.strain);
+    // the wall force is the servo wall's, reported every step
+    let top = &sim.walls[1];
+    assert!((top.normal_stress_pa(rep.confined.width_m) / target - 1.0).abs() <= 1e-6);
+}
+
+/// Bad servo keys get an error naming the key.
+#[test]
+fn bad_servo_keys_are_named() {
+    let cases = [
+        ("servo_wall = \"roof\"\nservo_stress_pa = 1e3\n", "dem.servo_wall"),
+        ("servo_wall = \"top\"\nservo_stress_pa = 1e3\nservo_gain_factor = 0.0\n", "dem.servo_gain_factor"),
+        ("servo_wall = \"top\"\nservo_stress_pa = 1e3\nservo_gain_factor = -0.5\n", "dem.servo_gain_factor"),
+        ("servo_wall = \"top\"\n", "dem.servo_stress_pa"),
+        ("servo_stress_pa = 1e3\n", "dem.servo_wall"),
+        ("servo_wall = \"top\"\nservo_stress_pa = 0.0\n", "dem.servo_stress_pa"),
+        (
+            "servo_wall = \"top\"\nservo_stress_pa = 1e3\nservo_max_velocity_m_per_s = -1.0\n",
+            "dem.servo_max_velocity_m_per_s",
+        ),
+        (
+            "servo_wall = \"top\"\nservo_stress_pa = 1e3\n[dem.wall_velocity_m_per_s]\ntop = [0.0, -1e-3]\n",
+            "dem.servo_wall",
+        ),
+        ("[dem.wall_velocity_m_per_s]\nroof = [0.0, 1e-3]\n", "dem.wall_velocity_m_per_s.roof"),
+    ];
+    for (extra, key) in cases {
+        let text = format!(
+            "[lattice]\nkind = \"hcp\"\ncolumns = 4\nrows = 8\nradius_m = 0.01\n[contacts]\nkn_n_per_m = 1.0e5\n\
+             [load]\nkind = \"confined_compression\"\nstrain = 1.0e-4\n[dem]\n{extra}"
+        );
+        let e = Scene::from_toml(&text).unwrap_err().to_string();
+        assert!(e.contains(key), "error for {key} was: {e}");
+    }
+}

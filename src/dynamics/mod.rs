@@ -1,13 +1,15 @@
 //! The explicit, deterministic DEM solver (issue 4): PFC-style staggered central-difference
 //! integration (forces → velocities → positions, translation and rotation, velocities half a step
 //! out of phase), the contact-bond law of [`crate::contact`], Cundall local damping, rigid walls
-//! with prescribed positions, cell-grid contact detection behind a Verlet skin, energy bookkeeping
+//! (lines or finite segments) with prescribed positions or velocities or a stress servo, cell-grid contact detection behind a Verlet skin, energy bookkeeping
 //! and stability checks.
 //!
 //! Walls (the lead's twin convention): the model's initial ball–wall contacts are linear
 //! *bilateral* springs that never break (the static oracle treats them so: they carry tension in
 //! confined tension); contacts with a wall that form later are compression-only. All wall contacts
-//! are frictionless. Walls are infinite lines.
+//! are frictionless. Walls are infinite lines unless the model gives a segment (then the end caps act as
+//! points, see [`wall_gap`]); a wall moves by prescribed position, prescribed velocity or a stress
+//! servo ([`Servo`]).
 //!
 //! Time step: the staggered central difference is stable for `ω_max·dt < 2`; local damping scales
 //! the force at the highest mode by `1 + α`, so the limit is `ω_max·dt·√(1 + α) < 2`. We bound
@@ -39,5 +41,7 @@ mod state;
 mod timestep;
 
 pub use self::params::DemParams;
-pub use self::simulation::{Balance, Contact, Counters, Energy, Simulation, WallBody, WallLink};
+pub use self::simulation::{
+    Balance, Contact, Counters, Energy, Servo, Simulation, WallBody, WallDrive, WallLink, wall_gap,
+};
 pub use self::state::{Bodies, State};

@@ -40,7 +40,45 @@ pub struct WallLink {
     pub fn_n: f64,
 }
 
-/// A rigid wall line with a prescribed position.
+/// How a wall moves.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallDrive {
+    /// Its position is prescribed from outside ([`Simulation::set_wall_displacement`]; fixed when
+    /// never called). The default.
+    Position,
+    /// It moves at a constant prescribed velocity, m/s ([`Simulation::set_wall_velocity`]).
+    Velocity([f64; 2]),
+    /// Its normal velocity is controlled to hold a normal stress ([`Simulation::set_servo`]).
+    Servo(Servo),
+}
+
+/// A stress servo on a wall (PFC's servo). Every step, after the forces at `x_n`, the wall's
+/// inward normal velocity is set to
+///
+/// `v_n = clamp(G·(σ_target − σ_measured), ±v_max)`, `G = gain_factor · A / (Σk_n · dt)`,
+///
+/// with `σ = −(F_wall·n)/A` the compressive normal stress on the wall (**compression positive**,
+/// `F_wall` the balls' force on the wall, `n` its inward normal), `A` the loaded area and `Σk_n` the
+/// summed stiffness of the wall's force-carrying contacts (recomputed every step). Why this gain:
+/// with the balls held still, one step changes the wall stress by `Σk_n·v_n·dt/A =
+/// gain_factor·(σ_target − σ_measured)`, so the stress error shrinks by the factor
+/// `1 − gain_factor` per step: stable for `0 < gain_factor < 2`, without overshoot for `≤ 1`. The
+/// compliance of the specimen behind the contacts only lowers the effective factor. The wall is
+/// massless, so `v_max` bounds how hard it can hit the specimen.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Servo {
+    /// Target compressive normal stress σ*, Pa (compression positive, tension negative).
+    pub target_stress_pa: f64,
+    /// Loaded area `A` (wall length × thickness), m².
+    pub area_m2: f64,
+    /// Relaxation factor of the gain, `0 < gain_factor ≤ 1`.
+    pub gain_factor: f64,
+    /// Velocity cap, m/s (> 0).
+    pub max_velocity_m_per_s: f64,
+}
+
+/// A rigid wall (line or segment) with a prescribed position, a prescribed velocity or a servo.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WallBody {
     /// Name.
@@ -55,6 +93,61 @@ pub struct WallBody {
     pub kn_n_per_m: f64,
     /// Force the balls exert on the wall at the current step, N.
     pub force_n: [f64; 2],
+    /// End points of the segment at the start (`None`: an infinite line), m. The segment moves
+    /// with the wall: its current ends are these plus `point_m − initial_point_m`.
+    pub initial_segment_m: Option<[[f64; 2]; 2]>,
+    /// How the wall moves.
+    pub drive: WallDrive,
+    /// Velocity of the wall over the last step, m/s (for a servo: the velocity it takes next).
+    pub velocity_m_per_s: [f64; 2],
+}
+
+impl WallBody {
+    /// Current end points of the segment (`None` for a line).
+    pub fn segment_m(&self) -> Option<[[f64; 2]; 2]> {
+        let o = [self.point_m[0] - self.initial_point_m[0], self.point_m[1] - self.initial_point_m[1]];
+        self.initial_segment_m.map(|[a, b]| [[a[0] + o[0], a[1] + o[1]], [b[0] + o[0], b[1] + o[1]]])
+    }
+
+    /// Gap and unit normal (from the wall towards the ball) of a ball of radius `r` at `x`, see
+    /// [`wall_gap`].
+    pub fn gap(&self, x: [f64; 2], r: f64) -> (f64, [f64; 2]) {
+        wall_gap(x, r, self.point_m, self.normal, self.segment_m())
+    }
+
+    /// Compressive normal stress on the wall over `area_m2`, Pa: `−(F·n)/A` (compression positive).
+    pub fn normal_stress_pa(&self, area_m2: f64) -> f64 {
+        -(self.force_n[0] * self.normal[0] + self.force_n[1] * self.normal[1]) / area_m2
+    }
+}
+
+/// Gap (negative: overlap) and unit contact normal (pointing from the wall towards the ball) of a
+/// ball of radius `r` centred at `x` against the wall line through `point` with inward normal
+/// `normal`, or against the finite `segment` on that line. A line, or a ball whose centre projects
+/// onto the segment's interior (end points included), gets the signed line distance
+/// `(x − p)·n − r` and the wall normal (the same bits as [`ball_wall`]); a ball beyond an end point
+/// is measured against that point: gap `|x − e| − r`, normal `(x − e)/|x − e|` (the end caps act
+/// as points).
+pub fn wall_gap(
+    x: [f64; 2],
+    r: f64,
+    point: [f64; 2],
+    normal: [f64; 2],
+    segment: Option<[[f64; 2]; 2]>,
+) -> (f64, [f64; 2]) {
+    if let Some([a, b]) = segment {
+        let e = [b[0] - a[0], b[1] - a[1]];
+        let t = ((x[0] - a[0]) * e[0] + (x[1] - a[1]) * e[1]) / (e[0] * e[0] + e[1] * e[1]);
+        if !(0.0..=1.0).contains(&t) {
+            let c = if t < 0.0 { a } else { b };
+            let d = [x[0] - c[0], x[1] - c[1]];
+            let dist = (d[0] * d[0] + d[1] * d[1]).sqrt();
+            if dist > 0.0 {
+                return (dist - r, [d[0] / dist, d[1] / dist]);
+            }
+        }
+    }
+    (ball_wall(x, r, point, normal), normal)
 }
 
 /// Energy bookkeeping, J. Balance: `wall_work = strain + kinetic + damping + slip + break`.
@@ -153,6 +246,7 @@ pub struct Simulation {
     prev_wall_force_n: Vec<[f64; 2]>,
     prev_wall_point_m: Vec<[f64; 2]>,
     time_s: f64,
+    any_driven: bool,
 }
 
 /// What the solver reports for a step (or a sample of the run).
@@ -200,8 +294,14 @@ impl Simulation {
                 normal: w.normal,
                 kn_n_per_m: w.kn_n_per_m,
                 force_n: [0.0; 2],
+                initial_segment_m: w.segment_m,
+                drive: WallDrive::Position,
+                velocity_m_per_s: [0.0; 2],
             })
             .collect();
+        for (k, w) in model.walls.iter().enumerate() {
+            check_wall(k, w)?;
+        }
         let wall_links: Vec<WallLink> = model
             .wall_contacts
             .iter()
@@ -245,6 +345,7 @@ impl Simulation {
             prev_wall_point_m: walls.iter().map(|w| w.point_m).collect(),
             walls,
             time_s: 0.0,
+            any_driven: false,
         };
         sim.search()?;
         sim.dt_crit_s = sim.critical_step()?;
@@ -293,10 +394,11 @@ impl Simulation {
         }
         for l in &self.wall_links {
             let w = &self.walls[l.wall as usize];
+            let k = l.ball as usize;
             springs.push(SpringRow {
-                i: l.ball as usize,
+                i: k,
                 j: None,
-                normal: w.normal,
+                normal: w.gap([x[k], y[k]], self.bodies.radius_m[k]).1,
                 kn_n_per_m: w.kn_n_per_m,
                 ks_n_per_m: 0.0,
             });
@@ -305,16 +407,120 @@ impl Simulation {
         Ok(critical_step_s((1.0 + self.damping) * lambda_bound(&springs, &b.radius_m, &b.mass_kg, &b.inertia_kg_m2)))
     }
 
-    /// Move wall `w` to `initial point + displacement_m` (applied at the next step).
-    pub fn set_wall_displacement(&mut self, w: usize, displacement_m: [f64; 2]) {
-        let wall = &mut self.walls[w];
+    /// Move wall `w` to `initial point + displacement_m` (applied at the next step). An error
+    /// when the wall is driven by a velocity or a servo (a wall has one drive).
+    pub fn set_wall_displacement(&mut self, w: usize, displacement_m: [f64; 2]) -> Result<()> {
+        let dt = self.dt_s;
+        let wall = self.wall_mut(w)?;
+        if wall.drive != WallDrive::Position {
+            return Err(Error::Invalid(format!(
+                "wall '{}' has a prescribed velocity or a servo: its displacement cannot also be prescribed",
+                wall.name
+            )));
+        }
         let p = [wall.initial_point_m[0] + displacement_m[0], wall.initial_point_m[1] + displacement_m[1]];
-        let moved = ((p[0] - wall.point_m[0]).powi(2) + (p[1] - wall.point_m[1]).powi(2)).sqrt();
-        wall.point_m = p;
+        if dt > 0.0 {
+            wall.velocity_m_per_s = [(p[0] - wall.point_m[0]) / dt, (p[1] - wall.point_m[1]) / dt];
+        }
+        self.move_wall(w, p);
+        Ok(())
+    }
+
+    /// Give wall `w` a constant prescribed velocity, m/s (from the next step on).
+    pub fn set_wall_velocity(&mut self, w: usize, velocity_m_per_s: [f64; 2]) -> Result<()> {
+        let wall = self.wall_mut(w)?;
+        if !velocity_m_per_s.iter().all(|v| v.is_finite()) {
+            return Err(Error::Invalid(format!("wall '{}': the prescribed velocity must be finite", wall.name)));
+        }
+        if matches!(wall.drive, WallDrive::Servo(_)) {
+            return Err(Error::Invalid(format!(
+                "wall '{}' has a servo: its velocity cannot also be prescribed",
+                wall.name
+            )));
+        }
+        wall.drive = WallDrive::Velocity(velocity_m_per_s);
+        wall.velocity_m_per_s = velocity_m_per_s;
+        self.any_driven = true;
+        Ok(())
+    }
+
+    /// Put a stress servo on wall `w` (see [`Servo`] for the control law and its gain). An error
+    /// naming the bad field when a parameter is out of range or the wall already has a prescribed
+    /// velocity or servo.
+    pub fn set_servo(&mut self, w: usize, servo: Servo) -> Result<()> {
+        let wall = self.wall_mut(w)?;
+        if wall.drive != WallDrive::Position {
+            return Err(Error::Invalid(format!(
+                "wall '{}' already has a prescribed velocity or a servo: a wall has one drive",
+                wall.name
+            )));
+        }
+        if !(servo.target_stress_pa.is_finite() && servo.target_stress_pa != 0.0) {
+            return Err(Error::OutOfRange {
+                field: "dem.servo_stress_pa".into(),
+                value: servo.target_stress_pa,
+                allowed: "finite and ≠ 0 (compression positive)".into(),
+            });
+        }
+        for (field, v, allowed) in [
+            ("servo.area_m2", servo.area_m2, "> 0"),
+            ("dem.servo_gain_factor", servo.gain_factor, "0 < gain_factor ≤ 1"),
+            ("dem.servo_max_velocity_m_per_s", servo.max_velocity_m_per_s, "> 0"),
+        ] {
+            if !(v.is_finite() && v > 0.0) || (field == "dem.servo_gain_factor" && v > 1.0) {
+                return Err(Error::OutOfRange { field: field.into(), value: v, allowed: allowed.into() });
+            }
+        }
+        wall.drive = WallDrive::Servo(servo);
+        self.any_driven = true;
+        Ok(())
+    }
+
+    fn wall_mut(&mut self, w: usize) -> Result<&mut WallBody> {
+        let n = self.walls.len();
+        self.walls
+            .get_mut(w)
+            .ok_or_else(|| Error::Invalid(format!("wall index {w} out of range (the model has {n} walls)")))
+    }
+
+    fn move_wall(&mut self, w: usize, p: [f64; 2]) {
+        self.walls[w].point_m = p;
         self.wall_travel_m = self
             .wall_travel_m
             .max(((p[0] - self.wall_at_search_m[w][0]).powi(2) + (p[1] - self.wall_at_search_m[w][1]).powi(2)).sqrt());
-        let _ = moved;
+    }
+
+    /// Velocity-driven and servo walls take their velocity for the next step (after the forces at
+    /// `x_n`) and move by `v·dt`.
+    fn drive_walls(&mut self) {
+        let dt = self.dt_s;
+        for w in 0..self.walls.len() {
+            let wall = &self.walls[w];
+            let v = match wall.drive {
+                WallDrive::Position => continue,
+                WallDrive::Velocity(v) => v,
+                WallDrive::Servo(sv) => {
+                    let sigma = wall.normal_stress_pa(sv.area_m2);
+                    let err = sv.target_stress_pa - sigma;
+                    let k_sum: f64 = self
+                        .wall_links
+                        .iter()
+                        .filter(|l| l.wall as usize == w && (l.glued || l.fn_n != 0.0))
+                        .map(|_| wall.kn_n_per_m)
+                        .sum();
+                    let cap = sv.max_velocity_m_per_s;
+                    let vn = if k_sum > 0.0 {
+                        (sv.gain_factor * sv.area_m2 / (k_sum * dt) * err).clamp(-cap, cap)
+                    } else {
+                        cap * err.signum()
+                    };
+                    [vn * wall.normal[0], vn * wall.normal[1]]
+                }
+            };
+            let p = [wall.point_m[0] + v[0] * dt, wall.point_m[1] + v[1] * dt];
+            self.walls[w].velocity_m_per_s = v;
+            self.move_wall(w, p);
+        }
     }
 
     /// Rebuild the contact lists from a cell-grid search; keeps the state of surviving contacts,
@@ -373,7 +579,7 @@ impl Simulation {
         let have: Vec<(u32, u32)> = links.iter().map(|l| (l.wall, l.ball)).collect();
         for (w, wall) in self.walls.iter().enumerate() {
             for k in 0..b.len() {
-                let gap = ball_wall([s.x_m[k], s.y_m[k]], b.radius_m[k], wall.point_m, wall.normal);
+                let gap = wall.gap([s.x_m[k], s.y_m[k]], b.radius_m[k]).0;
                 if gap < self.skin_m && have.binary_search(&(w as u32, k as u32)).is_err() {
                     links.push(WallLink { wall: w as u32, ball: k as u32, glued: false, fn_n: 0.0 });
                     added = true;
@@ -429,6 +635,9 @@ impl Simulation {
         }
         if self.track_energy { self.forces::<true>() } else { self.forces::<false>() }?;
         self.wall_forces();
+        if self.any_driven {
+            self.drive_walls();
+        }
         let v2 = if self.track_energy { self.integrate::<true>() } else { self.integrate::<false>() };
         if !v2.is_finite() {
             return Err(self.unstable_nan());
@@ -592,13 +801,13 @@ impl Simulation {
         for l in self.wall_links.iter_mut() {
             let wall = &mut self.walls[l.wall as usize];
             let k = l.ball as usize;
-            let gap = ball_wall([s.x_m[k], s.y_m[k]], self.bodies.radius_m[k], wall.point_m, wall.normal);
+            let (gap, n) = wall.gap([s.x_m[k], s.y_m[k]], self.bodies.radius_m[k]);
             let f = if l.glued || gap < 0.0 { wall.kn_n_per_m * gap } else { 0.0 };
             l.fn_n = f;
-            s.fx_n[k] -= f * wall.normal[0];
-            s.fy_n[k] -= f * wall.normal[1];
-            wall.force_n[0] += f * wall.normal[0];
-            wall.force_n[1] += f * wall.normal[1];
+            s.fx_n[k] -= f * n[0];
+            s.fy_n[k] -= f * n[1];
+            wall.force_n[0] += f * n[0];
+            wall.force_n[1] += f * n[1];
         }
         if self.track_energy {
             for (w, wall) in self.walls.iter().enumerate() {
@@ -760,4 +969,30 @@ impl Simulation {
         }
         h
     }
+}
+
+/// A wall's geometry: unit normal, and a segment of positive length on the wall's line.
+fn check_wall(k: usize, w: &crate::model::Wall) -> Result<()> {
+    let n2 = w.normal[0] * w.normal[0] + w.normal[1] * w.normal[1];
+    if (n2 - 1.0).abs() > 1e-12 || n2.is_nan() {
+        return Err(Error::OutOfRange {
+            field: format!("walls[{k}].normal ('{}')", w.name),
+            value: n2.sqrt(),
+            allowed: "a unit vector (|n| = 1 within 1e-12)".into(),
+        });
+    }
+    if let Some([a, b]) = w.segment_m {
+        let e = [b[0] - a[0], b[1] - a[1]];
+        let len = (e[0] * e[0] + e[1] * e[1]).sqrt();
+        let along = (e[0] * w.normal[0] + e[1] * w.normal[1]).abs();
+        let off = ((a[0] - w.point_m[0]) * w.normal[0] + (a[1] - w.point_m[1]) * w.normal[1]).abs();
+        if !(len.is_finite() && len > 0.0 && along <= 1e-9 * len && off <= 1e-9 * len) {
+            return Err(Error::Invalid(format!(
+                "walls[{k}].segment_m ('{}'): the end points must be distinct and lie on the wall line \
+                 through point_m perpendicular to normal",
+                w.name
+            )));
+        }
+    }
+    Ok(())
 }

@@ -9,6 +9,15 @@
 //! kinetic energy, until PFC's mean force ratio (mean |unbalanced force| / mean |contact force|)
 //! falls below `[dem] unbalanced_ratio`, checked every [`CHECK_EVERY`] steps.
 //!
+//! # Stress servo
+//! With `[dem] servo_wall` and `servo_stress_pa` the named wall is driven by the stress servo of
+//! [`crate::dynamics::Servo`] instead of the ramp (the other walls stay fixed unless they have a
+//! prescribed velocity): it closes in on the target stress σ* (compression positive) no faster
+//! than `servo_max_velocity_m_per_s`, then holds until `|σ − σ*| ≤ servo_tolerance·|σ*|` and the
+//! mean force ratio is below `unbalanced_ratio` (both checked every [`CHECK_EVERY`] steps). The
+//! report's strain is then the result, the wall's inward displacement over the specimen length
+//! along its normal, and the apparent modulus is `σ/strain`.
+//!
 //! Initial ball–ball contacts are bonded (glued: tension allowed) with the scene's strengths, or
 //! with infinite strengths when the scene has no `[bonds]` — the static oracle's linear springs.
 
@@ -125,15 +134,19 @@ pub struct HistorySample {
     pub unbalanced_ratio: f64,
     /// Bonds broken so far.
     pub bonds_broken: u64,
+    /// Inward normal displacement of the driven wall (the servo wall, else the top wall), m.
+    pub driven_wall_displacement_m: f64,
+    /// Inward normal velocity of the driven wall over the last step, m/s.
+    pub driven_wall_velocity_m_per_s: f64,
 }
 
 impl HistorySample {
     /// CSV header matching [`HistorySample::csv_row`].
-    pub const CSV_HEADER: &'static str = "step,time_s,top_displacement_m,top_wall_force_n,stress_pa,kinetic_j,strain_j,damping_j,wall_work_j,unbalanced_ratio,bonds_broken";
+    pub const CSV_HEADER: &'static str = "step,time_s,top_displacement_m,top_wall_force_n,stress_pa,kinetic_j,strain_j,damping_j,wall_work_j,unbalanced_ratio,bonds_broken,driven_wall_displacement_m,driven_wall_velocity_m_per_s";
     /// One CSV row.
     pub fn csv_row(&self) -> String {
         format!(
-            "{},{:.9e},{:.9e},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e},{:.6e},{:.4e},{}",
+            "{},{:.9e},{:.9e},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e},{:.6e},{:.4e},{},{:.9e},{:.9e}",
             self.step,
             self.time_s,
             self.top_displacement_m,
@@ -144,7 +157,9 @@ impl HistorySample {
             self.damping_j,
             self.wall_work_j,
             self.unbalanced_ratio,
-            self.bonds_broken
+            self.bonds_broken,
+            self.driven_wall_displacement_m,
+            self.driven_wall_velocity_m_per_s
         )
     }
 }
@@ -208,12 +223,14 @@ pub fn quasi_static(
             wall_work_j: e.wall_work_j,
             unbalanced_ratio: ratio,
             bonds_broken: sim.counters.tensile_breaks + sim.counters.shear_breaks,
+            driven_wall_displacement_m: inward_displacement_m(sim, wall),
+            driven_wall_velocity_m_per_s: inward_velocity_m_per_s(sim, wall),
         };
         observe(&s, frac);
     };
     while sim.counters.steps < params.max_steps {
         let n = sim.counters.steps;
-        sim.set_wall_displacement(wall, [0.0, target_m * ramp_fraction(n + 1, ramp_steps)]);
+        sim.set_wall_displacement(wall, [0.0, target_m * ramp_fraction(n + 1, ramp_steps)])?;
         let broken_before = sim.counters.tensile_breaks + sim.counters.shear_breaks;
         sim.step()?;
         let f = wall_force(sim);
@@ -252,13 +269,141 @@ pub fn quasi_static(
     })
 }
 
-/// Run a confined scene with the DEM quasi-statically (see the module docs). `observe(sample,
+/// Inward normal displacement of wall `w` from its start, m.
+pub fn inward_displacement_m(sim: &Simulation, w: usize) -> f64 {
+    let wall = &sim.walls[w];
+    (wall.point_m[0] - wall.initial_point_m[0]) * wall.normal[0]
+        + (wall.point_m[1] - wall.initial_point_m[1]) * wall.normal[1]
+}
+
+/// Inward normal velocity of wall `w` over the last step, m/s.
+pub fn inward_velocity_m_per_s(sim: &Simulation, w: usize) -> f64 {
+    let wall = &sim.walls[w];
+    wall.velocity_m_per_s[0] * wall.normal[0] + wall.velocity_m_per_s[1] * wall.normal[1]
+}
+
+/// How a servo run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ServoOutcome {
+    /// Final mean force ratio.
+    pub final_ratio: f64,
+    /// Final compressive wall stress, Pa.
+    pub stress_pa: f64,
+    /// Both criteria met.
+    pub converged: bool,
+    /// First step at which the stress was within the tolerance of the target.
+    pub reached_step: Option<u64>,
+    /// Largest compressive wall stress seen, Pa (the servo's overshoot shows here).
+    pub peak_stress_pa: f64,
+    /// Wall stress at the step of the first bond break, Pa.
+    pub first_break_stress_pa: Option<f64>,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+}
+
+/// Step a simulation whose wall `wall` carries a servo (see [`Simulation::set_servo`]) until
+/// `|σ − σ*| ≤ params.servo_tolerance·|σ*|` and the mean force ratio is below
+/// `params.unbalanced_ratio` (checked every [`CHECK_EVERY`] steps), or `params.max_steps`.
+/// `observe` sees a history sample every `every` steps (`fraction_done` is a rough estimate).
+pub fn servo_hold(
+    sim: &mut Simulation,
+    params: &crate::dynamics::DemParams,
+    wall: usize,
+    every: u64,
+    observe: &mut dyn FnMut(&HistorySample, f64),
+) -> Result<ServoOutcome> {
+    let crate::dynamics::WallDrive::Servo(servo) = sim.walls[wall].drive else {
+        return Err(crate::error::Error::Invalid(format!("wall '{}' has no servo", sim.walls[wall].name)));
+    };
+    let (target, area) = (servo.target_stress_pa, servo.area_m2);
+    let tol = params.servo_tolerance * target.abs();
+    let started = Instant::now();
+    let (mut ratio, mut converged, mut reached, mut peak, mut first_break) =
+        (f64::INFINITY, false, None, f64::NEG_INFINITY, None);
+    while sim.counters.steps < params.max_steps {
+        let broken_before = sim.counters.tensile_breaks + sim.counters.shear_breaks;
+        sim.step()?;
+        let sigma = sim.walls[wall].normal_stress_pa(area);
+        peak = peak.max(sigma);
+        if first_break.is_none() && sim.counters.tensile_breaks + sim.counters.shear_breaks > broken_before {
+            first_break = Some(sigma);
+        }
+        let done = sim.counters.steps;
+        let within = (sigma - target).abs() <= tol;
+        if within && reached.is_none() {
+            reached = Some(done);
+        }
+        if done % CHECK_EVERY == 0 {
+            ratio = sim.balance().ratio;
+            converged = within && ratio < params.unbalanced_ratio;
+        }
+        if done % every == 0 || converged {
+            sim.update_strain_energy();
+            if sim.track_energy {
+                sim.check_energy()?;
+            }
+            let e = sim.energy;
+            let frac = if reached.is_none() {
+                0.5 * (sigma / target).clamp(0.0, 1.0)
+            } else {
+                0.5 + 0.5 * (ratio.ln() / params.unbalanced_ratio.ln()).clamp(0.0, 1.0)
+            };
+            let s = HistorySample {
+                step: done,
+                time_s: sim.time_s(),
+                top_displacement_m: sim.walls[wall].point_m[1] - sim.walls[wall].initial_point_m[1],
+                top_wall_force_n: sigma * area,
+                stress_pa: sigma,
+                kinetic_j: e.kinetic_j,
+                strain_j: e.strain_j,
+                damping_j: e.damping_j,
+                wall_work_j: e.wall_work_j,
+                unbalanced_ratio: ratio,
+                bonds_broken: sim.counters.tensile_breaks + sim.counters.shear_breaks,
+                driven_wall_displacement_m: inward_displacement_m(sim, wall),
+                driven_wall_velocity_m_per_s: inward_velocity_m_per_s(sim, wall),
+            };
+            observe(&s, frac);
+        }
+        if converged {
+            break;
+        }
+    }
+    sim.update_strain_energy();
+    Ok(ServoOutcome {
+        final_ratio: ratio,
+        stress_pa: sim.walls[wall].normal_stress_pa(area),
+        converged,
+        reached_step: reached,
+        peak_stress_pa: peak,
+        first_break_stress_pa: first_break,
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// Give the walls of `[dem] wall_velocity_m_per_s` their prescribed velocities.
+fn prescribe_velocities(scene: &Scene, model: &crate::model::Model, sim: &mut Simulation) -> Result<()> {
+    for (name, v) in &scene.dem.wall_velocity_m_per_s {
+        let w = model.wall_index(name).ok_or_else(|| {
+            crate::error::Error::Scene(format!("dem.wall_velocity_m_per_s.{name}: the model has no such wall"))
+        })?;
+        sim.set_wall_velocity(w, *v)?;
+    }
+    Ok(())
+}
+
+/// Run a confined scene with the DEM quasi-statically (see the module docs): the `[load]` ramp
+/// on the top wall, or the stress servo when `[dem] servo_wall` is given. `observe(sample,
 /// fraction_done)` is called at every history sample (progress bars, CSV writers observe from
 /// outside).
 pub fn run_dem(scene: &Scene, observe: &mut dyn FnMut(&HistorySample, f64)) -> Result<(DemReport, Simulation)> {
     let p = &scene.dem;
     let (lattice, model) = scene.build()?;
     let mut sim = Simulation::new(&model, p, true)?;
+    prescribe_velocities(scene, &model, &mut sim)?;
+    if let Some(name) = &p.servo_wall {
+        return run_servo(scene, name, &lattice, &model, sim, observe);
+    }
     let top = model.wall_index("top").unwrap_or(1);
     let sign = scene.load.kind.sign();
     let target = sign * scene.load.strain * lattice.height_m;
@@ -529,4 +674,96 @@ pub fn tradeoff_plot(rows: &[TradeoffRow], path: &std::path::Path) -> Result<()>
         "log10 |E_dem/E_converged - 1|",
         &series,
     )
+}
+
+/// The servo branch of [`run_dem`].
+fn run_servo(
+    scene: &Scene,
+    name: &str,
+    lattice: &crate::lattice::BoxLattice,
+    model: &crate::model::Model,
+    mut sim: Simulation,
+    observe: &mut dyn FnMut(&HistorySample, f64),
+) -> Result<(DemReport, Simulation)> {
+    use crate::error::Error;
+    let p = &scene.dem;
+    let w = model
+        .wall_index(name)
+        .ok_or_else(|| Error::Scene(format!("dem.servo_wall = \"{name}\": the model has no such wall")))?;
+    let target = p.servo_stress_pa.ok_or_else(|| Error::Scene("dem.servo_stress_pa is required".into()))?;
+    let t = scene.lattice.thickness_m;
+    let normal = sim.walls[w].normal;
+    // the wall's length and the specimen's length along its normal
+    let (wall_len, depth) = if normal[1].abs() > normal[0].abs() {
+        (lattice.width_m, lattice.height_m)
+    } else {
+        (lattice.height_m, lattice.width_m)
+    };
+    let area = wall_len * t;
+    let modulus = confined_theory(scene).exact_constrained_modulus_pa;
+    let r = scene.lattice.radius_m;
+    let rho_eff = p.density_kg_per_m3 * std::f64::consts::PI * r * r / scene.lattice.kind.area_per_ball_m2(r);
+    let wave_speed = (modulus / rho_eff).sqrt();
+    let transit = depth / wave_speed;
+    // as fast as the ramp would go: the estimated displacement |σ*|/M·L in ramp_transits transits
+    let cap = p.servo_max_velocity_m_per_s.unwrap_or(target.abs() / modulus * depth / (p.ramp_transits * transit));
+    sim.set_servo(
+        w,
+        crate::dynamics::Servo {
+            target_stress_pa: target,
+            area_m2: area,
+            gain_factor: p.servo_gain_factor,
+            max_velocity_m_per_s: cap,
+        },
+    )?;
+    let est_steps = ((p.ramp_transits * transit / sim.dt_s).ceil() as u64).max(1);
+    let every = if p.history_every > 0 { p.history_every } else { (est_steps * 2 / 400).max(1) };
+    let out = servo_hold(&mut sim, p, w, every, observe)?;
+    let strain = inward_displacement_m(&sim, w) / depth;
+    // the report's scene: the load the servo produced
+    let mut produced = scene.clone();
+    produced.load.kind = if out.stress_pa >= 0.0 {
+        crate::scene::LoadKind::ConfinedCompression
+    } else {
+        crate::scene::LoadKind::ConfinedTension
+    };
+    produced.load.strain = strain.abs();
+    let force = out.stress_pa.abs() * lattice.width_m * t;
+    let (fnn, fs) = sim.initial_contact_forces(model.contacts.len());
+    let confined = confined_report(&produced, lattice, model, "dem", force, &fnn, &fs);
+    let steps = sim.counters.steps;
+    let reached = out.reached_step.unwrap_or(steps);
+    let report = DemReport {
+        confined,
+        schedule: LoadSchedule {
+            profile: format!("servo_{name}_then_hold"),
+            target_displacement_m: inward_displacement_m(&sim, w),
+            ramp_steps: reached,
+            ramp_duration_s: reached as f64 * sim.dt_s,
+            wave_speed_m_per_s: wave_speed,
+            transit_time_s: transit,
+            mean_strain_rate_per_s: strain.abs() / (reached as f64 * sim.dt_s),
+        },
+        dem: DemCost {
+            dt_s: sim.dt_s,
+            dt_crit_s: sim.dt_crit_s,
+            dt_factor: sim.dt_s / sim.dt_crit_s,
+            local_damping: p.local_damping,
+            density_kg_per_m3: p.density_kg_per_m3,
+            steps,
+            hold_steps: steps.saturating_sub(reached),
+            criterion: "servo_stress_within_tolerance_and_mean_unbalanced_over_mean_contact_force".into(),
+            target_ratio: p.unbalanced_ratio,
+            final_ratio: out.final_ratio,
+            converged: out.converged,
+            contact_searches: sim.counters.contact_searches,
+            wall_s: out.wall_s,
+            ball_steps_per_s: (steps as f64 * model.balls.len() as f64) / out.wall_s.max(1e-12),
+        },
+        energy: sim.energy,
+        bonds_broken: [sim.counters.tensile_breaks, sim.counters.shear_breaks],
+        measured_first_break_stress_pa: out.first_break_stress_pa,
+        peak_stress_pa: out.peak_stress_pa,
+    };
+    Ok((report, sim))
 }
