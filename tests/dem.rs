@@ -470,3 +470,63 @@ fn bad_servo_keys_are_named() {
         assert!(e.contains(key), "error for {key} was: {e}");
     }
 }
+
+/// The servo in tension (σ* < 0; the initial wall contacts are bilateral, as in the static
+/// oracle), with the fastest allowed gain (factor 1): same tolerances as in compression.
+#[test]
+fn servo_holds_a_tensile_stress_at_the_static_strain() {
+    let base = scene("hcp", 10, 20, 0.0, "confined_tension", "");
+    let (st, _, _) = lab::run_static(&base).unwrap();
+    let target = -st.apparent_modulus_pa * 1e-4;
+    let s = scene(
+        "hcp",
+        10,
+        20,
+        0.0,
+        "confined_compression",
+        &format!(
+            "[dem]\nservo_wall = \"top\"\nservo_stress_pa = {target:e}\nservo_gain_factor = 1.0\n\
+             servo_tolerance = 1e-6\nunbalanced_ratio = 1e-8\n"
+        ),
+    );
+    let (rep, _) = lab::run_dem(&s, &mut |_, _| {}).unwrap();
+    assert!(rep.dem.converged, "servo did not converge: {:?}", rep.dem);
+    assert_eq!(rep.confined.load, hcpdem::scene::LoadKind::ConfinedTension);
+    let stress_err = -rep.confined.stress_pa / target - 1.0;
+    let strain_err = rep.confined.strain / 1e-4 - 1.0;
+    eprintln!(
+        "servo tension 10x20 ks=0: stress err {stress_err:.3e}, strain err {strain_err:.3e}, steps {}",
+        rep.dem.steps
+    );
+    assert!(stress_err.abs() <= 1e-6, "stress {} vs {target}", rep.confined.stress_pa);
+    // 1e-3: the twin tolerance; HCP ks = 0 has a geometric nonlinearity of ~0.4·strain = 4e-5
+    assert!(strain_err.abs() <= 1e-3, "strain {} vs 1e-4", rep.confined.strain);
+}
+
+/// A wall with a prescribed velocity moves `v·dt` per step (exactly, in the wall's point), and a
+/// wall has one drive: prescribing the displacement or a servo on it is refused.
+#[test]
+fn prescribed_wall_velocity_moves_the_wall_and_excludes_other_drives() {
+    let s = scene("hcp", 4, 8, 0.0, "confined_compression", "");
+    let (_, model) = s.build().unwrap();
+    let mut sim = Simulation::new(&model, &s.dem, true).unwrap();
+    let v = [0.0, -1e-3];
+    sim.set_wall_velocity(1, v).unwrap();
+    let y0 = sim.walls[1].point_m[1];
+    let mut y = y0;
+    for _ in 0..50 {
+        sim.step().unwrap();
+        y += v[1] * sim.dt_s;
+    }
+    assert_eq!(sim.walls[1].point_m[1].to_bits(), y.to_bits());
+    // the balls resist the advancing wall: its force points up (against the motion)
+    assert!(sim.walls[1].force_n[1] > 0.0, "force {:?}", sim.walls[1].force_n);
+    let e = sim.set_wall_displacement(1, [0.0, 0.0]).unwrap_err().to_string();
+    assert!(e.contains("'top'"), "{e}");
+    let servo =
+        hcpdem::dynamics::Servo { target_stress_pa: 1.0, area_m2: 1.0, gain_factor: 0.5, max_velocity_m_per_s: 1.0 };
+    let e = sim.set_servo(1, servo).unwrap_err().to_string();
+    assert!(e.contains("'top'"), "{e}");
+    let e = sim.set_servo(0, hcpdem::dynamics::Servo { gain_factor: 0.0, ..servo }).unwrap_err().to_string();
+    assert!(e.contains("dem.servo_gain_factor"), "{e}");
+}
