@@ -530,3 +530,68 @@ fn prescribed_wall_velocity_moves_the_wall_and_excludes_other_drives() {
     let e = sim.set_servo(0, hcpdem::dynamics::Servo { gain_factor: 0.0, ..servo }).unwrap_err().to_string();
     assert!(e.contains("dem.servo_gain_factor"), "{e}");
 }
+
+/// Segment walls that span the box walls exactly change nothing: every wall contact projects onto
+/// a segment's interior, so a confined-tension run gives the same bits as with infinite lines.
+#[test]
+fn box_of_segments_gives_the_bits_of_the_box_of_lines() {
+    let s = scene("hcp", 10, 20, 1.0e5, "confined_tension", "");
+    let (lattice, model) = s.build().unwrap();
+    let (w, h) = (lattice.width_m, lattice.height_m);
+    let mut segs = model.clone();
+    for wall in segs.walls.iter_mut() {
+        wall.segment_m = Some(match wall.name.as_str() {
+            "bottom" => [[0.0, 0.0], [w, 0.0]],
+            "top" => [[0.0, h], [w, h]],
+            "left" => [[0.0, 0.0], [0.0, h]],
+            _ => [[w, 0.0], [w, h]],
+        });
+    }
+    let run = |m: &Model| {
+        let mut sim = Simulation::new(m, &s.dem, true).unwrap();
+        let p = DemParams { max_steps: 600, ..s.dem.clone() };
+        lab::quasi_static(&mut sim, &p, 1, 1e-4 * h, 400, 100, w, &mut |_, _| {}).unwrap();
+        sim.digest()
+    };
+    assert_eq!(run(&model), run(&segs));
+}
+
+/// The servo's equilibrium does not depend on its gain: relaxation factors 0.1, 0.5 and 1 reach
+/// the same strain (within 1e-5 relative: each stops within 1e-6 of σ* and at a force ratio of
+/// 1e-8), and the energy balance closes (wall work = strain + kinetic + damping within 1e-4
+/// relative; measured ~1e-8: the trapezoidal wall work is second-order accurate in dt).
+#[test]
+fn servo_equilibrium_is_independent_of_the_gain() {
+    let target = 13.76307;
+    let mut strains = Vec::new();
+    for gain in [0.1, 0.5, 1.0] {
+        let s = scene(
+            "hcp",
+            10,
+            20,
+            1.0e5,
+            "confined_compression",
+            &format!(
+                "[dem]\nservo_wall = \"top\"\nservo_stress_pa = {target:e}\nservo_gain_factor = {gain}\n\
+                 servo_tolerance = 1e-6\nunbalanced_ratio = 1e-8\n"
+            ),
+        );
+        let (rep, _) = lab::run_dem(&s, &mut |_, _| {}).unwrap();
+        assert!(rep.dem.converged, "gain {gain}: not converged");
+        let e = rep.energy;
+        eprintln!(
+            "gain factor {gain}: strain {:.9e}, steps {} (target reached at {}), peak/target {:.6}, energy imbalance {:.3e} of {:.4e} J",
+            rep.confined.strain,
+            rep.dem.steps,
+            rep.schedule.ramp_steps,
+            rep.peak_stress_pa / target,
+            e.imbalance_j() / e.wall_work_j,
+            e.wall_work_j
+        );
+        assert!(e.imbalance_j().abs() <= 1e-4 * e.wall_work_j, "energy {e:?}");
+        strains.push(rep.confined.strain);
+    }
+    for s in &strains {
+        assert!((s / strains[0] - 1.0).abs() <= 1e-5, "strains {strains:?}");
+    }
+}
