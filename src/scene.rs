@@ -23,6 +23,10 @@
 //! [dem]                   # optional: the explicit solver's knobs, see `dynamics::DemParams`
 //! density_kg_per_m3 = 2650.0
 //! local_damping = 0.7
+//! # servo_wall = "top"            # hold a stress with this wall instead of the [load] ramp
+//! # servo_stress_pa = 13.76       # target normal stress, compression positive
+//! # [dem.wall_velocity_m_per_s]   # walls at a constant prescribed velocity, m/s
+//! # right = [-1.0e-4, 0.0]
 //! ```
 //! Unknown keys are errors (a typo never silently falls back to a default).
 

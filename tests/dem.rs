@@ -595,3 +595,27 @@ fn servo_equilibrium_is_independent_of_the_gain() {
         assert!((s / strains[0] - 1.0).abs() <= 1e-5, "strains {strains:?}");
     }
 }
+
+proptest! {
+    /// Segment geometry over arbitrary positions: the contact normal is a unit vector; the gap to a
+    /// segment is never smaller than the signed gap to its line (the segment is part of the line);
+    /// equal to it when the centre projects onto the segment; and the gap is continuous across the
+    /// end points (within 1e-12 m of rounding).
+    #[test]
+    fn segment_gap_properties(x in -2.0f64..3.0, y in -2.0f64..2.0, r in 1e-3f64..0.5, len in 0.1f64..2.0) {
+        use hcpdem::dynamics::wall_gap;
+        let seg = Some([[0.0, 0.0], [len, 0.0]]);
+        let (g, n) = wall_gap([x, y], r, [0.0, 0.0], [0.0, 1.0], seg);
+        let (gl, _) = wall_gap([x, y], r, [0.0, 0.0], [0.0, 1.0], None);
+        prop_assert!(((n[0] * n[0] + n[1] * n[1]) - 1.0).abs() < 1e-12);
+        prop_assert!(g >= gl - 1e-12);
+        if (0.0..=len).contains(&x) {
+            prop_assert_eq!(g.to_bits(), gl.to_bits());
+        }
+        for end in [0.0, len] {
+            let (a, _) = wall_gap([end - 1e-13, y.abs()], r, [0.0, 0.0], [0.0, 1.0], seg);
+            let (b, _) = wall_gap([end + 1e-13, y.abs()], r, [0.0, 0.0], [0.0, 1.0], seg);
+            prop_assert!((a - b).abs() < 1e-12, "jump at {}: {} vs {}", end, a, b);
+        }
+    }
+}

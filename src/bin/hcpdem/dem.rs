@@ -95,10 +95,11 @@ pub fn run_scene(scene: &Scene, json: bool, contact_forces: Option<&Path>, histo
         let d = &rep.dem;
         writeln!(
             out,
-            "DEM: {} steps ({} ramp + {} hold), dt = {:.4e} s = {:.3}·dt_crit, α = {}, final mean force ratio {:.3e} \
+            "DEM: {} steps ({} {} + {} hold), dt = {:.4e} s = {:.3}·dt_crit, α = {}, final mean force ratio {:.3e} \
              (target {:.1e}, {}), {:.3} s wall, {:.3e} ball-steps/s",
             d.steps,
             rep.schedule.ramp_steps,
+            if rep.schedule.profile.starts_with("servo") { "servo approach" } else { "ramp" },
             d.hold_steps,
             d.dt_s,
             d.dt_factor,
@@ -114,6 +115,14 @@ pub fn run_scene(scene: &Scene, json: bool, contact_forces: Option<&Path>, histo
             "peak stress {:.6e} Pa; bonds broken (tension, shear) {:?}",
             rep.peak_stress_pa, rep.bonds_broken
         )?;
+        if rep.schedule.profile.starts_with("servo") {
+            writeln!(
+                out,
+                "servo: target {:.6e} Pa (compression positive), wall moved {:.6e} m inward; strain is the result",
+                scene.dem.servo_stress_pa.unwrap_or(f64::NAN),
+                rep.schedule.target_displacement_m
+            )?;
+        }
     }
     Ok(())
 }
