@@ -554,6 +554,23 @@ fn box_of_segments_gives_the_bits_of_the_box_of_lines() {
         sim.digest()
     };
     assert_eq!(run(&model), run(&segs));
+    // the same with the top wall on a servo (the segment moves with its wall)
+    let servo = |m: &Model| {
+        let mut sim = Simulation::new(m, &s.dem, true).unwrap();
+        let sv = hcpdem::dynamics::Servo {
+            target_stress_pa: -13.0,
+            area_m2: w,
+            gain_factor: 0.5,
+            max_velocity_m_per_s: 1e-4,
+        };
+        sim.set_servo(1, sv).unwrap();
+        for _ in 0..600 {
+            sim.step().unwrap();
+        }
+        assert!(sim.walls[1].point_m[1] > h, "the tensile servo lifts the top wall");
+        sim.digest()
+    };
+    assert_eq!(servo(&model), servo(&segs));
 }
 
 /// The servo's equilibrium does not depend on its gain: relaxation factors 0.1, 0.5 and 1 reach
