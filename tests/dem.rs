@@ -448,6 +448,7 @@ fn bad_servo_keys_are_named() {
         ("servo_wall = \"roof\"\nservo_stress_pa = 1e3\n", "dem.servo_wall"),
         ("servo_wall = \"top\"\nservo_stress_pa = 1e3\nservo_gain_factor = 0.0\n", "dem.servo_gain_factor"),
         ("servo_wall = \"top\"\nservo_stress_pa = 1e3\nservo_gain_factor = -0.5\n", "dem.servo_gain_factor"),
+        ("servo_wall = \"top\"\nservo_stress_pa = 1e3\nservo_gain_factor = 1.5\n", "dem.servo_gain_factor"),
         ("servo_wall = \"top\"\n", "dem.servo_stress_pa"),
         ("servo_stress_pa = 1e3\n", "dem.servo_wall"),
         ("servo_wall = \"top\"\nservo_stress_pa = 0.0\n", "dem.servo_stress_pa"),
@@ -635,4 +636,32 @@ proptest! {
             prop_assert!((a - b).abs() < 1e-12, "jump at {}: {} vs {}", end, a, b);
         }
     }
+}
+
+/// The servo at one of the paper's sizes, 40×80 HCP ks = kn, default servo settings except the
+/// stress tolerance: strain σ*/E_static within 1e-3 relative (measured 2.9e-6).
+#[test]
+fn servo_matches_the_static_oracle_on_40x80() {
+    let base = scene("hcp", 40, 80, 1.0e5, "confined_compression", "");
+    let (st, _, _) = lab::run_static(&base).unwrap();
+    let target = st.apparent_modulus_pa * 1e-4;
+    let s = scene(
+        "hcp",
+        40,
+        80,
+        1.0e5,
+        "confined_compression",
+        &format!("[dem]\nservo_wall = \"top\"\nservo_stress_pa = {target:e}\nservo_tolerance = 1e-6\n"),
+    );
+    let (rep, _) = lab::run_dem(&s, &mut |_, _| {}).unwrap();
+    assert!(rep.dem.converged);
+    let strain_err = rep.confined.strain / 1e-4 - 1.0;
+    eprintln!(
+        "servo 40x80: strain err {strain_err:.3e}, steps {}, peak/target {:.4}, {:.2} s",
+        rep.dem.steps,
+        rep.peak_stress_pa / target,
+        rep.dem.wall_s
+    );
+    assert!((rep.confined.stress_pa / target - 1.0).abs() <= 1e-6);
+    assert!(strain_err.abs() <= 1e-3, "strain {}", rep.confined.strain);
 }
