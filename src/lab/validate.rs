@@ -203,6 +203,27 @@ pub fn validate_with_dem(law: bool, dem: bool) -> Result<Validation> {
         let prefactor = d2 * (r2 as f64).powf(exponent);
         finite_size.push(FiniteSizeLaw { series: id, points, prefactor, exponent });
     }
+    // The paper's boundary: how much of the 60 × 120 deficit is the wall springs in series with
+    // the lattice (spec/equations.md, EQ12). Static only: stiff walls shrink the DEM's time step.
+    for (ks_ratio, section) in [(0.0, "2.1.3"), (1.0, "2.2.3")] {
+        for wall_kn in [1.0e7, 1.0e10] {
+            let mut scene = paper_scene(LatticeKind::Hcp, 60, 120, ks_ratio, LoadKind::ConfinedCompression, false);
+            scene.walls.kn_n_per_m = Some(wall_kn);
+            let (rep, _, sol) = super::run_static(&scene)?;
+            rows.push(row(
+                format!("walls.hcp.{}.60x120.kw{wall_kn:e}", ks_label(ks_ratio)),
+                section,
+                "modulus_pa",
+                Some(rep.theory.paper_modulus_pa),
+                rep.theory.exact_constrained_modulus_pa,
+                rep.apparent_modulus_pa,
+                None,
+                rep.balls,
+                sol.dofs,
+                sol.assembly_s + sol.factor_s + sol.solve_s,
+            ));
+        }
+    }
     // Sec. 2.3.3: bond strength, confined tension, 40 × 80 and 60 × 120
     for (kind, ks_ratio, paper_dem) in
         [(LatticeKind::Scc, 0.0, Some(24.7)), (LatticeKind::Hcp, 0.0, Some(38.37)), (LatticeKind::Hcp, 1.0, None)]
