@@ -122,7 +122,13 @@ pub fn confined_text(r: &ConfinedReport) -> String {
             s,
             "cost             {} DOFs (rotation {}), {} matrix entries; assembly {:.4} s, factor {:.4} s, solve {:.4} s; residual {:.2e}",
             c.dofs,
-            if c.rotation_modelled { "modelled" } else { "dropped: ks = 0 decouples it" },
+            if !c.rotation_modelled {
+                "dropped: ks = 0 decouples it".to_string()
+            } else if c.rotations_pinned.is_empty() {
+                "modelled".to_string()
+            } else {
+                format!("modelled; {} pinned against a force-free gear mode", c.rotations_pinned.len())
+            },
             c.matrix_nonzeros,
             c.assembly_s,
             c.factor_s,

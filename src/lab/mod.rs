@@ -72,6 +72,10 @@ pub struct StaticCost {
     pub solve_s: f64,
     /// Equilibrium residual (see [`StaticSolution::relative_residual`]).
     pub relative_residual: f64,
+    /// Balls whose rotation was pinned to remove a force-free counter-rotating (gear) mechanism:
+    /// one per bipartite component of the contact graph (the square lattice; never HCP with ≥ 2
+    /// columns). Forces are unaffected.
+    pub rotations_pinned: Vec<u32>,
 }
 
 /// Result of a confined compression/tension run. Field names are a stable interface.
@@ -189,9 +193,8 @@ pub fn run_static(scene: &Scene) -> Result<(ConfinedReport, Model, StaticSolutio
     let (lattice, model) = scene.build()?;
     let rotation = if scene.statics.always_rotate { RotationDofs::Always } else { RotationDofs::Auto };
     let disp = wall_displacements(scene, lattice.height_m);
-    // the square lattice with ks > 0 has a force-free counter-rotating mode: pin one rotation
-    let pinned: &[u32] = if scene.lattice.kind == LatticeKind::Scc { &[0] } else { &[] };
-    let sol = statics::solve(&model, &disp, rotation, pinned)?;
+    // force-free counter-rotating (gear) modes are found and pinned by the solver itself
+    let sol = statics::solve(&model, &disp, rotation, &[])?;
     let top = model.wall_index("top").unwrap_or(1);
     // the wall moves along ±y; the balls' force on it opposes that motion
     let top_wall_force_n = -scene.load.kind.sign() * sol.wall_force_n[top][1];
@@ -206,6 +209,7 @@ pub fn run_static(scene: &Scene) -> Result<(ConfinedReport, Model, StaticSolutio
             factor_s: sol.factor_s,
             solve_s: sol.solve_s,
             relative_residual: sol.relative_residual,
+            rotations_pinned: sol.gear_pins.clone(),
         }),
         ..report
     };
