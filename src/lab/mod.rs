@@ -5,8 +5,9 @@ mod dem;
 pub(crate) mod validate;
 
 pub use self::dem::{
-    CHECK_EVERY, DemCost, DemReport, HistorySample, LoadSchedule, QuasiStatic, TWIN_TOLERANCE, TradeoffRow, TwinCheck,
-    quasi_static, ramp_fraction, run_dem, tradeoff, tradeoff_plot, twin_check,
+    CHECK_EVERY, DemCost, DemReport, HistorySample, LoadSchedule, QuasiStatic, ServoOutcome, TWIN_TOLERANCE,
+    TradeoffRow, TwinCheck, inward_displacement_m, inward_velocity_m_per_s, quasi_static, ramp_fraction, run_dem,
+    servo_hold, tradeoff, tradeoff_plot, twin_check,
 };
 
 pub use self::validate::{FiniteSizeLaw, Validation, ValidationRow, validate, validate_with_dem};
