@@ -210,23 +210,7 @@ pub fn quasi_static(
     let sample = |sim: &mut Simulation, ratio: f64, observe: &mut dyn FnMut(&HistorySample, f64), frac: f64| {
         sim.update_strain_energy();
         let f = wall_force(sim);
-        let e = sim.energy;
-        let s = HistorySample {
-            step: sim.counters.steps,
-            time_s: sim.time_s(),
-            top_displacement_m: sim.walls[wall].point_m[1] - sim.walls[wall].initial_point_m[1],
-            top_wall_force_n: f,
-            stress_pa: f / area_m2,
-            kinetic_j: e.kinetic_j,
-            strain_j: e.strain_j,
-            damping_j: e.damping_j,
-            wall_work_j: e.wall_work_j,
-            unbalanced_ratio: ratio,
-            bonds_broken: sim.counters.tensile_breaks + sim.counters.shear_breaks,
-            driven_wall_displacement_m: inward_displacement_m(sim, wall),
-            driven_wall_velocity_m_per_s: inward_velocity_m_per_s(sim, wall),
-        };
-        observe(&s, frac);
+        observe(&history_sample(sim, wall, f, f / area_m2, ratio), frac);
     };
     while sim.counters.steps < params.max_steps {
         let n = sim.counters.steps;
@@ -267,6 +251,27 @@ pub fn quasi_static(
         first_break_force_n: first_break,
         wall_s: started.elapsed().as_secs_f64(),
     })
+}
+
+/// One history row of the run: the wall `wall`'s force and stress as measured by the caller, the
+/// energies and counters of `sim` (its strain energy must be up to date).
+fn history_sample(sim: &Simulation, wall: usize, force_n: f64, stress_pa: f64, ratio: f64) -> HistorySample {
+    let e = sim.energy;
+    HistorySample {
+        step: sim.counters.steps,
+        time_s: sim.time_s(),
+        top_displacement_m: sim.walls[wall].point_m[1] - sim.walls[wall].initial_point_m[1],
+        top_wall_force_n: force_n,
+        stress_pa,
+        kinetic_j: e.kinetic_j,
+        strain_j: e.strain_j,
+        damping_j: e.damping_j,
+        wall_work_j: e.wall_work_j,
+        unbalanced_ratio: ratio,
+        bonds_broken: sim.counters.tensile_breaks + sim.counters.shear_breaks,
+        driven_wall_displacement_m: inward_displacement_m(sim, wall),
+        driven_wall_velocity_m_per_s: inward_velocity_m_per_s(sim, wall),
+    }
 }
 
 /// Inward normal displacement of wall `w` from its start, m.
@@ -342,28 +347,12 @@ pub fn servo_hold(
             if sim.track_energy {
                 sim.check_energy()?;
             }
-            let e = sim.energy;
             let frac = if reached.is_none() {
                 0.5 * (sigma / target).clamp(0.0, 1.0)
             } else {
                 0.5 + 0.5 * (ratio.ln() / params.unbalanced_ratio.ln()).clamp(0.0, 1.0)
             };
-            let s = HistorySample {
-                step: done,
-                time_s: sim.time_s(),
-                top_displacement_m: sim.walls[wall].point_m[1] - sim.walls[wall].initial_point_m[1],
-                top_wall_force_n: sigma * area,
-                stress_pa: sigma,
-                kinetic_j: e.kinetic_j,
-                strain_j: e.strain_j,
-                damping_j: e.damping_j,
-                wall_work_j: e.wall_work_j,
-                unbalanced_ratio: ratio,
-                bonds_broken: sim.counters.tensile_breaks + sim.counters.shear_breaks,
-                driven_wall_displacement_m: inward_displacement_m(sim, wall),
-                driven_wall_velocity_m_per_s: inward_velocity_m_per_s(sim, wall),
-            };
-            observe(&s, frac);
+            observe(&history_sample(sim, wall, sigma * area, sigma, ratio), frac);
         }
         if converged {
             break;
