@@ -88,6 +88,37 @@ pub struct DemCost {
     pub ball_steps_per_s: f64,
 }
 
+impl DemCost {
+    /// The cost of a finished run of `sim` with `params`: `hold_steps` after the loading phase,
+    /// ended by `criterion`; `(final_ratio, converged, wall_s)` as the protocol measured them.
+    fn of(
+        sim: &Simulation,
+        params: &crate::dynamics::DemParams,
+        hold_steps: u64,
+        criterion: &str,
+        (final_ratio, converged, wall_s): (f64, bool, f64),
+        balls: usize,
+    ) -> Self {
+        let steps = sim.counters.steps;
+        DemCost {
+            dt_s: sim.dt_s,
+            dt_crit_s: sim.dt_crit_s,
+            dt_factor: sim.dt_s / sim.dt_crit_s,
+            local_damping: params.local_damping,
+            density_kg_per_m3: params.density_kg_per_m3,
+            steps,
+            hold_steps,
+            criterion: criterion.into(),
+            target_ratio: params.unbalanced_ratio,
+            final_ratio,
+            converged,
+            contact_searches: sim.counters.contact_searches,
+            wall_s,
+            ball_steps_per_s: (steps as f64 * balls as f64) / wall_s.max(1e-12),
+        }
+    }
+}
+
 /// A DEM confined run: the same fields as the static report (flattened) plus the DEM's own.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DemReport {
@@ -421,22 +452,14 @@ pub fn run_dem(scene: &Scene, observe: &mut dyn FnMut(&HistorySample, f64)) -> R
             transit_time_s: transit,
             mean_strain_rate_per_s: scene.load.strain / (ramp_steps as f64 * sim.dt_s),
         },
-        dem: DemCost {
-            dt_s: sim.dt_s,
-            dt_crit_s: sim.dt_crit_s,
-            dt_factor: sim.dt_s / sim.dt_crit_s,
-            local_damping: p.local_damping,
-            density_kg_per_m3: p.density_kg_per_m3,
-            steps,
-            hold_steps: steps.saturating_sub(ramp_steps),
-            criterion: "mean_unbalanced_over_mean_contact_force".into(),
-            target_ratio: p.unbalanced_ratio,
-            final_ratio: qs.final_ratio,
-            converged: qs.converged,
-            contact_searches: sim.counters.contact_searches,
-            wall_s: qs.wall_s,
-            ball_steps_per_s: (steps as f64 * model.balls.len() as f64) / qs.wall_s.max(1e-12),
-        },
+        dem: DemCost::of(
+            &sim,
+            p,
+            steps.saturating_sub(ramp_steps),
+            "mean_unbalanced_over_mean_contact_force",
+            (qs.final_ratio, qs.converged, qs.wall_s),
+            model.balls.len(),
+        ),
         energy: sim.energy,
         bonds_broken: [sim.counters.tensile_breaks, sim.counters.shear_breaks],
         measured_first_break_stress_pa: qs.first_break_force_n.map(|f| f / area),
@@ -733,22 +756,14 @@ fn run_servo(
             transit_time_s: transit,
             mean_strain_rate_per_s: strain.abs() / (reached as f64 * sim.dt_s),
         },
-        dem: DemCost {
-            dt_s: sim.dt_s,
-            dt_crit_s: sim.dt_crit_s,
-            dt_factor: sim.dt_s / sim.dt_crit_s,
-            local_damping: p.local_damping,
-            density_kg_per_m3: p.density_kg_per_m3,
-            steps,
-            hold_steps: steps.saturating_sub(reached),
-            criterion: "servo_stress_within_tolerance_and_mean_unbalanced_over_mean_contact_force".into(),
-            target_ratio: p.unbalanced_ratio,
-            final_ratio: out.final_ratio,
-            converged: out.converged,
-            contact_searches: sim.counters.contact_searches,
-            wall_s: out.wall_s,
-            ball_steps_per_s: (steps as f64 * model.balls.len() as f64) / out.wall_s.max(1e-12),
-        },
+        dem: DemCost::of(
+            &sim,
+            p,
+            steps.saturating_sub(reached),
+            "servo_stress_within_tolerance_and_mean_unbalanced_over_mean_contact_force",
+            (out.final_ratio, out.converged, out.wall_s),
+            model.balls.len(),
+        ),
         energy: sim.energy,
         bonds_broken: [sim.counters.tensile_breaks, sim.counters.shear_breaks],
         measured_first_break_stress_pa: out.first_break_stress_pa,
