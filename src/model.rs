@@ -31,7 +31,14 @@ impl Balls {
     }
 }
 
-/// A ball–ball contact present at the start, with the index of its law in [`Model::laws`].
+/// A ball–ball contact present at the start, with the index of its law in [`Model::laws`] and its
+/// bond state.
+///
+/// A bonded contact (PFC contact bond) carries tension and does not slip; it breaks when a force
+/// exceeds its law's [`ContactLaw::bond`] strengths — never when the law has none (a *glued*
+/// contact: the linear spring both oracles share). An unbonded contact is a frictional,
+/// compression-only contact ([`crate::contact::update_linear_bond`]). Both solvers read this flag;
+/// there is no solver-side override.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, PartialOrd, Ord)]
 pub struct BallContact {
     /// Lower ball id.
@@ -40,6 +47,13 @@ pub struct BallContact {
     pub j: u32,
     /// Law index.
     pub law: u32,
+    /// Bonded at the start (default `true`).
+    #[serde(default = "yes")]
+    pub bonded: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// A rigid straight wall: the line through `point_m` with inward unit normal `normal`
@@ -70,6 +84,11 @@ pub struct WallContact {
     pub wall: u32,
     /// Ball id.
     pub ball: u32,
+    /// `true` (default, every box scene): a linear spring about the initial geometry that carries
+    /// tension and never breaks (so a confined box can be pulled). `false`: a compression-only
+    /// contact whose force is `k_n·min(gap, 0)` from the current geometry (loading platens).
+    #[serde(default = "yes")]
+    pub bilateral: bool,
 }
 
 /// Everything a solver needs to know about the bodies and their interactions.
@@ -114,7 +133,9 @@ impl Model {
     }
 
     /// A single-group model of a box lattice with its four walls and every lattice and wall
-    /// contact; `wall_kn_n_per_m` is the wall–ball normal stiffness.
+    /// contact; `wall_kn_n_per_m` is the wall–ball normal stiffness. Every lattice contact is
+    /// bonded (with `law`'s strengths, unbreakable when it has none) and every wall contact is
+    /// bilateral: the linear lattice of the paper's Section 2 tests.
     pub fn from_box_lattice(
         lattice: &BoxLattice,
         law: ContactLaw,
@@ -150,6 +171,7 @@ impl Model {
             .map(|&(ball, side)| WallContact {
                 wall: Side::ALL.iter().position(|s| *s == side).unwrap_or(0) as u32,
                 ball,
+                bilateral: true,
             })
             .collect();
         wall_contacts.sort_unstable();
@@ -159,7 +181,7 @@ impl Model {
             group_names: vec!["ball".to_string()],
             laws: vec![law],
             group_laws: vec![0],
-            contacts: lattice.contacts.iter().map(|&(i, j)| BallContact { i, j, law: 0 }).collect(),
+            contacts: lattice.contacts.iter().map(|&(i, j)| BallContact { i, j, law: 0, bonded: true }).collect(),
             walls,
             wall_contacts,
         })

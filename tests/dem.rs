@@ -169,9 +169,9 @@ fn energy_balance_closes_damped() {
 fn dt_above_critical_is_a_clear_error() {
     let s = scene("hcp", 5, 10, 1.0e5, "confined_compression", "");
     let (_, model) = s.build().unwrap();
-    let crit = Simulation::new(&model, &DemParams::default(), true).unwrap().dt_crit_s;
+    let crit = Simulation::new(&model, &DemParams::default()).unwrap().dt_crit_s;
     let p = DemParams { dt_s: Some(1.01 * crit), ..DemParams::default() };
-    match Simulation::new(&model, &p, true) {
+    match Simulation::new(&model, &p) {
         Err(Error::OutOfRange { field, .. }) => assert_eq!(field, "dem.dt_s"),
         other => panic!("expected an OutOfRange error, got {other:?}"),
     }
@@ -182,8 +182,11 @@ fn dt_above_critical_is_a_clear_error() {
 fn ball_leaving_the_domain_is_reported() {
     let lattice = BoxLattice::new(LatticeKind::Hcp, 4, 4, 0.01).unwrap();
     let law = ContactLaw { kn_n_per_m: 1e5, ks_n_per_m: 0.0, friction: 0.5, bond: None };
-    let model = Model::from_box_lattice(&lattice, law, 1e5, 1.0).unwrap();
-    let mut sim = Simulation::new(&model, &DemParams { local_damping: 0.0, ..DemParams::default() }, false).unwrap();
+    let mut model = Model::from_box_lattice(&lattice, law, 1e5, 1.0).unwrap();
+    for c in &mut model.contacts {
+        c.bonded = false;
+    }
+    let mut sim = Simulation::new(&model, &DemParams { local_damping: 0.0, ..DemParams::default() }).unwrap();
     // interior ball 5, flung upwards: unbonded contacts cannot hold it, walls are lines it has left
     sim.wall_links.clear();
     sim.state.vy_m_per_s[5] = 1e3;
@@ -222,7 +225,7 @@ fn contrast_case(contrast: f64) {
     let target = -1e-4 * lattice.height_m;
     let sol = statics::solve(&model, &[[0.0; 2], [0.0, target], [0.0; 2], [0.0; 2]], RotationDofs::Auto, &[]).unwrap();
     let p = DemParams { max_steps: 3_000_000, ..DemParams::default() };
-    let mut sim = Simulation::new(&model, &p, true).unwrap();
+    let mut sim = Simulation::new(&model, &p).unwrap();
     // ramp over ~ a few periods of the slowest (soft) mode
     let qs = lab::quasi_static(&mut sim, &p, 1, target, 20 * contrast.sqrt() as u64 * 10, 1 << 40, 1.0, &mut |_, _| {})
         .unwrap();
@@ -339,7 +342,7 @@ fn one_ball_against_wall(x: [f64; 2], segment: Option<[[f64; 2]; 2]>) -> (f64, [
     };
     // a fixed step: the ball clear of every wall has no spring to take a critical step from
     let params = DemParams { dt_s: Some(1e-7), ..DemParams::default() };
-    let mut sim = Simulation::new(&model, &params, true).unwrap();
+    let mut sim = Simulation::new(&model, &params).unwrap();
     sim.step().unwrap();
     let f = sim.wall_links.first().map_or(0.0, |l| l.fn_n);
     (f, sim.walls[0].force_n)
@@ -397,7 +400,7 @@ fn segment_off_its_line_is_an_error() {
     let lat = BoxLattice::new(LatticeKind::Hcp, 4, 8, 0.01).unwrap();
     let mut model = Model::from_box_lattice(&lat, law, 1.0e5, 1.0).unwrap();
     model.walls[0].segment_m = Some([[0.0, 0.001], [1.0, 0.0]]);
-    let e = Simulation::new(&model, &DemParams::default(), true).unwrap_err().to_string();
+    let e = Simulation::new(&model, &DemParams::default()).unwrap_err().to_string();
     assert!(e.contains("walls[0].segment_m"), "{e}");
 }
 
@@ -510,7 +513,7 @@ fn servo_holds_a_tensile_stress_at_the_static_strain() {
 fn prescribed_wall_velocity_moves_the_wall_and_excludes_other_drives() {
     let s = scene("hcp", 4, 8, 0.0, "confined_compression", "");
     let (_, model) = s.build().unwrap();
-    let mut sim = Simulation::new(&model, &s.dem, true).unwrap();
+    let mut sim = Simulation::new(&model, &s.dem).unwrap();
     let v = [0.0, -1e-3];
     sim.set_wall_velocity(1, v).unwrap();
     let y0 = sim.walls[1].point_m[1];
@@ -549,7 +552,7 @@ fn box_of_segments_gives_the_bits_of_the_box_of_lines() {
         });
     }
     let run = |m: &Model| {
-        let mut sim = Simulation::new(m, &s.dem, true).unwrap();
+        let mut sim = Simulation::new(m, &s.dem).unwrap();
         let p = DemParams { max_steps: 600, ..s.dem.clone() };
         lab::quasi_static(&mut sim, &p, 1, 1e-4 * h, 400, 100, w, &mut |_, _| {}).unwrap();
         sim.digest()
@@ -557,7 +560,7 @@ fn box_of_segments_gives_the_bits_of_the_box_of_lines() {
     assert_eq!(run(&model), run(&segs));
     // the same with the top wall on a servo (the segment moves with its wall)
     let servo = |m: &Model| {
-        let mut sim = Simulation::new(m, &s.dem, true).unwrap();
+        let mut sim = Simulation::new(m, &s.dem).unwrap();
         let sv = hcpdem::dynamics::Servo {
             target_stress_pa: -13.0,
             area_m2: w,

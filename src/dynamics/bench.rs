@@ -55,7 +55,7 @@ pub fn lattice_simulation(balls: u32) -> Result<Simulation> {
         bond: Some(BondStrength { tensile_n: 1e30, shear_n: 1e30 }),
     };
     let model = Model::from_box_lattice(&lattice, law, 1e5, 1.0)?;
-    let mut sim = Simulation::new(&model, &DemParams::default(), true)?;
+    let mut sim = Simulation::new(&model, &DemParams::default())?;
     sim.track_energy = false;
     let mut rng = Pcg64::seed_from_u64(2023);
     let v = 1e-3 * 0.01 / sim.dt_crit_s;

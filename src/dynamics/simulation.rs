@@ -261,10 +261,10 @@ pub struct Balance {
 }
 
 impl Simulation {
-    /// Set up the model at rest. When `glue_initial` is true, every initial ball–ball contact is
-    /// bonded (with the law's strengths, infinite when the law has none): the static oracle's
-    /// linear-spring assumption. Otherwise only contacts whose law has a bond are bonded.
-    pub fn new(model: &Model, params: &DemParams, glue_initial: bool) -> Result<Self> {
+    /// Set up the model at rest, with the bond state of [`Model::contacts`] (a bonded contact of a
+    /// law without strengths never breaks) and the model's initial wall contacts (bilateral or
+    /// compression-only as [`crate::model::WallContact::bilateral`] says).
+    pub fn new(model: &Model, params: &DemParams) -> Result<Self> {
         params.validate()?;
         let bodies = Bodies::from_model(model, params.density_kg_per_m3);
         let state = State::at_rest(model);
@@ -277,11 +277,7 @@ impl Simulation {
                 j: c.j,
                 law: c.law,
                 origin: k as u32,
-                state: ContactState {
-                    fn_n: 0.0,
-                    fs_n: 0.0,
-                    bonded: glue_initial || model.laws[c.law as usize].bond.is_some(),
-                },
+                state: ContactState { fn_n: 0.0, fs_n: 0.0, bonded: c.bonded },
             })
             .collect();
         let walls: Vec<WallBody> = model
@@ -305,7 +301,7 @@ impl Simulation {
         let wall_links: Vec<WallLink> = model
             .wall_contacts
             .iter()
-            .map(|wc| WallLink { wall: wc.wall, ball: wc.ball, glued: true, fn_n: 0.0 })
+            .map(|wc| WallLink { wall: wc.wall, ball: wc.ball, glued: wc.bilateral, fn_n: 0.0 })
             .collect();
         let rmin = bodies.radius_m.iter().fold(f64::INFINITY, |a, &b| a.min(b));
         let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);

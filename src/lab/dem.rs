@@ -419,7 +419,7 @@ fn prescribe_velocities(scene: &Scene, model: &crate::model::Model, sim: &mut Si
 pub fn run_dem(scene: &Scene, observe: &mut dyn FnMut(&HistorySample, f64)) -> Result<(DemReport, Simulation)> {
     let p = &scene.dem;
     let (lattice, model) = scene.build()?;
-    let mut sim = Simulation::new(&model, p, true)?;
+    let mut sim = Simulation::new(&model, p)?;
     prescribe_velocities(scene, &model, &mut sim)?;
     if let Some(name) = &p.servo_wall {
         return run_servo(scene, name, &lattice, &model, sim, observe);

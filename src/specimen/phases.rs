@@ -250,7 +250,7 @@ pub fn build_model(lat: &DiscLattice, phase: &[Phase], laws: &PhaseLaws, thickne
             continue;
         }
         let law = group_laws[balls.group[ia as usize] as usize * 3 + balls.group[ib as usize] as usize];
-        contacts.push(BallContact { i: ia.min(ib), j: ia.max(ib), law });
+        contacts.push(BallContact { i: ia.min(ib), j: ia.max(ib), law, bonded: law_list[law as usize].bond.is_some() });
     }
     contacts.sort_unstable();
     let model = Model {
