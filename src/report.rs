@@ -327,3 +327,47 @@ pub fn validation_plots(v: &Validation, dir: &Path) -> Result<Vec<PathBuf>> {
     out.push(p);
     Ok(out)
 }
+
+/// The trade-off plot: error against steps, one series per (size, knob).
+pub fn tradeoff_plot(rows: &[crate::lab::TradeoffRow], path: &std::path::Path) -> Result<()> {
+    use plotters::style::RGBColor;
+    let colours = [
+        RGBColor(31, 119, 180),
+        RGBColor(255, 127, 14),
+        RGBColor(44, 160, 44),
+        RGBColor(214, 39, 40),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(127, 127, 127),
+    ];
+    let mut keys: Vec<(String, String)> = Vec::new();
+    for r in rows {
+        let k = (r.size.clone(), r.varied.clone());
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    let labels: Vec<String> = keys.iter().map(|(s, v)| format!("{s} {v}")).collect();
+    let series: Vec<Series<'_>> = keys
+        .iter()
+        .enumerate()
+        .filter(|(_, (_, v))| v != "strain")
+        .map(|(n, (s, v))| {
+            let mut pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| &r.size == s && &r.varied == v)
+                .map(|r| ((r.steps as f64).log10(), r.error_vs_converged.max(1e-12).log10()))
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            (labels[n].as_str(), colours[n % colours.len()], pts, s != "40x80")
+        })
+        .collect();
+    line_plot(
+        path,
+        "DEM vs static oracle: error against cost (one knob varied at a time)",
+        "log10(steps)",
+        "log10 |E_dem/E_converged - 1|",
+        &series,
+    )
+}

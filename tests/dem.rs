@@ -197,6 +197,37 @@ fn ball_leaving_the_domain_is_reported() {
     }
 }
 
+/// The quasi-static ramp protocol on wall `wall` of `model`: a half-cosine ramp to `target_y_m`
+/// over `ramp_steps`, the other walls fixed, then hold until the force ratio is below `ratio`.
+fn ramp_protocol(
+    model: &Model,
+    wall: usize,
+    target_y_m: f64,
+    ramp_steps: u64,
+    ratio: f64,
+    max_steps: u64,
+) -> lab::Protocol {
+    let mut drives = vec![lab::Drive::Fixed; model.walls.len()];
+    drives[wall] =
+        lab::Drive::Ramp { displacement_m: [0.0, target_y_m], duration: lab::RampDuration::Steps(ramp_steps) };
+    lab::Protocol {
+        drives,
+        gauge: lab::LoadGauge {
+            name: "top wall".into(),
+            walls: vec![wall as u32],
+            direction: [0.0, target_y_m.signum()],
+        },
+        termination: lab::Termination {
+            equilibrium_ratio: Some(ratio),
+            servo_tolerance: None,
+            displacement_limit_m: None,
+            post_peak_fraction: None,
+            max_steps,
+        },
+        sampling: lab::Sampling::Every(1 << 40),
+    }
+}
+
 /// Two groups with a stiffness contrast: the lower half soft, the upper half `contrast` times
 /// stiffer, their interface in series. The DEM's wall force agrees with the static oracle on the
 /// same model within 1e-3.
@@ -224,12 +255,10 @@ fn contrast_case(contrast: f64) {
     }
     let target = -1e-4 * lattice.height_m;
     let sol = statics::solve(&model, &[[0.0; 2], [0.0, target], [0.0; 2], [0.0; 2]], RotationDofs::Auto, &[]).unwrap();
-    let p = DemParams { max_steps: 3_000_000, ..DemParams::default() };
-    let mut sim = Simulation::new(&model, &p).unwrap();
     // ramp over ~ a few periods of the slowest (soft) mode
-    let qs = lab::quasi_static(&mut sim, &p, 1, target, 20 * contrast.sqrt() as u64 * 10, 1 << 40, 1.0, &mut |_, _| {})
-        .unwrap();
-    assert!(qs.converged, "contrast {contrast}: ratio {}", qs.final_ratio);
+    let protocol = ramp_protocol(&model, 1, target, 20 * contrast.sqrt() as u64 * 10, 1e-7, 3_000_000);
+    let (m, sim) = lab::run_dem_protocol(&model, &protocol, &DemParams::default(), &mut lab::Quiet).unwrap();
+    assert!(m.converged(), "contrast {contrast}: ratio {}", m.final_ratio);
     let (fs, fd) = (sol.wall_force_n[1][1], sim.walls[1].force_n[1]);
     eprintln!("contrast {contrast}: rel {:e}, {} steps", fd / fs - 1.0, sim.counters.steps);
     assert!((fd / fs - 1.0).abs() < 1e-3, "contrast {contrast}: static {fs} dem {fd}");
@@ -513,7 +542,7 @@ fn servo_holds_a_tensile_stress_at_the_static_strain() {
 fn prescribed_wall_velocity_moves_the_wall_and_excludes_other_drives() {
     let s = scene("hcp", 4, 8, 0.0, "confined_compression", "");
     let (_, model) = s.build().unwrap();
-    let mut sim = Simulation::new(&model, &s.dem).unwrap();
+    let mut sim = Simulation::new(&model, &s.dem.solver()).unwrap();
     let v = [0.0, -1e-3];
     sim.set_wall_velocity(1, v).unwrap();
     let y0 = sim.walls[1].point_m[1];
@@ -552,15 +581,13 @@ fn box_of_segments_gives_the_bits_of_the_box_of_lines() {
         });
     }
     let run = |m: &Model| {
-        let mut sim = Simulation::new(m, &s.dem).unwrap();
-        let p = DemParams { max_steps: 600, ..s.dem.clone() };
-        lab::quasi_static(&mut sim, &p, 1, 1e-4 * h, 400, 100, w, &mut |_, _| {}).unwrap();
-        sim.digest()
+        let protocol = ramp_protocol(m, 1, 1e-4 * h, 400, s.dem.unbalanced_ratio, 600);
+        lab::run_dem_protocol(m, &protocol, &s.dem.solver(), &mut lab::Quiet).unwrap().1.digest()
     };
     assert_eq!(run(&model), run(&segs));
     // the same with the top wall on a servo (the segment moves with its wall)
     let servo = |m: &Model| {
-        let mut sim = Simulation::new(m, &s.dem).unwrap();
+        let mut sim = Simulation::new(m, &s.dem.solver()).unwrap();
         let sv = hcpdem::dynamics::Servo {
             target_stress_pa: -13.0,
             area_m2: w,

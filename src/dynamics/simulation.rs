@@ -189,6 +189,25 @@ pub struct Counters {
     pub first_break_step: Option<u64>,
 }
 
+/// A bond that broke during a step (drained by the caller with [`Simulation::take_breaks`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BreakRecord {
+    /// Step at which it broke (the step's index before it was counted).
+    pub step: u64,
+    /// Lower ball id.
+    pub i: u32,
+    /// Higher ball id.
+    pub j: u32,
+    /// Index into [`Model::contacts`].
+    pub origin: u32,
+    /// Tensile or shear.
+    pub mode: crate::contact::BondCheck,
+    /// Trial normal force that broke it, N (tension positive).
+    pub fn_n: f64,
+    /// Trial shear force, N.
+    pub fs_n: f64,
+}
+
 /// A law flattened for the hot loop (strengths infinite when the law has no bond).
 #[derive(Debug, Clone, Copy)]
 struct FastLaw {
@@ -230,6 +249,8 @@ pub struct Simulation {
     pub counters: Counters,
     /// Track energy terms (costs ~20 % per step; off in benchmarks).
     pub track_energy: bool,
+    /// Bond breaks not yet taken by the caller.
+    pub breaks: Vec<BreakRecord>,
     laws: Vec<ContactLaw>,
     fast_laws: Vec<FastLaw>,
     group_laws: Vec<u32>,
@@ -266,7 +287,7 @@ impl Simulation {
     /// compression-only as [`crate::model::WallContact::bilateral`] says).
     pub fn new(model: &Model, params: &DemParams) -> Result<Self> {
         params.validate()?;
-        let bodies = Bodies::from_model(model, params.density_kg_per_m3);
+        let bodies = Bodies::from_model(model, &params.group_densities(model)?);
         let state = State::at_rest(model);
         let contacts: Vec<Contact> = model
             .contacts
@@ -323,7 +344,8 @@ impl Simulation {
             dt_crit_s: 0.0,
             energy: Energy::default(),
             counters: Counters::default(),
-            track_energy: true,
+            track_energy: params.track_energy,
+            breaks: Vec::new(),
             laws: model.laws.clone(),
             fast_laws: model.laws.iter().map(FastLaw::new).collect(),
             group_laws: model.group_laws.clone(),
@@ -362,6 +384,11 @@ impl Simulation {
             ));
         }
         Ok(sim)
+    }
+
+    /// The bond breaks since the last call, in the order they happened.
+    pub fn take_breaks(&mut self) -> Vec<BreakRecord> {
+        std::mem::take(&mut self.breaks)
     }
 
     /// Simulated time, s.
@@ -747,16 +774,28 @@ impl Simulation {
                         }
                         if ev == ContactEvent::Slip { slip_j += released } else { break_j += released }
                     }
-                    match ev {
+                    let mode = match ev {
                         ContactEvent::TensileBreak => {
                             self.counters.tensile_breaks += 1;
-                            self.counters.first_break_step.get_or_insert(self.counters.steps);
+                            Some(crate::contact::BondCheck::TensileBreak)
                         }
                         ContactEvent::ShearBreak => {
                             self.counters.shear_breaks += 1;
-                            self.counters.first_break_step.get_or_insert(self.counters.steps);
+                            Some(crate::contact::BondCheck::ShearBreak)
                         }
-                        _ => {}
+                        _ => None,
+                    };
+                    if let Some(mode) = mode {
+                        self.counters.first_break_step.get_or_insert(self.counters.steps);
+                        self.breaks.push(BreakRecord {
+                            step: self.counters.steps,
+                            i: c.i,
+                            j: c.j,
+                            origin: c.origin,
+                            mode,
+                            fn_n: fn_t,
+                            fs_n: fs_t,
+                        });
                     }
                     (c.state.fn_n, c.state.fs_n)
                 };

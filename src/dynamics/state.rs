@@ -22,11 +22,16 @@ pub struct Bodies {
 }
 
 impl Bodies {
-    /// Discs of density `density_kg_per_m3` and the model's thickness.
-    pub fn from_model(model: &Model, density_kg_per_m3: f64) -> Self {
+    /// Discs of the model's thickness with the density of their group,
+    /// `density_kg_per_m3[group]`, kg/m³.
+    pub fn from_model(model: &Model, density_kg_per_m3: &[f64]) -> Self {
         let t = model.thickness_m;
         let radius_m = model.balls.radius_m.clone();
-        let mass_kg: Vec<f64> = radius_m.iter().map(|r| density_kg_per_m3 * std::f64::consts::PI * r * r * t).collect();
+        let mass_kg: Vec<f64> = radius_m
+            .iter()
+            .zip(&model.balls.group)
+            .map(|(r, &g)| density_kg_per_m3[g as usize] * std::f64::consts::PI * r * r * t)
+            .collect();
         let inertia_kg_m2: Vec<f64> = mass_kg.iter().zip(&radius_m).map(|(m, r)| 0.5 * m * r * r).collect();
         Bodies {
             inv_mass: mass_kg.iter().map(|m| 1.0 / m).collect(),

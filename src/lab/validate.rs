@@ -97,7 +97,7 @@ pub fn paper_scene(kind: LatticeKind, columns: u32, rows: u32, ks_over_kn: f64, 
         load: LoadSpec { kind: load, strain: 1e-4 },
         bonds: bonds.then_some(BondsSpec { tensile_strength_n: PAPER_TF_N, shear_strength_n: 1e30 }),
         statics: StaticSpec::default(),
-        dem: crate::dynamics::DemParams::default(),
+        dem: crate::scene::DemTable::default(),
     }
 }
 

@@ -211,7 +211,7 @@ fn tradeoff(dir: &Path, quick: bool) -> Result<()> {
     }
     drop(f);
     let svg = dir.join("tradeoff.svg");
-    lab::tradeoff_plot(&rows, &svg)?;
+    report::tradeoff_plot(&rows, &svg)?;
     eprintln!("wrote {} and {}", csv.display(), svg.display());
     Ok(())
 }

@@ -1,0 +1,356 @@
+//! The executors: one runs a [`Protocol`] on a [`Model`] with the explicit DEM, one with the static
+//! oracle, and both return [`Measurements`]. Observers watch from outside.
+//!
+//! # DEM
+//! Every step: each ramp drive sets its wall to `displacement·ramp_fraction(n + 1)` (velocity and
+//! servo drives move themselves inside [`Simulation::step`]), the solver steps, then the gauge load
+//! is read, bond breaks are taken from the solver, and the stop criteria are tested in this order:
+//! equilibrium (every [`CHECK_EVERY`] steps once every ramp has ended; with a servo, also within
+//! its tolerance), post-peak, displacement limit, step budget.
+//!
+//! # Static
+//! The linear oracle solves for the drives read as displacements: a ramp's final displacement, a
+//! constant velocity times one second (the problem is linear, so only the direction matters to
+//! stiffnesses and to proportional first-break factors). A servo drive is refused: hold a stress
+//! with the DEM, or scale the linear solution yourself.
+
+use std::time::Instant;
+
+use super::measure::{BondBreak, ContactForces, DemRun, Measurements, Observer, Sample, StopReason, WallSample};
+use super::protocol::{CHECK_EVERY, Drive, Protocol, ramp_fraction};
+use crate::dynamics::{DemParams, Simulation};
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::statics::{self, RotationDofs, StaticSolution};
+
+/// The gauge's load, N: `−Σ_w F_w·d` over the gauge walls.
+fn gauge_load(protocol: &Protocol, force: impl Fn(usize) -> [f64; 2]) -> f64 {
+    let d = protocol.gauge.direction;
+    let mut sum = 0.0;
+    for &w in &protocol.gauge.walls {
+        let f = force(w as usize);
+        sum += f[0] * d[0] + f[1] * d[1];
+    }
+    -sum
+}
+
+/// The gauge's displacement, m: the mean of `Δp_w·d` over the gauge walls.
+fn gauge_displacement(protocol: &Protocol, disp: impl Fn(usize) -> [f64; 2]) -> f64 {
+    let d = protocol.gauge.direction;
+    let mut sum = 0.0;
+    for &w in &protocol.gauge.walls {
+        let u = disp(w as usize);
+        sum += u[0] * d[0] + u[1] * d[1];
+    }
+    sum / protocol.gauge.walls.len() as f64
+}
+
+fn dem_walls(sim: &Simulation) -> Vec<WallSample> {
+    sim.walls
+        .iter()
+        .map(|w| WallSample {
+            displacement_m: [w.point_m[0] - w.initial_point_m[0], w.point_m[1] - w.initial_point_m[1]],
+            velocity_m_per_s: w.velocity_m_per_s,
+            force_n: w.force_n,
+        })
+        .collect()
+}
+
+fn dem_contacts(sim: &Simulation) -> ContactForces {
+    let n = sim.contacts.len();
+    let mut c = ContactForces {
+        i: Vec::with_capacity(n),
+        j: Vec::with_capacity(n),
+        origin: Vec::with_capacity(n),
+        fn_n: Vec::with_capacity(n),
+        fs_n: Vec::with_capacity(n),
+        bonded: Vec::with_capacity(n),
+    };
+    for k in &sim.contacts {
+        c.i.push(k.i);
+        c.j.push(k.j);
+        c.origin.push(k.origin);
+        c.fn_n.push(k.state.fn_n);
+        c.fs_n.push(k.state.fs_n);
+        c.bonded.push(k.state.bonded);
+    }
+    c
+}
+
+/// Run `protocol` on `model` with the explicit DEM (see the [module docs](self)). Returns the
+/// measurements and the final solver state.
+pub fn run_dem(
+    model: &Model,
+    protocol: &Protocol,
+    params: &DemParams,
+    observer: &mut dyn Observer,
+) -> Result<(Measurements, Simulation)> {
+    protocol.check(model)?;
+    let mut sim = Simulation::new(model, params)?;
+    let mut ramps: Vec<(usize, [f64; 2], u64)> = Vec::new();
+    for (w, drive) in protocol.drives.iter().enumerate() {
+        match drive {
+            Drive::Fixed => {}
+            Drive::Ramp { displacement_m, duration } => ramps.push((w, *displacement_m, duration.steps(sim.dt_s))),
+            Drive::Velocity { velocity_m_per_s } => sim.set_wall_velocity(w, *velocity_m_per_s)?,
+            Drive::Servo(s) => sim.set_servo(w, *s)?,
+        }
+    }
+    let servo = protocol.servo();
+    let settle_from = ramps.iter().map(|r| r.2).max().unwrap_or(0);
+    let term = protocol.termination;
+    let every = protocol.sampling.every(sim.dt_s);
+    let load_of = |sim: &Simulation| gauge_load(protocol, |w| sim.walls[w].force_n);
+    let disp_of = |sim: &Simulation| {
+        gauge_displacement(protocol, |w| {
+            let wall = &sim.walls[w];
+            [wall.point_m[0] - wall.initial_point_m[0], wall.point_m[1] - wall.initial_point_m[1]]
+        })
+    };
+    let (mut peak, mut peak_step, mut peak_disp) = (f64::NEG_INFINITY, 0u64, 0.0);
+    let mut ratio = f64::INFINITY;
+    let mut reached: Option<u64> = None;
+    let mut breaks: Vec<BondBreak> = Vec::new();
+    let mut history: Vec<Sample> = Vec::new();
+    let mut stop = StopReason::MaxSteps;
+    let started = Instant::now();
+    while sim.counters.steps < term.max_steps {
+        let n = sim.counters.steps;
+        for &(w, d, steps) in &ramps {
+            let f = ramp_fraction(n + 1, steps);
+            sim.set_wall_displacement(w, [d[0] * f, d[1] * f])?;
+        }
+        sim.step()?;
+        let load = load_of(&sim);
+        let disp = disp_of(&sim);
+        if load > peak {
+            (peak, peak_step, peak_disp) = (load, sim.counters.steps, disp);
+        }
+        if !sim.breaks.is_empty() {
+            for b in sim.take_breaks() {
+                let e = BondBreak {
+                    step: b.step,
+                    time_s: Some(sim.time_s()),
+                    contact: b.origin,
+                    i: b.i,
+                    j: b.j,
+                    groups: [model.balls.group[b.i as usize], model.balls.group[b.j as usize]],
+                    mode: b.mode,
+                    fn_n: b.fn_n,
+                    fs_n: b.fs_n,
+                    load_n: load,
+                    displacement_m: disp,
+                };
+                observer.bond_break(&e);
+                breaks.push(e);
+            }
+        }
+        let done = sim.counters.steps;
+        let within = match servo {
+            Some((_, s)) => {
+                // the servo's stress is the gauge load over its area (compression positive)
+                let sigma = load / s.area_m2;
+                let ok = (sigma - s.target_stress_pa).abs()
+                    <= term.servo_tolerance.unwrap_or(0.0) * s.target_stress_pa.abs();
+                if ok && reached.is_none() {
+                    reached = Some(done);
+                }
+                ok
+            }
+            None => true,
+        };
+        let mut stopping = false;
+        if let Some(target) = term.equilibrium_ratio
+            && done >= settle_from
+            && (done - settle_from) % CHECK_EVERY == 0
+        {
+            ratio = sim.balance().ratio;
+            if within && ratio < target {
+                (stop, stopping) = (StopReason::Equilibrium, true);
+            }
+        }
+        if !stopping
+            && let Some(f) = term.post_peak_fraction
+            && !breaks.is_empty()
+            && load < f * peak
+        {
+            (stop, stopping) = (StopReason::PostPeak, true);
+        }
+        if !stopping
+            && let Some(limit) = term.displacement_limit_m
+            && disp >= limit
+        {
+            (stop, stopping) = (StopReason::DisplacementLimit, true);
+        }
+        if done % every == 0 || stopping {
+            if sim.track_energy {
+                sim.update_strain_energy();
+                sim.check_energy()?;
+            }
+            let fraction = fraction_done(protocol, done, settle_from, ratio, load, peak, disp, reached, &breaks);
+            let s = sample(&sim, load, disp, ratio);
+            observer.sample(&s, fraction);
+            history.push(s);
+        }
+        if stopping {
+            break;
+        }
+    }
+    sim.update_strain_energy();
+    let wall_s = started.elapsed().as_secs_f64();
+    let steps = sim.counters.steps;
+    let hold_from = if servo.is_some() { reached.unwrap_or(steps) } else { settle_from };
+    let load = load_of(&sim);
+    let disp = disp_of(&sim);
+    let m = Measurements {
+        solver: "dem",
+        stop,
+        steps,
+        time_s: sim.time_s(),
+        walls: dem_walls(&sim),
+        load_n: load,
+        displacement_m: disp,
+        peak_load_n: peak,
+        peak_step,
+        peak_displacement_m: peak_disp,
+        final_ratio: ratio,
+        history,
+        breaks,
+        contacts: dem_contacts(&sim),
+        energy: sim.track_energy.then_some(sim.energy),
+        dem: Some(DemRun {
+            dt_s: sim.dt_s,
+            dt_crit_s: sim.dt_crit_s,
+            hold_steps: steps.saturating_sub(hold_from),
+            contact_searches: sim.counters.contact_searches,
+            wall_s,
+            ball_steps_per_s: (steps as f64 * model.balls.len() as f64) / wall_s.max(1e-12),
+            servo_reached_step: reached,
+        }),
+    };
+    Ok((m, sim))
+}
+
+fn sample(sim: &Simulation, load: f64, disp: f64, ratio: f64) -> Sample {
+    Sample {
+        step: sim.counters.steps,
+        time_s: sim.time_s(),
+        load_n: load,
+        displacement_m: disp,
+        walls: dem_walls(sim),
+        bonds_broken: [sim.counters.tensile_breaks, sim.counters.shear_breaks],
+        unbalanced_ratio: ratio,
+        energy: sim.track_energy.then_some(sim.energy),
+    }
+}
+
+/// A rough progress estimate: ramp by steps, servo approach by stress, hold by the log of the
+/// force ratio, post-peak by the fall of the load, displacement by the limit.
+#[allow(clippy::too_many_arguments)]
+fn fraction_done(
+    protocol: &Protocol,
+    done: u64,
+    settle_from: u64,
+    ratio: f64,
+    load: f64,
+    peak: f64,
+    disp: f64,
+    reached: Option<u64>,
+    breaks: &[BondBreak],
+) -> f64 {
+    let t = &protocol.termination;
+    if let Some(target) = t.equilibrium_ratio {
+        let hold = 0.5 + 0.5 * (ratio.ln() / target.ln()).clamp(0.0, 1.0);
+        return match protocol.servo() {
+            Some((_, s)) if reached.is_none() => 0.5 * (load / s.area_m2 / s.target_stress_pa).clamp(0.0, 1.0),
+            Some(_) => hold,
+            None if done < settle_from => 0.5 * done as f64 / settle_from as f64,
+            None => hold,
+        };
+    }
+    let by_disp = t.displacement_limit_m.map_or(0.0, |l| (disp / l).clamp(0.0, 1.0));
+    let by_peak = match t.post_peak_fraction {
+        Some(f) if !breaks.is_empty() && peak > 0.0 => 0.5 + 0.5 * ((peak - load) / ((1.0 - f) * peak)).clamp(0.0, 1.0),
+        _ => 0.0,
+    };
+    by_disp.max(by_peak)
+}
+
+/// The wall displacements the static oracle prescribes for `protocol` (see the
+/// [module docs](self)).
+pub fn static_displacements(model: &Model, protocol: &Protocol) -> Result<Vec<[f64; 2]>> {
+    protocol
+        .drives
+        .iter()
+        .enumerate()
+        .map(|(w, d)| match d {
+            Drive::Fixed => Ok([0.0, 0.0]),
+            Drive::Ramp { displacement_m, .. } => Ok(*displacement_m),
+            Drive::Velocity { velocity_m_per_s } => Ok(*velocity_m_per_s),
+            Drive::Servo(_) => Err(Error::Invalid(format!(
+                "the static oracle cannot hold a stress: wall '{}' has a servo drive (run it with the DEM)",
+                model.walls[w].name
+            ))),
+        })
+        .collect()
+}
+
+/// Solve `protocol` on `model` with the linear static oracle (see the [module docs](self)).
+/// Returns the measurements (one history sample: the solution) and the full solution.
+pub fn run_static(
+    model: &Model,
+    protocol: &Protocol,
+    rotation: RotationDofs,
+    observer: &mut dyn Observer,
+) -> Result<(Measurements, StaticSolution)> {
+    protocol.check(model)?;
+    let disp = static_displacements(model, protocol)?;
+    // force-free counter-rotating (gear) modes are found and pinned by the solver itself
+    let sol = statics::solve(model, &disp, rotation, &[])?;
+    let walls: Vec<WallSample> = disp
+        .iter()
+        .zip(&sol.wall_force_n)
+        .map(|(d, f)| WallSample { displacement_m: *d, velocity_m_per_s: [0.0; 2], force_n: *f })
+        .collect();
+    let load = gauge_load(protocol, |w| sol.wall_force_n[w]);
+    let gauge_disp = gauge_displacement(protocol, |w| disp[w]);
+    let n = model.contacts.len();
+    let contacts = ContactForces {
+        i: model.contacts.iter().map(|c| c.i).collect(),
+        j: model.contacts.iter().map(|c| c.j).collect(),
+        origin: (0..n as u32).collect(),
+        fn_n: sol.contact_fn_n.clone(),
+        fs_n: sol.contact_fs_n.clone(),
+        bonded: model.contacts.iter().map(|c| c.bonded).collect(),
+    };
+    let s = Sample {
+        step: 1,
+        time_s: 0.0,
+        load_n: load,
+        displacement_m: gauge_disp,
+        walls: walls.clone(),
+        bonds_broken: [0, 0],
+        unbalanced_ratio: 0.0,
+        energy: None,
+    };
+    observer.sample(&s, 1.0);
+    let m = Measurements {
+        solver: "static",
+        stop: StopReason::Solved,
+        steps: 1,
+        time_s: 0.0,
+        walls,
+        load_n: load,
+        displacement_m: gauge_disp,
+        peak_load_n: load,
+        peak_step: 1,
+        peak_displacement_m: gauge_disp,
+        final_ratio: 0.0,
+        history: vec![s],
+        breaks: Vec::new(),
+        contacts,
+        energy: None,
+        dem: None,
+    };
+    Ok((m, sol))
+}

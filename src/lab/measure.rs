@@ -1,0 +1,230 @@
+//! Measurements: what either solver returns for a [`super::Protocol`] on a [`crate::model::Model`],
+//! in one shape, so that reports and theory never need to know which solver ran. Observers see
+//! samples and events while a run goes (progress bars, history writers live outside `lab`).
+
+use serde::Serialize;
+
+use crate::contact::BondCheck;
+use crate::dynamics::Energy;
+
+/// State of one wall at a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WallSample {
+    /// Displacement from the initial position, m.
+    pub displacement_m: [f64; 2],
+    /// Velocity over the last step, m/s (zero in the static oracle).
+    pub velocity_m_per_s: [f64; 2],
+    /// Force the balls exert on the wall, N.
+    pub force_n: [f64; 2],
+}
+
+/// One history sample of a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sample {
+    /// Step (DEM), or the event index of a static path.
+    pub step: u64,
+    /// Simulated time, s (0 for the static oracle).
+    pub time_s: f64,
+    /// The gauge's load, N (positive when the specimen resists, see [`super::LoadGauge`]).
+    pub load_n: f64,
+    /// The gauge's displacement along its direction, m.
+    pub displacement_m: f64,
+    /// Every wall, in the model's order.
+    pub walls: Vec<WallSample>,
+    /// Bonds broken so far `[tensile, shear]`.
+    pub bonds_broken: [u64; 2],
+    /// The last computed mean force ratio (infinite before the first check; 0 for the static
+    /// oracle, which is in equilibrium by construction).
+    pub unbalanced_ratio: f64,
+    /// Energies, J, when the solver tracks them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy: Option<Energy>,
+}
+
+/// A bond that broke.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BondBreak {
+    /// Step of the DEM (the event index of a static path).
+    pub step: u64,
+    /// Simulated time, s (`None` for the static oracle).
+    pub time_s: Option<f64>,
+    /// Index into [`crate::model::Model::contacts`].
+    pub contact: u32,
+    /// Lower ball id.
+    pub i: u32,
+    /// Higher ball id.
+    pub j: u32,
+    /// Groups (phases) of `i` and `j`, indices into [`crate::model::Model::group_names`].
+    pub groups: [u32; 2],
+    /// `tensile_break` or `shear_break`.
+    pub mode: BondCheck,
+    /// Normal force that exceeded the strength (tension positive), N.
+    pub fn_n: f64,
+    /// Shear force at the break, N.
+    pub fs_n: f64,
+    /// The gauge's load at that step, N.
+    pub load_n: f64,
+    /// The gauge's displacement at that step, m.
+    pub displacement_m: f64,
+}
+
+/// Forces of every contact the solver carried at the end.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct ContactForces {
+    /// Lower ball id.
+    pub i: Vec<u32>,
+    /// Higher ball id.
+    pub j: Vec<u32>,
+    /// Index into [`crate::model::Model::contacts`], `u32::MAX` for a contact formed during the run.
+    pub origin: Vec<u32>,
+    /// Normal force, N, tension positive.
+    pub fn_n: Vec<f64>,
+    /// Shear force, N.
+    pub fs_n: Vec<f64>,
+    /// Bond intact.
+    pub bonded: Vec<bool>,
+}
+
+impl ContactForces {
+    /// Forces of the model's `n_initial` initial contacts in the model's order (zero for one the
+    /// solver no longer carries).
+    pub fn initial(&self, n_initial: usize) -> (Vec<f64>, Vec<f64>) {
+        let (mut fnn, mut fs) = (vec![0.0; n_initial], vec![0.0; n_initial]);
+        for k in 0..self.origin.len() {
+            let o = self.origin[k] as usize;
+            if o < n_initial {
+                fnn[o] = self.fn_n[k];
+                fs[o] = self.fs_n[k];
+            }
+        }
+        (fnn, fs)
+    }
+    /// Number of contacts.
+    pub fn len(&self) -> usize {
+        self.i.len()
+    }
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.i.is_empty()
+    }
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// The static oracle solved the linear problem.
+    Solved,
+    /// The equilibrium criterion (and a servo's tolerance) was met.
+    Equilibrium,
+    /// The gauge displacement reached its limit.
+    DisplacementLimit,
+    /// The load fell below the set fraction of its peak after a bond broke.
+    PostPeak,
+    /// The step budget ran out before any criterion was met.
+    MaxSteps,
+}
+
+impl StopReason {
+    /// Name as in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            StopReason::Solved => "solved",
+            StopReason::Equilibrium => "equilibrium",
+            StopReason::DisplacementLimit => "displacement_limit",
+            StopReason::PostPeak => "post_peak",
+            StopReason::MaxSteps => "max_steps",
+        }
+    }
+}
+
+/// The DEM's own figures of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DemRun {
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Guaranteed-stable critical step, s.
+    pub dt_crit_s: f64,
+    /// Steps after the last ramp ended (the hold), or after the servo first reached its target.
+    pub hold_steps: u64,
+    /// Cell-grid contact searches.
+    pub contact_searches: u64,
+    /// Wall-clock seconds of the stepping (machine-dependent).
+    pub wall_s: f64,
+    /// Ball-steps per wall-clock second (machine-dependent).
+    pub ball_steps_per_s: f64,
+    /// First step at which a servo was within its tolerance of the target.
+    pub servo_reached_step: Option<u64>,
+}
+
+/// What a solver measured over a protocol.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Measurements {
+    /// `static` or `dem`.
+    pub solver: &'static str,
+    /// Why the run ended.
+    pub stop: StopReason,
+    /// Steps taken (DEM) or events (static path; 1 for a linear solve).
+    pub steps: u64,
+    /// Simulated time at the end, s.
+    pub time_s: f64,
+    /// Every wall at the end.
+    pub walls: Vec<WallSample>,
+    /// The gauge's load at the end, N.
+    pub load_n: f64,
+    /// The gauge's displacement at the end, m.
+    pub displacement_m: f64,
+    /// Largest gauge load seen, N, with its step and displacement.
+    pub peak_load_n: f64,
+    /// Step of the peak.
+    pub peak_step: u64,
+    /// Gauge displacement at the peak, m.
+    pub peak_displacement_m: f64,
+    /// The last mean force ratio computed (0 for the static oracle).
+    pub final_ratio: f64,
+    /// History samples (every `sample_every` steps and at the end).
+    pub history: Vec<Sample>,
+    /// Bond breaks in the order they happened.
+    pub breaks: Vec<BondBreak>,
+    /// Contact forces at the end.
+    pub contacts: ContactForces,
+    /// Energies at the end, J (when tracked).
+    pub energy: Option<Energy>,
+    /// DEM figures (`None` for the static oracle).
+    pub dem: Option<DemRun>,
+}
+
+impl Measurements {
+    /// Bonds broken `[tensile, shear]`.
+    pub fn bonds_broken(&self) -> [u64; 2] {
+        let t = self.breaks.iter().filter(|b| b.mode == BondCheck::TensileBreak).count() as u64;
+        [t, self.breaks.len() as u64 - t]
+    }
+    /// The equilibrium criterion was met (always true for a linear static solve).
+    pub fn converged(&self) -> bool {
+        matches!(self.stop, StopReason::Equilibrium | StopReason::Solved)
+    }
+}
+
+/// Watches a run from outside: progress bars, history writers and plots are observers that the
+/// binary wires in; solvers and protocols never print.
+pub trait Observer {
+    /// A history sample; `fraction_done` is a rough estimate in `[0, 1]`.
+    fn sample(&mut self, _sample: &Sample, _fraction_done: f64) {}
+    /// A bond broke.
+    fn bond_break(&mut self, _event: &BondBreak) {}
+}
+
+/// An observer that ignores everything.
+pub struct Quiet;
+
+impl Observer for Quiet {}
+
+/// An observer from a closure over samples.
+pub struct OnSample<F: FnMut(&Sample, f64)>(pub F);
+
+impl<F: FnMut(&Sample, f64)> Observer for OnSample<F> {
+    fn sample(&mut self, sample: &Sample, fraction_done: f64) {
+        (self.0)(sample, fraction_done)
+    }
+}
