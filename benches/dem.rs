@@ -6,7 +6,7 @@ use hcpdem::dynamics::bench::lattice_simulation;
 fn bench_step(c: &mut Criterion) {
     let mut sim = lattice_simulation(100_000).expect("bench lattice");
     let mut group = c.benchmark_group("dem");
-    group.throughput(Throughput::Elements(sim.bodies.len() as u64));
+    group.throughput(Throughput::Elements(sim.ball_count() as u64));
     group.sample_size(20);
     group.bench_function("step_hcp_bonded_100k", |b| b.iter(|| sim.step().expect("stable")));
     group.finish();

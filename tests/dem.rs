@@ -189,7 +189,7 @@ fn ball_leaving_the_domain_is_reported() {
     let mut sim = Simulation::new(&model, &DemParams { local_damping: 0.0, ..DemParams::default() }).unwrap();
     // interior ball 5, flung upwards: unbonded contacts cannot hold it, walls are lines it has left
     sim.wall_links.clear();
-    sim.state.vy_m_per_s[5] = 1e3;
+    sim.set_velocity(5, [0.0, 1e3], 0.0);
     let err = (0..100_000).try_for_each(|_| sim.step()).unwrap_err();
     match err {
         Error::Unstable { quantity, .. } => assert!(quantity.contains("left the domain"), "{quantity}"),

@@ -6,7 +6,7 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use serde::Serialize;
 
-use super::{DemParams, Simulation};
+use super::{DemParams, SimdPath, Simulation};
 use crate::contact::{BondStrength, ContactLaw};
 use crate::error::Result;
 use crate::lattice::{BoxLattice, LatticeKind};
@@ -37,7 +37,23 @@ pub struct BenchResult {
     pub contact_searches: u64,
     /// Threads used (always 1).
     pub threads: u32,
-    /// Final state digest (to show that the bench did the work and is deterministic).
+    /// The SIMD path of the force pass.
+    pub simd_path: SimdPath,
+    /// Resident bytes of the per-ball arrays, per ball.
+    pub bytes_per_ball: f64,
+    /// Resident bytes of the contact layout, per contact.
+    pub bytes_per_contact: f64,
+    /// Lanes allocated per contact (pads included).
+    pub lanes_per_contact: f64,
+    /// Bytes one step reads and writes per ball (each array element once, write-allocate
+    /// included; see [`crate::dynamics::MemoryFigures`]).
+    pub bytes_moved_per_ball_step: f64,
+    /// Streaming bandwidth measured just before, GB/s (see [`stream_bandwidth_gb_per_s`]).
+    pub stream_gb_per_s: f64,
+    /// The bandwidth bound `stream_gb_per_s / bytes_moved_per_ball_step`, ball-steps/s.
+    pub roofline_ball_steps_per_s: f64,
+    /// Final state digest (to show that the bench did the work and is deterministic; the same on
+    /// every SIMD path).
     pub digest: String,
 }
 
@@ -60,16 +76,19 @@ pub fn lattice_simulation(balls: u32) -> Result<Simulation> {
     let mut rng = Pcg64::seed_from_u64(2023);
     let v = 1e-3 * 0.01 / sim.dt_crit_s;
     for k in 0..model.balls.len() {
-        sim.state.vx_m_per_s[k] = v * rng.random_range(-1.0..1.0);
-        sim.state.vy_m_per_s[k] = v * rng.random_range(-1.0..1.0);
-        sim.state.omega_rad_per_s[k] = v / 0.01 * rng.random_range(-1.0..1.0);
+        let (vx, vy) = (v * rng.random_range(-1.0..1.0), v * rng.random_range(-1.0..1.0));
+        sim.set_velocity(k, [vx, vy], v / 0.01 * rng.random_range(-1.0..1.0));
     }
     Ok(sim)
 }
 
-/// Time `steps` steps of [`lattice_simulation`].
-pub fn run(balls: u32, steps: u64) -> Result<BenchResult> {
+/// Time `steps` steps of [`lattice_simulation`] on `path` (default: the widest the CPU supports).
+pub fn run(balls: u32, steps: u64, path: Option<SimdPath>) -> Result<BenchResult> {
+    let stream_gb_per_s = stream_bandwidth_gb_per_s();
     let mut sim = lattice_simulation(balls)?;
+    if let Some(p) = path {
+        sim.set_simd_path(p)?;
+    }
     sim.step()?; // warm the caches
     let searches = sim.counters.contact_searches;
     let c0 = thread_cpu_s();
@@ -79,7 +98,8 @@ pub fn run(balls: u32, steps: u64) -> Result<BenchResult> {
     }
     let seconds = t0.elapsed().as_secs_f64();
     let cpu_seconds = c0.zip(thread_cpu_s()).map(|(a, b)| b - a);
-    let (nb, nc) = (sim.bodies.len(), sim.contacts.len());
+    let (nb, nc) = (sim.ball_count(), sim.contact_count());
+    let mem = sim.memory();
     Ok(BenchResult {
         balls: nb,
         contacts: nc,
@@ -91,8 +111,38 @@ pub fn run(balls: u32, steps: u64) -> Result<BenchResult> {
         contact_steps_per_s: nc as f64 * steps as f64 / seconds,
         contact_searches: sim.counters.contact_searches - searches,
         threads: 1,
+        simd_path: sim.simd_path(),
+        bytes_per_ball: mem.bytes_per_ball,
+        bytes_per_contact: mem.bytes_per_contact,
+        lanes_per_contact: mem.lanes_per_contact,
+        bytes_moved_per_ball_step: mem.bytes_moved_per_ball_step,
+        stream_gb_per_s,
+        roofline_ball_steps_per_s: stream_gb_per_s * 1e9 / mem.bytes_moved_per_ball_step,
         digest: format!("{:016x}", sim.digest()),
     })
+}
+
+/// Single-thread streaming bandwidth, GB/s: the best of 5 passes of `a[k] = b[k] + s·c[k]` (the
+/// STREAM triad) over three 32 MiB arrays (larger than this machine's caches per core), counting
+/// 3 × 8 bytes per element plus the write-allocate read of `a` (32 bytes per element).
+pub fn stream_bandwidth_gb_per_s() -> f64 {
+    let n = 4 << 20;
+    let (b, c) = (vec![1.0f64; n], vec![2.0f64; n]);
+    let mut a = vec![0.0f64; n];
+    let mut best = f64::INFINITY;
+    for pass in 0..6 {
+        let s = 1.0 + pass as f64 * 1e-3;
+        let t0 = std::time::Instant::now();
+        for ((a, b), c) in a.iter_mut().zip(&b).zip(&c) {
+            *a = b + s * c;
+        }
+        std::hint::black_box(&mut a);
+        // the first pass also faults the pages in
+        if pass > 0 {
+            best = best.min(t0.elapsed().as_secs_f64());
+        }
+    }
+    32.0 * n as f64 / best / 1e9
 }
 
 /// On-CPU time of the calling thread, s (Linux only; reporting only, never used to decide).

@@ -34,14 +34,16 @@
 //! arrays twice.
 
 pub mod bench;
+mod kernel;
 mod params;
 mod search;
 mod simulation;
 mod state;
 mod timestep;
 
+pub use self::kernel::{MemoryFigures, SimdPath};
 pub use self::params::DemParams;
 pub use self::simulation::{
-    Balance, Contact, Counters, Energy, Servo, Simulation, WallBody, WallDrive, WallLink, wall_gap,
+    Balance, BreakRecord, Contact, Counters, Energy, Servo, Simulation, WallBody, WallDrive, WallLink, wall_gap,
 };
 pub use self::state::{Bodies, State};

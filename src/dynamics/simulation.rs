@@ -2,15 +2,20 @@
 
 use serde::Serialize;
 
+use super::kernel::layout::{Layout, locality_order};
+use super::kernel::{Kernel, MemoryFigures, SimdPath};
 use super::params::DemParams;
 use super::search::Grid;
 use super::state::{Bodies, State};
 use super::timestep::{SpringRow, critical_step_s, lambda_bound};
-use crate::contact::{ContactEvent, ContactLaw, ContactState, ball_wall, update_linear_bond};
+use crate::contact::{ContactLaw, ContactState, ball_wall};
 use crate::error::{Error, Result};
 use crate::model::Model;
 
-/// A ball–ball contact of the running simulation (forces in the convention of [`crate::contact`]).
+/// A ball–ball contact of the running simulation (forces in the convention of [`crate::contact`]),
+/// as [`Simulation::contacts`] reports it: model ball ids, `i < j`. The normal force is the one of
+/// the last step (`k_n·gap` at the positions the forces were evaluated at; zero before the first
+/// step).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Contact {
     /// Lower ball id.
@@ -208,35 +213,27 @@ pub struct BreakRecord {
     pub fs_n: f64,
 }
 
-/// A law flattened for the hot loop (strengths infinite when the law has no bond).
-#[derive(Debug, Clone, Copy)]
-struct FastLaw {
-    kn_n_per_m: f64,
-    ks_n_per_m: f64,
-    tensile_n: f64,
-    shear_n: f64,
-}
-
-impl FastLaw {
-    fn new(law: &ContactLaw) -> Self {
-        // `update_linear_bond` treats a bonded contact of a bond-less law as unbreakable
-        let (tensile_n, shear_n) = law.bond.map_or((f64::INFINITY, f64::INFINITY), |b| (b.tensile_n, b.shear_n));
-        FastLaw { kn_n_per_m: law.kn_n_per_m, ks_n_per_m: law.ks_n_per_m, tensile_n, shear_n }
-    }
-}
-
 /// The explicit DEM solver on one model.
+///
+/// Internally the balls are in the locality order of [`super::kernel::layout`] (the identity for
+/// every lattice this crate builds); every id the solver reports or accepts is the model's, except
+/// [`WallLink::ball`], which is the solver's own index ([`Simulation::model_ball`] maps it).
 #[derive(Debug, Clone)]
 pub struct Simulation {
-    /// Constant ball properties.
-    pub bodies: Bodies,
-    /// Ball state.
-    pub state: State,
-    /// Ball–ball contacts, sorted by `(i, j)`.
-    pub contacts: Vec<Contact>,
+    /// Constant ball properties (solver order).
+    bodies: Bodies,
+    /// Ball state (solver order; the force arrays are the accumulators of the step).
+    state: State,
+    /// The contact layout and the force pass.
+    kernel: Kernel,
+    /// Solver index → model id.
+    order: Vec<u32>,
+    /// Model id → solver index.
+    rank: Vec<u32>,
     /// Walls.
     pub walls: Vec<WallBody>,
-    /// Ball–wall contacts, sorted by `(wall, ball)`, glued ones first per wall.
+    /// Ball–wall contacts, sorted by `(wall, ball)`, glued ones first per wall (`ball` is the
+    /// solver's index).
     pub wall_links: Vec<WallLink>,
     /// Time step, s.
     pub dt_s: f64,
@@ -252,7 +249,6 @@ pub struct Simulation {
     /// Bond breaks not yet taken by the caller.
     pub breaks: Vec<BreakRecord>,
     laws: Vec<ContactLaw>,
-    fast_laws: Vec<FastLaw>,
     group_laws: Vec<u32>,
     n_groups: usize,
     damping: f64,
@@ -287,20 +283,29 @@ impl Simulation {
     /// compression-only as [`crate::model::WallContact::bilateral`] says).
     pub fn new(model: &Model, params: &DemParams) -> Result<Self> {
         params.validate()?;
-        let bodies = Bodies::from_model(model, &params.group_densities(model)?);
-        let state = State::at_rest(model);
-        let contacts: Vec<Contact> = model
+        let order = locality_order(&model.balls.x_m, &model.balls.y_m, &model.balls.radius_m);
+        let mut rank = vec![0u32; order.len()];
+        for (k, &m) in order.iter().enumerate() {
+            rank[m as usize] = k as u32;
+        }
+        let bodies = Bodies::from_model(model, &params.group_densities(model)?).permuted(&order);
+        let state = State::at_rest(model).permuted(&order);
+        let mut contacts: Vec<Contact> = model
             .contacts
             .iter()
             .enumerate()
-            .map(|(k, c)| Contact {
-                i: c.i,
-                j: c.j,
-                law: c.law,
-                origin: k as u32,
-                state: ContactState { fn_n: 0.0, fs_n: 0.0, bonded: c.bonded },
+            .map(|(k, c)| {
+                let (a, b) = (rank[c.i as usize], rank[c.j as usize]);
+                Contact {
+                    i: a.min(b),
+                    j: a.max(b),
+                    law: c.law,
+                    origin: k as u32,
+                    state: ContactState { fn_n: 0.0, fs_n: 0.0, bonded: c.bonded },
+                }
             })
             .collect();
+        contacts.sort_by_key(|c| (c.i, c.j));
         let walls: Vec<WallBody> = model
             .walls
             .iter()
@@ -319,11 +324,12 @@ impl Simulation {
         for (k, w) in model.walls.iter().enumerate() {
             check_wall(k, w)?;
         }
-        let wall_links: Vec<WallLink> = model
+        let mut wall_links: Vec<WallLink> = model
             .wall_contacts
             .iter()
-            .map(|wc| WallLink { wall: wc.wall, ball: wc.ball, glued: wc.bilateral, fn_n: 0.0 })
+            .map(|wc| WallLink { wall: wc.wall, ball: rank[wc.ball as usize], glued: wc.bilateral, fn_n: 0.0 })
             .collect();
+        wall_links.sort_by_key(|l| (l.wall, l.ball));
         let rmin = bodies.radius_m.iter().fold(f64::INFINITY, |a, &b| a.min(b));
         let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
         for k in 0..bodies.len() {
@@ -335,10 +341,13 @@ impl Simulation {
         }
         let span = (x1 - x0).max(y1 - y0);
         let nw = walls.len();
+        let n = bodies.len();
         let mut sim = Simulation {
+            kernel: Kernel::new(&model.laws, n),
             bodies,
             state,
-            contacts,
+            order,
+            rank,
             wall_links,
             dt_s: 0.0,
             dt_crit_s: 0.0,
@@ -347,7 +356,6 @@ impl Simulation {
             track_energy: params.track_energy,
             breaks: Vec::new(),
             laws: model.laws.clone(),
-            fast_laws: model.laws.iter().map(FastLaw::new).collect(),
             group_laws: model.group_laws.clone(),
             n_groups: model.group_names.len(),
             damping: params.local_damping,
@@ -358,13 +366,14 @@ impl Simulation {
             domain: [x0 - span, y0 - span, x1 + span, y1 + span],
             grid: Grid::default(),
             pairs: Vec::new(),
-            scratch: Vec::new(),
+            scratch: contacts,
             prev_wall_force_n: vec![[0.0; 2]; nw],
             prev_wall_point_m: walls.iter().map(|w| w.point_m).collect(),
             walls,
             time_s: 0.0,
             any_driven: false,
         };
+        // the model's contacts wait in the scratch list; the first search merges them
         sim.search()?;
         sim.dt_crit_s = sim.critical_step()?;
         sim.dt_s = match params.dt_s {
@@ -398,15 +407,18 @@ impl Simulation {
 
     fn critical_step(&self) -> Result<f64> {
         let (x, y) = (&self.state.x_m, &self.state.y_m);
-        let mut springs = Vec::with_capacity(self.contacts.len() + self.wall_links.len());
-        for c in &self.contacts {
-            let (i, j) = (c.i as usize, c.j as usize);
+        let lay = &self.kernel.layout;
+        let mut springs = Vec::with_capacity(lay.count + self.wall_links.len());
+        let mut bad = None;
+        lay.for_each(|i, j, lane| {
+            let (i, j) = (i as usize, j as usize);
             let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
             let d = (dx * dx + dy * dy).sqrt();
             if d.is_nan() || d <= 0.0 {
-                return Err(Error::Invalid(format!("balls {i} and {j} have coincident centres")));
+                bad.get_or_insert((i, j));
+                return;
             }
-            let law = &self.laws[c.law as usize];
+            let law = &self.laws[lay.law[lane] as usize];
             springs.push(SpringRow {
                 i,
                 j: Some(j),
@@ -414,6 +426,10 @@ impl Simulation {
                 kn_n_per_m: law.kn_n_per_m,
                 ks_n_per_m: law.ks_n_per_m,
             });
+        });
+        if let Some((i, j)) = bad {
+            let (i, j) = (self.order[i], self.order[j]);
+            return Err(Error::Invalid(format!("balls {i} and {j} have coincident centres")));
         }
         for l in &self.wall_links {
             let w = &self.walls[l.wall as usize];
@@ -553,9 +569,16 @@ impl Simulation {
         let s = &self.state;
         let b = &self.bodies;
         self.grid.pairs_within(&s.x_m, &s.y_m, &b.radius_m, self.skin_m, &mut self.pairs);
-        let old = std::mem::take(&mut self.contacts);
-        let mut merged = std::mem::take(&mut self.scratch);
-        merged.clear();
+        // the current contacts in canonical order: the layout's, or before the first search the
+        // model's (left in `scratch` by `new`)
+        let mut old = std::mem::take(&mut self.scratch);
+        if self.kernel.layout.chunk_blocks.is_empty() {
+            self.kernel.layout.n = b.len();
+        } else {
+            old.clear();
+            self.collect_contacts(&mut old, false);
+        }
+        let mut merged = Vec::with_capacity(old.len() + self.pairs.len() / 8);
         let (mut a, mut p) = (0, 0);
         let mut added = false;
         while a < old.len() || p < self.pairs.len() {
@@ -594,7 +617,8 @@ impl Simulation {
                 (None, None) => break,
             }
         }
-        self.contacts = merged;
+        self.kernel.layout = Layout::build(b.len(), &merged);
+        old.clear();
         self.scratch = old;
         // wall candidates: glued links stay; other balls within the skin of a wall become candidates
         self.wall_links.retain(|l| l.glued || l.fn_n != 0.0);
@@ -640,7 +664,7 @@ impl Simulation {
             if !((x0..=x1).contains(&x) && (y0..=y1).contains(&y)) {
                 return Err(Error::Unstable {
                     step: self.counters.steps,
-                    quantity: format!("ball {k} at ({x:.4e}, {y:.4e}) m left the domain"),
+                    quantity: format!("ball {} at ({x:.4e}, {y:.4e}) m left the domain", self.order[k]),
                     cause: "the motion is unbounded: time step too large for the stiffness, or a ball is not held \
                             by any contact or wall"
                         .into(),
@@ -650,19 +674,61 @@ impl Simulation {
         Ok(())
     }
 
-    /// One step: forces at `x_n` (contacts, walls), then damped velocities `v_{n+½}` and positions
-    /// `x_{n+1}`. Allocates nothing unless a contact search is due.
+    /// One step: forces at `x_n` (walls, then contacts), damped velocities `v_{n+½}` and positions
+    /// `x_{n+1}` — the contacts and the integration fused in one pass of the kernel
+    /// ([`super::kernel`]). Allocates nothing unless a contact search is due or a bond breaks.
     pub fn step(&mut self) -> Result<()> {
         if 2.0 * self.travel_m + self.wall_travel_m >= self.skin_m {
             self.search()?;
         }
-        if self.track_energy { self.forces::<true>() } else { self.forces::<false>() }?;
+        // the wall forces at x_n go into the (zero) force accumulators; the sweep adds the contacts
         self.wall_forces();
         if self.any_driven {
             self.drive_walls();
         }
-        let v2 = if self.track_energy { self.integrate::<true>() } else { self.integrate::<false>() };
-        if !v2.is_finite() {
+        let (dt, alpha) = (self.dt_s, self.damping);
+        let out = if self.track_energy {
+            self.kernel.sweep::<true>(&mut self.state, &self.bodies, &self.laws, dt, alpha)
+        } else {
+            self.kernel.sweep::<false>(&mut self.state, &self.bodies, &self.laws, dt, alpha)
+        };
+        let ev = out.events;
+        self.counters.tensile_breaks += ev.tensile;
+        self.counters.shear_breaks += ev.shear;
+        if !ev.breaks.is_empty() {
+            let step = self.counters.steps;
+            self.counters.first_break_step.get_or_insert(step);
+            let first = self.breaks.len();
+            for b in &ev.breaks {
+                let (i, j) = (self.order[b.i as usize], self.order[b.j as usize]);
+                self.breaks.push(BreakRecord {
+                    step,
+                    i: i.min(j),
+                    j: i.max(j),
+                    origin: b.origin,
+                    mode: b.mode,
+                    fn_n: b.fn_n,
+                    fs_n: b.fs_n,
+                });
+            }
+            self.breaks[first..].sort_by_key(|b| (b.i, b.j));
+        }
+        if let Some((i, j)) = ev.bad {
+            let (i, j) = (self.order[i as usize], self.order[j as usize]);
+            return Err(Error::Unstable {
+                step: self.counters.steps,
+                quantity: format!("balls {} and {} have coincident centres", i.min(j), i.max(j)),
+                cause: "a blow-up or an invalid model put two centres on top of each other".into(),
+            });
+        }
+        if self.track_energy {
+            self.energy.slip_j += ev.slip_j;
+            self.energy.break_j += ev.break_j;
+            self.energy.kinetic_j = out.kinetic_j;
+            self.energy.damping_j += out.damping_j;
+        }
+        self.travel_m += out.vmax2.sqrt() * dt;
+        if !out.vsum2.is_finite() {
             return Err(self.unstable_nan());
         }
         self.time_s += self.dt_s;
@@ -674,7 +740,7 @@ impl Simulation {
         let s = &self.state;
         let bad = (0..self.bodies.len())
             .find(|&k| !(s.x_m[k].is_finite() && s.vx_m_per_s[k].is_finite() && s.vy_m_per_s[k].is_finite()))
-            .unwrap_or(0);
+            .map_or(0, |k| self.order[k]);
         Error::Unstable {
             step: self.counters.steps,
             quantity: format!("non-finite velocity or position of ball {bad}"),
@@ -683,148 +749,6 @@ impl Simulation {
                 self.dt_s, self.dt_crit_s
             ),
         }
-    }
-
-    /// Contact forces into `fx, fy, moment`. The shear increment uses `v_{n−½}`:
-    /// `Δδ_s = [(v_j − v_i)·t − (R_i ω_i + R_j ω_j)]·dt`.
-    ///
-    /// Hot loop. Contacts are sorted by `i`, so the forces on `i` are accumulated in registers and
-    /// stored once per run of equal `i`. A bonded contact that stays within its strengths takes a
-    /// fast path that performs exactly the arithmetic of [`update_linear_bond`] (same bits); every
-    /// other case calls it.
-    #[inline(never)]
-    fn forces<const TRACK: bool>(&mut self) -> Result<()> {
-        let s = &mut self.state;
-        let r = &self.bodies.radius_m;
-        let n = r.len();
-        s.fx_n[..n].fill(0.0);
-        s.fy_n[..n].fill(0.0);
-        s.moment_n_m[..n].fill(0.0);
-        let (x, y) = (&s.x_m[..n], &s.y_m[..n]);
-        let (vx, vy, w) = (&s.vx_m_per_s[..n], &s.vy_m_per_s[..n], &s.omega_rad_per_s[..n]);
-        let (fx, fy, mz) = (&mut s.fx_n[..n], &mut s.fy_n[..n], &mut s.moment_n_m[..n]);
-        let dt = self.dt_s;
-        let laws = &self.laws;
-        let fast = &self.fast_laws;
-        let (mut slip_j, mut break_j) = (0.0, 0.0);
-        let mut bad = None;
-        // running sums of the force on the current `i`
-        let (mut cur, mut ax, mut ay, mut am) = (usize::MAX, 0.0, 0.0, 0.0);
-        // kinematics of the current `i`, loaded once per run
-        let (mut vxi, mut vyi, mut wi, mut ri) = (0.0, 0.0, 0.0, 0.0);
-        // Contacts go in blocks: first the geometry of the whole block (independent iterations,
-        // so the square roots and divisions of different contacts overlap in the pipeline instead
-        // of sitting on one long dependency chain per contact), then the law for each contact.
-        const BLOCK: usize = 64;
-        let (mut b_nx, mut b_ny, mut b_d, mut b_d2) = ([0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK], [0.0; BLOCK]);
-        for block in self.contacts.chunks_mut(BLOCK) {
-            for (q, c) in block.iter().enumerate() {
-                let (i, j) = (c.i as usize, c.j as usize);
-                let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
-                let d2 = dx * dx + dy * dy;
-                let d = d2.sqrt();
-                let inv = 1.0 / d;
-                (b_nx[q], b_ny[q], b_d[q], b_d2[q]) = (dx * inv, dy * inv, d, d2);
-            }
-            for (q, c) in block.iter_mut().enumerate() {
-                let (i, j) = (c.i as usize, c.j as usize);
-                if i != cur {
-                    if cur != usize::MAX {
-                        let (ox, oy, om) = (fx[cur], fy[cur], mz[cur]);
-                        (fx[cur], fy[cur], mz[cur]) = (ox + ax, oy + ay, om + am);
-                    }
-                    (cur, ax, ay, am) = (i, 0.0, 0.0, 0.0);
-                    (vxi, vyi, wi, ri) = (vx[i], vy[i], w[i], r[i]);
-                }
-                let d2 = b_d2[q];
-                let rj = r[j];
-                if !c.state.bonded && d2 > (ri + rj) * (ri + rj) {
-                    c.state.fn_n = 0.0;
-                    c.state.fs_n = 0.0;
-                    continue;
-                }
-                let d = b_d[q];
-                if d.is_nan() || d <= 0.0 {
-                    bad = Some((i, j));
-                    continue;
-                }
-                let (nx, ny) = (b_nx[q], b_ny[q]);
-                let (tx, ty) = (-ny, nx);
-                let gap = d - ri - rj;
-                let ds = ((vx[j] - vxi) * tx + (vy[j] - vyi) * ty - (ri * wi + rj * w[j])) * dt;
-                let fl = &fast[c.law as usize];
-                let fn_t = fl.kn_n_per_m * gap;
-                let fs_t = c.state.fs_n + fl.ks_n_per_m * ds;
-                // intact bond: the outcome of `update_linear_bond` without its branches
-                #[allow(clippy::neg_cmp_op_on_partial_ord)]
-                let intact = c.state.bonded && !(fn_t > fl.tensile_n) && !(fs_t.abs() > fl.shear_n);
-                // the forces are taken from registers on the fast path (re-loading the just-stored
-                // pair as one 16-byte load would defeat store-to-load forwarding)
-                let (f_n, f_s) = if intact {
-                    c.state.fn_n = fn_t;
-                    c.state.fs_n = fs_t;
-                    (fn_t, fs_t)
-                } else {
-                    let law = &laws[c.law as usize];
-                    let ev = update_linear_bond(law, &mut c.state, gap, ds);
-                    if TRACK && ev != ContactEvent::None && ev != ContactEvent::Separated {
-                        let mut released = (fn_t * fn_t - c.state.fn_n * c.state.fn_n) / (2.0 * law.kn_n_per_m);
-                        if law.ks_n_per_m > 0.0 {
-                            released += (fs_t * fs_t - c.state.fs_n * c.state.fs_n) / (2.0 * law.ks_n_per_m);
-                        }
-                        if ev == ContactEvent::Slip { slip_j += released } else { break_j += released }
-                    }
-                    let mode = match ev {
-                        ContactEvent::TensileBreak => {
-                            self.counters.tensile_breaks += 1;
-                            Some(crate::contact::BondCheck::TensileBreak)
-                        }
-                        ContactEvent::ShearBreak => {
-                            self.counters.shear_breaks += 1;
-                            Some(crate::contact::BondCheck::ShearBreak)
-                        }
-                        _ => None,
-                    };
-                    if let Some(mode) = mode {
-                        self.counters.first_break_step.get_or_insert(self.counters.steps);
-                        self.breaks.push(BreakRecord {
-                            step: self.counters.steps,
-                            i: c.i,
-                            j: c.j,
-                            origin: c.origin,
-                            mode,
-                            fn_n: fn_t,
-                            fs_n: fs_t,
-                        });
-                    }
-                    (c.state.fn_n, c.state.fs_n)
-                };
-                let gx = f_n * nx + f_s * tx;
-                let gy = f_n * ny + f_s * ty;
-                ax += gx;
-                ay += gy;
-                am += ri * f_s;
-                // loads before stores (the three arrays share their 4 KiB page offset)
-                let (ox, oy, om) = (fx[j], fy[j], mz[j]);
-                (fx[j], fy[j], mz[j]) = (ox - gx, oy - gy, om + rj * f_s);
-            }
-        }
-        if cur != usize::MAX {
-            let (ox, oy, om) = (fx[cur], fy[cur], mz[cur]);
-            (fx[cur], fy[cur], mz[cur]) = (ox + ax, oy + ay, om + am);
-        }
-        if let Some((i, j)) = bad {
-            return Err(Error::Unstable {
-                step: self.counters.steps,
-                quantity: format!("balls {i} and {j} have coincident centres"),
-                cause: "a blow-up or an invalid model put two centres on top of each other".into(),
-            });
-        }
-        if TRACK {
-            self.energy.slip_j += slip_j;
-            self.energy.break_j += break_j;
-        }
-        Ok(())
     }
 
     /// Ball–wall forces; wall forces and (trapezoidal) wall work.
@@ -858,63 +782,17 @@ impl Simulation {
         }
     }
 
-    /// Local damping and the staggered update; returns Σ|v|² (non-finite on blow-up).
-    #[inline(never)]
-    fn integrate<const TRACK: bool>(&mut self) -> f64 {
-        let s = &mut self.state;
-        let b = &self.bodies;
-        let n = b.len();
-        let (dt, alpha) = (self.dt_s, self.damping);
-        let (mut vmax2, mut vsum2, mut kin, mut damp) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-        let (x, y, th) = (&mut s.x_m[..n], &mut s.y_m[..n], &mut s.rotation_rad[..n]);
-        let (vx, vy, w) = (&mut s.vx_m_per_s[..n], &mut s.vy_m_per_s[..n], &mut s.omega_rad_per_s[..n]);
-        let (fx, fy, mz) = (&s.fx_n[..n], &s.fy_n[..n], &s.moment_n_m[..n]);
-        let (im, ii) = (&b.inv_mass[..n], &b.inv_inertia[..n]);
-        #[inline(always)]
-        fn damped(f: f64, v: f64, alpha: f64) -> f64 {
-            let p = f * v;
-            f * (1.0 - alpha * (((p > 0.0) as i32 - (p < 0.0) as i32) as f64))
-        }
-        for k in 0..n {
-            // every load of ball `k` before any store to it: the arrays share their offset within
-            // a 4 KiB page, and a load queued behind a store to the same page offset stalls
-            let (f_x, f_y, f_m, v_x, v_y, v_w) = (fx[k], fy[k], mz[k], vx[k], vy[k], w[k]);
-            let (i_m, i_i, p_x, p_y, p_th) = (im[k], ii[k], x[k], y[k], th[k]);
-            let (gx, gy, gm) = (damped(f_x, v_x, alpha), damped(f_y, v_y, alpha), damped(f_m, v_w, alpha));
-            let (ux, uy, uw) = (v_x + gx * i_m * dt, v_y + gy * i_m * dt, v_w + gm * i_i * dt);
-            if TRACK {
-                let (m, inertia) = (1.0 / i_m, 1.0 / i_i);
-                kin += 0.5 * (m * (v_x * ux + v_y * uy) + inertia * v_w * uw);
-                damp -= 0.5 * dt * ((gx - f_x) * (v_x + ux) + (gy - f_y) * (v_y + uy) + (gm - f_m) * (v_w + uw));
-            }
-            vx[k] = ux;
-            vy[k] = uy;
-            w[k] = uw;
-            x[k] = p_x + ux * dt;
-            y[k] = p_y + uy * dt;
-            th[k] = p_th + uw * dt;
-            let v2 = ux * ux + uy * uy;
-            vmax2 = vmax2.max(v2);
-            vsum2 += v2 + uw * uw;
-        }
-        self.travel_m += vmax2.sqrt() * dt;
-        if TRACK {
-            self.energy.kinetic_j = kin;
-            self.energy.damping_j += damp;
-        }
-        vsum2
-    }
-
     /// Recompute the elastic energy of contacts and walls (O(contacts); call when sampling).
     pub fn update_strain_energy(&mut self) {
         let mut e = 0.0;
-        for c in &self.contacts {
-            let law = &self.laws[c.law as usize];
+        let laws = &self.laws;
+        self.for_each_contact(|c| {
+            let law = &laws[c.law as usize];
             e += c.state.fn_n * c.state.fn_n / (2.0 * law.kn_n_per_m);
             if law.ks_n_per_m > 0.0 {
                 e += c.state.fs_n * c.state.fs_n / (2.0 * law.ks_n_per_m);
             }
-        }
+        });
         for l in &self.wall_links {
             e += l.fn_n * l.fn_n / (2.0 * self.walls[l.wall as usize].kn_n_per_m);
         }
@@ -923,17 +801,16 @@ impl Simulation {
 
     /// PFC's mean force ratio at the current step (forces of the last [`Simulation::step`]).
     pub fn balance(&self) -> Balance {
-        let s = &self.state;
         let n = self.bodies.len();
-        let unb: f64 = (0..n).map(|k| (s.fx_n[k] * s.fx_n[k] + s.fy_n[k] * s.fy_n[k]).sqrt()).sum::<f64>();
+        let unb = self.kernel.unbalanced_sum_n;
         let (mut sum, mut count) = (0.0, 0usize);
-        for c in &self.contacts {
+        self.for_each_contact(|c| {
             let f = (c.state.fn_n * c.state.fn_n + c.state.fs_n * c.state.fs_n).sqrt();
             if f > 0.0 {
                 sum += f;
                 count += 1;
             }
-        }
+        });
         for l in &self.wall_links {
             if l.fn_n != 0.0 {
                 sum += l.fn_n.abs();
@@ -967,17 +844,89 @@ impl Simulation {
     /// contact no longer in the list).
     pub fn initial_contact_forces(&self, n_initial: usize) -> (Vec<f64>, Vec<f64>) {
         let (mut fnn, mut fs) = (vec![0.0; n_initial], vec![0.0; n_initial]);
-        for c in &self.contacts {
+        self.for_each_contact(|c| {
             if (c.origin as usize) < n_initial {
                 fnn[c.origin as usize] = c.state.fn_n;
                 fs[c.origin as usize] = c.state.fs_n;
             }
-        }
+        });
         (fnn, fs)
     }
 
+    /// Number of ball–ball contacts (bonds and touching or near pairs).
+    pub fn contact_count(&self) -> usize {
+        self.kernel.layout.count
+    }
+
+    /// The ball–ball contacts with model ids (`i < j`), sorted by `(i, j)`, with the forces of the
+    /// last step (allocates; for reports, not for a loop over steps).
+    pub fn contacts(&self) -> Vec<Contact> {
+        let mut out = Vec::with_capacity(self.kernel.layout.count);
+        self.for_each_contact(|c| out.push(c));
+        for c in &mut out {
+            let (i, j) = (self.order[c.i as usize], self.order[c.j as usize]);
+            (c.i, c.j) = (i.min(j), i.max(j));
+        }
+        if !self.is_identity_order() {
+            out.sort_by_key(|c| (c.i, c.j));
+        }
+        out
+    }
+
+    /// Every contact in the solver's canonical order, solver ids, with its forces.
+    fn for_each_contact(&self, mut f: impl FnMut(Contact)) {
+        let lay = &self.kernel.layout;
+        lay.for_each(|i, j, lane| {
+            f(Contact {
+                i,
+                j,
+                law: lay.law[lane],
+                origin: lay.origin[lane],
+                state: ContactState {
+                    fn_n: self.normal_force(i as usize, j as usize, lane),
+                    fs_n: lay.fs_n[lane],
+                    bonded: lay.bonded(lane),
+                },
+            })
+        });
+    }
+
+    /// The current contacts in canonical order into `out` (normal forces only when `with_normal`).
+    fn collect_contacts(&self, out: &mut Vec<Contact>, with_normal: bool) {
+        let lay = &self.kernel.layout;
+        lay.for_each(|i, j, lane| {
+            let fn_n = if with_normal { self.normal_force(i as usize, j as usize, lane) } else { 0.0 };
+            out.push(Contact {
+                i,
+                j,
+                law: lay.law[lane],
+                origin: lay.origin[lane],
+                state: ContactState { fn_n, fs_n: lay.fs_n[lane], bonded: lay.bonded(lane) },
+            });
+        });
+    }
+
+    /// The normal force of a contact at the last force evaluation: `k_n·gap` at the positions of
+    /// that evaluation, zero for an unbonded contact whose gap is open — the same operations as
+    /// the force pass, so the same bits as the force it applied (a broken bond is unbonded; a
+    /// tensile break had an open gap, a shear break keeps `k_n·gap` in compression).
+    fn normal_force(&self, i: usize, j: usize, lane: usize) -> f64 {
+        if !self.kernel.evaluated {
+            return 0.0;
+        }
+        let (x, y, r) = (&self.kernel.x_prev, &self.kernel.y_prev, &self.bodies.radius_m);
+        let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
+        let gap = (dx * dx + dy * dy).sqrt() - r[i] - r[j];
+        let lay = &self.kernel.layout;
+        if !lay.bonded(lane) && gap > 0.0 { 0.0 } else { self.kernel.laws.kn[lay.law[lane] as usize] * gap }
+    }
+
+    fn is_identity_order(&self) -> bool {
+        self.order.iter().enumerate().all(|(k, &m)| m as usize == k)
+    }
+
     /// FNV-1a hash of the bits of the whole state (positions, velocities, rotations, contact
-    /// forces and bond flags): equal digests mean bit-identical states.
+    /// forces and bond flags, in the model's order): equal digests mean bit-identical states.
     pub fn digest(&self) -> u64 {
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
         let mut eat = |v: u64| {
@@ -988,11 +937,11 @@ impl Simulation {
         };
         let s = &self.state;
         for arr in [&s.x_m, &s.y_m, &s.vx_m_per_s, &s.vy_m_per_s, &s.omega_rad_per_s, &s.rotation_rad] {
-            for v in arr.iter() {
-                eat(v.to_bits());
+            for &k in &self.rank {
+                eat(arr[k as usize].to_bits());
             }
         }
-        for c in &self.contacts {
+        for c in self.contacts() {
             eat(((c.i as u64) << 32) | c.j as u64);
             eat(c.state.fn_n.to_bits());
             eat(c.state.fs_n.to_bits());
@@ -1003,6 +952,76 @@ impl Simulation {
             eat(w.force_n[1].to_bits());
         }
         h
+    }
+
+    /// Number of balls.
+    pub fn ball_count(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// The solver index of a model ball (see [`WallLink::ball`]).
+    pub fn solver_ball(&self, model_ball: u32) -> u32 {
+        self.rank[model_ball as usize]
+    }
+
+    /// The model id of a solver index.
+    pub fn model_ball(&self, solver_ball: u32) -> u32 {
+        self.order[solver_ball as usize]
+    }
+
+    /// Centre of model ball `k`, m.
+    pub fn position_m(&self, k: usize) -> [f64; 2] {
+        let q = self.rank[k] as usize;
+        [self.state.x_m[q], self.state.y_m[q]]
+    }
+
+    /// Velocity `v_{n+½}` of model ball `k` after the last step, m/s, and its angular velocity,
+    /// rad/s.
+    pub fn velocity(&self, k: usize) -> ([f64; 2], f64) {
+        let (s, q) = (&self.state, self.rank[k] as usize);
+        ([s.vx_m_per_s[q], s.vy_m_per_s[q]], s.omega_rad_per_s[q])
+    }
+
+    /// Accumulated rotation of model ball `k`, rad.
+    pub fn rotation_rad(&self, k: usize) -> f64 {
+        self.state.rotation_rad[self.rank[k] as usize]
+    }
+
+    /// Set the velocity of model ball `k` (m/s) and its angular velocity (rad/s), taking effect
+    /// at the next step.
+    pub fn set_velocity(&mut self, k: usize, velocity_m_per_s: [f64; 2], omega_rad_per_s: f64) {
+        let (s, q) = (&mut self.state, self.rank[k] as usize);
+        (s.vx_m_per_s[q], s.vy_m_per_s[q], s.omega_rad_per_s[q]) =
+            (velocity_m_per_s[0], velocity_m_per_s[1], omega_rad_per_s);
+    }
+
+    /// Mass of model ball `k`, kg.
+    pub fn mass_kg(&self, k: usize) -> f64 {
+        self.bodies.mass_kg[self.rank[k] as usize]
+    }
+
+    /// The SIMD path of the force pass (default: the widest this CPU supports).
+    pub fn simd_path(&self) -> SimdPath {
+        self.kernel.path
+    }
+
+    /// Run the force pass on `path` from now on; an error when this CPU cannot. Every path gives
+    /// the same bits.
+    pub fn set_simd_path(&mut self, path: SimdPath) -> Result<()> {
+        if !path.is_supported() {
+            return Err(Error::Invalid(format!(
+                "SIMD path {} is not supported by this CPU (supported: {})",
+                path.name(),
+                SimdPath::supported().iter().map(|p| p.name()).collect::<Vec<_>>().join(", ")
+            )));
+        }
+        self.kernel.path = path;
+        Ok(())
+    }
+
+    /// Bytes per ball and per contact, and the bytes one step moves per ball.
+    pub fn memory(&self) -> MemoryFigures {
+        self.kernel.memory(&self.bodies, &self.state)
     }
 }
 

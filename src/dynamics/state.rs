@@ -42,6 +42,17 @@ impl Bodies {
             group: model.balls.group.clone(),
         }
     }
+    /// The same bodies with ball `k` taken from `order[k]`.
+    pub(crate) fn permuted(&self, order: &[u32]) -> Self {
+        Bodies {
+            radius_m: permute(&self.radius_m, order),
+            mass_kg: permute(&self.mass_kg, order),
+            inv_mass: permute(&self.inv_mass, order),
+            inertia_kg_m2: permute(&self.inertia_kg_m2, order),
+            inv_inertia: permute(&self.inv_inertia, order),
+            group: permute(&self.group, order),
+        }
+    }
     /// Number of balls.
     pub fn len(&self) -> usize {
         self.radius_m.len()
@@ -52,8 +63,9 @@ impl Bodies {
     }
 }
 
-/// Kinematic state. Positions and forces are at step `n`; velocities at `n − ½` before a step's
-/// integration and at `n + ½` after it (PFC's staggered central difference).
+/// Kinematic state. Positions are at step `n`; velocities at `n − ½` before a step's integration
+/// and at `n + ½` after it (PFC's staggered central difference). The force arrays are the step's
+/// accumulators: zero between steps, the wall forces and then the contact forces during one.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct State {
     /// Centre x, m.
@@ -68,11 +80,11 @@ pub struct State {
     pub omega_rad_per_s: Vec<f64>,
     /// Accumulated rotation, rad.
     pub rotation_rad: Vec<f64>,
-    /// Net force x on each ball at step `n`, N (before damping).
+    /// Force x accumulated on each ball during a step, N (before damping; zero between steps).
     pub fx_n: Vec<f64>,
-    /// Net force y, N.
+    /// Force y, N.
     pub fy_n: Vec<f64>,
-    /// Net moment, N·m.
+    /// Moment, N·m.
     pub moment_n_m: Vec<f64>,
 }
 
@@ -92,4 +104,23 @@ impl State {
             moment_n_m: vec![0.0; n],
         }
     }
+
+    /// The same state with ball `k` taken from `order[k]`.
+    pub(crate) fn permuted(&self, order: &[u32]) -> Self {
+        State {
+            x_m: permute(&self.x_m, order),
+            y_m: permute(&self.y_m, order),
+            vx_m_per_s: permute(&self.vx_m_per_s, order),
+            vy_m_per_s: permute(&self.vy_m_per_s, order),
+            omega_rad_per_s: permute(&self.omega_rad_per_s, order),
+            rotation_rad: permute(&self.rotation_rad, order),
+            fx_n: permute(&self.fx_n, order),
+            fy_n: permute(&self.fy_n, order),
+            moment_n_m: permute(&self.moment_n_m, order),
+        }
+    }
+}
+
+fn permute<T: Copy>(v: &[T], order: &[u32]) -> Vec<T> {
+    order.iter().map(|&k| v[k as usize]).collect()
 }

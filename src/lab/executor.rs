@@ -57,7 +57,8 @@ fn dem_walls(sim: &Simulation) -> Vec<WallSample> {
 }
 
 fn dem_contacts(sim: &Simulation) -> ContactForces {
-    let n = sim.contacts.len();
+    let contacts = sim.contacts();
+    let n = contacts.len();
     let mut c = ContactForces {
         i: Vec::with_capacity(n),
         j: Vec::with_capacity(n),
@@ -66,7 +67,7 @@ fn dem_contacts(sim: &Simulation) -> ContactForces {
         fs_n: Vec::with_capacity(n),
         bonded: Vec::with_capacity(n),
     };
-    for k in &sim.contacts {
+    for k in &contacts {
         c.i.push(k.i);
         c.j.push(k.j);
         c.origin.push(k.origin);

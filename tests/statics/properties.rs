@@ -222,7 +222,7 @@ proptest! {
 /// balance (½·F_top·Δ equals the strain energy stored in every spring) on random lattices.
 /// Both are computed from the reported forces only. 1e-10 relative: sums of ~1e3 terms.
 fn balance_holds(seed: u64) -> bool {
-    let kind = if seed % 2 == 0 { LatticeKind::Hcp } else { LatticeKind::Scc };
+    let kind = if seed.is_multiple_of(2) { LatticeKind::Hcp } else { LatticeKind::Scc };
     // HCP needs 2 columns: a 1-column HCP box is a zig-zag chain whose rotations have a force-free
     // alternating ("gear") mode when ks > 0, which the solver rightly refuses (singular matrix).
     let columns = if kind == LatticeKind::Hcp { 2 } else { 1 } + (seed / 2 % 9) as u32;
@@ -260,7 +260,7 @@ quickcheck! {
     /// The contact list of a box lattice is exactly the touching pairs: every contact has centre
     /// distance 2R (1e-12·R: coordinates are sums of a few multiples of R).
     fn box_contacts_touch(seed: u64) -> bool {
-        let kind = if seed % 2 == 0 { LatticeKind::Hcp } else { LatticeKind::Scc };
+        let kind = if seed.is_multiple_of(2) { LatticeKind::Hcp } else { LatticeKind::Scc };
         let l = BoxLattice::new(kind, 1 + (seed / 2 % 20) as u32, 2 + (seed / 40 % 20) as u32, 0.01).unwrap();
         l.contacts.iter().all(|&(a, b)| {
             let (a, b) = (a as usize, b as usize);

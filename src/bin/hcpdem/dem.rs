@@ -32,6 +32,10 @@ pub enum DemCommand {
         /// Steps to time.
         #[arg(long, default_value_t = 200)]
         steps: u64,
+        /// SIMD path of the force pass: scalar, avx2 or avx512 (default: the widest this CPU
+        /// supports; every path gives the same bits).
+        #[arg(long)]
+        path: Option<String>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -83,7 +87,7 @@ pub fn run_scene(scene: &Scene, json: bool, contact_forces: Option<&Path>, histo
             std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
         );
         writeln!(f, "i,j,fn_n,fs_n,bonded")?;
-        for c in &sim.contacts {
+        for c in &sim.contacts() {
             writeln!(f, "{},{},{:.12e},{:.12e},{}", c.i, c.j, c.state.fn_n, c.state.fs_n, c.state.bonded)?;
         }
     }
@@ -143,8 +147,9 @@ fn progress(quiet: bool) -> Option<ProgressBar> {
 pub fn run(cmd: DemCommand) -> Result<()> {
     match cmd {
         DemCommand::Check { scenes, json } => check(&scenes, json),
-        DemCommand::BenchDem { balls, steps, json } => {
-            let r = hcpdem::dynamics::bench::run(balls, steps)?;
+        DemCommand::BenchDem { balls, steps, path, json } => {
+            let path = path.map(|p| hcpdem::dynamics::SimdPath::parse(&p)).transpose()?;
+            let r = hcpdem::dynamics::bench::run(balls, steps, path)?;
             let mut out = std::io::stdout().lock();
             if json {
                 writeln!(out, "{}", serde_json::to_string_pretty(&r)?)?;
@@ -157,6 +162,19 @@ pub fn run(cmd: DemCommand) -> Result<()> {
                 if let (Some(c), Some(b)) = (r.cpu_seconds, r.ball_steps_per_cpu_s) {
                     writeln!(out, "on-CPU time {c:.3} s: {b:.3e} ball-steps per CPU-second (shared machines)")?;
                 }
+                writeln!(
+                    out,
+                    "path {}; {:.0} B/ball, {:.1} B/contact ({:.3} lanes/contact); {:.0} B moved per ball-step; \
+                     stream {:.1} GB/s → bandwidth bound {:.3e} ball-steps/s; digest {}",
+                    r.simd_path.name(),
+                    r.bytes_per_ball,
+                    r.bytes_per_contact,
+                    r.lanes_per_contact,
+                    r.bytes_moved_per_ball_step,
+                    r.stream_gb_per_s,
+                    r.roofline_ball_steps_per_s,
+                    r.digest
+                )?;
             }
             Ok(())
         }
