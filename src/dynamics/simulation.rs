@@ -982,6 +982,16 @@ impl Simulation {
         ([s.vx_m_per_s[q], s.vy_m_per_s[q]], s.omega_rad_per_s[q])
     }
 
+    /// A copy of the kinematic state in the model's ball order (the force arrays are zero: they
+    /// are the step's accumulators).
+    pub fn state_snapshot(&self) -> State {
+        let mut s = self.state.permuted(&self.rank);
+        for f in [&mut s.fx_n, &mut s.fy_n, &mut s.moment_n_m] {
+            f.fill(0.0);
+        }
+        s
+    }
+
     /// Accumulated rotation of model ball `k`, rad.
     pub fn rotation_rad(&self, k: usize) -> f64 {
         self.state.rotation_rad[self.rank[k] as usize]

@@ -24,6 +24,10 @@ pub(crate) trait Lanes: Copy {
     type V: Copy;
     /// `W` booleans.
     type M: Copy;
+    /// `8 / W` vectors: one value per ball of a chunk.
+    type Rows: Copy + core::ops::Index<usize, Output = Self::V> + core::ops::IndexMut<usize>;
+    /// Every row `v`.
+    fn rows(self, v: Self::V) -> Self::Rows;
     /// Every lane `x`.
     fn splat(self, x: f64) -> Self::V;
     /// `s[0..W]`.
@@ -99,6 +103,11 @@ impl Lanes for Scalar {
     const W: usize = 1;
     type V = f64;
     type M = bool;
+    type Rows = [f64; 8];
+    #[inline(always)]
+    fn rows(self, v: f64) -> [f64; 8] {
+        [v; 8]
+    }
     #[inline(always)]
     fn splat(self, x: f64) -> f64 {
         x
@@ -206,6 +215,11 @@ impl Lanes for Avx2 {
     const W: usize = 4;
     type V = __m256d;
     type M = __m256d;
+    type Rows = [__m256d; 2];
+    #[inline(always)]
+    fn rows(self, v: __m256d) -> [__m256d; 2] {
+        [v; 2]
+    }
     #[inline(always)]
     fn splat(self, x: f64) -> __m256d {
         self.0.avx._mm256_set1_pd(x)
@@ -324,6 +338,11 @@ impl Lanes for Avx512 {
     const W: usize = 8;
     type V = __m512d;
     type M = __mmask8;
+    type Rows = [__m512d; 1];
+    #[inline(always)]
+    fn rows(self, v: __m512d) -> [__m512d; 1] {
+        [v]
+    }
     #[inline(always)]
     fn splat(self, x: f64) -> __m512d {
         self.0.avx512f._mm512_set1_pd(x)

@@ -17,8 +17,8 @@
 //! the unbalanced force) are kept as 8 partial sums by lane position and combined in a fixed
 //! order, so the result is the same on every path.
 
-use super::layout::{CHUNK, CONTIGUOUS, DISTINCT, Layout, UNIFORM};
-use super::simd::Lanes;
+use super::layout::{Block, CHUNK, CONTIGUOUS, DISTINCT, Layout, UNIFORM};
+use super::simd::{Lanes, Scalar};
 use crate::contact::{BondCheck, ContactEvent, ContactLaw, ContactState, update_linear_bond};
 
 /// The laws as structure of arrays (strengths infinite for a law without a bond, which is how
@@ -122,6 +122,25 @@ pub(crate) fn released_j(law: &ContactLaw, fn_t: f64, fs_t: f64, fn_n: f64, fs_n
     e
 }
 
+/// Slip work of the lanes in `slip_bits`, in lane order (energy tracking only).
+#[cold]
+#[inline(never)]
+fn slip_work(
+    fn_t: &[f64; CHUNK],
+    fs_t: &[f64; CHUNK],
+    fs_n: &[f64; CHUNK],
+    slip_bits: u32,
+    laws: &[u32],
+    full: &[ContactLaw],
+    ev: &mut Events,
+) {
+    for (q, &law) in laws.iter().enumerate() {
+        if slip_bits >> q & 1 != 0 {
+            ev.slip_j += released_j(&full[law as usize], fn_t[q], fs_t[q], fn_t[q], fs_n[q]);
+        }
+    }
+}
+
 /// Cundall local damping: `F·(1 − α·sign(F·v))`.
 #[inline(always)]
 fn damped<L: Lanes>(l: L, f: L::V, v: L::V, alpha: L::V) -> L::V {
@@ -140,7 +159,19 @@ pub(crate) struct Pass<'a> {
     pub sums: Partials,
 }
 
-/// Sweep chunks `first..last`, all full (8 balls).
+/// The forces on a chunk's balls from its own contacts (the running sums, one value per ball).
+#[derive(Clone, Copy)]
+pub(crate) struct Own<L: Lanes> {
+    x: L::Rows,
+    y: L::Rows,
+    m: L::Rows,
+}
+
+/// Sweep chunks `first..last`, all full (8 balls). The integration of a chunk runs after the
+/// blocks of the next one: its balls are complete once its own blocks are done (no later block
+/// touches them), and the lag lets the stores of the blocks that added to its accumulators retire
+/// before they are read back (a vector load that partly overlaps a store still in flight cannot
+/// be forwarded and waits for it). The order of every addition is unchanged.
 #[inline(always)]
 pub(crate) fn run<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, first: usize, last: usize) {
     for c in first..last {
@@ -148,210 +179,417 @@ pub(crate) fn run<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, first: usi
     }
 }
 
-/// One chunk: its blocks, then its balls. `live` < 8 only for the last chunk, with `L::W == 1`.
+/// One chunk, blocks then balls (for the last, partial chunk: `live` < 8 with `L::W == 1`).
 #[inline(always)]
 pub(crate) fn chunk<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, c: usize, live: usize) {
-    let Pass { b, lay, p, ev, sums } = pass;
+    let own = blocks::<L, TRACK>(l, pass, c, live);
+    integrate::<L, TRACK>(l, pass, c, live, &own);
+}
+
+/// The arrays the contact law reads and writes, as local slices of known lengths (one bounds
+/// check per block, and no reloads of slice pointers after each store).
+struct Cx<'a> {
+    x: &'a [f64],
+    y: &'a [f64],
+    r: &'a [f64],
+    vx: &'a [f64],
+    vy: &'a [f64],
+    w: &'a [f64],
+    fx: &'a mut [f64],
+    fy: &'a mut [f64],
+    mz: &'a mut [f64],
+    j: &'a [u32],
+    law: &'a [u32],
+    origin: &'a [u32],
+    fs_n: &'a mut [f64],
+    metas: &'a mut [Block],
+    laws: &'a LawTable,
+    full: &'a [ContactLaw],
+    dt: f64,
+    ev: &'a mut Events,
+}
+
+/// A group's own balls (the `i` side): centre, velocity, spin, radius.
+#[derive(Clone, Copy)]
+struct Me<V> {
+    x: V,
+    y: V,
+    vx: V,
+    vy: V,
+    w: V,
+    r: V,
+}
+
+/// The running sums of the forces on a group's own balls.
+#[derive(Clone, Copy)]
+struct Sum<V> {
+    x: V,
+    y: V,
+    m: V,
+}
+
+/// The blocks of chunk `c`: every contact `(i, j)` with `i` in the chunk.
+#[inline(always)]
+fn blocks<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, c: usize, live: usize) -> Own<L> {
+    let Pass { b, lay, p, ev, .. } = pass;
     let w = L::W;
     debug_assert!(live == CHUNK || w == 1);
     let groups = if w == 1 { live } else { CHUNK / w };
     let wmask = (1u32 << w) - 1;
     let b0 = c * CHUNK;
+    let n = b.x.len();
+    let nl = lay.j.len();
+    let (first, last) = (lay.chunk_blocks[c] as usize, lay.chunk_blocks[c + 1] as usize);
+    let mut cx = Cx {
+        x: &b.x[..n],
+        y: &b.y[..n],
+        r: &b.r[..n],
+        vx: &b.vx[..n],
+        vy: &b.vy[..n],
+        w: &b.w[..n],
+        fx: &mut b.fx[..n],
+        fy: &mut b.fy[..n],
+        mz: &mut b.mz[..n],
+        j: &lay.j[..nl],
+        law: &lay.law[..nl],
+        origin: &lay.origin[..nl],
+        fs_n: &mut lay.fs_n[..nl],
+        metas: &mut lay.blocks[..],
+        laws: p.laws,
+        full: p.full,
+        dt: p.dt,
+        ev,
+    };
+    assert!(b0 + groups * w <= n);
     let zero = l.splat(0.0);
-    let dt = l.splat(p.dt);
     // the chunk's own kinematics, loaded once
-    let mut xi = [zero; CHUNK];
-    let mut yi = [zero; CHUNK];
-    let mut vxi = [zero; CHUNK];
-    let mut vyi = [zero; CHUNK];
-    let mut wi = [zero; CHUNK];
-    let mut ri = [zero; CHUNK];
-    for g in 0..groups {
+    let mut me = [Me { x: zero, y: zero, vx: zero, vy: zero, w: zero, r: zero }; CHUNK];
+    for (g, m) in me.iter_mut().enumerate().take(groups) {
         let k = b0 + g * w;
-        xi[g] = l.load(&b.x[k..]);
-        yi[g] = l.load(&b.y[k..]);
-        vxi[g] = l.load(&b.vx[k..]);
-        vyi[g] = l.load(&b.vy[k..]);
-        wi[g] = l.load(&b.w[k..]);
-        ri[g] = l.load(&b.r[k..]);
+        *m = Me {
+            x: l.load(&cx.x[k..]),
+            y: l.load(&cx.y[k..]),
+            vx: l.load(&cx.vx[k..]),
+            vy: l.load(&cx.vy[k..]),
+            w: l.load(&cx.w[k..]),
+            r: l.load(&cx.r[k..]),
+        };
     }
     // running sums of the forces on the chunk's balls as `i`
-    let mut sx = [zero; CHUNK];
-    let mut sy = [zero; CHUNK];
-    let mut sm = [zero; CHUNK];
-    let (first, last) = (lay.chunk_blocks[c] as usize, lay.chunk_blocks[c + 1] as usize);
+    let mut sum = [Sum { x: zero, y: zero, m: zero }; CHUNK];
+    // Software pipeline: the geometry of the next group (its square root and division) is issued
+    // before the law and the forces of the current one, so the divider keeps working while the
+    // current group's long dependent tail waits. The tails (every side effect) run in the
+    // canonical order.
+    let mut pending: Option<(usize, usize, Geom<L::V>)> = None;
     for blk in first..last {
-        let meta = lay.blocks[blk];
+        let meta = cx.metas[blk];
+        assert!((blk + 1) * CHUNK <= nl && (meta.flags & CONTIGUOUS == 0 || meta.j0 as usize + CHUNK <= n));
         for g in 0..groups {
-            let present_bits = (meta.present as u32 >> (g * w)) & wmask;
-            if present_bits == 0 {
+            let bit0 = g * w;
+            if (meta.present as u32 >> bit0) & wmask == 0 {
                 continue;
             }
-            let lane0 = blk * CHUNK + g * w;
-            let idx = &lay.j[lane0..lane0 + w];
-            let contiguous = meta.flags & CONTIGUOUS != 0;
-            let jb = meta.j0 as usize + g * w;
-            let (xj, yj, vxj, vyj, wj, rj) = if contiguous {
-                (
-                    l.load(&b.x[jb..]),
-                    l.load(&b.y[jb..]),
-                    l.load(&b.vx[jb..]),
-                    l.load(&b.vy[jb..]),
-                    l.load(&b.w[jb..]),
-                    l.load(&b.r[jb..]),
-                )
-            } else {
-                // SAFETY: the layout holds only ids < n (checked when it is built) and every ball
-                // array has length n (checked by the caller).
-                unsafe {
-                    (
-                        l.gather(b.x, idx),
-                        l.gather(b.y, idx),
-                        l.gather(b.vx, idx),
-                        l.gather(b.vy, idx),
-                        l.gather(b.w, idx),
-                        l.gather(b.r, idx),
-                    )
-                }
-            };
-            let (kn, ks, mu, tens, shear) = if meta.flags & UNIFORM != 0 {
-                let q = meta.law as usize;
-                (
-                    l.splat(p.laws.kn[q]),
-                    l.splat(p.laws.ks[q]),
-                    l.splat(p.laws.mu[q]),
-                    l.splat(p.laws.tensile[q]),
-                    l.splat(p.laws.shear[q]),
-                )
-            } else {
-                let q = &lay.law[lane0..lane0 + w];
-                // SAFETY: law indices are < the number of laws (the model's invariant, and pads
-                // hold 0 or the block's law).
-                unsafe {
-                    (
-                        l.gather(&p.laws.kn, q),
-                        l.gather(&p.laws.ks, q),
-                        l.gather(&p.laws.mu, q),
-                        l.gather(&p.laws.tensile, q),
-                        l.gather(&p.laws.shear, q),
-                    )
-                }
-            };
-            // geometry (the normal from i to j, the tangent turned 90° anticlockwise)
-            let dx = l.sub(xj, xi[g]);
-            let dy = l.sub(yj, yi[g]);
-            let d = l.sqrt(l.add(l.mul(dx, dx), l.mul(dy, dy)));
-            let inv = l.div(l.splat(1.0), d);
-            let nx = l.mul(dx, inv);
-            let ny = l.mul(dy, inv);
-            let tx = l.neg(ny);
-            let ty = nx;
-            let gap = l.sub(l.sub(d, ri[g]), rj);
-            // Δδ_s = [(v_j − v_i)·t − (R_i ω_i + R_j ω_j)]·dt
-            let ds = l.mul(
-                l.sub(
-                    l.add(l.mul(l.sub(vxj, vxi[g]), tx), l.mul(l.sub(vyj, vyi[g]), ty)),
-                    l.add(l.mul(ri[g], wi[g]), l.mul(rj, wj)),
-                ),
-                dt,
-            );
-            // the law (update_linear_bond, branch-free): trial forces, then the masks
-            let fs0 = l.load(&lay.fs_n[lane0..]);
-            let fn_t = l.mul(kn, gap);
-            let fs_t = l.add(fs0, l.mul(ks, ds));
-            let present = l.mask(present_bits);
-            let bonded = l.mask((meta.bonded as u32 >> (g * w)) & wmask);
-            let separated = l.andnot(bonded, l.gt(gap, zero));
-            let active = l.andnot(separated, present);
-            let cap = l.mul(mu, l.neg(fn_t));
-            let slip = l.andnot(bonded, l.and(active, l.gt(l.abs(fs_t), cap)));
-            let breaks = l.and(l.and(bonded, present), l.or(l.gt(fn_t, tens), l.gt(l.abs(fs_t), shear)));
-            let bad = l.andnot(l.gt(d, zero), active);
-            let mut f_n = l.select(active, fn_t, zero);
-            let mut f_s = l.select(active, l.select(slip, l.copysign(cap, fs_t), fs_t), zero);
-            let (break_bits, bad_bits) = (l.bits(breaks), l.bits(bad));
-            if break_bits | bad_bits != 0 {
-                let (gap_a, ds_a, fs0_a) = (l.unpack(gap), l.unpack(ds), l.unpack(fs0));
-                let (fnt_a, fst_a) = (l.unpack(fn_t), l.unpack(fs_t));
-                let (mut fn_a, mut fs_a) = (l.unpack(f_n), l.unpack(f_s));
-                for q in 0..w {
-                    let lane = lane0 + q;
-                    let i = (b0 + g * w + q) as u32;
-                    if bad_bits >> q & 1 != 0 && ev.bad.is_none() {
-                        ev.bad = Some((i, lay.j[lane]));
-                    }
-                    if break_bits >> q & 1 == 0 {
-                        continue;
-                    }
-                    let law = &p.full[lay.law[lane] as usize];
-                    let mut st = ContactState { fn_n: 0.0, fs_n: fs0_a[q], bonded: true };
-                    let event = update_linear_bond(law, &mut st, gap_a[q], ds_a[q]);
-                    let mode = match event {
-                        ContactEvent::TensileBreak => {
-                            ev.tensile += 1;
-                            BondCheck::TensileBreak
-                        }
-                        ContactEvent::ShearBreak => {
-                            ev.shear += 1;
-                            BondCheck::ShearBreak
-                        }
-                        // the masks and the law agree (same operations on the same operands)
-                        _ => unreachable!("a lane flagged as breaking did not break"),
-                    };
-                    if TRACK {
-                        ev.break_j += released_j(law, fnt_a[q], fst_a[q], st.fn_n, st.fs_n);
-                    }
-                    (fn_a[q], fs_a[q]) = (st.fn_n, st.fs_n);
-                    lay.blocks[blk].bonded &= !(1u8 << (g * w + q));
-                    ev.breaks.push(RawBreak {
-                        i,
-                        j: lay.j[lane],
-                        origin: lay.origin[lane],
-                        mode,
-                        fn_n: fnt_a[q],
-                        fs_n: fst_a[q],
-                    });
-                }
-                f_n = l.pack(&fn_a);
-                f_s = l.pack(&fs_a);
+            let geo = geometry::<L>(l, &cx, meta, blk, bit0, &me[g]);
+            if let Some((pb, pg, pgeo)) = pending.take() {
+                finish::<L, TRACK>(l, &mut cx, pb, pg, b0, &me[pg], &mut sum[pg], &pgeo);
             }
-            if TRACK {
-                let slip_bits = l.bits(slip);
-                if slip_bits != 0 {
-                    let (fnt_a, fst_a, fs_a) = (l.unpack(fn_t), l.unpack(fs_t), l.unpack(f_s));
-                    for q in 0..w {
-                        if slip_bits >> q & 1 != 0 {
-                            let law = &p.full[lay.law[lane0 + q] as usize];
-                            ev.slip_j += released_j(law, fnt_a[q], fst_a[q], fnt_a[q], fs_a[q]);
-                        }
-                    }
-                }
-            }
-            l.store(&mut lay.fs_n[lane0..], f_s);
-            // force on i: F_n·n + F_s·t; on j the opposite; moments R_i·F_s and R_j·F_s
-            let gx = l.select(active, l.add(l.mul(f_n, nx), l.mul(f_s, tx)), zero);
-            let gy = l.select(active, l.add(l.mul(f_n, ny), l.mul(f_s, ty)), zero);
-            sx[g] = l.add(sx[g], gx);
-            sy[g] = l.add(sy[g], gy);
-            sm[g] = l.add(sm[g], l.mul(ri[g], f_s));
-            let mj = l.mul(rj, f_s);
-            if contiguous {
-                let (ox, oy, om) = (l.load(&b.fx[jb..]), l.load(&b.fy[jb..]), l.load(&b.mz[jb..]));
-                l.store(&mut b.fx[jb..], l.sub(ox, gx));
-                l.store(&mut b.fy[jb..], l.sub(oy, gy));
-                l.store(&mut b.mz[jb..], l.add(om, mj));
-            } else {
-                let distinct = meta.flags & DISTINCT != 0;
-                // SAFETY: as for the gathers above. `a − g` is `a + (−g)` exactly in IEEE.
-                unsafe {
-                    l.scatter_add(b.fx, idx, present_bits, l.neg(gx), distinct);
-                    l.scatter_add(b.fy, idx, present_bits, l.neg(gy), distinct);
-                    l.scatter_add(b.mz, idx, present_bits, mj, distinct);
-                }
-            }
+            pending = Some((blk, g, geo));
         }
     }
-    // the chunk's balls are complete: local damping and the staggered update
+    if let Some((pb, pg, pgeo)) = pending {
+        finish::<L, TRACK>(l, &mut cx, pb, pg, b0, &me[pg], &mut sum[pg], &pgeo);
+    }
+    let mut own = Own::<L> { x: l.rows(zero), y: l.rows(zero), m: l.rows(zero) };
+    for (g, s) in sum.iter().enumerate().take(groups) {
+        (own.x[g], own.y[g], own.m[g]) = (s.x, s.y, s.m);
+    }
+    own
+}
+
+/// A group whose lanes had an event, again lane by lane on the scalar path (the same operations
+/// on the same operands, so the same bits as a lane of `L` would give), events included.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn redo<L: Lanes, const TRACK: bool>(
+    l: L,
+    cx: &mut Cx,
+    meta: Block,
+    blk: usize,
+    bit0: usize,
+    i0: usize,
+    me: &Me<L::V>,
+    sum: &mut Sum<L::V>,
+) {
+    let u = |v: L::V| l.unpack(v);
+    let lanes = [u(me.x), u(me.y), u(me.vx), u(me.vy), u(me.w), u(me.r)];
+    let mut sums = [u(sum.x), u(sum.y), u(sum.m)];
+    redo_lanes::<TRACK>(cx, meta, blk, bit0, i0, L::W, &lanes, &mut sums);
+    *sum = Sum { x: l.pack(&sums[0]), y: l.pack(&sums[1]), m: l.pack(&sums[2]) };
+}
+
+#[cold]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn redo_lanes<const TRACK: bool>(
+    cx: &mut Cx,
+    meta: Block,
+    blk: usize,
+    bit0: usize,
+    i0: usize,
+    w: usize,
+    me: &[[f64; CHUNK]; 6],
+    sums: &mut [[f64; CHUNK]; 3],
+) {
+    for q in 0..w {
+        let m = Me { x: me[0][q], y: me[1][q], vx: me[2][q], vy: me[3][q], w: me[4][q], r: me[5][q] };
+        let mut s = Sum { x: sums[0][q], y: sums[1][q], m: sums[2][q] };
+        let geo = geometry::<Scalar>(Scalar, cx, meta, blk, bit0 + q, &m);
+        let done = tail::<Scalar, TRACK>(Scalar, cx, meta, blk, bit0 + q, i0 + q, &m, &mut s, &geo);
+        debug_assert!(done);
+        (sums[0][q], sums[1][q], sums[2][q]) = (s.x, s.y, s.m);
+    }
+}
+
+/// The geometry of a group's contacts at `x_n`: centre distance, unit normal (from `i` to `j`),
+/// gap, shear increment `Δδ_s = [(v_j − v_i)·t − (R_i ω_i + R_j ω_j)]·dt`, and `R_j`.
+#[derive(Clone, Copy)]
+struct Geom<V> {
+    d: V,
+    nx: V,
+    ny: V,
+    gap: V,
+    ds: V,
+    rj: V,
+}
+
+/// Finish group `g` of block `blk` from its geometry; a group with an event is redone lane by
+/// lane ([`redo`]).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn finish<L: Lanes, const TRACK: bool>(
+    l: L,
+    cx: &mut Cx,
+    blk: usize,
+    g: usize,
+    b0: usize,
+    me: &Me<L::V>,
+    sum: &mut Sum<L::V>,
+    geo: &Geom<L::V>,
+) {
+    let meta = cx.metas[blk];
+    let bit0 = g * L::W;
+    if !tail::<L, TRACK>(l, cx, meta, blk, bit0, b0 + bit0, me, sum, geo) {
+        redo::<L, TRACK>(l, cx, meta, blk, bit0, b0 + bit0, me, sum);
+    }
+}
+
+/// The geometry of the `L::W` lanes from bit `bit0` of block `blk` (no side effects).
+#[inline(always)]
+fn geometry<L: Lanes>(l: L, cx: &Cx, meta: Block, blk: usize, bit0: usize, me: &Me<L::V>) -> Geom<L::V> {
+    let w = L::W;
+    let lane0 = blk * CHUNK + bit0;
+    let idx = &cx.j[lane0..lane0 + w];
+    let jb = meta.j0 as usize + bit0;
+    let (xj, yj, vxj, vyj, wj, rj) = if meta.flags & CONTIGUOUS != 0 {
+        (
+            l.load(&cx.x[jb..]),
+            l.load(&cx.y[jb..]),
+            l.load(&cx.vx[jb..]),
+            l.load(&cx.vy[jb..]),
+            l.load(&cx.w[jb..]),
+            l.load(&cx.r[jb..]),
+        )
+    } else {
+        // SAFETY: the layout holds only ids < n (checked when it is built) and every ball array
+        // has length n (`Cx` is built so).
+        unsafe {
+            (
+                l.gather(cx.x, idx),
+                l.gather(cx.y, idx),
+                l.gather(cx.vx, idx),
+                l.gather(cx.vy, idx),
+                l.gather(cx.w, idx),
+                l.gather(cx.r, idx),
+            )
+        }
+    };
+    // the normal from i to j, the tangent turned 90° anticlockwise
+    let dx = l.sub(xj, me.x);
+    let dy = l.sub(yj, me.y);
+    let d = l.sqrt(l.add(l.mul(dx, dx), l.mul(dy, dy)));
+    let inv = l.div(l.splat(1.0), d);
+    let nx = l.mul(dx, inv);
+    let ny = l.mul(dy, inv);
+    let (tx, ty) = (l.neg(ny), nx);
+    let gap = l.sub(l.sub(d, me.r), rj);
+    let ds = l.mul(
+        l.sub(
+            l.add(l.mul(l.sub(vxj, me.vx), tx), l.mul(l.sub(vyj, me.vy), ty)),
+            l.add(l.mul(me.r, me.w), l.mul(rj, wj)),
+        ),
+        l.splat(cx.dt),
+    );
+    Geom { d, nx, ny, gap, ds, rj }
+}
+
+/// The contacts of one group of lanes (`L::W` lanes from bit `bit0` of block `blk`; their `i`
+/// are balls `i0..i0 + L::W`), from their geometry. Returns false, having changed nothing, when
+/// a lane of a vector path has an event (a bond breaks, or coincident centres): the caller then
+/// runs the group lane by lane ([`redo`]), where the scalar path handles the event.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn tail<L: Lanes, const TRACK: bool>(
+    l: L,
+    cx: &mut Cx,
+    meta: Block,
+    blk: usize,
+    bit0: usize,
+    i0: usize,
+    me: &Me<L::V>,
+    sum: &mut Sum<L::V>,
+    geo: &Geom<L::V>,
+) -> bool {
+    let w = L::W;
+    let wmask = (1u32 << w) - 1;
+    let zero = l.splat(0.0);
+    let present_bits = (meta.present as u32 >> bit0) & wmask;
+    let lane0 = blk * CHUNK + bit0;
+    let idx = &cx.j[lane0..lane0 + w];
+    let contiguous = meta.flags & CONTIGUOUS != 0;
+    let jb = meta.j0 as usize + bit0;
+    let Geom { d, nx, ny, gap, ds, rj } = *geo;
+    let (tx, ty) = (l.neg(ny), nx);
+    let (kn, ks, mu, tens, shear) = if meta.flags & UNIFORM != 0 {
+        let q = meta.law as usize;
+        let t = cx.laws;
+        (l.splat(t.kn[q]), l.splat(t.ks[q]), l.splat(t.mu[q]), l.splat(t.tensile[q]), l.splat(t.shear[q]))
+    } else {
+        let q = &cx.law[lane0..lane0 + w];
+        let t = cx.laws;
+        // SAFETY: law indices are < the number of laws (the model's invariant; pads hold 0 or
+        // the block's law).
+        unsafe {
+            (l.gather(&t.kn, q), l.gather(&t.ks, q), l.gather(&t.mu, q), l.gather(&t.tensile, q), l.gather(&t.shear, q))
+        }
+    };
+    // the law (update_linear_bond, branch-free): trial forces, then the masks
+    let fs0 = l.load(&cx.fs_n[lane0..]);
+    let fn_t = l.mul(kn, gap);
+    let fs_t = l.add(fs0, l.mul(ks, ds));
+    let present = l.mask(present_bits);
+    let bonded = l.mask((meta.bonded as u32 >> bit0) & wmask);
+    let separated = l.andnot(bonded, l.gt(gap, zero));
+    let active = l.andnot(separated, present);
+    let cap = l.mul(mu, l.neg(fn_t));
+    let slip = l.andnot(bonded, l.and(active, l.gt(l.abs(fs_t), cap)));
+    let breaks = l.and(l.and(bonded, present), l.or(l.gt(fn_t, tens), l.gt(l.abs(fs_t), shear)));
+    let bad = l.andnot(l.gt(d, zero), active);
+    let mut f_n = l.select(active, fn_t, zero);
+    let mut f_s = l.select(active, l.select(slip, l.copysign(cap, fs_t), fs_t), zero);
+    let (break_bits, bad_bits) = (l.bits(breaks), l.bits(bad));
+    if break_bits | bad_bits != 0 {
+        if w > 1 {
+            return false;
+        }
+        // one lane: the event itself (update_linear_bond, the break record)
+        let (mut fn_n, mut fs_n) = (l.unpack(f_n)[0], l.unpack(f_s)[0]);
+        let trial = [l.unpack(gap)[0], l.unpack(ds)[0], l.unpack(fs0)[0], l.unpack(fn_t)[0], l.unpack(fs_t)[0]];
+        event::<TRACK>(cx, blk, bit0, lane0, i0, break_bits != 0, bad_bits != 0, trial, &mut fn_n, &mut fs_n);
+        let (mut a, mut b) = ([0.0; CHUNK], [0.0; CHUNK]);
+        (a[0], b[0]) = (fn_n, fs_n);
+        f_n = l.pack(&a);
+        f_s = l.pack(&b);
+    }
+    if TRACK {
+        let slip_bits = l.bits(slip);
+        if slip_bits != 0 {
+            let (fnt_a, fst_a, fs_a) = (l.unpack(fn_t), l.unpack(fs_t), l.unpack(f_s));
+            slip_work(&fnt_a, &fst_a, &fs_a, slip_bits, &cx.law[lane0..lane0 + w], cx.full, cx.ev);
+        }
+    }
+    l.store(&mut cx.fs_n[lane0..], f_s);
+    // force on i: F_n·n + F_s·t; on j the opposite; moments R_i·F_s and R_j·F_s
+    let gx = l.select(active, l.add(l.mul(f_n, nx), l.mul(f_s, tx)), zero);
+    let gy = l.select(active, l.add(l.mul(f_n, ny), l.mul(f_s, ty)), zero);
+    sum.x = l.add(sum.x, gx);
+    sum.y = l.add(sum.y, gy);
+    sum.m = l.add(sum.m, l.mul(me.r, f_s));
+    let mj = l.mul(rj, f_s);
+    if contiguous {
+        let (ox, oy, om) = (l.load(&cx.fx[jb..]), l.load(&cx.fy[jb..]), l.load(&cx.mz[jb..]));
+        l.store(&mut cx.fx[jb..], l.sub(ox, gx));
+        l.store(&mut cx.fy[jb..], l.sub(oy, gy));
+        l.store(&mut cx.mz[jb..], l.add(om, mj));
+    } else {
+        let distinct = meta.flags & DISTINCT != 0;
+        // SAFETY: as for the gathers above. `a − g` is `a + (−g)` exactly in IEEE.
+        unsafe {
+            l.scatter_add(cx.fx, idx, present_bits, l.neg(gx), distinct);
+            l.scatter_add(cx.fy, idx, present_bits, l.neg(gy), distinct);
+            l.scatter_add(cx.mz, idx, present_bits, mj, distinct);
+        }
+    }
+    true
+}
+
+/// The event of one lane (at `lane`, ball `i`): a bond that breaks, through
+/// [`update_linear_bond`] itself from the trial `[gap, Δδ_s, F_s(old), F_n(trial), F_s(trial)]`,
+/// its record and energy; or coincident centres, recorded for the error after the sweep.
+#[cold]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn event<const TRACK: bool>(
+    cx: &mut Cx,
+    blk: usize,
+    bit: usize,
+    lane: usize,
+    i: usize,
+    breaks: bool,
+    bad: bool,
+    trial: [f64; 5],
+    fn_n: &mut f64,
+    fs_n: &mut f64,
+) {
+    let [gap, ds, fs0, fn_t, fs_t] = trial;
+    if bad && cx.ev.bad.is_none() {
+        cx.ev.bad = Some((i as u32, cx.j[lane]));
+    }
+    if !breaks {
+        return;
+    }
+    let law = &cx.full[cx.law[lane] as usize];
+    let mut st = ContactState { fn_n: 0.0, fs_n: fs0, bonded: true };
+    let mode = match update_linear_bond(law, &mut st, gap, ds) {
+        ContactEvent::TensileBreak => {
+            cx.ev.tensile += 1;
+            BondCheck::TensileBreak
+        }
+        ContactEvent::ShearBreak => {
+            cx.ev.shear += 1;
+            BondCheck::ShearBreak
+        }
+        // the masks and the law agree (the same operations on the same operands)
+        _ => unreachable!("a lane flagged as breaking did not break"),
+    };
+    if TRACK {
+        cx.ev.break_j += released_j(law, fn_t, fs_t, st.fn_n, st.fs_n);
+    }
+    (*fn_n, *fs_n) = (st.fn_n, st.fs_n);
+    cx.metas[blk].bonded &= !(1u8 << bit);
+    cx.ev.breaks.push(RawBreak { i: i as u32, j: cx.j[lane], origin: cx.origin[lane], mode, fn_n: fn_t, fs_n: fs_t });
+}
+
+/// The balls of chunk `c`, complete: local damping and the staggered update.
+#[inline(always)]
+fn integrate<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, c: usize, live: usize, own: &Own<L>) {
+    let Pass { b, p, sums, .. } = pass;
+    let w = L::W;
+    let groups = if w == 1 { live } else { CHUNK / w };
+    let b0 = c * CHUNK;
+    let zero = l.splat(0.0);
+    let dt = l.splat(p.dt);
+    let (sx, sy, sm) = (&own.x, &own.y, &own.m);
     let (one, half) = (l.splat(1.0), l.splat(0.5));
     let alpha = l.splat(p.alpha);
     let half_dt = l.splat(0.5 * p.dt);
@@ -363,7 +601,7 @@ pub(crate) fn chunk<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, c: usize
         l.store(&mut b.fx[k..], zero);
         l.store(&mut b.fy[k..], zero);
         l.store(&mut b.mz[k..], zero);
-        let (v_x, v_y, v_w) = (vxi[g], vyi[g], wi[g]);
+        let (v_x, v_y, v_w) = (l.load(&b.vx[k..]), l.load(&b.vy[k..]), l.load(&b.w[k..]));
         let (i_m, i_i) = (l.load(&b.im[k..]), l.load(&b.ii[k..]));
         let (gx, gy, gm) = (damped(l, f_x, v_x, alpha), damped(l, f_y, v_y, alpha), damped(l, f_m, v_w, alpha));
         let ux = l.add(v_x, l.mul(l.mul(gx, i_m), dt));
@@ -388,8 +626,8 @@ pub(crate) fn chunk<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, c: usize
         l.store(&mut b.vx[k..], ux);
         l.store(&mut b.vy[k..], uy);
         l.store(&mut b.w[k..], uw);
-        l.store(&mut b.x_new[k..], l.add(xi[g], l.mul(ux, dt)));
-        l.store(&mut b.y_new[k..], l.add(yi[g], l.mul(uy, dt)));
+        l.store(&mut b.x_new[k..], l.add(l.load(&b.x[k..]), l.mul(ux, dt)));
+        l.store(&mut b.y_new[k..], l.add(l.load(&b.y[k..]), l.mul(uy, dt)));
         let old = l.load(&b.th[k..]);
         l.store(&mut b.th[k..], l.add(old, l.mul(uw, dt)));
         let v2 = l.add(l.mul(ux, ux), l.mul(uy, uy));
