@@ -167,7 +167,7 @@ impl Kernel {
         let full_chunks = n / CHUNK;
         dispatch::<TRACK>(self.path, &mut pass, full_chunks);
         if !n.is_multiple_of(CHUNK) {
-            sweep::chunk::<Scalar, TRACK>(Scalar, &mut pass, full_chunks, n % CHUNK);
+            sweep::run::<Scalar, TRACK>(Scalar, &mut pass, full_chunks, full_chunks + 1, n % CHUNK);
         }
         let Pass { ev, sums, .. } = pass;
         std::mem::swap(&mut s.x_m, &mut self.x_prev);
@@ -227,7 +227,7 @@ fn dispatch<const TRACK: bool>(path: SimdPath, pass: &mut Pass, full_chunks: usi
 
 #[inline(never)]
 fn scalar<const TRACK: bool>(pass: &mut Pass, full_chunks: usize) {
-    sweep::run::<Scalar, TRACK>(Scalar, pass, 0, full_chunks);
+    sweep::run::<Scalar, TRACK>(Scalar, pass, 0, full_chunks, CHUNK);
 }
 
 /// A sweep of the full chunks as a `pulp` job: `call` is inlined into `pulp`'s
@@ -245,7 +245,7 @@ impl<L: Lanes, const TRACK: bool> pulp::NullaryFnOnce for Job<'_, '_, L, TRACK> 
     type Output = ();
     #[inline(always)]
     fn call(self) {
-        sweep::run::<L, TRACK>(self.lanes, self.pass, 0, self.full_chunks);
+        sweep::run::<L, TRACK>(self.lanes, self.pass, 0, self.full_chunks, CHUNK);
     }
 }
 

@@ -34,6 +34,26 @@ pub(crate) trait Lanes: Copy {
     fn load(self, s: &[f64]) -> Self::V;
     /// `s[0..W] = v`.
     fn store(self, s: &mut [f64], v: Self::V);
+    /// `s[at..at + W]`, unchecked.
+    ///
+    /// # Safety
+    /// `at + W ≤ s.len()`.
+    #[inline(always)]
+    unsafe fn load_at(self, s: &[f64], at: usize) -> Self::V {
+        debug_assert!(at + Self::W <= s.len());
+        // SAFETY: the caller guarantees the range is in bounds.
+        self.load(unsafe { s.get_unchecked(at..at + Self::W) })
+    }
+    /// `s[at..at + W] = v`, unchecked.
+    ///
+    /// # Safety
+    /// `at + W ≤ s.len()`.
+    #[inline(always)]
+    unsafe fn store_at(self, s: &mut [f64], at: usize, v: Self::V) {
+        debug_assert!(at + Self::W <= s.len());
+        // SAFETY: the caller guarantees the range is in bounds.
+        self.store(unsafe { s.get_unchecked_mut(at..at + Self::W) }, v)
+    }
     /// Lane `l` = `s[idx[l]]`.
     ///
     /// # Safety

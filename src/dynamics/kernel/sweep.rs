@@ -141,13 +141,13 @@ fn slip_work(
     }
 }
 
-/// Cundall local damping: `F·(1 − α·sign(F·v))`.
+/// Cundall local damping `F·(1 − α·sign(F·v))`, with the three factors `1 − α·s` for
+/// `s = 1, −1, 0` computed once (`1 − α·1`, `1 − α·(−1)` and `1 − α·0` are exactly `1 − α`,
+/// `1 + α` and 1).
 #[inline(always)]
-fn damped<L: Lanes>(l: L, f: L::V, v: L::V, alpha: L::V) -> L::V {
-    let (zero, one) = (l.splat(0.0), l.splat(1.0));
+fn damped<L: Lanes>(l: L, f: L::V, v: L::V, k: &Consts<L::V>) -> L::V {
     let pw = l.mul(f, v);
-    let sign = l.select(l.gt(pw, zero), one, l.select(l.lt(pw, zero), l.splat(-1.0), zero));
-    l.mul(f, l.sub(one, l.mul(alpha, sign)))
+    l.mul(f, l.select(l.gt(pw, k.zero), k.damp_pos, l.select(l.lt(pw, k.zero), k.damp_neg, k.one)))
 }
 
 /// Everything one sweep reads and writes.
@@ -159,45 +159,36 @@ pub(crate) struct Pass<'a> {
     pub sums: Partials,
 }
 
-/// The forces on a chunk's balls from its own contacts (the running sums, one value per ball).
+/// Constants of a sweep, splatted once.
 #[derive(Clone, Copy)]
-pub(crate) struct Own<L: Lanes> {
-    x: L::Rows,
-    y: L::Rows,
-    m: L::Rows,
+struct Consts<V> {
+    zero: V,
+    one: V,
+    half: V,
+    dt: V,
+    half_dt: V,
+    damp_pos: V,
+    damp_neg: V,
 }
 
-/// Sweep chunks `first..last`, all full (8 balls). The integration of a chunk runs after the
-/// blocks of the next one: its balls are complete once its own blocks are done (no later block
-/// touches them), and the lag lets the stores of the blocks that added to its accumulators retire
-/// before they are read back (a vector load that partly overlaps a store still in flight cannot
-/// be forwarded and waits for it). The order of every addition is unchanged.
-#[inline(always)]
-pub(crate) fn run<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, first: usize, last: usize) {
-    for c in first..last {
-        chunk::<L, TRACK>(l, pass, c, CHUNK);
-    }
-}
-
-/// One chunk, blocks then balls (for the last, partial chunk: `live` < 8 with `L::W == 1`).
-#[inline(always)]
-pub(crate) fn chunk<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, c: usize, live: usize) {
-    let own = blocks::<L, TRACK>(l, pass, c, live);
-    integrate::<L, TRACK>(l, pass, c, live, &own);
-}
-
-/// The arrays the contact law reads and writes, as local slices of known lengths (one bounds
-/// check per block, and no reloads of slice pointers after each store).
+/// The arrays of one sweep as local slices of known lengths (one bounds check per block, and no
+/// reloads of slice pointers after each store).
 struct Cx<'a> {
     x: &'a [f64],
     y: &'a [f64],
-    r: &'a [f64],
-    vx: &'a [f64],
-    vy: &'a [f64],
-    w: &'a [f64],
+    x_new: &'a mut [f64],
+    y_new: &'a mut [f64],
+    vx: &'a mut [f64],
+    vy: &'a mut [f64],
+    w: &'a mut [f64],
+    th: &'a mut [f64],
     fx: &'a mut [f64],
     fy: &'a mut [f64],
     mz: &'a mut [f64],
+    r: &'a [f64],
+    im: &'a [f64],
+    ii: &'a [f64],
+    chunk_blocks: &'a [u32],
     j: &'a [u32],
     law: &'a [u32],
     origin: &'a [u32],
@@ -207,9 +198,45 @@ struct Cx<'a> {
     full: &'a [ContactLaw],
     dt: f64,
     ev: &'a mut Events,
+    sums: &'a mut Partials,
 }
 
-/// A group's own balls (the `i` side): centre, velocity, spin, radius.
+impl<'a> Cx<'a> {
+    fn new(pass: &'a mut Pass) -> Self {
+        let Pass { b, lay, p, ev, sums } = pass;
+        let n = b.x.len();
+        let nl = lay.j.len();
+        Cx {
+            x: &b.x[..n],
+            y: &b.y[..n],
+            x_new: &mut b.x_new[..n],
+            y_new: &mut b.y_new[..n],
+            vx: &mut b.vx[..n],
+            vy: &mut b.vy[..n],
+            w: &mut b.w[..n],
+            th: &mut b.th[..n],
+            fx: &mut b.fx[..n],
+            fy: &mut b.fy[..n],
+            mz: &mut b.mz[..n],
+            r: &b.r[..n],
+            im: &b.im[..n],
+            ii: &b.ii[..n],
+            chunk_blocks: &lay.chunk_blocks,
+            j: &lay.j[..nl],
+            law: &lay.law[..nl],
+            origin: &lay.origin[..nl],
+            fs_n: &mut lay.fs_n[..nl],
+            metas: &mut lay.blocks[..],
+            laws: p.laws,
+            full: p.full,
+            dt: p.dt,
+            ev,
+            sums,
+        }
+    }
+}
+
+/// One group's own balls (the `i` side): centre, velocity, spin, radius, and `R·ω`.
 #[derive(Clone, Copy)]
 struct Me<V> {
     x: V,
@@ -218,137 +245,54 @@ struct Me<V> {
     vy: V,
     w: V,
     r: V,
+    rw: V,
 }
 
-/// The running sums of the forces on a group's own balls.
+/// A chunk's own balls, one `Me` per group of lanes.
 #[derive(Clone, Copy)]
-struct Sum<V> {
-    x: V,
-    y: V,
-    m: V,
+struct Mine<L: Lanes> {
+    x: L::Rows,
+    y: L::Rows,
+    vx: L::Rows,
+    vy: L::Rows,
+    w: L::Rows,
+    r: L::Rows,
+    rw: L::Rows,
 }
 
-/// The blocks of chunk `c`: every contact `(i, j)` with `i` in the chunk.
-#[inline(always)]
-fn blocks<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, c: usize, live: usize) -> Own<L> {
-    let Pass { b, lay, p, ev, .. } = pass;
-    let w = L::W;
-    debug_assert!(live == CHUNK || w == 1);
-    let groups = if w == 1 { live } else { CHUNK / w };
-    let wmask = (1u32 << w) - 1;
-    let b0 = c * CHUNK;
-    let n = b.x.len();
-    let nl = lay.j.len();
-    let (first, last) = (lay.chunk_blocks[c] as usize, lay.chunk_blocks[c + 1] as usize);
-    let mut cx = Cx {
-        x: &b.x[..n],
-        y: &b.y[..n],
-        r: &b.r[..n],
-        vx: &b.vx[..n],
-        vy: &b.vy[..n],
-        w: &b.w[..n],
-        fx: &mut b.fx[..n],
-        fy: &mut b.fy[..n],
-        mz: &mut b.mz[..n],
-        j: &lay.j[..nl],
-        law: &lay.law[..nl],
-        origin: &lay.origin[..nl],
-        fs_n: &mut lay.fs_n[..nl],
-        metas: &mut lay.blocks[..],
-        laws: p.laws,
-        full: p.full,
-        dt: p.dt,
-        ev,
-    };
-    assert!(b0 + groups * w <= n);
-    let zero = l.splat(0.0);
-    // the chunk's own kinematics, loaded once
-    let mut me = [Me { x: zero, y: zero, vx: zero, vy: zero, w: zero, r: zero }; CHUNK];
-    for (g, m) in me.iter_mut().enumerate().take(groups) {
-        let k = b0 + g * w;
-        *m = Me {
-            x: l.load(&cx.x[k..]),
-            y: l.load(&cx.y[k..]),
-            vx: l.load(&cx.vx[k..]),
-            vy: l.load(&cx.vy[k..]),
-            w: l.load(&cx.w[k..]),
-            r: l.load(&cx.r[k..]),
-        };
-    }
-    // running sums of the forces on the chunk's balls as `i`
-    let mut sum = [Sum { x: zero, y: zero, m: zero }; CHUNK];
-    // Software pipeline: the geometry of the next group (its square root and division) is issued
-    // before the law and the forces of the current one, so the divider keeps working while the
-    // current group's long dependent tail waits. The tails (every side effect) run in the
-    // canonical order.
-    let mut pending: Option<(usize, usize, Geom<L::V>)> = None;
-    for blk in first..last {
-        let meta = cx.metas[blk];
-        assert!((blk + 1) * CHUNK <= nl && (meta.flags & CONTIGUOUS == 0 || meta.j0 as usize + CHUNK <= n));
+impl<L: Lanes> Mine<L> {
+    #[inline(always)]
+    fn load(l: L, cx: &Cx, b0: usize, groups: usize) -> Self {
+        let z = l.rows(l.splat(0.0));
+        let mut m = Mine::<L> { x: z, y: z, vx: z, vy: z, w: z, r: z, rw: z };
+        assert!(b0 + groups * L::W <= cx.x.len());
         for g in 0..groups {
-            let bit0 = g * w;
-            if (meta.present as u32 >> bit0) & wmask == 0 {
-                continue;
+            let k = b0 + g * L::W;
+            // SAFETY: `k + W ≤ b0 + groups·W ≤ n`, asserted above; every ball array has length n.
+            unsafe {
+                m.x[g] = l.load_at(cx.x, k);
+                m.y[g] = l.load_at(cx.y, k);
+                m.vx[g] = l.load_at(cx.vx, k);
+                m.vy[g] = l.load_at(cx.vy, k);
+                m.w[g] = l.load_at(cx.w, k);
+                m.r[g] = l.load_at(cx.r, k);
             }
-            let geo = geometry::<L>(l, &cx, meta, blk, bit0, &me[g]);
-            if let Some((pb, pg, pgeo)) = pending.take() {
-                finish::<L, TRACK>(l, &mut cx, pb, pg, b0, &me[pg], &mut sum[pg], &pgeo);
-            }
-            pending = Some((blk, g, geo));
+            m.rw[g] = l.mul(m.r[g], m.w[g]);
         }
+        m
     }
-    if let Some((pb, pg, pgeo)) = pending {
-        finish::<L, TRACK>(l, &mut cx, pb, pg, b0, &me[pg], &mut sum[pg], &pgeo);
+    #[inline(always)]
+    fn at(&self, g: usize) -> Me<L::V> {
+        Me { x: self.x[g], y: self.y[g], vx: self.vx[g], vy: self.vy[g], w: self.w[g], r: self.r[g], rw: self.rw[g] }
     }
-    let mut own = Own::<L> { x: l.rows(zero), y: l.rows(zero), m: l.rows(zero) };
-    for (g, s) in sum.iter().enumerate().take(groups) {
-        (own.x[g], own.y[g], own.m[g]) = (s.x, s.y, s.m);
-    }
-    own
 }
 
-/// A group whose lanes had an event, again lane by lane on the scalar path (the same operations
-/// on the same operands, so the same bits as a lane of `L` would give), events included.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn redo<L: Lanes, const TRACK: bool>(
-    l: L,
-    cx: &mut Cx,
-    meta: Block,
-    blk: usize,
-    bit0: usize,
-    i0: usize,
-    me: &Me<L::V>,
-    sum: &mut Sum<L::V>,
-) {
-    let u = |v: L::V| l.unpack(v);
-    let lanes = [u(me.x), u(me.y), u(me.vx), u(me.vy), u(me.w), u(me.r)];
-    let mut sums = [u(sum.x), u(sum.y), u(sum.m)];
-    redo_lanes::<TRACK>(cx, meta, blk, bit0, i0, L::W, &lanes, &mut sums);
-    *sum = Sum { x: l.pack(&sums[0]), y: l.pack(&sums[1]), m: l.pack(&sums[2]) };
-}
-
-#[cold]
-#[inline(never)]
-#[allow(clippy::too_many_arguments)]
-fn redo_lanes<const TRACK: bool>(
-    cx: &mut Cx,
-    meta: Block,
-    blk: usize,
-    bit0: usize,
-    i0: usize,
-    w: usize,
-    me: &[[f64; CHUNK]; 6],
-    sums: &mut [[f64; CHUNK]; 3],
-) {
-    for q in 0..w {
-        let m = Me { x: me[0][q], y: me[1][q], vx: me[2][q], vy: me[3][q], w: me[4][q], r: me[5][q] };
-        let mut s = Sum { x: sums[0][q], y: sums[1][q], m: sums[2][q] };
-        let geo = geometry::<Scalar>(Scalar, cx, meta, blk, bit0 + q, &m);
-        let done = tail::<Scalar, TRACK>(Scalar, cx, meta, blk, bit0 + q, i0 + q, &m, &mut s, &geo);
-        debug_assert!(done);
-        (sums[0][q], sums[1][q], sums[2][q]) = (s.x, s.y, s.m);
-    }
+/// The running sums of the forces on a chunk's balls as `i`, one value per ball.
+#[derive(Clone, Copy)]
+struct Sums<L: Lanes> {
+    x: L::Rows,
+    y: L::Rows,
+    m: L::Rows,
 }
 
 /// The geometry of a group's contacts at `x_n`: centre distance, unit normal (from `i` to `j`),
@@ -363,46 +307,191 @@ struct Geom<V> {
     rj: V,
 }
 
-/// Finish group `g` of block `blk` from its geometry; a group with an event is redone lane by
-/// lane ([`redo`]).
+/// A group whose geometry is computed and whose law and forces are still to come.
+#[derive(Clone, Copy)]
+struct Pending<V> {
+    c: usize,
+    blk: usize,
+    g: usize,
+    geo: Geom<V>,
+}
+
+/// Sweep chunks `first..last`; the last one has `live_last` balls (8 unless `L::W == 1`).
+///
+/// Software pipeline: the geometry of the next group of lanes — its square root and division —
+/// is issued before the law and the forces of the current one (across chunk boundaries too), so
+/// the divider keeps working while the current group's long dependent tail waits. A chunk is
+/// integrated as soon as its last group is finished: its balls are then complete (a contact
+/// `(i', k)` has `i' ≤ k`, so it sits in this chunk or an earlier one). Every side effect runs in
+/// the canonical order, so the pipeline changes no bit.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
+pub(crate) fn run<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, first: usize, last: usize, live_last: usize) {
+    debug_assert!(live_last == CHUNK || L::W == 1);
+    let alpha = pass.p.alpha;
+    let mut cx = Cx::new(pass);
+    let k = Consts {
+        zero: l.splat(0.0),
+        one: l.splat(1.0),
+        half: l.splat(0.5),
+        dt: l.splat(cx.dt),
+        half_dt: l.splat(0.5 * cx.dt),
+        damp_pos: l.splat(1.0 - alpha * 1.0),
+        damp_neg: l.splat(1.0 - alpha * -1.0),
+    };
+    let wmask = (1u32 << L::W) - 1;
+    let nl = cx.j.len();
+    let n = cx.x.len();
+    let zeros = l.rows(k.zero);
+    let mut pend: Option<Pending<L::V>> = None;
+    let mut prev: Option<(usize, usize, Mine<L>, Sums<L>)> = None;
+    for c in first..last {
+        let live = if c + 1 == last { live_last } else { CHUNK };
+        let groups = live.div_ceil(L::W);
+        let mine = Mine::<L>::load(l, &cx, c * CHUNK, groups);
+        let mut sums = Sums::<L> { x: zeros, y: zeros, m: zeros };
+        let (fb, lb) = (cx.chunk_blocks[c] as usize, cx.chunk_blocks[c + 1] as usize);
+        for blk in fb..lb {
+            let meta = cx.metas[blk];
+            assert!((blk + 1) * CHUNK <= nl && (meta.flags & CONTIGUOUS == 0 || meta.j0 as usize + CHUNK <= n));
+            for g in 0..groups {
+                if (meta.present as u32 >> (g * L::W)) & wmask == 0 {
+                    continue;
+                }
+                let geo = geometry::<L>(l, &cx, meta, blk, g * L::W, &mine.at(g), &k);
+                if let Some(u) = pend.take() {
+                    if u.c == c {
+                        finish::<L, TRACK>(l, &mut cx, &u, &mine, &mut sums, &k);
+                    } else if let Some((pc, plive, pmine, mut psums)) = prev.take() {
+                        finish::<L, TRACK>(l, &mut cx, &u, &pmine, &mut psums, &k);
+                        integrate::<L, TRACK>(l, &mut cx, pc, plive, &psums, &k);
+                    }
+                }
+                pend = Some(Pending { c, blk, g, geo });
+            }
+        }
+        // the previous chunk, if its last group was finished above or it had none
+        if let Some((pc, plive, pmine, mut psums)) = prev.take() {
+            if let Some(u) = pend.take_if(|u| u.c == pc) {
+                finish::<L, TRACK>(l, &mut cx, &u, &pmine, &mut psums, &k);
+            }
+            integrate::<L, TRACK>(l, &mut cx, pc, plive, &psums, &k);
+        }
+        prev = Some((c, live, mine, sums));
+    }
+    if let Some((pc, plive, pmine, mut psums)) = prev.take() {
+        if let Some(u) = pend.take() {
+            finish::<L, TRACK>(l, &mut cx, &u, &pmine, &mut psums, &k);
+        }
+        integrate::<L, TRACK>(l, &mut cx, pc, plive, &psums, &k);
+    }
+}
+
+/// Finish a pending group from its geometry; a group with an event is redone lane by lane
+/// ([`redo`]).
+#[inline(always)]
 fn finish<L: Lanes, const TRACK: bool>(
     l: L,
     cx: &mut Cx,
-    blk: usize,
-    g: usize,
-    b0: usize,
-    me: &Me<L::V>,
-    sum: &mut Sum<L::V>,
-    geo: &Geom<L::V>,
+    u: &Pending<L::V>,
+    mine: &Mine<L>,
+    sums: &mut Sums<L>,
+    k: &Consts<L::V>,
 ) {
-    let meta = cx.metas[blk];
-    let bit0 = g * L::W;
-    if !tail::<L, TRACK>(l, cx, meta, blk, bit0, b0 + bit0, me, sum, geo) {
-        redo::<L, TRACK>(l, cx, meta, blk, bit0, b0 + bit0, me, sum);
+    let meta = cx.metas[u.blk];
+    let bit0 = u.g * L::W;
+    let i0 = u.c * CHUNK + bit0;
+    let me = mine.at(u.g);
+    let mut s = (sums.x[u.g], sums.y[u.g], sums.m[u.g]);
+    if !tail::<L, TRACK>(l, cx, meta, u.blk, bit0, i0, &me, &mut s, &u.geo, k) {
+        redo::<L, TRACK>(l, cx, meta, u.blk, bit0, i0, &me, &mut s);
+    }
+    (sums.x[u.g], sums.y[u.g], sums.m[u.g]) = s;
+}
+
+/// A group whose lanes had an event, again lane by lane on the scalar path (the same operations
+/// on the same operands, so the same bits as a lane of `L` would give), events included.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn redo<L: Lanes, const TRACK: bool>(
+    l: L,
+    cx: &mut Cx,
+    meta: Block,
+    blk: usize,
+    bit0: usize,
+    i0: usize,
+    me: &Me<L::V>,
+    s: &mut (L::V, L::V, L::V),
+) {
+    let u = |v: L::V| l.unpack(v);
+    let lanes = [u(me.x), u(me.y), u(me.vx), u(me.vy), u(me.w), u(me.r), u(me.rw)];
+    let mut sums = [u(s.0), u(s.1), u(s.2)];
+    redo_lanes::<TRACK>(cx, meta, blk, bit0, i0, L::W, &lanes, &mut sums);
+    *s = (l.pack(&sums[0]), l.pack(&sums[1]), l.pack(&sums[2]));
+}
+
+#[cold]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn redo_lanes<const TRACK: bool>(
+    cx: &mut Cx,
+    meta: Block,
+    blk: usize,
+    bit0: usize,
+    i0: usize,
+    w: usize,
+    me: &[[f64; CHUNK]; 7],
+    sums: &mut [[f64; CHUNK]; 3],
+) {
+    let l = Scalar;
+    let k = Consts {
+        zero: 0.0,
+        one: 1.0,
+        half: 0.5,
+        dt: cx.dt,
+        half_dt: 0.5 * cx.dt,
+        damp_pos: f64::NAN,
+        damp_neg: f64::NAN,
+    };
+    for q in 0..w {
+        let m = Me { x: me[0][q], y: me[1][q], vx: me[2][q], vy: me[3][q], w: me[4][q], r: me[5][q], rw: me[6][q] };
+        let mut s = (sums[0][q], sums[1][q], sums[2][q]);
+        let geo = geometry::<Scalar>(l, cx, meta, blk, bit0 + q, &m, &k);
+        let done = tail::<Scalar, TRACK>(l, cx, meta, blk, bit0 + q, i0 + q, &m, &mut s, &geo, &k);
+        debug_assert!(done);
+        (sums[0][q], sums[1][q], sums[2][q]) = s;
     }
 }
 
 /// The geometry of the `L::W` lanes from bit `bit0` of block `blk` (no side effects).
 #[inline(always)]
-fn geometry<L: Lanes>(l: L, cx: &Cx, meta: Block, blk: usize, bit0: usize, me: &Me<L::V>) -> Geom<L::V> {
+fn geometry<L: Lanes>(
+    l: L,
+    cx: &Cx,
+    meta: Block,
+    blk: usize,
+    bit0: usize,
+    me: &Me<L::V>,
+    k: &Consts<L::V>,
+) -> Geom<L::V> {
     let w = L::W;
     let lane0 = blk * CHUNK + bit0;
-    let idx = &cx.j[lane0..lane0 + w];
+    // SAFETY (every access below): the caller asserted `(blk + 1)·8 ≤ lanes` and, for a
+    // contiguous block, `j0 + 8 ≤ n`; the layout holds only ids < n (checked when it is built);
+    // every ball array has length n (`Cx` is built so).
+    let idx = unsafe { cx.j.get_unchecked(lane0..lane0 + w) };
     let jb = meta.j0 as usize + bit0;
     let (xj, yj, vxj, vyj, wj, rj) = if meta.flags & CONTIGUOUS != 0 {
-        (
-            l.load(&cx.x[jb..]),
-            l.load(&cx.y[jb..]),
-            l.load(&cx.vx[jb..]),
-            l.load(&cx.vy[jb..]),
-            l.load(&cx.w[jb..]),
-            l.load(&cx.r[jb..]),
-        )
+        unsafe {
+            (
+                l.load_at(cx.x, jb),
+                l.load_at(cx.y, jb),
+                l.load_at(cx.vx, jb),
+                l.load_at(cx.vy, jb),
+                l.load_at(cx.w, jb),
+                l.load_at(cx.r, jb),
+            )
+        }
     } else {
-        // SAFETY: the layout holds only ids < n (checked when it is built) and every ball array
-        // has length n (`Cx` is built so).
         unsafe {
             (
                 l.gather(cx.x, idx),
@@ -418,25 +507,25 @@ fn geometry<L: Lanes>(l: L, cx: &Cx, meta: Block, blk: usize, bit0: usize, me: &
     let dx = l.sub(xj, me.x);
     let dy = l.sub(yj, me.y);
     let d = l.sqrt(l.add(l.mul(dx, dx), l.mul(dy, dy)));
-    let inv = l.div(l.splat(1.0), d);
+    let inv = l.div(k.one, d);
     let nx = l.mul(dx, inv);
     let ny = l.mul(dy, inv);
     let (tx, ty) = (l.neg(ny), nx);
     let gap = l.sub(l.sub(d, me.r), rj);
     let ds = l.mul(
-        l.sub(
-            l.add(l.mul(l.sub(vxj, me.vx), tx), l.mul(l.sub(vyj, me.vy), ty)),
-            l.add(l.mul(me.r, me.w), l.mul(rj, wj)),
-        ),
-        l.splat(cx.dt),
+        l.sub(l.add(l.mul(l.sub(vxj, me.vx), tx), l.mul(l.sub(vyj, me.vy), ty)), l.add(me.rw, l.mul(rj, wj))),
+        k.dt,
     );
     Geom { d, nx, ny, gap, ds, rj }
 }
 
 /// The contacts of one group of lanes (`L::W` lanes from bit `bit0` of block `blk`; their `i`
-/// are balls `i0..i0 + L::W`), from their geometry. Returns false, having changed nothing, when
-/// a lane of a vector path has an event (a bond breaks, or coincident centres): the caller then
-/// runs the group lane by lane ([`redo`]), where the scalar path handles the event.
+/// are balls `i0..i0 + L::W`), from their geometry: the law (PFC linear contact bond, the
+/// arithmetic of [`update_linear_bond`] branch-free), the shear force stored, the force on `i`
+/// added to the running sums `s`, the force on `j` to `j`'s accumulator. Returns false, having
+/// changed nothing, when a lane of a vector path has an event (a bond breaks, or coincident
+/// centres): the caller then runs the group lane by lane ([`redo`]), where the scalar path
+/// handles the event.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn tail<L: Lanes, const TRACK: bool>(
@@ -447,15 +536,17 @@ fn tail<L: Lanes, const TRACK: bool>(
     bit0: usize,
     i0: usize,
     me: &Me<L::V>,
-    sum: &mut Sum<L::V>,
+    s: &mut (L::V, L::V, L::V),
     geo: &Geom<L::V>,
+    k: &Consts<L::V>,
 ) -> bool {
     let w = L::W;
     let wmask = (1u32 << w) - 1;
-    let zero = l.splat(0.0);
+    let zero = k.zero;
     let present_bits = (meta.present as u32 >> bit0) & wmask;
     let lane0 = blk * CHUNK + bit0;
-    let idx = &cx.j[lane0..lane0 + w];
+    // SAFETY (every unchecked access below): as in `geometry`.
+    let idx = unsafe { cx.j.get_unchecked(lane0..lane0 + w) };
     let contiguous = meta.flags & CONTIGUOUS != 0;
     let jb = meta.j0 as usize + bit0;
     let Geom { d, nx, ny, gap, ds, rj } = *geo;
@@ -473,8 +564,8 @@ fn tail<L: Lanes, const TRACK: bool>(
             (l.gather(&t.kn, q), l.gather(&t.ks, q), l.gather(&t.mu, q), l.gather(&t.tensile, q), l.gather(&t.shear, q))
         }
     };
-    // the law (update_linear_bond, branch-free): trial forces, then the masks
-    let fs0 = l.load(&cx.fs_n[lane0..]);
+    // trial forces, then the masks
+    let fs0 = unsafe { l.load_at(cx.fs_n, lane0) };
     let fn_t = l.mul(kn, gap);
     let fs_t = l.add(fs0, l.mul(ks, ds));
     let present = l.mask(present_bits);
@@ -508,19 +599,21 @@ fn tail<L: Lanes, const TRACK: bool>(
             slip_work(&fnt_a, &fst_a, &fs_a, slip_bits, &cx.law[lane0..lane0 + w], cx.full, cx.ev);
         }
     }
-    l.store(&mut cx.fs_n[lane0..], f_s);
+    unsafe { l.store_at(cx.fs_n, lane0, f_s) };
     // force on i: F_n·n + F_s·t; on j the opposite; moments R_i·F_s and R_j·F_s
     let gx = l.select(active, l.add(l.mul(f_n, nx), l.mul(f_s, tx)), zero);
     let gy = l.select(active, l.add(l.mul(f_n, ny), l.mul(f_s, ty)), zero);
-    sum.x = l.add(sum.x, gx);
-    sum.y = l.add(sum.y, gy);
-    sum.m = l.add(sum.m, l.mul(me.r, f_s));
+    s.0 = l.add(s.0, gx);
+    s.1 = l.add(s.1, gy);
+    s.2 = l.add(s.2, l.mul(me.r, f_s));
     let mj = l.mul(rj, f_s);
     if contiguous {
-        let (ox, oy, om) = (l.load(&cx.fx[jb..]), l.load(&cx.fy[jb..]), l.load(&cx.mz[jb..]));
-        l.store(&mut cx.fx[jb..], l.sub(ox, gx));
-        l.store(&mut cx.fy[jb..], l.sub(oy, gy));
-        l.store(&mut cx.mz[jb..], l.add(om, mj));
+        unsafe {
+            let (ox, oy, om) = (l.load_at(cx.fx, jb), l.load_at(cx.fy, jb), l.load_at(cx.mz, jb));
+            l.store_at(cx.fx, jb, l.sub(ox, gx));
+            l.store_at(cx.fy, jb, l.sub(oy, gy));
+            l.store_at(cx.mz, jb, l.add(om, mj));
+        }
     } else {
         let distinct = meta.flags & DISTINCT != 0;
         // SAFETY: as for the gathers above. `a − g` is `a + (−g)` exactly in IEEE.
@@ -580,63 +673,67 @@ fn event<const TRACK: bool>(
     cx.ev.breaks.push(RawBreak { i: i as u32, j: cx.j[lane], origin: cx.origin[lane], mode, fn_n: fn_t, fs_n: fs_t });
 }
 
-/// The balls of chunk `c`, complete: local damping and the staggered update.
+/// The balls of chunk `c` (the first `live`), complete: net force = accumulator (wall forces,
+/// then the contacts where the ball is `j`) + the running sums of its own contacts; local damping
+/// and the staggered update; the accumulators zeroed for the next step.
 #[inline(always)]
-fn integrate<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, c: usize, live: usize, own: &Own<L>) {
-    let Pass { b, p, sums, .. } = pass;
+fn integrate<L: Lanes, const TRACK: bool>(l: L, cx: &mut Cx, c: usize, live: usize, own: &Sums<L>, k: &Consts<L::V>) {
     let w = L::W;
-    let groups = if w == 1 { live } else { CHUNK / w };
+    let groups = live.div_ceil(w);
     let b0 = c * CHUNK;
-    let zero = l.splat(0.0);
-    let dt = l.splat(p.dt);
-    let (sx, sy, sm) = (&own.x, &own.y, &own.m);
-    let (one, half) = (l.splat(1.0), l.splat(0.5));
-    let alpha = l.splat(p.alpha);
-    let half_dt = l.splat(0.5 * p.dt);
+    assert!(b0 + groups * w <= cx.x.len());
     for g in 0..groups {
-        let k = b0 + g * w;
-        let f_x = l.add(l.load(&b.fx[k..]), sx[g]);
-        let f_y = l.add(l.load(&b.fy[k..]), sy[g]);
-        let f_m = l.add(l.load(&b.mz[k..]), sm[g]);
-        l.store(&mut b.fx[k..], zero);
-        l.store(&mut b.fy[k..], zero);
-        l.store(&mut b.mz[k..], zero);
-        let (v_x, v_y, v_w) = (l.load(&b.vx[k..]), l.load(&b.vy[k..]), l.load(&b.w[k..]));
-        let (i_m, i_i) = (l.load(&b.im[k..]), l.load(&b.ii[k..]));
-        let (gx, gy, gm) = (damped(l, f_x, v_x, alpha), damped(l, f_y, v_y, alpha), damped(l, f_m, v_w, alpha));
-        let ux = l.add(v_x, l.mul(l.mul(gx, i_m), dt));
-        let uy = l.add(v_y, l.mul(l.mul(gy, i_m), dt));
-        let uw = l.add(v_w, l.mul(l.mul(gm, i_i), dt));
         let at = g * w;
-        if TRACK {
-            let (m, inertia) = (l.div(one, i_m), l.div(one, i_i));
-            let e = l.mul(half, l.add(l.mul(m, l.add(l.mul(v_x, ux), l.mul(v_y, uy))), l.mul(l.mul(inertia, v_w), uw)));
-            let old = l.load(&sums.kin[at..]);
-            l.store(&mut sums.kin[at..], l.add(old, e));
-            let dd = l.mul(
-                half_dt,
-                l.add(
-                    l.add(l.mul(l.sub(gx, f_x), l.add(v_x, ux)), l.mul(l.sub(gy, f_y), l.add(v_y, uy))),
-                    l.mul(l.sub(gm, f_m), l.add(v_w, uw)),
-                ),
-            );
-            let old = l.load(&sums.damp[at..]);
-            l.store(&mut sums.damp[at..], l.sub(old, dd));
+        let i = b0 + at;
+        // SAFETY (every `_at` access): `i + W ≤ b0 + groups·W ≤ n`, asserted above; every ball
+        // array has length n.
+        unsafe {
+            let f_x = l.add(l.load_at(cx.fx, i), own.x[g]);
+            let f_y = l.add(l.load_at(cx.fy, i), own.y[g]);
+            let f_m = l.add(l.load_at(cx.mz, i), own.m[g]);
+            l.store_at(cx.fx, i, k.zero);
+            l.store_at(cx.fy, i, k.zero);
+            l.store_at(cx.mz, i, k.zero);
+            let (v_x, v_y, v_w) = (l.load_at(cx.vx, i), l.load_at(cx.vy, i), l.load_at(cx.w, i));
+            let (i_m, i_i) = (l.load_at(cx.im, i), l.load_at(cx.ii, i));
+            let (gx, gy, gm) = (damped(l, f_x, v_x, k), damped(l, f_y, v_y, k), damped(l, f_m, v_w, k));
+            let ux = l.add(v_x, l.mul(l.mul(gx, i_m), k.dt));
+            let uy = l.add(v_y, l.mul(l.mul(gy, i_m), k.dt));
+            let uw = l.add(v_w, l.mul(l.mul(gm, i_i), k.dt));
+            let sums = &mut *cx.sums;
+            if TRACK {
+                let (m, inertia) = (l.div(k.one, i_m), l.div(k.one, i_i));
+                let e = l.mul(
+                    k.half,
+                    l.add(l.mul(m, l.add(l.mul(v_x, ux), l.mul(v_y, uy))), l.mul(l.mul(inertia, v_w), uw)),
+                );
+                let old = l.load(&sums.kin[at..]);
+                l.store(&mut sums.kin[at..], l.add(old, e));
+                let dd = l.mul(
+                    k.half_dt,
+                    l.add(
+                        l.add(l.mul(l.sub(gx, f_x), l.add(v_x, ux)), l.mul(l.sub(gy, f_y), l.add(v_y, uy))),
+                        l.mul(l.sub(gm, f_m), l.add(v_w, uw)),
+                    ),
+                );
+                let old = l.load(&sums.damp[at..]);
+                l.store(&mut sums.damp[at..], l.sub(old, dd));
+            }
+            l.store_at(cx.vx, i, ux);
+            l.store_at(cx.vy, i, uy);
+            l.store_at(cx.w, i, uw);
+            l.store_at(cx.x_new, i, l.add(l.load_at(cx.x, i), l.mul(ux, k.dt)));
+            l.store_at(cx.y_new, i, l.add(l.load_at(cx.y, i), l.mul(uy, k.dt)));
+            let old = l.load_at(cx.th, i);
+            l.store_at(cx.th, i, l.add(old, l.mul(uw, k.dt)));
+            let v2 = l.add(l.mul(ux, ux), l.mul(uy, uy));
+            let old = l.load(&sums.vmax2[at..]);
+            l.store(&mut sums.vmax2[at..], l.max(old, v2));
+            let old = l.load(&sums.vsum2[at..]);
+            l.store(&mut sums.vsum2[at..], l.add(old, l.add(v2, l.mul(uw, uw))));
+            let unb = l.sqrt(l.add(l.mul(f_x, f_x), l.mul(f_y, f_y)));
+            let old = l.load(&sums.unbalanced[at..]);
+            l.store(&mut sums.unbalanced[at..], l.add(old, unb));
         }
-        l.store(&mut b.vx[k..], ux);
-        l.store(&mut b.vy[k..], uy);
-        l.store(&mut b.w[k..], uw);
-        l.store(&mut b.x_new[k..], l.add(l.load(&b.x[k..]), l.mul(ux, dt)));
-        l.store(&mut b.y_new[k..], l.add(l.load(&b.y[k..]), l.mul(uy, dt)));
-        let old = l.load(&b.th[k..]);
-        l.store(&mut b.th[k..], l.add(old, l.mul(uw, dt)));
-        let v2 = l.add(l.mul(ux, ux), l.mul(uy, uy));
-        let old = l.load(&sums.vmax2[at..]);
-        l.store(&mut sums.vmax2[at..], l.max(old, v2));
-        let old = l.load(&sums.vsum2[at..]);
-        l.store(&mut sums.vsum2[at..], l.add(old, l.add(v2, l.mul(uw, uw))));
-        let unb = l.sqrt(l.add(l.mul(f_x, f_x), l.mul(f_y, f_y)));
-        let old = l.load(&sums.unbalanced[at..]);
-        l.store(&mut sums.unbalanced[at..], l.add(old, unb));
     }
 }
