@@ -11,7 +11,7 @@ use hcpdem::scene::Scene;
 use hcpdem::statics::{self, RotationDofs};
 use proptest::prelude::*;
 
-fn scene(kind: &str, columns: u32, rows: u32, ks: f64, load: &str, extra: &str) -> Scene {
+pub(crate) fn scene(kind: &str, columns: u32, rows: u32, ks: f64, load: &str, extra: &str) -> Scene {
     Scene::from_toml(&format!(
         r#"
 [lattice]
@@ -199,7 +199,7 @@ fn ball_leaving_the_domain_is_reported() {
 
 /// The quasi-static ramp protocol on wall `wall` of `model`: a half-cosine ramp to `target_y_m`
 /// over `ramp_steps`, the other walls fixed, then hold until the force ratio is below `ratio`.
-fn ramp_protocol(
+pub(crate) fn ramp_protocol(
     model: &Model,
     wall: usize,
     target_y_m: f64,

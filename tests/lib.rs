@@ -2,5 +2,6 @@
 
 mod dem;
 mod golden;
+mod kernel;
 mod specimen;
 mod statics;

@@ -78,8 +78,12 @@ pub fn lattice_model(balls: u32) -> Result<Model> {
 /// The bench lattice ([`lattice_model`]) at rest with seeded random velocities of 1e-3·R per
 /// critical step.
 pub fn lattice_simulation(balls: u32) -> Result<Simulation> {
-    let model = lattice_model(balls)?;
-    let mut sim = Simulation::new(&model, &DemParams::default())?;
+    seeded(&lattice_model(balls)?)
+}
+
+/// `model` (the bench lattice or a variant) with the bench's seeded velocities, energy off.
+fn seeded(model: &Model) -> Result<Simulation> {
+    let mut sim = Simulation::new(model, &DemParams::default())?;
     sim.track_energy = false;
     let mut rng = Pcg64::seed_from_u64(2023);
     let v = 1e-3 * 0.01 / sim.dt_crit_s;
@@ -159,4 +163,91 @@ fn thread_cpu_s() -> Option<f64> {
     let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
     let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
     Some(ns * 1e-9)
+}
+
+/// What events cost on the kernel's fast path, measured on the bench lattice (machine-dependent;
+/// each figure the fastest of `repeats` runs, wall clock).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EventCosts {
+    /// Balls.
+    pub balls: usize,
+    /// Contacts.
+    pub contacts: usize,
+    /// The SIMD path.
+    pub simd_path: SimdPath,
+    /// A plain first step, s.
+    pub step_s: f64,
+    /// Bonds broken in the first step of the variant with weak bonds.
+    pub breaks: u64,
+    /// Extra time of that step per broken bond, s (the event's group of lanes redone on the scalar
+    /// path, `update_linear_bond`, the break record).
+    pub per_break_s: f64,
+    /// Extra time of a step that runs a contact search (cell grid, merge, layout rebuild, the
+    /// critical-step check of the new contacts), s.
+    pub search_s: f64,
+    /// A step of the lattice with every bond broken beforehand (every contact unbonded and
+    /// touching, on the vector path), s.
+    pub unbonded_step_s: f64,
+}
+
+/// Measure [`EventCosts`] on a lattice of about `balls` balls: a variant where every 64th bond
+/// has zero strength (it breaks in shear in the first step, the random spins load it), a step
+/// after one ball is kicked far enough to force a contact search, and the lattice with no bond.
+pub fn event_costs(balls: u32, repeats: u32, path: Option<SimdPath>) -> Result<EventCosts> {
+    let plain = lattice_model(balls)?;
+    let mut weak = plain.clone();
+    weak.laws.push(ContactLaw { bond: Some(BondStrength { tensile_n: 1e-300, shear_n: 1e-300 }), ..plain.laws[0] });
+    for c in weak.contacts.iter_mut().step_by(64) {
+        c.law = 1;
+    }
+    let mut unbonded = plain.clone();
+    for c in unbonded.contacts.iter_mut() {
+        c.bonded = false;
+    }
+    let prepare = |m: &Model| -> Result<Simulation> {
+        let mut sim = seeded(m)?;
+        if let Some(p) = path {
+            sim.set_simd_path(p)?;
+        }
+        Ok(sim)
+    };
+    let time = |sim: &mut Simulation| -> Result<f64> {
+        let t0 = std::time::Instant::now();
+        sim.step()?;
+        Ok(t0.elapsed().as_secs_f64())
+    };
+    let (mut step_s, mut weak_s, mut search_s, mut unbonded_s) =
+        (f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    let mut breaks = 0;
+    let mut sim = prepare(&plain)?;
+    for _ in 0..repeats.max(1) {
+        sim = prepare(&plain)?;
+        step_s = step_s.min(time(&mut sim)?);
+        let mut w = prepare(&weak)?;
+        weak_s = weak_s.min(time(&mut w)?);
+        breaks = w.counters.tensile_breaks + w.counters.shear_breaks;
+        // a kick of ball 0 by 1 mm in one step (the skin: 0.1·R) forces a search at the next
+        let plain_step = time(&mut sim)?;
+        let before = sim.counters.contact_searches;
+        let (v, spin) = sim.velocity(0);
+        sim.set_velocity(0, [v[0] + 1e-3 / sim.dt_s, v[1]], spin);
+        sim.step()?;
+        let searched = time(&mut sim)?;
+        if sim.counters.contact_searches > before {
+            search_s = search_s.min(searched - plain_step);
+        }
+        let mut u = prepare(&unbonded)?;
+        u.step()?;
+        unbonded_s = unbonded_s.min(time(&mut u)?);
+    }
+    Ok(EventCosts {
+        balls: sim.ball_count(),
+        contacts: sim.contact_count(),
+        simd_path: sim.simd_path(),
+        step_s,
+        breaks,
+        per_break_s: (weak_s - step_s) / breaks.max(1) as f64,
+        search_s,
+        unbonded_step_s: unbonded_s,
+    })
 }

@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use super::kernel::SimdPath;
 use crate::error::{Error, Result, check_range};
 use crate::model::Model;
 
@@ -30,6 +31,9 @@ pub struct DemParams {
     pub skin_fraction: f64,
     /// Track the energy terms (default true; costs ~20 % per step).
     pub track_energy: bool,
+    /// SIMD path of the force pass (`scalar`, `avx2`, `avx512`; default: the widest this CPU
+    /// supports). Every path gives the same bits; a path the CPU lacks is an error.
+    pub simd_path: Option<SimdPath>,
 }
 
 impl Default for DemParams {
@@ -42,6 +46,7 @@ impl Default for DemParams {
             dt_factor: 0.8,
             skin_fraction: 0.1,
             track_energy: true,
+            simd_path: None,
         }
     }
 }
@@ -65,6 +70,13 @@ impl DemParams {
         }
         check_range("dem.dt_factor", self.dt_factor, 1e-6, 1.0)?;
         check_range("dem.skin_fraction", self.skin_fraction, 1e-6, 10.0)?;
+        if let Some(p) = self.simd_path.filter(|p| !p.is_supported()) {
+            return Err(Error::Invalid(format!(
+                "dem.simd_path = {}: this CPU does not support it (supported: {})",
+                p.name(),
+                SimdPath::supported().iter().map(|p| p.name()).collect::<Vec<_>>().join(", ")
+            )));
+        }
         Ok(())
     }
 

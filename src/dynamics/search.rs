@@ -8,6 +8,7 @@ pub(crate) struct Grid {
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
+    fill: Vec<u32>,
 }
 
 impl Grid {
@@ -50,13 +51,15 @@ impl Grid {
             self.cell_start[c + 1] += self.cell_start[c];
         }
         self.sorted.resize(n, 0);
-        let mut fill: Vec<u32> = self.cell_start[..ncell].to_vec();
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.cell_start[..ncell]);
         for k in 0..n {
             let c = self.cell_of[k] as usize;
-            self.sorted[fill[c] as usize] = k as u32;
-            fill[c] += 1;
+            self.sorted[self.fill[c] as usize] = k as u32;
+            self.fill[c] += 1;
         }
         for i in 0..n {
+            let first = out.len();
             let c = self.cell_of[i] as usize;
             let (cx, cy) = (c % nx, c / nx);
             for dy in -1i64..=1 {
@@ -83,8 +86,10 @@ impl Grid {
                     }
                 }
             }
+            // the pairs of `i` are contiguous (the outer loop is over `i`): sorting each run
+            // sorts the whole list by `(i, j)`
+            out[first..].sort_unstable();
         }
-        out.sort_unstable();
     }
 }
 

@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use super::kernel::layout::{Layout, locality_order};
+use super::kernel::layout::locality_order;
 use super::kernel::{Kernel, MemoryFigures, SimdPath};
 use super::params::DemParams;
 use super::search::Grid;
@@ -260,6 +260,7 @@ pub struct Simulation {
     grid: Grid,
     pairs: Vec<(u32, u32)>,
     scratch: Vec<Contact>,
+    merged: Vec<Contact>,
     prev_wall_force_n: Vec<[f64; 2]>,
     prev_wall_point_m: Vec<[f64; 2]>,
     time_s: f64,
@@ -343,7 +344,7 @@ impl Simulation {
         let nw = walls.len();
         let n = bodies.len();
         let mut sim = Simulation {
-            kernel: Kernel::new(&model.laws, n),
+            kernel: Kernel::new(&model.laws, n, params.simd_path),
             bodies,
             state,
             order,
@@ -367,6 +368,7 @@ impl Simulation {
             grid: Grid::default(),
             pairs: Vec::new(),
             scratch: contacts,
+            merged: Vec::new(),
             prev_wall_force_n: vec![[0.0; 2]; nw],
             prev_wall_point_m: walls.iter().map(|w| w.point_m).collect(),
             walls,
@@ -578,7 +580,8 @@ impl Simulation {
             old.clear();
             self.collect_contacts(&mut old, false);
         }
-        let mut merged = Vec::with_capacity(old.len() + self.pairs.len() / 8);
+        let mut merged = std::mem::take(&mut self.merged);
+        merged.clear();
         let (mut a, mut p) = (0, 0);
         let mut added = false;
         while a < old.len() || p < self.pairs.len() {
@@ -617,9 +620,10 @@ impl Simulation {
                 (None, None) => break,
             }
         }
-        self.kernel.layout = Layout::build(b.len(), &merged);
+        self.kernel.layout.rebuild(b.len(), self.laws.len(), &merged);
         old.clear();
         self.scratch = old;
+        self.merged = merged;
         // wall candidates: glued links stay; other balls within the skin of a wall become candidates
         self.wall_links.retain(|l| l.glued || l.fn_n != 0.0);
         let mut links = std::mem::take(&mut self.wall_links);

@@ -36,11 +36,21 @@ pub(crate) fn lambda_bound(springs: &[SpringRow], radius_m: &[f64], mass_kg: &[f
                 let bn = [-n[0], -n[1], n[0], n[1], 0.0, 0.0];
                 let bs = [-t[0], -t[1], t[0], t[1], -radius_m[i], -radius_m[j]];
                 let dof = [i * 3, i * 3 + 1, j * 3, j * 3 + 1, i * 3 + 2, j * 3 + 2];
-                let m = [mass_kg[i], mass_kg[i], mass_kg[j], mass_kg[j], inertia_kg_m2[i], inertia_kg_m2[j]];
+                // the six dofs carry four masses (m_i, m_i, m_j, m_j, I_i, I_j): the 36 scalings
+                // √(m_a·m_b) take 10 values, each computed once (the same bits as 36 times)
+                let kind = [0, 0, 1, 1, 2, 3];
+                let mk = [mass_kg[i], mass_kg[j], inertia_kg_m2[i], inertia_kg_m2[j]];
+                let mut root = [[0.0f64; 4]; 4];
+                for p in 0..4 {
+                    for q in p..4 {
+                        root[p][q] = (mk[p] * mk[q]).sqrt();
+                        root[q][p] = (mk[q] * mk[p]).sqrt();
+                    }
+                }
                 for a in 0..6 {
                     let mut sum = 0.0;
                     for b in 0..6 {
-                        sum += (kn * bn[a] * bn[b] + ks * bs[a] * bs[b]).abs() / (m[a] * m[b]).sqrt();
+                        sum += (kn * bn[a] * bn[b] + ks * bs[a] * bs[b]).abs() / root[kind[a]][kind[b]];
                     }
                     rows[dof[a]] += sum;
                 }

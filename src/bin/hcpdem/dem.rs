@@ -36,6 +36,10 @@ pub enum DemCommand {
         /// supports; every path gives the same bits).
         #[arg(long)]
         path: Option<String>,
+        /// Measure what a broken bond, a contact search and unbonded contacts cost instead
+        /// (best of `--steps` repetitions).
+        #[arg(long)]
+        events: bool,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -147,7 +151,30 @@ fn progress(quiet: bool) -> Option<ProgressBar> {
 pub fn run(cmd: DemCommand) -> Result<()> {
     match cmd {
         DemCommand::Check { scenes, json } => check(&scenes, json),
-        DemCommand::BenchDem { balls, steps, path, json } => {
+        DemCommand::BenchDem { balls, steps, path, events: true, json } => {
+            let path = path.map(|p| hcpdem::dynamics::SimdPath::parse(&p)).transpose()?;
+            let e = hcpdem::dynamics::bench::event_costs(balls, steps.min(u32::MAX as u64) as u32, path)?;
+            let mut out = std::io::stdout().lock();
+            if json {
+                writeln!(out, "{}", serde_json::to_string_pretty(&e)?)?;
+            } else {
+                writeln!(
+                    out,
+                    "{} balls, {} contacts, path {}: step {:.3e} s; {} bonds broken in one step: +{:.3e} s per break; \
+                     a contact search: +{:.3e} s; all contacts unbonded: step {:.3e} s",
+                    e.balls,
+                    e.contacts,
+                    e.simd_path.name(),
+                    e.step_s,
+                    e.breaks,
+                    e.per_break_s,
+                    e.search_s,
+                    e.unbonded_step_s
+                )?;
+            }
+            Ok(())
+        }
+        DemCommand::BenchDem { balls, steps, path, events: false, json } => {
             let path = path.map(|p| hcpdem::dynamics::SimdPath::parse(&p)).transpose()?;
             let r = hcpdem::dynamics::bench::run(balls, steps, path)?;
             let mut out = std::io::stdout().lock();

@@ -63,15 +63,32 @@ pub(crate) struct Layout {
     pub origin: Vec<u32>,
     /// Contacts (present lanes).
     pub count: usize,
+    /// Laws: every lane's law index is below this (checked when the layout is built).
+    pub laws: usize,
+    /// Scratch of the build (the first contact of each ball).
+    start: Vec<usize>,
 }
 
 impl Layout {
-    /// Lay out `contacts` (internal ids, `i < j`, sorted by `(i, j)`) for `n` balls. Panics if an
-    /// id is out of range or the list is not sorted (the solver's invariant, not user input).
-    pub(crate) fn build(n: usize, contacts: &[Contact]) -> Self {
-        let mut start = vec![0usize; n + 1];
+    /// Lay out `contacts` (internal ids, `i < j`, sorted by `(i, j)`, law indices below `laws`)
+    /// for `n` balls. Panics if an id or a law is out of range or the list is not sorted (the
+    /// solver's invariant, not user input).
+    #[cfg(test)]
+    pub(crate) fn build(n: usize, laws: usize, contacts: &[Contact]) -> Self {
+        let mut lay = Layout::default();
+        lay.rebuild(n, laws, contacts);
+        lay
+    }
+
+    /// [`Layout::build`] into `self`, reusing its allocations (a contact search rebuilds the
+    /// layout; fresh arrays would cost page faults every time).
+    pub(crate) fn rebuild(&mut self, n: usize, laws: usize, contacts: &[Contact]) {
+        let mut start = std::mem::take(&mut self.start);
+        start.clear();
+        start.resize(n + 1, 0);
         for (k, c) in contacts.iter().enumerate() {
             assert!(c.i < c.j && (c.j as usize) < n, "contact {k} ({}, {}) out of range", c.i, c.j);
+            assert!((c.law as usize) < laws, "contact {k}: law {} out of range", c.law);
             if k > 0 {
                 let p = &contacts[k - 1];
                 assert!((p.i, p.j) < (c.i, c.j), "contacts not sorted at {k}");
@@ -82,7 +99,13 @@ impl Layout {
             start[b + 1] += start[b];
         }
         let nchunks = n.div_ceil(CHUNK);
-        let mut lay = Layout { n, count: contacts.len(), ..Layout::default() };
+        let lay = self;
+        (lay.n, lay.count, lay.laws) = (n, contacts.len(), laws);
+        for v in [&mut lay.chunk_blocks, &mut lay.j, &mut lay.law, &mut lay.origin] {
+            v.clear();
+        }
+        lay.blocks.clear();
+        lay.fs_n.clear();
         lay.chunk_blocks.reserve(nchunks + 1);
         lay.chunk_blocks.push(0);
         for c in 0..nchunks {
@@ -92,7 +115,7 @@ impl Layout {
             let slots = (0..live).map(degree).max().unwrap_or(0);
             for s in 0..slots {
                 let mut block = Block { j0: 0, law: 0, present: 0, bonded: 0, flags: 0 };
-                let mut laws = Vec::with_capacity(CHUNK);
+                let (mut laws, mut nlaw) = ([0u32; CHUNK], 0);
                 for l in 0..CHUNK {
                     if l < live && s < degree(l) {
                         let ct = &contacts[start[b0 + l] + s];
@@ -104,7 +127,8 @@ impl Layout {
                         lay.law.push(ct.law);
                         lay.fs_n.push(ct.state.fs_n);
                         lay.origin.push(ct.origin);
-                        laws.push(ct.law);
+                        laws[nlaw] = ct.law;
+                        nlaw += 1;
                     } else {
                         lay.j.push((b0 + l.min(live - 1)) as u32);
                         lay.law.push(0);
@@ -122,6 +146,7 @@ impl Layout {
                 if (0..CHUNK).all(|a| !present(a) || (a + 1..CHUNK).all(|b| !present(b) || js[a] != js[b])) {
                     block.flags |= DISTINCT;
                 }
+                let laws = &laws[..nlaw];
                 if laws.iter().all(|&w| w == laws[0]) {
                     block.flags |= UNIFORM;
                     block.law = laws[0];
@@ -134,7 +159,7 @@ impl Layout {
             }
             lay.chunk_blocks.push(lay.blocks.len() as u32);
         }
-        lay
+        lay.start = start;
     }
 
     /// Every contact in canonical order (sorted by `(i, j)`, internal ids): `f(i, j, lane)`.
@@ -233,7 +258,7 @@ mod tests {
             contact(7, 8, 0, true),
             contact(9, 10, 1, true),
         ];
-        let lay = Layout::build(11, &cs);
+        let lay = Layout::build(11, 2, &cs);
         assert_eq!(lay.count, cs.len());
         assert_eq!(lay.chunk_blocks, vec![0, 3, 4]);
         let mut back = Vec::new();
@@ -260,12 +285,12 @@ mod tests {
     #[test]
     fn contiguous_and_conflicting_blocks_are_flagged() {
         let mut cs: Vec<Contact> = (0..8).map(|i| contact(i, i + 8, 0, true)).collect();
-        let lay = Layout::build(16, &cs);
+        let lay = Layout::build(16, 1, &cs);
         assert_eq!(lay.blocks[0].flags, CONTIGUOUS | DISTINCT | UNIFORM);
         assert_eq!(lay.blocks[0].j0, 8);
         cs[1].j = 8; // balls 0 and 1 both touch 8 in slot 0
         cs.sort_by_key(|c| (c.i, c.j));
-        let lay = Layout::build(16, &cs);
+        let lay = Layout::build(16, 1, &cs);
         assert_eq!(lay.blocks[0].flags, UNIFORM);
     }
 }

@@ -12,7 +12,7 @@ pub(crate) mod layout;
 pub(crate) mod simd;
 pub(crate) mod sweep;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use self::layout::{CHUNK, Layout};
 use self::simd::{Lanes, Scalar};
@@ -22,7 +22,7 @@ use crate::contact::ContactLaw;
 use crate::error::{Error, Result};
 
 /// A code path of the force pass.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SimdPath {
     /// One lane of `f64` (any CPU).
@@ -121,11 +121,11 @@ pub(crate) struct Kernel {
 }
 
 impl Kernel {
-    pub(crate) fn new(laws: &[ContactLaw], n: usize) -> Self {
+    pub(crate) fn new(laws: &[ContactLaw], n: usize, path: Option<SimdPath>) -> Self {
         Kernel {
             layout: Layout::default(),
             laws: LawTable::new(laws),
-            path: SimdPath::detect(),
+            path: path.unwrap_or_else(SimdPath::detect),
             x_prev: vec![0.0; n],
             y_prev: vec![0.0; n],
             evaluated: false,

@@ -206,6 +206,10 @@ impl<'a> Cx<'a> {
         let Pass { b, lay, p, ev, sums } = pass;
         let n = b.x.len();
         let nl = lay.j.len();
+        let t = p.laws;
+        let nlaws = lay.laws;
+        assert!([t.kn.len(), t.ks.len(), t.mu.len(), t.tensile.len(), t.shear.len()].iter().all(|&m| m >= nlaws));
+        assert!(lay.chunk_blocks.last().is_none_or(|&b| b as usize == lay.blocks.len()));
         Cx {
             x: &b.x[..n],
             y: &b.y[..n],
@@ -335,8 +339,8 @@ pub(crate) fn run<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, first: usi
         half: l.splat(0.5),
         dt: l.splat(cx.dt),
         half_dt: l.splat(0.5 * cx.dt),
-        damp_pos: l.splat(1.0 - alpha * 1.0),
-        damp_neg: l.splat(1.0 - alpha * -1.0),
+        damp_pos: l.splat(1.0 - alpha),
+        damp_neg: l.splat(1.0 + alpha),
     };
     let wmask = (1u32 << L::W) - 1;
     let nl = cx.j.len();
@@ -554,9 +558,19 @@ fn tail<L: Lanes, const TRACK: bool>(
     let (kn, ks, mu, tens, shear) = if meta.flags & UNIFORM != 0 {
         let q = meta.law as usize;
         let t = cx.laws;
-        (l.splat(t.kn[q]), l.splat(t.ks[q]), l.splat(t.mu[q]), l.splat(t.tensile[q]), l.splat(t.shear[q]))
+        // SAFETY: every law index is below the number of laws (checked when the layout is built,
+        // and `Cx::new` checks that the table has them all).
+        unsafe {
+            (
+                l.splat(*t.kn.get_unchecked(q)),
+                l.splat(*t.ks.get_unchecked(q)),
+                l.splat(*t.mu.get_unchecked(q)),
+                l.splat(*t.tensile.get_unchecked(q)),
+                l.splat(*t.shear.get_unchecked(q)),
+            )
+        }
     } else {
-        let q = &cx.law[lane0..lane0 + w];
+        let q = unsafe { cx.law.get_unchecked(lane0..lane0 + w) };
         let t = cx.laws;
         // SAFETY: law indices are < the number of laws (the model's invariant; pads hold 0 or
         // the block's law).
