@@ -717,7 +717,7 @@ impl Simulation {
             }
             self.breaks[first..].sort_by_key(|b| (b.i, b.j));
         }
-        if let Some((i, j)) = ev.bad {
+        if let Some((i, j)) = out.bad {
             let (i, j) = (self.order[i as usize], self.order[j as usize]);
             return Err(Error::Unstable {
                 step: self.counters.steps,

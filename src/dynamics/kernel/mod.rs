@@ -96,6 +96,9 @@ pub struct MemoryFigures {
 /// What a sweep reports besides the updated arrays.
 pub(crate) struct SweepOut {
     pub events: Events,
+    /// The first contact (internal ids, in the order of the pass) with coincident or non-finite
+    /// centres.
+    pub bad: Option<(u32, u32)>,
     pub vmax2: f64,
     pub vsum2: f64,
     pub kinetic_j: f64,
@@ -174,8 +177,10 @@ impl Kernel {
         std::mem::swap(&mut s.y_m, &mut self.y_prev);
         self.evaluated = true;
         let sum = |a: &[f64; CHUNK]| a.iter().fold(0.0, |acc, &v| acc + v);
+        let bad = if ev.bad { self.first_bad_contact(bodies) } else { None };
         let out = SweepOut {
             events: ev,
+            bad,
             vmax2: sums.vmax2.iter().fold(0.0f64, |a, &b| a.max(b)),
             vsum2: sum(&sums.vsum2),
             kinetic_j: sum(&sums.kin),
@@ -184,6 +189,32 @@ impl Kernel {
         };
         self.unbalanced_sum_n = out.unbalanced_n;
         out
+    }
+
+    /// After a sweep that met coincident or non-finite centres: the first such contact in the
+    /// order of the pass (chunk, block, lane), from the positions it was evaluated at.
+    fn first_bad_contact(&self, bodies: &Bodies) -> Option<(u32, u32)> {
+        let (x, y, r) = (&self.x_prev, &self.y_prev, &bodies.radius_m);
+        let lay = &self.layout;
+        for c in 0..lay.chunk_blocks.len().saturating_sub(1) {
+            for blk in lay.chunk_blocks[c] as usize..lay.chunk_blocks[c + 1] as usize {
+                for l in 0..CHUNK {
+                    let lane = blk * CHUNK + l;
+                    if lay.blocks[blk].present >> l & 1 == 0 {
+                        continue;
+                    }
+                    let (i, j) = (c * CHUNK + l, lay.j[lane] as usize);
+                    let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
+                    let d = (dx * dx + dy * dy).sqrt();
+                    let separated = !lay.bonded(lane) && d - r[i] - r[j] > 0.0;
+                    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                    if !separated && !(d > 0.0) {
+                        return Some((i as u32, j as u32));
+                    }
+                }
+            }
+        }
+        None
     }
 
     /// Resident and per-step bytes of the kernel's arrays for `n` balls.

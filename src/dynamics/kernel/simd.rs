@@ -112,6 +112,7 @@ pub(crate) trait Lanes: Copy {
     /// The lanes, in lane order (entries past `W` are zero).
     fn unpack(self, v: Self::V) -> [f64; 8];
     /// A vector from its lanes (entries past `W` ignored).
+    #[allow(dead_code)] // the force pass only unpacks; the tests of the lanes pack
     fn pack(self, a: &[f64; 8]) -> Self::V;
 }
 

@@ -11,18 +11,20 @@
 //!    next step.
 //!
 //! The `j` side of a block is either one contiguous vector load (on a lattice, most blocks) or a
-//! gather. A lane leaves the vector path only for an event: a bond that breaks goes through
-//! `update_linear_bond` itself, in lane order, and is recorded; with energy tracking, slip work
-//! is summed in lane order. Per-ball reductions (the largest speed, kinetic and damping energy,
-//! the unbalanced force) are kept as 8 partial sums by lane position and combined in a fixed
-//! order, so the result is the same on every path.
+//! gather. The whole law runs in the lanes — intact bonds, breaks (tension, shear with the
+//! friction cap in compression), unbonded contacts (separation, Coulomb slip) — as masks over the
+//! same IEEE operations [`crate::contact::update_linear_bond`] performs; only the bookkeeping of
+//! an event leaves the vector path, out of line and in lane order: the break record (and its
+//! released energy), and with energy tracking the slip work. Per-ball reductions (the largest
+//! speed, kinetic and damping energy, the unbalanced force) are kept as 8 partial sums by lane
+//! position and combined in a fixed order, so the result is the same on every path.
 
 use super::layout::{Block, CHUNK, CONTIGUOUS, DISTINCT, Layout, UNIFORM};
-use super::simd::{Lanes, Scalar};
-use crate::contact::{BondCheck, ContactEvent, ContactLaw, ContactState, update_linear_bond};
+use super::simd::Lanes;
+use crate::contact::{BondCheck, ContactLaw};
 
 /// The laws as structure of arrays (strengths infinite for a law without a bond, which is how
-/// [`update_linear_bond`] treats a bonded contact of such a law).
+/// [`crate::contact::update_linear_bond`] treats a bonded contact of such a law).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct LawTable {
     pub kn: Vec<f64>,
@@ -89,8 +91,8 @@ pub(crate) struct Events {
     pub breaks: Vec<RawBreak>,
     pub slip_j: f64,
     pub break_j: f64,
-    /// First contact (internal ids) with coincident or non-finite centres.
-    pub bad: Option<(u32, u32)>,
+    /// A contact had coincident or non-finite centres (found again after the sweep, in order).
+    pub bad: bool,
 }
 
 /// Per-lane-position partial reductions.
@@ -240,14 +242,13 @@ impl<'a> Cx<'a> {
     }
 }
 
-/// One group's own balls (the `i` side): centre, velocity, spin, radius, and `R·ω`.
+/// One group's own balls (the `i` side): centre, velocity, radius, and `R·ω`.
 #[derive(Clone, Copy)]
 struct Me<V> {
     x: V,
     y: V,
     vx: V,
     vy: V,
-    w: V,
     r: V,
     rw: V,
 }
@@ -287,7 +288,7 @@ impl<L: Lanes> Mine<L> {
     }
     #[inline(always)]
     fn at(&self, g: usize) -> Me<L::V> {
-        Me { x: self.x[g], y: self.y[g], vx: self.vx[g], vy: self.vy[g], w: self.w[g], r: self.r[g], rw: self.rw[g] }
+        Me { x: self.x[g], y: self.y[g], vx: self.vx[g], vy: self.vy[g], r: self.r[g], rw: self.rw[g] }
     }
 }
 
@@ -390,8 +391,7 @@ pub(crate) fn run<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, first: usi
     }
 }
 
-/// Finish a pending group from its geometry; a group with an event is redone lane by lane
-/// ([`redo`]).
+/// Finish a pending group from its geometry.
 #[inline(always)]
 fn finish<L: Lanes, const TRACK: bool>(
     l: L,
@@ -406,64 +406,8 @@ fn finish<L: Lanes, const TRACK: bool>(
     let i0 = u.c * CHUNK + bit0;
     let me = mine.at(u.g);
     let mut s = (sums.x[u.g], sums.y[u.g], sums.m[u.g]);
-    if !tail::<L, TRACK>(l, cx, meta, u.blk, bit0, i0, &me, &mut s, &u.geo, k) {
-        redo::<L, TRACK>(l, cx, meta, u.blk, bit0, i0, &me, &mut s);
-    }
+    tail::<L, TRACK>(l, cx, meta, u.blk, bit0, i0, &me, &mut s, &u.geo, k);
     (sums.x[u.g], sums.y[u.g], sums.m[u.g]) = s;
-}
-
-/// A group whose lanes had an event, again lane by lane on the scalar path (the same operations
-/// on the same operands, so the same bits as a lane of `L` would give), events included.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn redo<L: Lanes, const TRACK: bool>(
-    l: L,
-    cx: &mut Cx,
-    meta: Block,
-    blk: usize,
-    bit0: usize,
-    i0: usize,
-    me: &Me<L::V>,
-    s: &mut (L::V, L::V, L::V),
-) {
-    let u = |v: L::V| l.unpack(v);
-    let lanes = [u(me.x), u(me.y), u(me.vx), u(me.vy), u(me.w), u(me.r), u(me.rw)];
-    let mut sums = [u(s.0), u(s.1), u(s.2)];
-    redo_lanes::<TRACK>(cx, meta, blk, bit0, i0, L::W, &lanes, &mut sums);
-    *s = (l.pack(&sums[0]), l.pack(&sums[1]), l.pack(&sums[2]));
-}
-
-#[cold]
-#[inline(never)]
-#[allow(clippy::too_many_arguments)]
-fn redo_lanes<const TRACK: bool>(
-    cx: &mut Cx,
-    meta: Block,
-    blk: usize,
-    bit0: usize,
-    i0: usize,
-    w: usize,
-    me: &[[f64; CHUNK]; 7],
-    sums: &mut [[f64; CHUNK]; 3],
-) {
-    let l = Scalar;
-    let k = Consts {
-        zero: 0.0,
-        one: 1.0,
-        half: 0.5,
-        dt: cx.dt,
-        half_dt: 0.5 * cx.dt,
-        damp_pos: f64::NAN,
-        damp_neg: f64::NAN,
-    };
-    for q in 0..w {
-        let m = Me { x: me[0][q], y: me[1][q], vx: me[2][q], vy: me[3][q], w: me[4][q], r: me[5][q], rw: me[6][q] };
-        let mut s = (sums[0][q], sums[1][q], sums[2][q]);
-        let geo = geometry::<Scalar>(l, cx, meta, blk, bit0 + q, &m, &k);
-        let done = tail::<Scalar, TRACK>(l, cx, meta, blk, bit0 + q, i0 + q, &m, &mut s, &geo, &k);
-        debug_assert!(done);
-        (sums[0][q], sums[1][q], sums[2][q]) = s;
-    }
 }
 
 /// The geometry of the `L::W` lanes from bit `bit0` of block `blk` (no side effects).
@@ -525,11 +469,8 @@ fn geometry<L: Lanes>(
 
 /// The contacts of one group of lanes (`L::W` lanes from bit `bit0` of block `blk`; their `i`
 /// are balls `i0..i0 + L::W`), from their geometry: the law (PFC linear contact bond, the
-/// arithmetic of [`update_linear_bond`] branch-free), the shear force stored, the force on `i`
-/// added to the running sums `s`, the force on `j` to `j`'s accumulator. Returns false, having
-/// changed nothing, when a lane of a vector path has an event (a bond breaks, or coincident
-/// centres): the caller then runs the group lane by lane ([`redo`]), where the scalar path
-/// handles the event.
+/// arithmetic of [`crate::contact::update_linear_bond`] branch-free), the shear force stored,
+/// the force on `i` added to the running sums `s`, the force on `j` to `j`'s accumulator.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn tail<L: Lanes, const TRACK: bool>(
@@ -543,7 +484,7 @@ fn tail<L: Lanes, const TRACK: bool>(
     s: &mut (L::V, L::V, L::V),
     geo: &Geom<L::V>,
     k: &Consts<L::V>,
-) -> bool {
+) {
     let w = L::W;
     let wmask = (1u32 << w) - 1;
     let zero = k.zero;
@@ -592,19 +533,22 @@ fn tail<L: Lanes, const TRACK: bool>(
     let bad = l.andnot(l.gt(d, zero), active);
     let mut f_n = l.select(active, fn_t, zero);
     let mut f_s = l.select(active, l.select(slip, l.copysign(cap, fs_t), fs_t), zero);
-    let (break_bits, bad_bits) = (l.bits(breaks), l.bits(bad));
-    if break_bits | bad_bits != 0 {
-        if w > 1 {
-            return false;
-        }
-        // one lane: the event itself (update_linear_bond, the break record)
-        let (mut fn_n, mut fs_n) = (l.unpack(f_n)[0], l.unpack(f_s)[0]);
-        let trial = [l.unpack(gap)[0], l.unpack(ds)[0], l.unpack(fs0)[0], l.unpack(fn_t)[0], l.unpack(fs_t)[0]];
-        event::<TRACK>(cx, blk, bit0, lane0, i0, break_bits != 0, bad_bits != 0, trial, &mut fn_n, &mut fs_n);
-        let (mut a, mut b) = ([0.0; CHUNK], [0.0; CHUNK]);
-        (a[0], b[0]) = (fn_n, fs_n);
-        f_n = l.pack(&a);
-        f_s = l.pack(&b);
+    cx.ev.bad |= l.bits(bad) != 0;
+    let break_bits = l.bits(breaks);
+    if break_bits != 0 {
+        // a bond that breaks (update_linear_bond's outcome, lane by lane the same operations):
+        // in tension first, both forces zero; else in shear, the forces kept in compression with
+        // |F_s| capped at μ·|F_n|, both zero otherwise
+        let tensile = l.and(breaks, l.gt(fn_t, tens));
+        let sheared = l.andnot(tensile, breaks);
+        let compressed = l.lt(fn_t, zero);
+        let dropped = l.or(tensile, l.andnot(compressed, sheared));
+        let capped = l.select(l.gt(l.abs(fs_t), cap), l.copysign(cap, fs_t), fs_t);
+        f_n = l.select(dropped, zero, f_n);
+        f_s = l.select(dropped, zero, l.select(l.and(sheared, compressed), capped, f_s));
+        cx.metas[blk].bonded &= !((break_bits << bit0) as u8);
+        let lanes = [l.unpack(fn_t), l.unpack(fs_t), l.unpack(f_n), l.unpack(f_s)];
+        record_breaks::<TRACK>(cx, lane0, i0, w, break_bits, l.bits(tensile), &lanes);
     }
     if TRACK {
         let slip_bits = l.bits(slip);
@@ -637,54 +581,45 @@ fn tail<L: Lanes, const TRACK: bool>(
             l.scatter_add(cx.mz, idx, present_bits, mj, distinct);
         }
     }
-    true
 }
 
-/// The event of one lane (at `lane`, ball `i`): a bond that breaks, through
-/// [`update_linear_bond`] itself from the trial `[gap, Δδ_s, F_s(old), F_n(trial), F_s(trial)]`,
-/// its record and energy; or coincident centres, recorded for the error after the sweep.
+/// The records of the bonds that broke in a group (lanes in `break_bits`, in tension those in
+/// `tensile_bits`; `lanes` = trial `F_n`, trial `F_s`, and the forces after the break), in lane
+/// order; the released energy when tracked. Out of line: the vector path has resolved the forces
+/// already.
 #[cold]
 #[inline(never)]
-#[allow(clippy::too_many_arguments)]
-fn event<const TRACK: bool>(
+fn record_breaks<const TRACK: bool>(
     cx: &mut Cx,
-    blk: usize,
-    bit: usize,
-    lane: usize,
-    i: usize,
-    breaks: bool,
-    bad: bool,
-    trial: [f64; 5],
-    fn_n: &mut f64,
-    fs_n: &mut f64,
+    lane0: usize,
+    i0: usize,
+    w: usize,
+    break_bits: u32,
+    tensile_bits: u32,
+    lanes: &[[f64; CHUNK]; 4],
 ) {
-    let [gap, ds, fs0, fn_t, fs_t] = trial;
-    if bad && cx.ev.bad.is_none() {
-        cx.ev.bad = Some((i as u32, cx.j[lane]));
-    }
-    if !breaks {
-        return;
-    }
-    let law = &cx.full[cx.law[lane] as usize];
-    let mut st = ContactState { fn_n: 0.0, fs_n: fs0, bonded: true };
-    let mode = match update_linear_bond(law, &mut st, gap, ds) {
-        ContactEvent::TensileBreak => {
+    let [fn_t, fs_t, fn_n, fs_n] = lanes;
+    for q in (0..w).filter(|q| break_bits >> q & 1 != 0) {
+        let lane = lane0 + q;
+        let mode = if tensile_bits >> q & 1 != 0 {
             cx.ev.tensile += 1;
             BondCheck::TensileBreak
-        }
-        ContactEvent::ShearBreak => {
+        } else {
             cx.ev.shear += 1;
             BondCheck::ShearBreak
+        };
+        if TRACK {
+            cx.ev.break_j += released_j(&cx.full[cx.law[lane] as usize], fn_t[q], fs_t[q], fn_n[q], fs_n[q]);
         }
-        // the masks and the law agree (the same operations on the same operands)
-        _ => unreachable!("a lane flagged as breaking did not break"),
-    };
-    if TRACK {
-        cx.ev.break_j += released_j(law, fn_t, fs_t, st.fn_n, st.fs_n);
+        cx.ev.breaks.push(RawBreak {
+            i: (i0 + q) as u32,
+            j: cx.j[lane],
+            origin: cx.origin[lane],
+            mode,
+            fn_n: fn_t[q],
+            fs_n: fs_t[q],
+        });
     }
-    (*fn_n, *fs_n) = (st.fn_n, st.fs_n);
-    cx.metas[blk].bonded &= !(1u8 << bit);
-    cx.ev.breaks.push(RawBreak { i: i as u32, j: cx.j[lane], origin: cx.origin[lane], mode, fn_n: fn_t, fs_n: fs_t });
 }
 
 /// The balls of chunk `c` (the first `live`), complete: net force = accumulator (wall forces,
