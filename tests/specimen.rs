@@ -193,9 +193,9 @@ fn digest(s: &specimen::Specimen) -> u64 {
         }
     };
     for c in &s.clumps {
-        eat(c.pos_m[0].to_bits());
-        eat(c.pos_m[1].to_bits());
-        eat(c.angle_rad.to_bits());
+        eat(c.body.pos_m[0].to_bits());
+        eat(c.body.pos_m[1].to_bits());
+        eat(c.body.angle_rad.to_bits());
     }
     for (p, c) in s.phase.iter().zip(&s.clump_of_ball) {
         eat(*p as u64);

@@ -35,12 +35,15 @@
 
 pub mod bench;
 mod params;
+mod rigid;
 mod search;
 mod simulation;
 mod state;
 mod timestep;
 
 pub use self::params::DemParams;
+pub use self::rigid::{RigidState, local_damping};
+pub use self::search::CellGrid;
 pub use self::simulation::{
     Balance, Contact, Counters, Energy, Servo, Simulation, WallBody, WallDrive, WallLink, wall_gap,
 };

@@ -88,6 +88,100 @@ impl Grid {
     }
 }
 
+/// A cell grid over a square region for bodies of very different sizes: each circle is entered in
+/// every cell its bounding box touches (compressed rows, counting sort: deterministic, allocation
+/// reused), and a pair is reported only in the one cell holding the lower-left corner of the
+/// intersection of their boxes, so once. The broad phase of the rigid-clump relaxation and of the
+/// clump placement.
+#[derive(Debug, Clone, Default)]
+pub struct CellGrid {
+    origin: [f64; 2],
+    cell_m: f64,
+    n: usize,
+    start: Vec<u32>,
+    items: Vec<u32>,
+    boxes: Vec<[u32; 4]>,
+}
+
+impl CellGrid {
+    /// Grid of `n × n` cells of side `cell_m` from `origin`.
+    pub fn new(origin: [f64; 2], cell_m: f64, n: usize) -> Self {
+        CellGrid { origin, cell_m, n, ..Default::default() }
+    }
+
+    fn cell_of(&self, v: f64, axis: usize) -> u32 {
+        (((v - self.origin[axis]) / self.cell_m).floor().max(0.0) as usize).min(self.n - 1) as u32
+    }
+
+    /// Rebuild with `items`, each a circle `[x, y, r]` (m) given by `circle`.
+    pub fn build<T>(&mut self, items: &[T], circle: impl Fn(&T) -> [f64; 3]) {
+        self.boxes.clear();
+        for item in items {
+            let [x, y, r] = circle(item);
+            self.boxes.push([
+                self.cell_of(x - r, 0),
+                self.cell_of(x + r, 0),
+                self.cell_of(y - r, 1),
+                self.cell_of(y + r, 1),
+            ]);
+        }
+        self.start.clear();
+        self.start.resize(self.n * self.n + 1, 0);
+        for b in &self.boxes {
+            for iy in b[2]..=b[3] {
+                for ix in b[0]..=b[1] {
+                    self.start[iy as usize * self.n + ix as usize + 1] += 1;
+                }
+            }
+        }
+        for k in 0..self.n * self.n {
+            self.start[k + 1] += self.start[k];
+        }
+        self.items.clear();
+        self.items.resize(self.start[self.n * self.n] as usize, 0);
+        let mut fill = self.start.clone();
+        for (id, b) in self.boxes.iter().enumerate() {
+            for iy in b[2]..=b[3] {
+                for ix in b[0]..=b[1] {
+                    let c = iy as usize * self.n + ix as usize;
+                    self.items[fill[c] as usize] = id as u32;
+                    fill[c] += 1;
+                }
+            }
+        }
+    }
+
+    /// Call `f(a, b)` once for every pair `a < b` whose boxes share a cell.
+    pub fn for_each_pair(&self, mut f: impl FnMut(u32, u32)) {
+        for cy in 0..self.n {
+            for cx in 0..self.n {
+                let c = cy * self.n + cx;
+                let list = &self.items[self.start[c] as usize..self.start[c + 1] as usize];
+                for (k, &a) in list.iter().enumerate() {
+                    let ba = self.boxes[a as usize];
+                    for &b in &list[k + 1..] {
+                        let bb = self.boxes[b as usize];
+                        if ba[0].max(bb[0]) as usize == cx && ba[2].max(bb[2]) as usize == cy {
+                            f(a, b);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Ids of the items whose boxes touch the box `[x0, x1] × [y0, y1]` (may repeat; unsorted).
+    pub fn query(&self, x0: f64, x1: f64, y0: f64, y1: f64, out: &mut Vec<u32>) {
+        out.clear();
+        for iy in self.cell_of(y0, 1)..=self.cell_of(y1, 1) {
+            for ix in self.cell_of(x0, 0)..=self.cell_of(x1, 0) {
+                let c = iy as usize * self.n + ix as usize;
+                out.extend_from_slice(&self.items[self.start[c] as usize..self.start[c + 1] as usize]);
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

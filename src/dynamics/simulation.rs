@@ -870,11 +870,7 @@ impl Simulation {
         let (vx, vy, w) = (&mut s.vx_m_per_s[..n], &mut s.vy_m_per_s[..n], &mut s.omega_rad_per_s[..n]);
         let (fx, fy, mz) = (&s.fx_n[..n], &s.fy_n[..n], &s.moment_n_m[..n]);
         let (im, ii) = (&b.inv_mass[..n], &b.inv_inertia[..n]);
-        #[inline(always)]
-        fn damped(f: f64, v: f64, alpha: f64) -> f64 {
-            let p = f * v;
-            f * (1.0 - alpha * (((p > 0.0) as i32 - (p < 0.0) as i32) as f64))
-        }
+        use super::rigid::local_damping as damped;
         for k in 0..n {
             // every load of ball `k` before any store to it: the arrays share their offset within
             // a 4 KiB page, and a load queued behind a store to the same page offset stalls

@@ -1,7 +1,6 @@
-//! Rigid clumps of pebbles for the grain-size expansion: a small explicit DEM of its own.
-//!
-//! **Why here:** the lattice DEM (`crate::dynamics`) was written at the same time; this module
-//! should later share its integrator, damping and cell grid.
+//! Rigid clumps of pebbles for the grain-size expansion: the contact model of the clump
+//! relaxation, stepped with the rigid-body kick/drift, local damping and cell grid of
+//! [`crate::dynamics`] ([`RigidState`], [`crate::dynamics::local_damping`], [`CellGrid`]).
 //!
 //! - **Bodies.** A clump is a rigid body whose mass, centroid and polar moment come from the
 //!   aggregate's *outline* (exact polygon integrals, [`super::templates::Template`]), not from its
@@ -17,13 +16,15 @@
 //!   circles overlap, only the pebbles of each that reach into the other's circle are paired. No
 //!   pair loop over all clumps or pebbles.
 //! - **Integration.** Kick–drift–kick leapfrog (velocity Verlet) with local (Cundall) damping per
-//!   degree of freedom `F_d = −α·|F|·sign(v)`; time step `dt = safety·min √(m_eff/k_n)`, with
+//!   degree of freedom `F·(1 − α·sign(F·v))` ([`RigidState::kick`], [`RigidState::drift`]); time step `dt = safety·min √(m_eff/k_n)`, with
 //!   `m_eff = min(m, J/r_b²)` (`r_b` the clump's bounding radius). Fixed loop orders: same input →
 //!   same bits.
 
 use serde::{Deserialize, Serialize};
 
 use super::templates::{Pebble, Template};
+pub use crate::dynamics::CellGrid;
+use crate::dynamics::RigidState;
 use crate::error::{Error, Result, check_positive, check_range};
 
 /// Parameters of the clump DEM.
@@ -93,14 +94,8 @@ pub struct RigidClump {
     pub unit_polar_moment: f64,
     /// Unit bounding radius of the pebbles about the centroid.
     pub unit_bounding_radius: f64,
-    /// Centroid position, m.
-    pub pos_m: [f64; 2],
-    /// Orientation, rad.
-    pub angle_rad: f64,
-    /// Velocity, m/s.
-    pub vel_m_per_s: [f64; 2],
-    /// Angular velocity, rad/s.
-    pub omega_rad_per_s: f64,
+    /// Centroid, orientation and their rates.
+    pub body: RigidState,
 }
 
 impl RigidClump {
@@ -122,10 +117,7 @@ impl RigidClump {
             unit_area: template.area,
             unit_polar_moment: template.polar_moment,
             unit_bounding_radius,
-            pos_m,
-            angle_rad,
-            vel_m_per_s: [0.0; 2],
-            omega_rad_per_s: 0.0,
+            body: RigidState::at_rest(pos_m, angle_rad),
         }
     }
 
@@ -149,9 +141,10 @@ impl RigidClump {
     #[inline]
     pub fn world_pebble(&self, k: usize, scale: f64) -> Pebble {
         let l = self.breadth_m * scale;
-        let (s, c) = self.angle_rad.sin_cos();
+        let (s, c) = self.body.angle_rad.sin_cos();
         let q = self.pebbles[k];
-        Pebble { x: self.pos_m[0] + l * (c * q.x - s * q.y), y: self.pos_m[1] + l * (s * q.x + c * q.y), r: l * q.r }
+        let p = self.body.pos_m;
+        Pebble { x: p[0] + l * (c * q.x - s * q.y), y: p[1] + l * (s * q.x + c * q.y), r: l * q.r }
     }
 }
 
@@ -169,95 +162,6 @@ pub struct ContactStats {
     pub max_force_n: f64,
     /// Pairs given to the narrow phase.
     pub pair_tests: u64,
-}
-
-/// A cell grid over a square region, pebbles entered by bounding box (compressed rows).
-#[derive(Debug, Clone, Default)]
-pub struct CellGrid {
-    origin: [f64; 2],
-    cell_m: f64,
-    n: usize,
-    start: Vec<u32>,
-    items: Vec<u32>,
-    boxes: Vec<[u32; 4]>,
-}
-
-impl CellGrid {
-    /// Grid of `n × n` cells of side `cell_m` from `origin`.
-    pub fn new(origin: [f64; 2], cell_m: f64, n: usize) -> Self {
-        CellGrid { origin, cell_m, n, ..Default::default() }
-    }
-
-    fn cell_of(&self, v: f64, axis: usize) -> u32 {
-        (((v - self.origin[axis]) / self.cell_m).floor().max(0.0) as usize).min(self.n - 1) as u32
-    }
-
-    /// Rebuild with `pebbles` (counting sort: deterministic, allocation reused).
-    pub fn build(&mut self, pebbles: &[Pebble]) {
-        self.boxes.clear();
-        for p in pebbles {
-            self.boxes.push([
-                self.cell_of(p.x - p.r, 0),
-                self.cell_of(p.x + p.r, 0),
-                self.cell_of(p.y - p.r, 1),
-                self.cell_of(p.y + p.r, 1),
-            ]);
-        }
-        self.start.clear();
-        self.start.resize(self.n * self.n + 1, 0);
-        for b in &self.boxes {
-            for iy in b[2]..=b[3] {
-                for ix in b[0]..=b[1] {
-                    self.start[iy as usize * self.n + ix as usize + 1] += 1;
-                }
-            }
-        }
-        for k in 0..self.n * self.n {
-            self.start[k + 1] += self.start[k];
-        }
-        self.items.clear();
-        self.items.resize(self.start[self.n * self.n] as usize, 0);
-        let mut fill = self.start.clone();
-        for (id, b) in self.boxes.iter().enumerate() {
-            for iy in b[2]..=b[3] {
-                for ix in b[0]..=b[1] {
-                    let c = iy as usize * self.n + ix as usize;
-                    self.items[fill[c] as usize] = id as u32;
-                    fill[c] += 1;
-                }
-            }
-        }
-    }
-
-    /// Call `f(a, b)` once for every pair `a < b` whose boxes share a cell.
-    pub fn for_each_pair(&self, mut f: impl FnMut(u32, u32)) {
-        for cy in 0..self.n {
-            for cx in 0..self.n {
-                let c = cy * self.n + cx;
-                let list = &self.items[self.start[c] as usize..self.start[c + 1] as usize];
-                for (k, &a) in list.iter().enumerate() {
-                    let ba = self.boxes[a as usize];
-                    for &b in &list[k + 1..] {
-                        let bb = self.boxes[b as usize];
-                        if ba[0].max(bb[0]) as usize == cx && ba[2].max(bb[2]) as usize == cy {
-                            f(a, b);
-                        }
-                    }
-                }
-            }
-        }
-    }
-
-    /// Ids of pebbles whose boxes touch the box `[x0, x1] × [y0, y1]` (may repeat; unsorted).
-    pub fn query(&self, x0: f64, x1: f64, y0: f64, y1: f64, out: &mut Vec<u32>) {
-        out.clear();
-        for iy in self.cell_of(y0, 1)..=self.cell_of(y1, 1) {
-            for ix in self.cell_of(x0, 0)..=self.cell_of(x1, 0) {
-                let c = iy as usize * self.n + ix as usize;
-                out.extend_from_slice(&self.items[self.start[c] as usize..self.start[c + 1] as usize]);
-            }
-        }
-    }
 }
 
 /// The clump system: clumps, parameters, current scale and workspace.
@@ -367,10 +271,10 @@ impl ClumpDem {
             self.first.push(offset);
             offset += c.pebbles.len() as u32;
             let r = c.unit_bounding_radius * c.breadth_m * self.scale;
-            self.bounds.push(Pebble { x: c.pos_m[0], y: c.pos_m[1], r });
+            self.bounds.push(Pebble { x: c.body.pos_m[0], y: c.body.pos_m[1], r });
         }
         self.first.push(offset);
-        self.grid.build(&self.bounds);
+        self.grid.build(&self.bounds, |b| [b.x, b.y, b.r]);
         self.force.clear();
         self.force.resize(self.clumps.len(), [0.0; 3]);
         for (f, e) in self.force.iter_mut().zip(external) {
@@ -409,7 +313,7 @@ impl ClumpDem {
                     let fmag = p.kn_n_per_m * overlap;
                     // on a: −F·n; on b: +F·n; torques about each centroid
                     let (fx, fy) = (-fmag * nx, -fmag * ny);
-                    let (ra, rb) = (clumps[ca].pos_m, clumps[cb].pos_m);
+                    let (ra, rb) = (clumps[ca].body.pos_m, clumps[cb].body.pos_m);
                     force[ca][0] += fx;
                     force[ca][1] += fy;
                     force[ca][2] += (pa.x - ra[0]) * fy - (pa.y - ra[1]) * fx;
@@ -432,7 +336,7 @@ impl ClumpDem {
                 let c = self.owner[k] as usize;
                 let fmag = p.wall_kn_n_per_m * overlap;
                 let (fx, fy) = (-fmag * dx / d, -fmag * dy / d);
-                let r0 = self.clumps[c].pos_m;
+                let r0 = self.clumps[c].body.pos_m;
                 self.force[c][0] += fx;
                 self.force[c][1] += fy;
                 self.force[c][2] += (q.x - r0[0]) * fy - (q.y - r0[1]) * fx;
@@ -447,14 +351,9 @@ impl ClumpDem {
 
     fn kick(&mut self, half_dt: f64) {
         let (p, s) = (self.params, self.scale);
-        let alpha = p.damping;
-        let damp = |f: f64, v: f64| f - alpha * f.abs() * sign(v);
         for (c, f) in self.clumps.iter_mut().zip(&self.force) {
-            let m = c.mass_kg(&p, s);
-            let j = c.inertia_kg_m2(&p, s);
-            c.vel_m_per_s[0] += half_dt * damp(f[0], c.vel_m_per_s[0]) / m;
-            c.vel_m_per_s[1] += half_dt * damp(f[1], c.vel_m_per_s[1]) / m;
-            c.omega_rad_per_s += half_dt * damp(f[2], c.omega_rad_per_s) / j;
+            let (m, j) = (c.mass_kg(&p, s), c.inertia_kg_m2(&p, s));
+            c.body.kick(*f, m, j, half_dt, p.damping);
         }
     }
 
@@ -467,9 +366,7 @@ impl ClumpDem {
         let dt = self.dt_s;
         self.kick(0.5 * dt);
         for c in &mut self.clumps {
-            c.pos_m[0] += dt * c.vel_m_per_s[0];
-            c.pos_m[1] += dt * c.vel_m_per_s[1];
-            c.angle_rad += dt * c.omega_rad_per_s;
+            c.body.drift(dt);
         }
         let st = self.compute_forces(external);
         self.kick(0.5 * dt);
@@ -516,7 +413,7 @@ impl ClumpDem {
                 });
             }
             st = self.step(&[]);
-            let bad = self.clumps.iter().any(|c| !(c.pos_m[0].is_finite() && c.angle_rad.is_finite()));
+            let bad = self.clumps.iter().any(|c| !(c.body.pos_m[0].is_finite() && c.body.angle_rad.is_finite()));
             if bad || st.max_overlap_ratio > 0.5 {
                 return Err(Error::Unstable {
                     step: self.steps,
@@ -535,17 +432,6 @@ impl ClumpDem {
                 / r_ref,
             contacts: st.contacts + st.wall_contacts,
         })
-    }
-}
-
-#[inline]
-fn sign(v: f64) -> f64 {
-    if v > 0.0 {
-        1.0
-    } else if v < 0.0 {
-        -1.0
-    } else {
-        0.0
     }
 }
 
@@ -682,12 +568,17 @@ mod tests {
         let t = n as f64 * d.dt_s;
         let c = &d.clumps[0];
         let (xe, ye, th) = (3.0 * t * t / (2.0 * m), -2.0 * t * t / (2.0 * m), 20.0 * t * t / (2.0 * j));
-        assert!((c.pos_m[0] / xe - 1.0).abs() < 1e-9 && (c.pos_m[1] / ye - 1.0).abs() < 1e-9, "{:?}", c.pos_m);
-        assert!((c.angle_rad / th - 1.0).abs() < 1e-9, "{} vs {th}", c.angle_rad);
+        assert!(
+            (c.body.pos_m[0] / xe - 1.0).abs() < 1e-9 && (c.body.pos_m[1] / ye - 1.0).abs() < 1e-9,
+            "{:?}",
+            c.body.pos_m
+        );
+        assert!((c.body.angle_rad / th - 1.0).abs() < 1e-9, "{} vs {th}", c.body.angle_rad);
         assert!(th > 0.1, "the test should rotate noticeably: θ = {th}");
         // the pebbles moved with the body: pebble 0 is at pos + R(θ)·(−0.5 cm, 0)
         let p = c.world_pebble(0, 1.0);
-        let expect = [c.pos_m[0] - 0.005 * c.angle_rad.cos(), c.pos_m[1] - 0.005 * c.angle_rad.sin()];
+        let expect =
+            [c.body.pos_m[0] - 0.005 * c.body.angle_rad.cos(), c.body.pos_m[1] - 0.005 * c.body.angle_rad.sin()];
         assert!((p.x - expect[0]).abs() < 1e-15 && (p.y - expect[1]).abs() < 1e-15);
         assert!((p.r - p0.r).abs() < 1e-18);
     }
@@ -697,14 +588,14 @@ mod tests {
         // Moving along the force from v0 > 0: F_d = −α|F|sign(v) gives a = (1 − α)F/m, exactly.
         let mut d = lone([0.0, 0.0]);
         let m = d.clumps[0].mass_kg(&d.params, 1.0);
-        d.clumps[0].vel_m_per_s = [1e-3, 0.0];
+        d.clumps[0].body.vel_m_per_s = [1e-3, 0.0];
         let n = 500;
         for _ in 0..n {
             d.step(&[[2.0, 0.0, 0.0]]);
         }
         let t = n as f64 * d.dt_s;
         let xe = 1e-3 * t + 0.5 * (1.0 - 0.7) * 2.0 / m * t * t;
-        assert!((d.clumps[0].pos_m[0] / xe - 1.0).abs() < 1e-9);
+        assert!((d.clumps[0].body.pos_m[0] / xe - 1.0).abs() < 1e-9);
     }
 
     #[test]
@@ -726,7 +617,7 @@ mod tests {
         for _ in 0..200 {
             d.step(&[]);
         }
-        let (va, vb) = (d.clumps[0].vel_m_per_s, d.clumps[1].vel_m_per_s);
+        let (va, vb) = (d.clumps[0].body.vel_m_per_s, d.clumps[1].body.vel_m_per_s);
         assert!(va[0] < 0.0 && vb[0] > 0.0);
         assert!(((va[0] + vb[0]) * m).abs() < 1e-12 * (va[0] * m).abs());
         assert!(((va[1] + vb[1]) * m).abs() < 1e-12 * (va[0] * m).abs());
@@ -746,7 +637,7 @@ mod tests {
             })
             .collect();
         let mut g = CellGrid::new([0.0, 0.0], 0.03, 34);
-        g.build(&peb);
+        g.build(&peb, |p| [p.x, p.y, p.r]);
         let mut found = Vec::new();
         g.for_each_pair(|a, b| {
             let (p, q) = (peb[a as usize], peb[b as usize]);

@@ -247,8 +247,8 @@ pub fn build_skeleton(
     let mut dem = ClumpDem::new(clumps, dem_params, params.expansion.initial_scale)?;
     let history = expand(&mut dem, &params.expansion, observe)?;
     for c in &mut dem.clumps {
-        c.vel_m_per_s = [0.0; 2];
-        c.omega_rad_per_s = 0.0;
+        c.body.vel_m_per_s = [0.0; 2];
+        c.body.omega_rad_per_s = 0.0;
     }
     Ok((plan, dem.clumps, history))
 }

@@ -134,8 +134,8 @@ pub fn specimen_json(s: &Specimen) -> SpecimenJson {
                 template: c.template,
                 class_mm: [class.lower_mm, class.upper_mm],
                 breadth_m: c.breadth_m,
-                centroid_m: c.pos_m,
-                angle_rad: c.angle_rad,
+                centroid_m: c.body.pos_m,
+                angle_rad: c.body.angle_rad,
                 pebbles_m: (0..c.pebbles.len())
                     .map(|q| {
                         let p = c.world_pebble(q, 1.0);

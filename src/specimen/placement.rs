@@ -35,7 +35,7 @@ pub fn place(
     let origin = [centre_m[0] - 1.01 * radius_m, centre_m[1] - 1.01 * radius_m];
     let mut placed: Vec<Pebble> = Vec::new();
     let mut grid = CellGrid::new(origin, cell, n);
-    grid.build(&placed);
+    grid.build(&placed, |p| [p.x, p.y, p.r]);
     let mut clumps = Vec::with_capacity(plan.items.len());
     let mut near = Vec::new();
     let mut world = Vec::new();
@@ -56,8 +56,8 @@ pub fn place(
             // uniform in the disc of radius (R − reach)
             let rr = (radius_m - reach) * rng.random_range(0.0f64..1.0).sqrt();
             let phi = rng.random_range(0.0..std::f64::consts::TAU);
-            clump.pos_m = [centre_m[0] + rr * phi.cos(), centre_m[1] + rr * phi.sin()];
-            clump.angle_rad = rng.random_range(0.0..std::f64::consts::TAU);
+            clump.body.pos_m = [centre_m[0] + rr * phi.cos(), centre_m[1] + rr * phi.sin()];
+            clump.body.angle_rad = rng.random_range(0.0..std::f64::consts::TAU);
             world.clear();
             world.extend((0..peb.len()).map(|k| clump.world_pebble(k, scale)));
             let clear = world.iter().all(|p| {
@@ -85,7 +85,7 @@ pub fn place(
         }
         placed.extend_from_slice(&world);
         // rebuild the grid: O(placed) per clump is fine at specimen scale (≈ 10⁴ pebbles)
-        grid.build(&placed);
+        grid.build(&placed, |p| [p.x, p.y, p.r]);
         clumps.push(clump);
     }
     Ok(clumps)
