@@ -58,7 +58,9 @@ fn yes() -> bool {
 
 /// A rigid straight wall: the line through `point_m` with inward unit normal `normal`
 /// (pointing into the domain), or, when `segment_m` is given, the finite segment between its two
-/// end points (which must lie on that line). Walls are frictionless and carry only normal force.
+/// end points (which must lie on that line). Walls are frictionless unless `friction > 0` (then a
+/// shear spring `ks_n_per_m` with Coulomb slip acts at compressive contacts; DEM only — the static
+/// oracle's walls carry normal force).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Wall {
     /// Name used in reports (`bottom`, `top`, …).
@@ -75,6 +77,13 @@ pub struct Wall {
     /// static oracle uses only the line and the model's initial wall contacts.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub segment_m: Option<[[f64; 2]; 2]>,
+    /// Wall–ball shear stiffness, N/m (default 0: a frictionless wall). Used only with
+    /// `friction > 0`: an incremental shear spring at the contact point, capped by Coulomb slip.
+    #[serde(default)]
+    pub ks_n_per_m: f64,
+    /// Coulomb friction coefficient of the wall–ball contacts (default 0: frictionless).
+    #[serde(default)]
+    pub friction: f64,
 }
 
 /// A ball–wall contact present at the start.
@@ -162,7 +171,15 @@ impl Model {
                     Side::Left => ("left", [0.0, 0.0], [1.0, 0.0]),
                     Side::Right => ("right", [w, 0.0], [-1.0, 0.0]),
                 };
-                Wall { name: name.to_string(), point_m, normal, kn_n_per_m: wall_kn_n_per_m, segment_m: None }
+                Wall {
+                    name: name.to_string(),
+                    point_m,
+                    normal,
+                    kn_n_per_m: wall_kn_n_per_m,
+                    segment_m: None,
+                    ks_n_per_m: 0.0,
+                    friction: 0.0,
+                }
             })
             .collect();
         let mut wall_contacts: Vec<WallContact> = lattice

@@ -167,6 +167,19 @@ pub fn line_plot_at(
     series: &[Series<'_>],
     legend: SeriesLabelPosition,
 ) -> Result<()> {
+    let svg = line_plot_svg(caption, xdesc, ydesc, series, legend)?;
+    std::fs::write(path, svg).map_err(|e| Error::Invalid(format!("cannot write {}: {e}", path.display())))
+}
+
+/// The SVG text of a line plot of `series` (axes fitted to the data), legend at `legend`.
+pub fn line_plot_svg(
+    caption: &str,
+    xdesc: &str,
+    ydesc: &str,
+    series: &[Series<'_>],
+    legend: SeriesLabelPosition,
+) -> Result<String> {
+    let mut svg = String::new();
     let pts = series.iter().flat_map(|s| s.2.iter());
     let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for &(x, y) in pts {
@@ -176,50 +189,55 @@ pub fn line_plot_at(
         y1 = y1.max(y);
     }
     let pad = 0.08 * (y1 - y0).max(1e-9 * y1.abs().max(1.0));
-    let root = SVGBackend::new(path, (760, 500)).into_drawing_area();
-    root.fill(&WHITE).map_err(plot_err)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(caption, ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
-        .map_err(plot_err)?;
-    chart.configure_mesh().x_desc(xdesc).y_desc(ydesc).draw().map_err(plot_err)?;
-    for (label, colour, data, dashed) in series {
-        let style = ShapeStyle { color: colour.to_rgba(), filled: false, stroke_width: 2 };
-        let legend_line = move |(x, y): (i32, i32)| PathElement::new(vec![(x, y), (x + 20, y)], style);
-        if *dashed {
-            chart
-                .draw_series(DashedLineSeries::new(data.clone(), 8, 5, style))
-                .map_err(plot_err)?
-                .label(*label)
-                .legend(legend_line);
-        } else if data.len() == 1 {
-            chart
-                .draw_series(data.iter().map(|&p| Circle::new(p, 5, style.filled())))
-                .map_err(plot_err)?
-                .label(*label)
-                .legend(move |(x, y)| Circle::new((x + 10, y), 5, style.filled()));
-        } else {
-            // markers only where the points are few enough to be data, not a sampled curve
-            let markers = if data.len() <= 30 { 3 } else { 0 };
-            chart
-                .draw_series(LineSeries::new(data.clone(), style).point_size(markers))
-                .map_err(plot_err)?
-                .label(*label)
-                .legend(legend_line);
-        }
+    if x0 >= x1 {
+        (x0, x1) = (x0 - 0.5 * x0.abs().max(1e-12), x1 + 0.5 * x1.abs().max(1e-12));
     }
-    chart
-        .configure_series_labels()
-        .position(legend)
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.85))
-        .draw()
-        .map_err(plot_err)?;
-    root.present().map_err(plot_err)?;
-    Ok(())
+    {
+        let root = SVGBackend::with_string(&mut svg, (760, 500)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(caption, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+            .map_err(plot_err)?;
+        chart.configure_mesh().x_desc(xdesc).y_desc(ydesc).draw().map_err(plot_err)?;
+        for (label, colour, data, dashed) in series {
+            let style = ShapeStyle { color: colour.to_rgba(), filled: false, stroke_width: 2 };
+            let legend_line = move |(x, y): (i32, i32)| PathElement::new(vec![(x, y), (x + 20, y)], style);
+            if *dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(data.clone(), 8, 5, style))
+                    .map_err(plot_err)?
+                    .label(*label)
+                    .legend(legend_line);
+            } else if data.len() == 1 {
+                chart
+                    .draw_series(data.iter().map(|&p| Circle::new(p, 5, style.filled())))
+                    .map_err(plot_err)?
+                    .label(*label)
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 5, style.filled()));
+            } else {
+                // markers only where the points are few enough to be data, not a sampled curve
+                let markers = if data.len() <= 30 { 3 } else { 0 };
+                chart
+                    .draw_series(LineSeries::new(data.clone(), style).point_size(markers))
+                    .map_err(plot_err)?
+                    .label(*label)
+                    .legend(legend_line);
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(legend)
+            .border_style(BLACK)
+            .background_style(WHITE.mix(0.85))
+            .draw()
+            .map_err(plot_err)?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(svg)
 }
 
 /// Write the SVG figures answering the paper's Figs. 6, 8 and 9 into `dir`.
@@ -370,4 +388,192 @@ pub fn tradeoff_plot(rows: &[crate::lab::TradeoffRow], path: &std::path::Path) -
         "log10 |E_dem/E_converged - 1|",
         &series,
     )
+}
+
+/// An IDT summary as text.
+pub fn idt_text(s: &crate::lab::IdtSummary) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "test             {}", s.name);
+    let _ = writeln!(
+        o,
+        "specimen         {} seed {}, D = {} m, t = {} m, R = {:.4e} m: {} balls, {} bonded contacts",
+        s.mix, s.seed, s.diameter_m, s.thickness_m, s.ball_radius_m, s.balls, s.contacts
+    );
+    let _ = writeln!(
+        o,
+        "strips           {} {} mm wide, friction {}, kn {:.3e} N/m; seated by {:.3e} / {:.3e} m",
+        s.strip,
+        s.strip_width_m * 1e3,
+        s.strip_friction,
+        s.strip_kn_n_per_m,
+        s.seating_m[0],
+        s.seating_m[1]
+    );
+    let dens: Vec<String> = s.densities_kg_per_m3.iter().map(|(g, r)| format!("{g} {r:.0}")).collect();
+    let _ = writeln!(o, "densities        {} kg/m³; local damping {}", dens.join(", "), s.local_damping);
+    let _ = writeln!(
+        o,
+        "rate             {} mm/s = {:.3e} of the mastic P-wave speed {:.1} m/s (limit {:.0e}); transit D/c = {:.3e} s",
+        s.rate.rate_m_per_s * 1e3,
+        s.rate.rate_over_wave_speed,
+        s.rate.wave_speed_m_per_s,
+        s.rate.limit,
+        s.rate.transit_time_s
+    );
+    let _ = writeln!(
+        o,
+        "peak             {:.6e} N at {:.6e} m; S_t = 2P/(πDt) = {:.6e} Pa",
+        s.peak_force_n, s.displacement_at_peak_m, s.indirect_tensile_strength_pa
+    );
+    if let Some(fb) = &s.first_break {
+        let _ = writeln!(
+            o,
+            "first break      {:.6e} N at {:.6e} m ({:.1}% of the peak): {} {:?} at ({:.4e}, {:.4e}) m, r/R = {:.3}",
+            fb.load_n,
+            fb.displacement_m,
+            100.0 * fb.load_n / s.peak_force_n,
+            fb.phases,
+            fb.mode,
+            fb.x_m,
+            fb.y_m,
+            fb.radius_fraction
+        );
+    }
+    let _ = writeln!(o, "bonds broken     {} tensile, {} shear", s.bonds_broken[0], s.bonds_broken[1]);
+    for p in &s.bonds_broken_by_pair {
+        let _ = writeln!(
+            o,
+            "  {:<22} {:>7} tensile {:>7} shear  of {:>7} bonded",
+            p.phases, p.tensile, p.shear, p.bonded_at_start
+        );
+    }
+    let _ = writeln!(
+        o,
+        "force balance    top {:.6e} N, bottom {:.6e} N at the peak sample (|Δ|/top {:.3e}; worst over the curve {:.3e} of the peak)",
+        s.force_balance.top_at_peak_n,
+        s.force_balance.bottom_at_peak_n,
+        s.force_balance.relative_at_peak,
+        s.force_balance.max_relative
+    );
+    let _ = writeln!(
+        o,
+        "stop             {} (final load {:.3} of the peak) after {} steps, dt = {:.4e} s ({:.3}·dt_crit), {:.4e} s simulated, {} contact searches",
+        s.stop,
+        s.final_load_over_peak,
+        s.steps,
+        s.dt_s,
+        s.dt_s / s.dt_crit_s,
+        s.time_s,
+        s.contact_searches
+    );
+    let _ = writeln!(
+        o,
+        "cost             {:.2} s wall, {:.3e} ball-steps/s (machine-dependent)",
+        s.timing.wall_s, s.timing.ball_steps_per_s
+    );
+    o
+}
+
+/// The IDT force–displacement plot (like the paper's Fig. 15): load of the top strip, kN, against
+/// its displacement, mm; one line per curve.
+pub fn idt_curve_svg(names: &[String], curves: &[&[crate::lab::CurvePoint]]) -> Result<String> {
+    let colours = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+        RGBColor(255, 127, 14),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+    ];
+    let series: Vec<Series<'_>> = names
+        .iter()
+        .zip(curves)
+        .enumerate()
+        .map(|(k, (n, c))| {
+            let pts = c.iter().map(|p| (p.displacement_m * 1e3, p.top_force_n * 1e-3)).collect();
+            (n.as_str(), colours[k % colours.len()], pts, false)
+        })
+        .collect();
+    line_plot_svg(
+        "IDT: top strip load against its displacement",
+        "strip displacement, mm",
+        "load, kN",
+        &series,
+        SeriesLabelPosition::UpperRight,
+    )
+}
+
+/// The specimen with its broken bonds drawn by mode (tensile red, shear blue), at the peak and at
+/// the end, side by side; balls shaded by phase, strips in black.
+pub fn cracks_svg(setup: &crate::lab::IdtSetup, m: &crate::lab::Measurements) -> String {
+    use crate::contact::BondCheck;
+    let model = &setup.model;
+    let b = &model.balls;
+    let d = setup.specimen.params.diameter_m;
+    let px = 460.0;
+    let k = px / (1.1 * d);
+    let off = 0.05 * d;
+    let mut o = String::new();
+    let _ = write!(
+        o,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}"><rect width="100%" height="100%" fill="white"/>"#,
+        w = 2.0 * px + 60.0,
+        h = px + 60.0
+    );
+    let peak_breaks = m.breaks.iter().filter(|e| e.step <= m.peak_step).count();
+    let panels = [
+        (20.0, format!("at the peak: {peak_breaks} bonds broken")),
+        (40.0 + px, format!("at the end ({}): {} bonds broken", m.stop.name(), m.breaks.len())),
+    ];
+    let shade = |g: u32| match model.group_names.get(g as usize).map(|s| s.as_str()) {
+        Some("aggregate") => "rgb(200,190,160)",
+        Some("rubber") => "rgb(90,90,90)",
+        _ => "rgb(232,232,232)",
+    };
+    for (panel, (x0, title)) in panels.iter().enumerate() {
+        let sx = |x: f64| x0 + (x + off) * k;
+        let sy = |y: f64| 40.0 + px - (y + off) * k;
+        let _ = write!(o, r#"<text x="{x0}" y="24" font-family="sans-serif" font-size="14">{title}</text>"#);
+        for i in 0..b.len() {
+            let _ = write!(
+                o,
+                r#"<circle cx="{:.1}" cy="{:.1}" r="{:.2}" fill="{}"/>"#,
+                sx(b.x_m[i]),
+                sy(b.y_m[i]),
+                b.radius_m[i] * k,
+                shade(b.group[i])
+            );
+        }
+        let limit = if panel == 0 { peak_breaks } else { m.breaks.len() };
+        for e in &m.breaks[..limit] {
+            let (i, j) = (e.i as usize, e.j as usize);
+            let colour = if e.mode == BondCheck::TensileBreak { "rgb(214,39,40)" } else { "rgb(31,90,200)" };
+            let _ = write!(
+                o,
+                r#"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{colour}" stroke-width="2"/>"#,
+                sx(b.x_m[i]),
+                sy(b.y_m[i]),
+                sx(b.x_m[j]),
+                sy(b.y_m[j])
+            );
+        }
+        for w in setup.top_walls.iter().chain(&setup.bottom_walls) {
+            if let Some([a, c]) = model.walls[*w as usize].segment_m {
+                let _ = write!(
+                    o,
+                    r#"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="black" stroke-width="3"/>"#,
+                    sx(a[0]),
+                    sy(a[1]),
+                    sx(c[0]),
+                    sy(c[1])
+                );
+            }
+        }
+    }
+    let _ = write!(
+        o,
+        r#"<text x="20" y="{}" font-family="sans-serif" font-size="12">broken bonds: tensile (red), shear (blue); balls: aggregate (tan), mastic (grey), rubber (dark)</text></svg>"#,
+        px + 52.0
+    );
+    o
 }

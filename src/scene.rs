@@ -479,3 +479,314 @@ strain = 1.0e-4
         }
     }
 }
+
+/// An IDT scene file (`hcpdem run idt.toml`): the specimen, the test and the DEM. Recognised by
+/// its `[idt]` table; every key is optional and unknown keys are errors.
+///
+/// ```toml
+/// name = "IDT Mix 1 seed 7"
+/// [specimen]
+/// mix = 1                      # Table 1 mix (1, 2, 3), or mix_file = "my_mix.toml"
+/// seed = 7
+/// # ball_radius_m = 4.76e-4    # default: Table 2's R·t / t
+/// # diameter_m = 0.1
+/// # thickness_m = 0.063
+/// interface_rule = "table2"    # "table2" (harmonic mean, Table 2's values) or "eq22" (series)
+/// [idt]
+/// strip = "curved"             # ASTM D6931 strips, concave with the specimen's radius, or "flat"
+/// strip_width_m = 0.0127
+/// strip_segments = 8           # segments of the curved strip's polyline
+/// strip_friction = 0.0         # Coulomb friction of the strip contacts (0: frictionless)
+/// # strip_kn_n_per_m = 7.23e8  # default: the stiffest contact law's kn
+/// rate_mm_per_s = 50.0         # top strip speed; the bottom strip is fixed
+/// stop_fraction_of_peak = 0.4  # stop post-peak when the load falls below this fraction of the peak
+/// # max_displacement_m = 0.003 # or when the strip has moved this far (default: 10% of D)
+/// allow_dynamic = false        # accept a rate above the quasi-static limit (v/c > 1e-3)
+/// # max_steps = 10000000       # step budget (default: from the displacement limit)
+/// # history_every = 0          # curve sample interval in steps (0: every 1 µm of strip travel)
+/// [dem]
+/// local_damping = 0.7
+/// dt_factor = 0.8
+/// # [dem.density_by_group_kg_per_m3]   # default: aggregate G_sb·ρ_w, mastic from the mix, rubber G·ρ_w
+/// # mastic = 2300.0
+/// track_energy = false
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IdtScene {
+    /// Free-text name.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// `[specimen]`.
+    #[serde(default)]
+    pub specimen: SpecimenSpec,
+    /// `[idt]`.
+    pub idt: IdtSpec,
+    /// `[dem]`.
+    #[serde(default)]
+    pub dem: IdtDemSpec,
+}
+
+/// Interface rule as written in scene files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum InterfaceRuleKey {
+    /// Harmonic mean (reproduces Table 2).
+    #[default]
+    Table2,
+    /// Paper Eq. (22) as printed (series).
+    Eq22,
+}
+
+impl InterfaceRuleKey {
+    /// The rule.
+    pub fn rule(self) -> crate::calibrate::InterfaceRule {
+        match self {
+            InterfaceRuleKey::Table2 => crate::calibrate::InterfaceRule::Table2Harmonic,
+            InterfaceRuleKey::Eq22 => crate::calibrate::InterfaceRule::Eq22Series,
+        }
+    }
+}
+
+/// `[specimen]` of an IDT scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SpecimenSpec {
+    /// Table 1 mix (1–3; default 1).
+    pub mix: u32,
+    /// A mix file instead of `mix` (relative to the scene file).
+    pub mix_file: Option<std::path::PathBuf>,
+    /// RNG seed (default 7).
+    pub seed: u64,
+    /// Ball radius, m (default: Table 2's `R·t / t` = 4.76e-4 m).
+    pub ball_radius_m: Option<f64>,
+    /// Specimen diameter, m (default 0.1).
+    pub diameter_m: f64,
+    /// Specimen thickness, m (default 0.063).
+    pub thickness_m: f64,
+    /// Interface stiffness rule (default `table2`).
+    pub interface_rule: InterfaceRuleKey,
+}
+
+impl Default for SpecimenSpec {
+    fn default() -> Self {
+        SpecimenSpec {
+            mix: 1,
+            mix_file: None,
+            seed: 7,
+            ball_radius_m: None,
+            diameter_m: 0.1,
+            thickness_m: 0.063,
+            interface_rule: InterfaceRuleKey::Table2,
+        }
+    }
+}
+
+/// Loading strip shape.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum StripShape {
+    /// ASTM D6931: concave with the specimen's radius (a polyline of segment walls).
+    #[default]
+    Curved,
+    /// A flat platen of the strip's width.
+    Flat,
+}
+
+impl StripShape {
+    /// Name as in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            StripShape::Curved => "curved",
+            StripShape::Flat => "flat",
+        }
+    }
+}
+
+/// `[idt]` of an IDT scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IdtSpec {
+    /// Strip shape (default curved).
+    pub strip: StripShape,
+    /// Strip width, m (default 0.0127, ASTM D6931).
+    pub strip_width_m: f64,
+    /// Segments of a curved strip (default 8).
+    pub strip_segments: u32,
+    /// Coulomb friction of the strip contacts (default 0).
+    pub strip_friction: f64,
+    /// Strip–ball normal stiffness, N/m (default: the stiffest contact law's `kn`).
+    pub strip_kn_n_per_m: Option<f64>,
+    /// Top strip speed, mm/s (default 50, the paper's "50 mm/s").
+    pub rate_mm_per_s: f64,
+    /// Post-peak stop: the load below this fraction of the peak (default 0.4).
+    pub stop_fraction_of_peak: f64,
+    /// Stop when the strip has moved this far, m (default 10% of the diameter).
+    pub max_displacement_m: Option<f64>,
+    /// Accept a rate above the quasi-static limit (default false).
+    pub allow_dynamic: bool,
+    /// Step budget (default: the displacement limit's steps plus 10%).
+    pub max_steps: Option<u64>,
+    /// Curve sample interval, steps (0, the default: every 1 µm of strip travel).
+    pub history_every: u64,
+}
+
+impl Default for IdtSpec {
+    fn default() -> Self {
+        IdtSpec {
+            strip: StripShape::Curved,
+            strip_width_m: 0.0127,
+            strip_segments: 8,
+            strip_friction: 0.0,
+            strip_kn_n_per_m: None,
+            rate_mm_per_s: 50.0,
+            stop_fraction_of_peak: 0.4,
+            max_displacement_m: None,
+            allow_dynamic: false,
+            max_steps: None,
+            history_every: 0,
+        }
+    }
+}
+
+/// `[dem]` of an IDT scene: the solver's settings, IDT defaults (no energy bookkeeping unless
+/// asked; densities per phase from the mix unless given).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IdtDemSpec {
+    /// Densities by phase, kg/m³ (`aggregate`, `mastic`, `rubber`); missing ones are derived from
+    /// the mix's volumetrics.
+    pub density_by_group_kg_per_m3: std::collections::BTreeMap<String, f64>,
+    /// Local damping α (default 0.7).
+    pub local_damping: f64,
+    /// Fixed time step, s (default: `dt_factor·dt_crit`).
+    pub dt_s: Option<f64>,
+    /// Fraction of the critical step (default 0.8).
+    pub dt_factor: f64,
+    /// Verlet skin, × smallest radius (default 0.1).
+    pub skin_fraction: f64,
+    /// Track the energy terms (default false).
+    pub track_energy: bool,
+}
+
+impl Default for IdtDemSpec {
+    fn default() -> Self {
+        let d = DemParams::default();
+        IdtDemSpec {
+            density_by_group_kg_per_m3: Default::default(),
+            local_damping: d.local_damping,
+            dt_s: None,
+            dt_factor: d.dt_factor,
+            skin_fraction: d.skin_fraction,
+            track_energy: false,
+        }
+    }
+}
+
+impl IdtScene {
+    /// Parse and validate an IDT scene from TOML text.
+    pub fn from_toml(text: &str) -> Result<Self> {
+        let scene: IdtScene = toml::from_str(text).map_err(|e| Error::Scene(e.to_string()))?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// Check the values that do not need the specimen; the error names the key.
+    pub fn validate(&self) -> Result<()> {
+        let i = &self.idt;
+        check_range("specimen.diameter_m", self.specimen.diameter_m, 1e-3, 10.0)?;
+        check_range("specimen.thickness_m", self.specimen.thickness_m, 1e-6, 10.0)?;
+        if let Some(r) = self.specimen.ball_radius_m {
+            check_positive("specimen.ball_radius_m", r)?;
+        }
+        check_range("idt.strip_width_m", i.strip_width_m, 0.0, f64::MAX)?;
+        if i.strip_width_m <= 0.0 || i.strip_width_m >= self.specimen.diameter_m {
+            return Err(Error::OutOfRange {
+                field: "idt.strip_width_m".into(),
+                value: i.strip_width_m,
+                allowed: format!("0 < width < the specimen diameter {} m", self.specimen.diameter_m),
+            });
+        }
+        if !(1..=256).contains(&i.strip_segments) {
+            return Err(Error::OutOfRange {
+                field: "idt.strip_segments".into(),
+                value: i.strip_segments as f64,
+                allowed: "1 ≤ segments ≤ 256".into(),
+            });
+        }
+        check_range("idt.strip_friction", i.strip_friction, 0.0, 10.0)?;
+        if let Some(k) = i.strip_kn_n_per_m {
+            check_range("idt.strip_kn_n_per_m", k, f64::MIN_POSITIVE, 1e20)?;
+        }
+        if !(i.rate_mm_per_s.is_finite() && i.rate_mm_per_s > 0.0) {
+            return Err(Error::OutOfRange {
+                field: "idt.rate_mm_per_s".into(),
+                value: i.rate_mm_per_s,
+                allowed: "a finite rate > 0 mm/s".into(),
+            });
+        }
+        if !(i.stop_fraction_of_peak > 0.0 && i.stop_fraction_of_peak < 1.0) {
+            return Err(Error::OutOfRange {
+                field: "idt.stop_fraction_of_peak".into(),
+                value: i.stop_fraction_of_peak,
+                allowed: "0 < fraction < 1".into(),
+            });
+        }
+        if let Some(x) = i.max_displacement_m {
+            check_range("idt.max_displacement_m", x, 1e-12, self.specimen.diameter_m)?;
+        }
+        if i.max_steps == Some(0) {
+            return Err(Error::OutOfRange { field: "idt.max_steps".into(), value: 0.0, allowed: "≥ 1".into() });
+        }
+        self.dem.solver().validate()
+    }
+}
+
+impl IdtDemSpec {
+    /// The solver's settings with the densities given here.
+    pub fn solver(&self) -> DemParams {
+        DemParams {
+            density_kg_per_m3: DemParams::default().density_kg_per_m3,
+            density_by_group_kg_per_m3: self.density_by_group_kg_per_m3.clone(),
+            local_damping: self.local_damping,
+            dt_s: self.dt_s,
+            dt_factor: self.dt_factor,
+            skin_fraction: self.skin_fraction,
+            track_energy: self.track_energy,
+        }
+    }
+}
+
+/// A scene file of either kind.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnyScene {
+    /// A confined box test.
+    Box(Scene),
+    /// An IDT test.
+    Idt(IdtScene),
+}
+
+impl AnyScene {
+    /// Read, parse and validate a scene file; an `[idt]` table makes it an IDT scene.
+    pub fn from_file(path: &std::path::Path) -> Result<Self> {
+        let text =
+            std::fs::read_to_string(path).map_err(|e| Error::Scene(format!("cannot read {}: {e}", path.display())))?;
+        let value: toml::Table = toml::from_str(&text).map_err(|e| Error::Scene(format!("{}: {e}", path.display())))?;
+        let named = |e: Error| match e {
+            Error::Scene(m) => Error::Scene(format!("{}: {m}", path.display())),
+            other => other,
+        };
+        if value.contains_key("idt") {
+            let mut s = IdtScene::from_toml(&text).map_err(named)?;
+            if let Some(f) = &s.specimen.mix_file
+                && f.is_relative()
+                && let Some(dir) = path.parent()
+            {
+                s.specimen.mix_file = Some(dir.join(f));
+            }
+            Ok(AnyScene::Idt(s))
+        } else {
+            Ok(AnyScene::Box(Scene::from_toml(&text).map_err(named)?))
+        }
+    }
+}

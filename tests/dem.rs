@@ -366,6 +366,8 @@ fn one_ball_against_wall(x: [f64; 2], segment: Option<[[f64; 2]; 2]>) -> (f64, [
             normal: [0.0, 1.0],
             kn_n_per_m: 1.0e5,
             segment_m: segment,
+            ks_n_per_m: 0.0,
+            friction: 0.0,
         }],
         wall_contacts: vec![],
     };

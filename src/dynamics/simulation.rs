@@ -25,9 +25,10 @@ pub struct Contact {
     pub state: ContactState,
 }
 
-/// A ball–wall contact. Initial contacts (`glued`) are linear bilateral springs that never break,
-/// exactly as in the static oracle; contacts that form later are compression-only. All are
-/// frictionless (walls carry normal force only).
+/// A ball–wall contact. Initial contacts (`glued`, the model's bilateral wall contacts) are linear
+/// springs that never break, exactly as in the static oracle; the others are compression-only.
+/// On a wall with friction, a compressive contact also carries an incremental shear spring with
+/// Coulomb slip (PFC's linear model, the wall taking the role of ball `i` without rotation).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct WallLink {
     /// Wall index.
@@ -38,6 +39,9 @@ pub struct WallLink {
     pub glued: bool,
     /// Normal force, N, tension positive.
     pub fn_n: f64,
+    /// Shear force, N, along the contact tangent `t = (−n_y, n_x)` of the wall normal `n` (the
+    /// ball–ball convention with the wall as `i`; zero on frictionless walls).
+    pub fs_n: f64,
 }
 
 /// How a wall moves.
@@ -91,6 +95,10 @@ pub struct WallBody {
     pub normal: [f64; 2],
     /// Normal stiffness, N/m.
     pub kn_n_per_m: f64,
+    /// Shear stiffness, N/m (used when `friction > 0`).
+    pub ks_n_per_m: f64,
+    /// Coulomb friction coefficient (0: frictionless).
+    pub friction: f64,
     /// Force the balls exert on the wall at the current step, N.
     pub force_n: [f64; 2],
     /// End points of the segment at the start (`None`: an infinite line), m. The segment moves
@@ -310,6 +318,8 @@ impl Simulation {
                 initial_point_m: w.point_m,
                 normal: w.normal,
                 kn_n_per_m: w.kn_n_per_m,
+                ks_n_per_m: w.ks_n_per_m,
+                friction: w.friction,
                 force_n: [0.0; 2],
                 initial_segment_m: w.segment_m,
                 drive: WallDrive::Position,
@@ -322,7 +332,7 @@ impl Simulation {
         let wall_links: Vec<WallLink> = model
             .wall_contacts
             .iter()
-            .map(|wc| WallLink { wall: wc.wall, ball: wc.ball, glued: wc.bilateral, fn_n: 0.0 })
+            .map(|wc| WallLink { wall: wc.wall, ball: wc.ball, glued: wc.bilateral, fn_n: 0.0, fs_n: 0.0 })
             .collect();
         let rmin = bodies.radius_m.iter().fold(f64::INFINITY, |a, &b| a.min(b));
         let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
@@ -423,7 +433,7 @@ impl Simulation {
                 j: None,
                 normal: w.gap([x[k], y[k]], self.bodies.radius_m[k]).1,
                 kn_n_per_m: w.kn_n_per_m,
-                ks_n_per_m: 0.0,
+                ks_n_per_m: if w.friction > 0.0 { w.ks_n_per_m } else { 0.0 },
             });
         }
         let b = &self.bodies;
@@ -604,7 +614,7 @@ impl Simulation {
             for k in 0..b.len() {
                 let gap = wall.gap([s.x_m[k], s.y_m[k]], b.radius_m[k]).0;
                 if gap < self.skin_m && have.binary_search(&(w as u32, k as u32)).is_err() {
-                    links.push(WallLink { wall: w as u32, ball: k as u32, glued: false, fn_n: 0.0 });
+                    links.push(WallLink { wall: w as u32, ball: k as u32, glued: false, fn_n: 0.0, fs_n: 0.0 });
                     added = true;
                 }
             }
@@ -830,20 +840,47 @@ impl Simulation {
     /// Ball–wall forces; wall forces and (trapezoidal) wall work.
     fn wall_forces(&mut self) {
         let s = &mut self.state;
+        let dt = self.dt_s;
         for wall in self.walls.iter_mut() {
             wall.force_n = [0.0; 2];
         }
+        let mut slip_j = 0.0;
         for l in self.wall_links.iter_mut() {
             let wall = &mut self.walls[l.wall as usize];
             let k = l.ball as usize;
-            let (gap, n) = wall.gap([s.x_m[k], s.y_m[k]], self.bodies.radius_m[k]);
+            let r = self.bodies.radius_m[k];
+            let (gap, n) = wall.gap([s.x_m[k], s.y_m[k]], r);
             let f = if l.glued || gap < 0.0 { wall.kn_n_per_m * gap } else { 0.0 };
             l.fn_n = f;
+            if wall.friction > 0.0 {
+                // shear at the contact point: the wall is `i` (no rotation), the ball `j`
+                let t = [-n[1], n[0]];
+                let (wv, w) = (wall.velocity_m_per_s, s.omega_rad_per_s[k]);
+                let ds = ((s.vx_m_per_s[k] - wv[0]) * t[0] + (s.vy_m_per_s[k] - wv[1]) * t[1] - r * w) * dt;
+                if f < 0.0 {
+                    let trial = l.fs_n + wall.ks_n_per_m * ds;
+                    let cap = wall.friction * -f;
+                    l.fs_n = if trial.abs() > cap { cap.copysign(trial) } else { trial };
+                    if self.track_energy && trial.abs() > cap {
+                        slip_j += (trial * trial - l.fs_n * l.fs_n) / (2.0 * wall.ks_n_per_m);
+                    }
+                } else {
+                    l.fs_n = 0.0;
+                }
+                let fs = l.fs_n;
+                s.fx_n[k] -= f * n[0] + fs * t[0];
+                s.fy_n[k] -= f * n[1] + fs * t[1];
+                s.moment_n_m[k] += r * fs;
+                wall.force_n[0] += f * n[0] + fs * t[0];
+                wall.force_n[1] += f * n[1] + fs * t[1];
+                continue;
+            }
             s.fx_n[k] -= f * n[0];
             s.fy_n[k] -= f * n[1];
             wall.force_n[0] += f * n[0];
             wall.force_n[1] += f * n[1];
         }
+        self.energy.slip_j += slip_j;
         if self.track_energy {
             for (w, wall) in self.walls.iter().enumerate() {
                 let (p0, f0) = (self.prev_wall_point_m[w], self.prev_wall_force_n[w]);
@@ -912,7 +949,11 @@ impl Simulation {
             }
         }
         for l in &self.wall_links {
-            e += l.fn_n * l.fn_n / (2.0 * self.walls[l.wall as usize].kn_n_per_m);
+            let w = &self.walls[l.wall as usize];
+            e += l.fn_n * l.fn_n / (2.0 * w.kn_n_per_m);
+            if w.friction > 0.0 {
+                e += l.fs_n * l.fs_n / (2.0 * w.ks_n_per_m);
+            }
         }
         self.energy.strain_j = e;
     }
@@ -1010,6 +1051,20 @@ fn check_wall(k: usize, w: &crate::model::Wall) -> Result<()> {
             field: format!("walls[{k}].normal ('{}')", w.name),
             value: n2.sqrt(),
             allowed: "a unit vector (|n| = 1 within 1e-12)".into(),
+        });
+    }
+    if !(w.friction.is_finite() && w.friction >= 0.0 && w.ks_n_per_m.is_finite() && w.ks_n_per_m >= 0.0) {
+        return Err(Error::OutOfRange {
+            field: format!("walls[{k}].friction / ks_n_per_m ('{}')", w.name),
+            value: w.friction,
+            allowed: "finite values ≥ 0".into(),
+        });
+    }
+    if w.friction > 0.0 && w.ks_n_per_m <= 0.0 {
+        return Err(Error::OutOfRange {
+            field: format!("walls[{k}].ks_n_per_m ('{}')", w.name),
+            value: w.ks_n_per_m,
+            allowed: "> 0 when the wall has friction (the shear spring carries the friction force)".into(),
         });
     }
     if let Some([a, b]) = w.segment_m {

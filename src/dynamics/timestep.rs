@@ -45,10 +45,25 @@ pub(crate) fn lambda_bound(springs: &[SpringRow], radius_m: &[f64], mass_kg: &[f
                     rows[dof[a]] += sum;
                 }
             }
-            None => {
+            None if ks == 0.0 => {
                 let i = s.i;
                 rows[i * 3] += kn * (n[0] * n[0] + (n[0] * n[1]).abs()) / mass_kg[i];
                 rows[i * 3 + 1] += kn * (n[1] * n[1] + (n[0] * n[1]).abs()) / mass_kg[i];
+            }
+            None => {
+                // a wall with friction: normal and shear rows over the ball's [x, y, θ]
+                let i = s.i;
+                let t = [-n[1], n[0]];
+                let bn = [n[0], n[1], 0.0];
+                let bs = [t[0], t[1], -radius_m[i]];
+                let m = [mass_kg[i], mass_kg[i], inertia_kg_m2[i]];
+                for a in 0..3 {
+                    let mut sum = 0.0;
+                    for b in 0..3 {
+                        sum += (kn * bn[a] * bn[b] + ks * bs[a] * bs[b]).abs() / (m[a] * m[b]).sqrt();
+                    }
+                    rows[i * 3 + a] += sum;
+                }
             }
         }
     }

@@ -12,6 +12,7 @@
 
 mod confined;
 mod executor;
+mod idt;
 mod measure;
 mod protocol;
 mod tradeoff;
@@ -23,6 +24,10 @@ pub use self::confined::{
     confined_theory, first_break, run_dem, run_static,
 };
 pub use self::executor::{run_dem as run_dem_protocol, run_static as run_static_protocol, static_displacements};
+pub use self::idt::{
+    BrokenByPair, CURVE_RESOLUTION_M, CurvePoint, ForceBalance, IdtFirstBreak, IdtRun, IdtSetup, IdtSummary, IdtTest,
+    IdtTiming, QUASI_STATIC_RATE_LIMIT, RateCheck, phase_densities, run_idt,
+};
 pub use self::measure::{
     BondBreak, ContactForces, DemRun, Measurements, Observer, OnSample, Quiet, Sample, StopReason, WallSample,
 };

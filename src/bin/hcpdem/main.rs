@@ -10,9 +10,10 @@ use hcpdem::calibrate::{self, Flavour, Macro, Plane};
 use hcpdem::lab;
 use hcpdem::lattice::LatticeKind;
 use hcpdem::report;
-use hcpdem::scene::Scene;
 
 mod dem;
+mod idt;
+mod output;
 mod specimen;
 
 #[derive(Parser)]
@@ -77,6 +78,9 @@ enum Command {
         /// DEM only: write the run's history (wall force, energies, force ratio) as CSV.
         #[arg(long)]
         history: Option<PathBuf>,
+        /// IDT scenes: the output directory (curve.csv, summary.json, curve.svg, cracks.svg).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Macro-properties → micro-parameters (and Table 2 recomputed with --table2).
     Calibrate {
@@ -114,6 +118,9 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// The indirect tensile (IDT) test of the paper's Section 4 on a virtual specimen: writes
+    /// curve.csv, summary.json, curve.svg and cracks.svg with --out.
+    Idt(idt::IdtArgs),
     #[command(flatten)]
     Dem(dem::DemCommand),
     #[command(flatten)]
@@ -160,8 +167,16 @@ fn run(cli: Cli) -> Result<()> {
                 }
             }
         }
-        Command::Run { scene, solver, json, contact_forces, history } => {
-            let scene = Scene::from_file(&scene)?;
+        Command::Run { scene, solver, json, contact_forces, history, out: out_dir } => {
+            let scene = match hcpdem::scene::AnyScene::from_file(&scene)? {
+                hcpdem::scene::AnyScene::Box(s) => s,
+                hcpdem::scene::AnyScene::Idt(s) => {
+                    if solver == SolverArg::Static {
+                        bail!("an IDT scene runs with --solver dem (the static oracle of an IDT is `hcpdem check`)");
+                    }
+                    return idt::run_scene(&s, out_dir.as_deref(), json);
+                }
+            };
             let (rep, model, sol) = match solver {
                 SolverArg::Static => lab::run_static(&scene)?,
                 SolverArg::Dem => {
@@ -273,6 +288,7 @@ fn run(cli: Cli) -> Result<()> {
                 )?;
             }
         }
+        Command::Idt(args) => idt::run(&args)?,
         Command::Dem(cmd) => dem::run(cmd)?,
         Command::Specimen(cmd) => specimen::run(cmd)?,
     }
