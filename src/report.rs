@@ -577,3 +577,50 @@ pub fn cracks_svg(setup: &crate::lab::IdtSetup, m: &crate::lab::Measurements) ->
     );
     o
 }
+
+/// The IDT twin check as text.
+pub fn idt_twin_text(t: &crate::lab::IdtTwin) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "IDT twin check: {} ({} balls)", t.name, t.balls);
+    let _ = writeln!(
+        o,
+        "static path: first break {:.6e} N at δ = {:.6e} m (contact {}); secant P(δ/2)/(δ/2) = {:.6e} N/m, tangent {:.6e} N/m; {} events, {} factorisations, {:.2} s; pin reaction ≤ {:.2e} of the load",
+        t.static_first_break_load_n,
+        t.static_first_break_displacement_m,
+        t.static_first_break_contact,
+        t.static_secant_stiffness_n_per_m,
+        t.static_tangent_stiffness_n_per_m,
+        t.static_events,
+        t.static_factorisations,
+        t.static_seconds,
+        t.static_pin_reaction_over_load
+    );
+    let _ = writeln!(
+        o,
+        "{:>10} {:>10} {:>14} {:>11} {:>14} {:>11} {:>9} {:>10} {:>9}",
+        "rate mm/s", "v/c", "secant N/m", "dem/st-1", "first break N", "dem/st-1", "same", "steps", "wall s"
+    );
+    for r in &t.rates {
+        let _ = writeln!(
+            o,
+            "{:>10} {:>10.3e} {:>14.6e} {:>+11.3e} {:>14.6e} {:>+11.3e} {:>9} {:>10} {:>9.2}",
+            r.rate_mm_per_s,
+            r.rate_over_wave_speed,
+            r.secant_stiffness_n_per_m,
+            r.stiffness_difference,
+            r.first_break_load_n,
+            r.first_break_difference,
+            r.same_bond,
+            r.steps,
+            r.wall_s
+        );
+    }
+    let _ = writeln!(
+        o,
+        "tolerances at the slowest rate: stiffness {:.1e}, first break {:.1e}: {}",
+        t.stiffness_tolerance,
+        t.first_break_tolerance,
+        if t.pass { "PASS" } else { "FAIL" }
+    );
+    o
+}

@@ -222,6 +222,7 @@ fn ramp_protocol(
             servo_tolerance: None,
             displacement_limit_m: None,
             post_peak_fraction: None,
+            first_break: false,
             max_steps,
         },
         sampling: lab::Sampling::Every(1 << 40),

@@ -114,6 +114,7 @@ impl BoxTest {
                 servo_tolerance: None,
                 displacement_limit_m: None,
                 post_peak_fraction: None,
+                first_break: false,
                 max_steps: 1,
             },
             sampling: Sampling::Every(1),
@@ -144,6 +145,7 @@ impl BoxTest {
             servo_tolerance: None,
             displacement_limit_m: None,
             post_peak_fraction: None,
+            first_break: false,
             max_steps: p.max_steps,
         };
         let sampling = |duration: RampDuration| {

@@ -169,6 +169,9 @@ pub fn run_dem(
                 (stop, stopping) = (StopReason::Equilibrium, true);
             }
         }
+        if !stopping && term.first_break && !breaks.is_empty() {
+            (stop, stopping) = (StopReason::FirstBreak, true);
+        }
         if !stopping
             && let Some(f) = term.post_peak_fraction
             && !breaks.is_empty()

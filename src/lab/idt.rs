@@ -207,6 +207,7 @@ impl IdtTest {
                 servo_tolerance: None,
                 displacement_limit_m: Some(limit),
                 post_peak_fraction: Some(self.idt.stop_fraction_of_peak),
+                first_break: false,
                 max_steps,
             },
             sampling: Sampling::Every(every),

@@ -121,6 +121,8 @@ pub enum StopReason {
     DisplacementLimit,
     /// The load fell below the set fraction of its peak after a bond broke.
     PostPeak,
+    /// The first bond broke.
+    FirstBreak,
     /// The step budget ran out before any criterion was met.
     MaxSteps,
 }
@@ -133,6 +135,7 @@ impl StopReason {
             StopReason::Equilibrium => "equilibrium",
             StopReason::DisplacementLimit => "displacement_limit",
             StopReason::PostPeak => "post_peak",
+            StopReason::FirstBreak => "first_break",
             StopReason::MaxSteps => "max_steps",
         }
     }

@@ -13,6 +13,7 @@
 mod confined;
 mod executor;
 mod idt;
+mod idt_twin;
 mod measure;
 mod protocol;
 mod tradeoff;
@@ -27,6 +28,9 @@ pub use self::executor::{run_dem as run_dem_protocol, run_static as run_static_p
 pub use self::idt::{
     BrokenByPair, CURVE_RESOLUTION_M, CurvePoint, ForceBalance, IdtFirstBreak, IdtRun, IdtSetup, IdtSummary, IdtTest,
     IdtTiming, QUASI_STATIC_RATE_LIMIT, RateCheck, phase_densities, run_idt,
+};
+pub use self::idt_twin::{
+    IDT_TWIN_FIRST_BREAK_TOLERANCE, IDT_TWIN_STIFFNESS_TOLERANCE, IdtTwin, IdtTwinRate, idt_static, idt_twin, path_load_at,
 };
 pub use self::measure::{
     BondBreak, ContactForces, DemRun, Measurements, Observer, OnSample, Quiet, Sample, StopReason, WallSample,

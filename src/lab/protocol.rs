@@ -93,6 +93,8 @@ pub struct Termination {
     /// Stop once a bond has broken and the load has fallen below this fraction of its peak
     /// (0 < fraction < 1): the post-peak stop of a strength test.
     pub post_peak_fraction: Option<f64>,
+    /// Stop at the step of the first bond break (the elastic limit of a twin check).
+    pub first_break: bool,
     /// Give up after this many steps (reported as not converged).
     pub max_steps: u64,
 }
@@ -188,7 +190,11 @@ impl Protocol {
                 allowed: "a finite value > 0".into(),
             });
         }
-        if t.equilibrium_ratio.is_none() && t.post_peak_fraction.is_none() && t.displacement_limit_m.is_none() {
+        if t.equilibrium_ratio.is_none()
+            && t.post_peak_fraction.is_none()
+            && t.displacement_limit_m.is_none()
+            && !t.first_break
+        {
             return Err(Error::Invalid(
                 "protocol.termination: give an equilibrium ratio, a post-peak fraction or a displacement limit \
                  (max_steps alone is a budget, not a result)"

@@ -71,6 +71,10 @@ pub struct IdtArgs {
     /// Print the summary as JSON (and no progress bar).
     #[arg(long)]
     pub json: bool,
+    /// Instead of the test: the twin check (static path to the first break against the DEM at
+    /// these rates, mm/s, comma-separated).
+    #[arg(long, value_delimiter = ',')]
+    pub twin_rates: Option<Vec<f64>>,
 }
 
 impl IdtArgs {
@@ -164,7 +168,27 @@ pub fn run_scene(scene: &IdtScene, out: Option<&Path>, json: bool) -> Result<()>
 
 /// `hcpdem idt ...`.
 pub fn run(args: &IdtArgs) -> Result<()> {
+    if let Some(rates) = &args.twin_rates {
+        if !twin(&args.scene(), rates, args.json)? {
+            anyhow::bail!("IDT twin check failed");
+        }
+        return Ok(());
+    }
     run_scene(&args.scene(), args.out.as_deref(), args.json)
+}
+
+/// The IDT twin check of a scene at `rates` mm/s; prints the table (or JSON).
+pub fn twin(scene: &IdtScene, rates: &[f64], json: bool) -> Result<bool> {
+    let test = IdtTest::from_scene(scene)?;
+    let setup = test.setup(|_| {})?;
+    let t = lab::idt_twin(&test, &setup, rates)?;
+    let mut o = std::io::stdout().lock();
+    if json {
+        writeln!(o, "{}", serde_json::to_string_pretty(&t)?)?;
+    } else {
+        write!(o, "{}", report::idt_twin_text(&t))?;
+    }
+    Ok(t.pass)
 }
 
 /// Write curve.csv, summary.json, curve.svg and cracks.svg into `dir` as one set: everything is

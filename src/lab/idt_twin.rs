@@ -1,0 +1,217 @@
+//! The twin check of the IDT: the static oracle's rate-free path ([`crate::statics::sequentially_linear`])
+//! against the DEM at several loading rates, on the same specimen model.
+//!
+//! Compared, up to the first bond break (the elastic range, where both oracles model the same
+//! physics up to the DEM's inertia and the static oracle's small-displacement geometry):
+//! - the **secant stiffness** `P(δ½)/δ½` at half the static first-break displacement, and
+//! - the **first-break load** and its displacement.
+//!
+//! Tolerances: 0.5 % on the stiffness and 1 % on the first break at the slowest rate. Why these:
+//! the static path is exact for its model (residual ~1e-12); the DEM differs by (i) its dynamic
+//! lag, which falls with the rate as `v/c` (measured by the rate sweep), (ii) geometric
+//! nonlinearity of order the strain at the first break (~1e-3), and (iii) the linearised contact
+//! geometry of the strips in the static path (the gap of a strip segment is linear in δ exactly
+//! for balls under the segment's interior; end caps are linearised). (ii) and (iii) bound the
+//! agreement from below at ~1e-3; the first break is sharper than the stiffness because a single
+//! bond's force is compared with its strength, so it is allowed twice the stiffness tolerance.
+
+use serde::Serialize;
+
+use super::executor::run_dem;
+use super::idt::{IdtSetup, IdtTest};
+use super::measure::Quiet;
+use super::protocol::{Drive, Sampling};
+use crate::error::{Error, Result};
+use crate::statics::{PathResult, PathSpec, PathStop, sequentially_linear};
+
+/// Stiffness tolerance of the IDT twin check (relative).
+pub const IDT_TWIN_STIFFNESS_TOLERANCE: f64 = 5e-3;
+/// First-break tolerance of the IDT twin check (relative).
+pub const IDT_TWIN_FIRST_BREAK_TOLERANCE: f64 = 1e-2;
+
+/// The static oracle's path on an IDT setup: the top strip displaced downwards by δ, the bottom
+/// strip fixed, candidate strip contacts within `candidate_gap_m`, rigid-body pins at the ball
+/// nearest the centre and the ball nearest half-way up (their `x` displacement).
+pub fn idt_static(setup: &IdtSetup, stop: PathStop, max_displacement_m: f64, max_events: u64) -> Result<PathResult> {
+    let model = &setup.model;
+    let b = &model.balls;
+    let r = 0.5 * setup.specimen.params.diameter_m;
+    let nearest = |p: [f64; 2]| {
+        (0..b.len())
+            .min_by(|&i, &j| {
+                let d = |k: usize| (b.x_m[k] - p[0]).powi(2) + (b.y_m[k] - p[1]).powi(2);
+                d(i).total_cmp(&d(j))
+            })
+            .unwrap_or(0) as u32
+    };
+    let mut wall_direction = vec![[0.0, 0.0]; model.walls.len()];
+    for &w in &setup.top_walls {
+        wall_direction[w as usize] = [0.0, -1.0];
+    }
+    let spec = PathSpec {
+        wall_direction,
+        gauge_walls: setup.top_walls.clone(),
+        gauge_direction: [0.0, -1.0],
+        candidate_gap_m: max_displacement_m + 2.0 * setup.specimen.params.ball_radius_m,
+        pinned_ux: vec![nearest([r, r]), nearest([r, 1.5 * r])],
+        stop,
+        max_displacement_m,
+        max_events,
+    };
+    sequentially_linear(model, &spec)
+}
+
+/// The static path's load at `delta_m` (piecewise linear between its events; before any break).
+pub fn path_load_at(path: &PathResult, delta_m: f64) -> f64 {
+    let p = &path.points;
+    for w in p.windows(2) {
+        if delta_m >= w[0].delta_m && delta_m <= w[1].delta_m && w[1].delta_m > w[0].delta_m {
+            let f = (delta_m - w[0].delta_m) / (w[1].delta_m - w[0].delta_m);
+            return w[0].load_n + f * (w[1].load_before_n - w[0].load_n);
+        }
+    }
+    p.last().map_or(0.0, |q| q.load_n)
+}
+
+/// One DEM rate of the twin check.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct IdtTwinRate {
+    /// Strip speed, mm/s.
+    pub rate_mm_per_s: f64,
+    /// Speed over the mastic's P-wave speed.
+    pub rate_over_wave_speed: f64,
+    /// DEM load at `δ½`, N (interpolated between samples).
+    pub load_at_half_n: f64,
+    /// `P(δ½)/δ½`, N/m.
+    pub secant_stiffness_n_per_m: f64,
+    /// DEM/static − 1 of the secant stiffness.
+    pub stiffness_difference: f64,
+    /// Load at the DEM's first bond break, N.
+    pub first_break_load_n: f64,
+    /// Its strip displacement, m.
+    pub first_break_displacement_m: f64,
+    /// DEM/static − 1 of the first-break load.
+    pub first_break_difference: f64,
+    /// Whether the first break is the same bond as the static oracle's.
+    pub same_bond: bool,
+    /// Steps.
+    pub steps: u64,
+    /// Wall-clock seconds (machine-dependent).
+    pub wall_s: f64,
+}
+
+/// The IDT twin check.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct IdtTwin {
+    /// Test name.
+    pub name: String,
+    /// Balls.
+    pub balls: usize,
+    /// Static first-break load, N.
+    pub static_first_break_load_n: f64,
+    /// Static first-break displacement, m.
+    pub static_first_break_displacement_m: f64,
+    /// Static first-break bond (model contact index).
+    pub static_first_break_contact: u32,
+    /// `δ½` = half the static first-break displacement, m.
+    pub half_displacement_m: f64,
+    /// Static secant stiffness `P(δ½)/δ½`, N/m.
+    pub static_secant_stiffness_n_per_m: f64,
+    /// Static tangent stiffness of the last segment before the first break, N/m.
+    pub static_tangent_stiffness_n_per_m: f64,
+    /// Static path events and factorisations.
+    pub static_events: u64,
+    /// Factorisations.
+    pub static_factorisations: u64,
+    /// Largest rigid-body pin reaction over the load.
+    pub static_pin_reaction_over_load: f64,
+    /// Static seconds (machine-dependent).
+    pub static_seconds: f64,
+    /// One entry per DEM rate, slowest first.
+    pub rates: Vec<IdtTwinRate>,
+    /// Stiffness tolerance.
+    pub stiffness_tolerance: f64,
+    /// First-break tolerance.
+    pub first_break_tolerance: f64,
+    /// The slowest rate is within both tolerances.
+    pub pass: bool,
+}
+
+/// Run the twin check: the static path to the first break, then the DEM at each of
+/// `rates_mm_per_s` (sorted slowest first), each stopped at its first break.
+pub fn idt_twin(test: &IdtTest, setup: &IdtSetup, rates_mm_per_s: &[f64]) -> Result<IdtTwin> {
+    let limit = test.max_displacement_m();
+    let path = idt_static(setup, PathStop::FirstBreak, limit, 100_000)?;
+    let fb = *path.breaks.first().ok_or_else(|| {
+        Error::Invalid(format!("the static path reached no bond break within {limit} m ({:?})", path.end))
+    })?;
+    let half = 0.5 * fb.delta_m;
+    let static_half = path_load_at(&path, half);
+    let mut rates: Vec<f64> = rates_mm_per_s.to_vec();
+    rates.sort_by(f64::total_cmp);
+    let mut out = Vec::new();
+    for &rate in &rates {
+        let v = rate * 1e-3;
+        let mut protocol = setup.protocol.clone();
+        for &w in &setup.top_walls {
+            protocol.drives[w as usize] = Drive::Velocity { velocity_m_per_s: [0.0, -v] };
+        }
+        // ~4000 samples up to the first break
+        let every = ((fb.delta_m / 4000.0 / (v * setup.dt_s)).floor() as u64).max(1);
+        protocol.sampling = Sampling::Every(every);
+        protocol.termination.first_break = true;
+        protocol.termination.post_peak_fraction = None;
+        protocol.termination.displacement_limit_m = Some(3.0 * fb.delta_m);
+        protocol.termination.max_steps = ((3.0 * fb.delta_m / (v * setup.dt_s)).ceil() as u64) + 1000;
+        let (m, _) = run_dem(&setup.model, &protocol, &setup.dem, &mut Quiet)?;
+        let first = m.breaks.first().copied().ok_or_else(|| {
+            Error::Invalid(format!("the DEM at {rate} mm/s broke no bond within 3× the static first-break displacement"))
+        })?;
+        // load at δ½, interpolated between samples
+        let h = &m.history;
+        let load_half = h
+            .windows(2)
+            .find(|w| w[0].displacement_m <= half && w[1].displacement_m >= half)
+            .map(|w| {
+                let f = (half - w[0].displacement_m) / (w[1].displacement_m - w[0].displacement_m).max(f64::MIN_POSITIVE);
+                w[0].load_n + f * (w[1].load_n - w[0].load_n)
+            })
+            .unwrap_or(f64::NAN);
+        let d = m.dem.expect("the DEM reports its run");
+        out.push(IdtTwinRate {
+            rate_mm_per_s: rate,
+            rate_over_wave_speed: v / setup.rate.wave_speed_m_per_s,
+            load_at_half_n: load_half,
+            secant_stiffness_n_per_m: load_half / half,
+            stiffness_difference: load_half / static_half - 1.0,
+            first_break_load_n: first.load_n,
+            first_break_displacement_m: first.displacement_m,
+            first_break_difference: first.load_n / fb.load_n - 1.0,
+            same_bond: first.contact == fb.contact,
+            steps: m.steps,
+            wall_s: d.wall_s,
+        });
+    }
+    let pass = out.first().is_some_and(|r| {
+        r.stiffness_difference.abs() <= IDT_TWIN_STIFFNESS_TOLERANCE
+            && r.first_break_difference.abs() <= IDT_TWIN_FIRST_BREAK_TOLERANCE
+    });
+    Ok(IdtTwin {
+        name: test.name.clone(),
+        balls: setup.model.balls.len(),
+        static_first_break_load_n: fb.load_n,
+        static_first_break_displacement_m: fb.delta_m,
+        static_first_break_contact: fb.contact,
+        half_displacement_m: half,
+        static_secant_stiffness_n_per_m: static_half / half,
+        static_tangent_stiffness_n_per_m: path.tangent_stiffness_n_per_m,
+        static_events: path.points.len() as u64 - 1,
+        static_factorisations: path.factorisations,
+        static_pin_reaction_over_load: path.max_pin_reaction_over_load,
+        static_seconds: path.seconds,
+        rates: out,
+        stiffness_tolerance: IDT_TWIN_STIFFNESS_TOLERANCE,
+        first_break_tolerance: IDT_TWIN_FIRST_BREAK_TOLERANCE,
+        pass,
+    })
+}
