@@ -350,6 +350,229 @@ pub fn confined_first_break_pa(
     (factor.is_finite() && factor * modulus < f64::MAX).then_some(factor * modulus)
 }
 
+// ---------------------------------------------------------------- first bond break of the HCP lattice
+
+/// An infinite HCP lattice with PFC contact bonds: what the first-break closed forms need.
+///
+/// The rows of the lattice run along x (the bonds at 0°, the other two at ±60°), as in every box
+/// and disc of [`crate::lattice`]. A bond breaks when its tension-positive normal force reaches
+/// `tensile_n` or its |shear force| reaches `shear_n` ([`crate::contact::break_factor`]); pass
+/// `f64::INFINITY` for a strength that is never reached. Under a homogeneous stress the balls do
+/// not rotate (§1 of `spec/equations.md`), so every bond of one direction carries the same force.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BondedHcp {
+    /// Normal contact stiffness `k_n`, N/m.
+    pub kn_n_per_m: f64,
+    /// Shear contact stiffness `k_s`, N/m (≥ 0).
+    pub ks_n_per_m: f64,
+    /// Ball radius `R`, m.
+    pub radius_m: f64,
+    /// Thickness `t`, m.
+    pub thickness_m: f64,
+    /// Tensile bond strength `T_f`, N.
+    pub tensile_n: f64,
+    /// Shear bond strength `S_f`, N (`f64::INFINITY`: never reached).
+    pub shear_n: f64,
+}
+
+impl BondedHcp {
+    /// The paper's bond test (Sec. 2.3.3): `k_n = 1e5 N/m`, `T_f = 0.5 N`, `R = 0.01 m`, `t = 1`,
+    /// shear strength not given (infinite), with shear stiffness `ks_n_per_m`.
+    pub fn paper_bond_test(ks_n_per_m: f64) -> Self {
+        BondedHcp {
+            kn_n_per_m: PAPER_KN_N_PER_M,
+            ks_n_per_m,
+            radius_m: PAPER_RADIUS_M,
+            thickness_m: 1.0,
+            tensile_n: 0.5,
+            shear_n: f64::INFINITY,
+        }
+    }
+
+    /// Paper Eq. (21) for this lattice: $T_\sigma = \frac{\sqrt3 T_f}{2Rt}$, Pa — the reference
+    /// every first-break stress below is compared with.
+    pub fn eq21_pa(&self) -> f64 {
+        eq21_hcp_tensile_strength_pa(self.tensile_n, self.radius_m, self.thickness_m)
+    }
+
+    /// The stress at which the first bond breaks when each bond family carries
+    /// `(normal, shear)` force per pascal of the applied stress (N/Pa): the smallest of
+    /// $T_f/F_n$ (over $F_n > 0$) and $S_f/|F_s|$, Pa; `None` when no bond ever breaks.
+    fn first_break_pa(&self, per_pa: &[(f64, f64)]) -> Option<f64> {
+        let bond = crate::contact::BondStrength { tensile_n: self.tensile_n, shear_n: self.shear_n };
+        let factor = per_pa
+            .iter()
+            .map(|&(normal, shear)| crate::contact::break_factor(normal, shear, &bond).0)
+            .fold(f64::INFINITY, f64::min);
+        factor.is_finite().then_some(factor)
+    }
+
+    /// `(E, ν)` of the lattice, Pa and 1 ([`hcp_young_pa`], [`hcp_poisson`]).
+    fn young_poisson(&self) -> (f64, f64) {
+        (
+            hcp_young_pa(self.kn_n_per_m, self.ks_n_per_m, self.thickness_m),
+            hcp_poisson(self.kn_n_per_m, self.ks_n_per_m),
+        )
+    }
+
+    /// Forces per unit stress of the 0° bond and of the inclined (±60°) bonds under the strain
+    /// `ε_along` (along the rows) and `ε_normal` (normal to them) per pascal, no shear strain:
+    /// $F_n^{0°} = 2k_nR\,ε_a$, $F_n^{60°} = \tfrac12 k_nR(ε_a + 3ε_n)$,
+    /// $|F_s^{60°}| = \tfrac{\sqrt3}2 k_sR\,|ε_n − ε_a|$ (the 0° bond carries no shear).
+    fn principal_bond_loads(&self, along_per_pa: f64, normal_per_pa: f64) -> [(f64, f64); 2] {
+        let (kn, ks, r) = (self.kn_n_per_m, self.ks_n_per_m, self.radius_m);
+        [
+            (2.0 * kn * r * along_per_pa, 0.0),
+            (
+                0.5 * kn * r * (along_per_pa + 3.0 * normal_per_pa),
+                SQRT3 / 2.0 * ks * r * (normal_per_pa - along_per_pa),
+            ),
+        ]
+    }
+}
+
+/// `FBCN` — first bond break of the infinite HCP lattice in **confined** (uniaxial-strain)
+/// tension **normal to the rows** (the paper's bond test, Sec. 2.3.3), Pa. With $ε_{yy} = σ/M$,
+/// $M = \frac{\sqrt3}{4}\frac{3k_n + k_s}{t}$, the inclined bonds carry
+/// $F_n = \tfrac32 k_nRε$, $|F_s| = \tfrac{\sqrt3}2 k_sRε$ and the 0° bonds nothing, so when tension
+/// governs $σ^* = \frac{\sqrt3T_f}{2Rt}\cdot\frac{3k_n + k_s}{3k_n}$: Paper Eq. (21) exactly at
+/// $k_s = 0$, 4/3 of it at $k_s = k_n$. (Equal to [`confined_first_break_stress_pa`], which
+/// computes it numerically from [`affine_bond_forces`].)
+pub fn fbcn_confined_normal_to_rows_first_break_pa(lattice: &BondedHcp) -> Option<f64> {
+    let m = hcp_constrained_modulus_pa(lattice.kn_n_per_m, lattice.ks_n_per_m, lattice.thickness_m);
+    lattice.first_break_pa(&lattice.principal_bond_loads(0.0, 1.0 / m))
+}
+
+/// `FBCR` — first bond break of the infinite HCP lattice in **confined** tension **along the
+/// rows**, Pa. With $ε_{xx} = σ/M$ the 0° bonds carry $F_n = 2k_nRε$, the inclined ones
+/// $F_n = \tfrac12 k_nRε$, $|F_s| = \tfrac{\sqrt3}2 k_sRε$; when tension governs
+/// $σ^* = \frac{\sqrt3T_f}{2Rt}\cdot\frac{3k_n + k_s}{4k_n}$: 3/4 of Paper Eq. (21) at $k_s = 0$,
+/// equal to it at $k_s = k_n$.
+pub fn fbcr_confined_along_rows_first_break_pa(lattice: &BondedHcp) -> Option<f64> {
+    let m = hcp_constrained_modulus_pa(lattice.kn_n_per_m, lattice.ks_n_per_m, lattice.thickness_m);
+    lattice.first_break_pa(&lattice.principal_bond_loads(1.0 / m, 0.0))
+}
+
+/// `FBUB` — first bond break of the infinite HCP lattice in **uniaxial** tension **along a bond**
+/// (along the rows; the weakest direction of uniaxial tension), Pa. With $ε_{xx} = σ/E$,
+/// $ε_{yy} = −νσ/E$ the 0° bonds carry $F_n = 2k_nRσ/E$; when tension governs
+/// $σ^* = \frac{E\,T_f}{2k_nR} = \frac{\sqrt3T_f}{2Rt}\cdot\frac{2(k_n + k_s)}{3k_n + k_s}$:
+/// 2/3 of Paper Eq. (21) at $k_s = 0$, equal to it at $k_s = k_n$.
+pub fn fbub_uniaxial_along_bond_first_break_pa(lattice: &BondedHcp) -> Option<f64> {
+    let (e, nu) = lattice.young_poisson();
+    lattice.first_break_pa(&lattice.principal_bond_loads(1.0 / e, -nu / e))
+}
+
+/// `FBUN` — first bond break of the infinite HCP lattice in **uniaxial** tension **normal to the
+/// rows** (the strongest direction of uniaxial tension), Pa. With $ε_{yy} = σ/E$,
+/// $ε_{xx} = −νσ/E$ the inclined bonds carry $F_n = \tfrac12 k_nR(3 − ν)σ/E$; when tension
+/// governs $σ^* = \frac{\sqrt3T_f}{2Rt}\cdot\frac{2(k_n + k_s)}{2k_n + k_s}$: Paper Eq. (21)
+/// exactly at $k_s = 0$, 4/3 of it at $k_s = k_n$.
+pub fn fbun_uniaxial_normal_to_rows_first_break_pa(lattice: &BondedHcp) -> Option<f64> {
+    let (e, nu) = lattice.young_poisson();
+    lattice.first_break_pa(&lattice.principal_bond_loads(-nu / e, 1.0 / e))
+}
+
+/// `FBPS` — first bond break of the infinite HCP lattice under **pure shear** τ in its worst
+/// orientation, Pa. Pure shear is the strain $\frac{τ}{2μ}$ stretching the tensile principal
+/// direction and shortening the other, $μ = \frac{\sqrt3}4\frac{k_n + k_s}t$; a bond at angle α
+/// from the tensile direction carries $F_n = k_nR\frac{τ}{μ}\cos2α$ and
+/// $|F_s| = k_sR\frac{τ}{μ}|\sin2α|$, and each maximum is reached by some orientation (α = 0 and
+/// α = 45°), so $τ^* = \frac{μ}{R}\min\left(\frac{T_f}{k_n}, \frac{S_f}{k_s}\right)$; in tension
+/// $τ^* = \frac{\sqrt3T_f}{2Rt}\cdot\frac{k_n + k_s}{2k_n}$.
+pub fn fbps_pure_shear_first_break_pa(lattice: &BondedHcp) -> Option<f64> {
+    let (_, mu) = hcp_lame_pa(lattice.kn_n_per_m, lattice.ks_n_per_m, lattice.thickness_m);
+    let r = lattice.radius_m;
+    lattice.first_break_pa(&[(lattice.kn_n_per_m * r / mu, 0.0), (0.0, lattice.ks_n_per_m * r / mu)])
+}
+
+/// `BOXRW` — apparent confined modulus of a finite HCP box (the [`crate::lattice`] convention:
+/// `W = (2·columns + 1)·R`, `H = 2R + (rows − 1)·√3·R`) between **rigid** frictionless walls, Pa:
+/// $E_{app} = M\cdot\frac{2c − 1}{2c + 1}\cdot\frac{H}{H − 2R}$ with `M` the constrained modulus
+/// ([`hcp_constrained_modulus_pa`]); exact for `k_s = 0`. With rigid walls the affine strain
+/// $ε' = Δ/(H − 2R)$ of the centre-to-centre height is an exact equilibrium of the box: a ball
+/// that lacks a neighbour either lacks only a horizontal bond, which carries no force under a
+/// vertical strain, or touches a wall whose normal takes its unbalanced force. So the whole
+/// deficit is geometric: the top wall's force is carried by the `2c − 1` inclined bonds of a row
+/// gap (`(2c − 1)·R` of lattice width, not `W`), and the strain is `Δ/H`, not `Δ/(H − 2R)`.
+/// Independent of R. With `k_s > 0` the two corner balls held by a single inclined bond carry an
+/// unbalanced shear torque, rotate, and make the box slightly softer than this (a corner effect
+/// that vanishes as the box grows; `hcpdem validate`, rows `rigid_box.*`).
+pub fn boxrw_hcp_rigid_wall_box_modulus_pa(
+    columns: u32,
+    rows: u32,
+    kn_n_per_m: f64,
+    ks_n_per_m: f64,
+    thickness_m: f64,
+) -> f64 {
+    let c = columns as f64;
+    let lattice_height_over_r = (rows as f64 - 1.0) * SQRT3;
+    hcp_constrained_modulus_pa(kn_n_per_m, ks_n_per_m, thickness_m) * (2.0 * c - 1.0) / (2.0 * c + 1.0)
+        * (2.0 + lattice_height_over_r)
+        / lattice_height_over_r
+}
+
+/// `IDTC` — stress at the centre of an elastic disc of diameter `D` and thickness `t` under two
+/// opposite point loads `P` along its vertical diameter (diametral compression, the IDT):
+/// $σ_{xx} = +\frac{2P}{πDt}$ (tension), $σ_{yy} = −\frac{6P}{πDt}$, $σ_{xy} = 0$ — so
+/// $σ_{yy} = −3σ_{xx}$; `[σxx, σyy, σxy]`, Pa. (Timoshenko & Goodier, *Theory of Elasticity*,
+/// §41; $σ_{xx}$ is the splitting tensile strength formula $S_t = 2P/(πDt)$ of ASTM D6931.)
+pub fn idtc_disc_centre_stress_pa(force_n: f64, diameter_m: f64, thickness_m: f64) -> [f64; 3] {
+    idtd_disc_diameter_stress_pa(force_n, diameter_m, thickness_m, 0.0)
+}
+
+/// `IDTD` — stress on the loaded (vertical) diameter of the same disc at height `y_m` from the
+/// centre ($|y| < D/2$): $σ_{xx} = \frac{2P}{πDt}$,
+/// $σ_{yy} = −\frac{2P}{πt}\left(\frac{2}{D − 2y} + \frac{2}{D + 2y} − \frac1D\right)$,
+/// $σ_{xy} = 0$; `[σxx, σyy, σxy]`, Pa (same source as [`idtc_disc_centre_stress_pa`]).
+pub fn idtd_disc_diameter_stress_pa(force_n: f64, diameter_m: f64, thickness_m: f64, y_m: f64) -> [f64; 3] {
+    let pi = std::f64::consts::PI;
+    let sxx = 2.0 * force_n / (pi * diameter_m * thickness_m);
+    let syy = -2.0 * force_n / (pi * thickness_m)
+        * (2.0 / (diameter_m - 2.0 * y_m) + 2.0 / (diameter_m + 2.0 * y_m) - 1.0 / diameter_m);
+    [sxx, syy, 0.0]
+}
+
+/// How the lattice rows lie in a diametral-compression (IDT) test loaded along the vertical.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IdtRows {
+    /// Rows horizontal (this crate's disc fill): the centre's tension runs along the rows.
+    Horizontal,
+    /// Rows vertical: the tension runs normal to the rows.
+    Vertical,
+}
+
+/// `IDTB` — the splitting stress $σ_{xx} = 2P/(πDt)$ at which the first bond of the infinite
+/// HCP lattice breaks under the disc-centre state of [`idtc_disc_centre_stress_pa`]
+/// ($σ_{yy} = −3σ_{xx}$), Pa; `None` when no bond ever breaks. With $ε_∥$ and $ε_⊥$ the strains
+/// along and normal to the tension:
+/// $ε_∥ = (1 + 3ν)σ/E$, $ε_⊥ = −(3 + ν)σ/E$.
+/// Rows horizontal: the 0° bonds stretch, $F_n = 2k_nR(1 + 3ν)σ/E$, and when tension governs
+/// $σ^* = \frac{\sqrt3T_f}{2Rt}\cdot\frac{k_n + k_s}{3k_n − k_s}$ — **1/3 of Paper Eq. (21)** at
+/// $k_s = 0$, equal to it at $k_s = k_n$.
+/// Rows vertical: the inclined bonds carry $F_n = 4k_nRνσ/E$, so
+/// $σ^* = \frac{\sqrt3T_f}{2Rt}\cdot\frac{k_n + k_s}{k_n − k_s}$ — Eq. (21) exactly at $k_s = 0$,
+/// and at $k_s ≥ k_n$ ($ν ≤ 0$) no bond is stretched: only the shear strength can be reached.
+/// Both orientations: the inclined bonds carry $|F_s| = 2\sqrt3k_sR(1 + ν)σ/E$.
+pub fn idtb_centre_first_break_pa(rows: IdtRows, lattice: &BondedHcp) -> Option<f64> {
+    let (e, nu) = lattice.young_poisson();
+    let (tension, compression) = ((1.0 + 3.0 * nu) / e, -(3.0 + nu) / e);
+    let loads = match rows {
+        IdtRows::Horizontal => lattice.principal_bond_loads(tension, compression),
+        IdtRows::Vertical => lattice.principal_bond_loads(compression, tension),
+    };
+    lattice.first_break_pa(&loads)
+}
+
+/// `EQ20S` — Paper Eq. (20) with `T_F` and `T_σ·S` swapped, the force balance of a horizontal cut
+/// through the row of balls (width `S = 2R·t` per ball, two inclined bonds at θ = 30° from the
+/// vertical): $T_σ S = 2T_F\cosθ$, i.e. $T_σ = \frac{2T_F\cos30°}{2Rt} = \frac{\sqrt3T_F}{2Rt}$ —
+/// Paper Eq. (21) exactly, Pa.
+pub fn eq20s_hcp_tensile_strength_swapped_pa(tensile_force_n: f64, radius_m: f64, thickness_m: f64) -> f64 {
+    2.0 * tensile_force_n * std::f64::consts::FRAC_PI_6.cos() / (2.0 * radius_m * thickness_m)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -396,6 +619,45 @@ mod tests {
         let s = confined_first_break_pa(LatticeKind::Hcp, 1e5, 1e5, 0.01, 1.0, 0.5, 1.0, false).unwrap();
         let expected = hcp_constrained_modulus_pa(1e5, 1e5, 1.0) * 1.0 / (1e5 * 3f64.sqrt() / 2.0 * 0.01);
         assert!((s / expected - 1.0).abs() < 1e-12, "{s} vs {expected}");
+    }
+
+    /// The first-break functions against the ratio forms their docs state (tension governs with
+    /// an infinite shear strength); round-off only, so 1e-12.
+    #[test]
+    fn first_break_closed_forms_match_their_ratio_forms() {
+        for ks_over_kn in [0.0, 0.3, 1.0, 2.0] {
+            let l = BondedHcp::paper_bond_test(ks_over_kn * PAPER_KN_N_PER_M);
+            let k = ks_over_kn;
+            let eq21 = l.eq21_pa();
+            let close = |got: Option<f64>, ratio: f64| {
+                let got = got.expect("a bond breaks");
+                assert!((got / (eq21 * ratio) - 1.0).abs() < 1e-12, "ks/kn {k}: {got} vs {ratio}·Eq. (21)");
+            };
+            close(fbcn_confined_normal_to_rows_first_break_pa(&l), (3.0 + k) / 3.0);
+            close(fbcr_confined_along_rows_first_break_pa(&l), (3.0 + k) / 4.0);
+            close(fbub_uniaxial_along_bond_first_break_pa(&l), 2.0 * (1.0 + k) / (3.0 + k));
+            close(fbun_uniaxial_normal_to_rows_first_break_pa(&l), 2.0 * (1.0 + k) / (2.0 + k));
+            close(fbps_pure_shear_first_break_pa(&l), (1.0 + k) / 2.0);
+            close(idtb_centre_first_break_pa(IdtRows::Horizontal, &l), (1.0 + k) / (3.0 - k));
+            let vertical = idtb_centre_first_break_pa(IdtRows::Vertical, &l);
+            if k < 1.0 {
+                close(vertical, (1.0 + k) / (1.0 - k));
+            } else {
+                assert_eq!(vertical, None, "ks ≥ kn stretches no bond");
+            }
+            let numeric =
+                confined_first_break_stress_pa(LatticeKind::Hcp, l.kn_n_per_m, l.ks_n_per_m, 0.01, 1.0, 0.5, 1e300);
+            close(Some(numeric), (3.0 + k) / 3.0);
+        }
+    }
+
+    #[test]
+    fn idt_centre_is_minus_three_to_one_and_eq20_swapped_is_eq21() {
+        let [sxx, syy, sxy] = idtc_disc_centre_stress_pa(1.0e4, 0.1, 0.063);
+        assert!((syy / sxx + 3.0).abs() < 1e-14 && sxy == 0.0);
+        assert!((sxx / (2.0e4 / (std::f64::consts::PI * 0.1 * 0.063)) - 1.0).abs() < 1e-14);
+        let eq20s = eq20s_hcp_tensile_strength_swapped_pa(0.5, 0.01, 1.0);
+        assert!((eq20s / eq21_hcp_tensile_strength_pa(0.5, 0.01, 1.0) - 1.0).abs() < 1e-14);
     }
 
     #[test]

@@ -2,5 +2,7 @@
 
 mod dem;
 mod golden;
+mod rate;
 mod specimen;
 mod statics;
+mod theory;

@@ -2,6 +2,7 @@
 //! Each experiment states what it needs so the solver models only that.
 
 mod dem;
+mod rate;
 pub(crate) mod validate;
 
 pub use self::dem::{
@@ -10,6 +11,7 @@ pub use self::dem::{
     servo_hold, tradeoff, tradeoff_plot, twin_check,
 };
 
+pub use self::rate::{RateRun, RateSample, constant_rate_run};
 pub use self::validate::{FiniteSizeLaw, Validation, ValidationRow, validate, validate_with_dem};
 
 use serde::Serialize;

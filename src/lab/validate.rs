@@ -4,10 +4,10 @@
 
 use serde::Serialize;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::lattice::{LatticeKind, PeriodicLattice};
 use crate::scene::{BondsSpec, ContactsSpec, LatticeSpec, LoadKind, LoadSpec, Scene, StaticSpec, WallsSpec};
-use crate::statics::homogenise;
+use crate::statics::{self, RotationDofs, homogenise};
 use crate::theory;
 
 /// The paper's stiffness and bond tests use kn = 1e5 N/m, R = 0.01 m, t = 1 (Secs. 2.1.3, 2.3.3).
@@ -288,5 +288,264 @@ pub fn validate_with_dem(law: bool, dem: bool) -> Result<Validation> {
             }
         }
     }
+    rows.extend(strength_and_boundary_rows()?);
     Ok(Validation { rows, finite_size })
+}
+
+// ------------------------------------------------------------------ strength by loading direction
+//
+// spec/equations.md: the rigid-wall box (BOXRW), the first bond break of the HCP lattice by
+// loading (FBCN, FBCR, FBUB, FBUN, FBPS) and at the centre of an IDT disc (IDTB), each closed form
+// of `theory` against a computation that does not use it.
+
+/// Rows `rigid_box.*`, `strength.*`, `idt_centre.*` and `bond.hcp.*.along_rows.*`.
+fn strength_and_boundary_rows() -> Result<Vec<ValidationRow>> {
+    let mut rows = rigid_box_rows()?;
+    for ks_ratio in [0.0, 1.0] {
+        for (c, r) in [(40, 80), (60, 120)] {
+            rows.push(along_rows_box_row(ks_ratio, c, r)?);
+        }
+    }
+    let (strength, idt) = first_break_rows()?;
+    rows.extend(strength);
+    rows.extend(idt);
+    Ok(rows)
+}
+
+/// Wall stiffness standing in for a rigid wall in the static oracle, N/m (1e6 × the paper's kn:
+/// the wall springs' compliance then costs 4.2e-7 of the 5 × 10 modulus and 2.6e-8 of the
+/// 60 × 120 one, and the round-off of the solve, ~rows·(kw/kn)·ε, less than 3e-8).
+pub const RIGID_WALL_KN_N_PER_M: f64 = 1.0e11;
+
+/// `rigid_box.hcp.<ks>.<size>`: the confined modulus of each paper size with rigid walls, static
+/// oracle against the exact finite-box value `BOXRW` (here in the `exact_theory` column).
+fn rigid_box_rows() -> Result<Vec<ValidationRow>> {
+    let mut rows = Vec::new();
+    for (ks_ratio, section) in [(0.0, "2.1.3"), (1.0, "2.2.3")] {
+        for (c, r) in PAPER_SIZES {
+            let mut scene = paper_scene(LatticeKind::Hcp, c, r, ks_ratio, LoadKind::ConfinedCompression, false);
+            scene.walls.kn_n_per_m = Some(RIGID_WALL_KN_N_PER_M);
+            let (rep, _, sol) = super::run_static(&scene)?;
+            let (kn, ks) = (scene.contacts.kn_n_per_m, scene.contacts.ks_n_per_m);
+            rows.push(row(
+                format!("rigid_box.hcp.{}.{c}x{r}", ks_label(ks_ratio)),
+                section,
+                "modulus_pa",
+                Some(rep.theory.paper_modulus_pa),
+                theory::boxrw_hcp_rigid_wall_box_modulus_pa(c, r, kn, ks, scene.lattice.thickness_m),
+                rep.apparent_modulus_pa,
+                None,
+                rep.balls,
+                sol.dofs,
+                sol.assembly_s + sol.factor_s + sol.solve_s,
+            ));
+        }
+    }
+    Ok(rows)
+}
+
+/// The first-break stress of the infinite HCP lattice computed without the closed forms of
+/// [`theory`]: the numerically homogenised stiffness of a periodic 4 × 4 cell, its compliance for
+/// the strain of a stress state, and a scan over every bond of the cell (its own bond vectors)
+/// with [`crate::contact::break_factor`]. The homogenised fluctuations vanish (the HCP lattice is
+/// affine: checked), so the affine bond forces are the cell's bond forces.
+struct HomogenisedBonds {
+    cell: PeriodicLattice,
+    stiffness: crate::theory::Stiffness2d,
+    compliance: [[f64; 3]; 3],
+    lattice: theory::BondedHcp,
+    seconds: f64,
+    dofs: usize,
+}
+
+/// How a first-break row loads the infinite lattice (lattice axes: rows along x).
+#[derive(Clone, Copy)]
+enum Load {
+    /// The stress state `[σxx, σyy, σxy]` (Pa per unit of the result).
+    Stress([f64; 3]),
+    /// Uniaxial strain along axis 0 (x) or 1 (y); the result is the stress along that axis.
+    Confined(usize),
+}
+
+impl HomogenisedBonds {
+    fn new(lattice: theory::BondedHcp) -> Result<Self> {
+        let cell = PeriodicLattice::new(LatticeKind::Hcp, 4, 4, lattice.radius_m)?;
+        let h = homogenise(&cell, lattice.kn_n_per_m, lattice.ks_n_per_m, lattice.thickness_m)?;
+        if h.max_fluctuation_over_r > 1e-9 {
+            return Err(Error::Solve(format!(
+                "the homogenised HCP cell is not affine (fluctuation {:.3e}·R): the bond scan would miss it",
+                h.max_fluctuation_over_r
+            )));
+        }
+        let compliance = h.stiffness.compliance().ok_or_else(|| {
+            Error::Invalid(format!("the HCP lattice with ks = {} N/m has a singular stiffness", lattice.ks_n_per_m))
+        })?;
+        Ok(HomogenisedBonds { cell, stiffness: h.stiffness, compliance, lattice, seconds: h.seconds, dofs: h.dofs })
+    }
+
+    /// The multiple of the strain `[εxx, εyy, γxy]` at which the first bond breaks, or `None`
+    /// when none ever does.
+    fn first_break_of_strain(&self, strain: [f64; 3]) -> Option<f64> {
+        let (exx, eyy, exy) = (strain[0], strain[1], strain[2] / 2.0);
+        let l = &self.lattice;
+        let bond = crate::contact::BondStrength { tensile_n: l.tensile_n, shear_n: l.shear_n };
+        let factor = self.cell.bonds.iter().fold(f64::INFINITY, |best, &(_, _, v)| {
+            let len = (v[0] * v[0] + v[1] * v[1]).sqrt();
+            let (n, t) = ([v[0] / len, v[1] / len], [-v[1] / len, v[0] / len]);
+            let stretch = [exx * v[0] + exy * v[1], exy * v[0] + eyy * v[1]];
+            let normal_n = l.kn_n_per_m * (n[0] * stretch[0] + n[1] * stretch[1]);
+            let shear_n = l.ks_n_per_m * (t[0] * stretch[0] + t[1] * stretch[1]);
+            best.min(crate::contact::break_factor(normal_n, shear_n, &bond).0)
+        });
+        factor.is_finite().then_some(factor)
+    }
+
+    /// The first-break stress of `load`, Pa: the multiple of the stress state, or the stress along
+    /// the confined axis (homogenised stiffness × the first-break strain).
+    fn first_break_pa(&self, load: Load) -> Option<f64> {
+        match load {
+            Load::Stress(stress) => {
+                let s = &self.compliance;
+                self.first_break_of_strain([0, 1, 2].map(|a| (0..3).map(|b| s[a][b] * stress[b]).sum()))
+            }
+            Load::Confined(axis) => {
+                let mut strain = [0.0; 3];
+                strain[axis] = 1.0;
+                self.first_break_of_strain(strain).map(|f| f * self.stiffness.c[axis][axis])
+            }
+        }
+    }
+
+    /// Pure shear of unit magnitude in every orientation (0.25° steps: the tensile principal axis at
+    /// φ), the smallest first-break multiple.
+    fn pure_shear_worst_pa(&self) -> Option<f64> {
+        (0..720)
+            .filter_map(|step| {
+                let two_phi = 2.0 * (step as f64 * 0.25).to_radians();
+                self.first_break_pa(Load::Stress([two_phi.cos(), -two_phi.cos(), two_phi.sin()]))
+            })
+            .reduce(f64::min)
+    }
+}
+
+/// One infinite-lattice loading of the first-break rows: id, closed form, load.
+type Loading = (&'static str, fn(&theory::BondedHcp) -> Option<f64>, Load);
+
+/// `strength.hcp.<material>.<loading>` and `idt_centre.hcp.<material>.rows_<orientation>`: the
+/// closed forms `FBCN`…`FBPS` and `IDTB` against [`HomogenisedBonds`], for the paper's bond test
+/// (ks = 0, ks = kn) and Table 2's materials (printed kn, ks, T_f, S_f; R·t from the strength
+/// rows, t = 63 mm). Rows where no bond ever breaks are left out. Returns the `strength.*` and
+/// the `idt_centre.*` rows.
+fn first_break_rows() -> Result<(Vec<ValidationRow>, Vec<ValidationRow>)> {
+    use theory::IdtRows;
+    let loadings: [Loading; 4] = [
+        ("confined_normal", theory::fbcn_confined_normal_to_rows_first_break_pa, Load::Confined(1)),
+        ("confined_along", theory::fbcr_confined_along_rows_first_break_pa, Load::Confined(0)),
+        ("uniaxial_along", theory::fbub_uniaxial_along_bond_first_break_pa, Load::Stress([1.0, 0.0, 0.0])),
+        ("uniaxial_normal", theory::fbun_uniaxial_normal_to_rows_first_break_pa, Load::Stress([0.0, 1.0, 0.0])),
+    ];
+    // materials: (label, lattice, the paper's tensile strength, its shear strength if it gives one)
+    let mut materials: Vec<(String, theory::BondedHcp, f64, Option<f64>)> = [0.0, 1.0]
+        .iter()
+        .map(|&k| {
+            let l = theory::BondedHcp::paper_bond_test(k * PAPER_KN_N_PER_M);
+            (ks_label(k).to_string(), l, l.eq21_pa(), None)
+        })
+        .collect();
+    let (rt, _) = crate::calibrate::table2_radius_times_thickness_m2();
+    let t = crate::calibrate::PAPER_THICKNESS_M;
+    for m in &crate::calibrate::TABLE2 {
+        let l = theory::BondedHcp {
+            kn_n_per_m: m.kn_n_per_m,
+            ks_n_per_m: m.ks_n_per_m,
+            radius_m: rt / t,
+            thickness_m: t,
+            tensile_n: m.tf_n,
+            shear_n: m.sf_n,
+        };
+        materials.push((format!("table2_{}", m.name), l, m.tensile_strength_pa, Some(m.shear_strength_pa)));
+    }
+    let (mut strength, mut idt) = (Vec::new(), Vec::new());
+    for (label, lattice, paper_tensile, paper_shear) in &materials {
+        let h = HomogenisedBonds::new(*lattice)?;
+        let push = |rows: &mut Vec<ValidationRow>,
+                    case: String,
+                    section: &str,
+                    quantity: &str,
+                    paper: Option<f64>,
+                    exact: Option<f64>,
+                    num: Option<f64>| {
+            if let (Some(exact), Some(num)) = (exact, num) {
+                rows.push(row(case, section, quantity, paper, exact, num, None, 0, h.dofs, h.seconds));
+            }
+        };
+        // the bond test's loadings for both ks; for Table 2 only the aggregate (Sec. 4.2)
+        if label.starts_with("ks") || label == "table2_aggregate" {
+            let section = if label.starts_with("ks") { "2.3.3" } else { "4.2" };
+            for (name, closed_form, load) in loadings {
+                let case = format!("strength.hcp.{label}.{name}");
+                let (exact, num) = (closed_form(lattice), h.first_break_pa(load));
+                push(&mut strength, case, section, "first_break_stress_pa", Some(*paper_tensile), exact, num);
+            }
+            let case = format!("strength.hcp.{label}.pure_shear");
+            let exact = theory::fbps_pure_shear_first_break_pa(lattice);
+            push(
+                &mut strength,
+                case,
+                section,
+                "first_break_shear_stress_pa",
+                *paper_shear,
+                exact,
+                h.pure_shear_worst_pa(),
+            );
+        }
+        for (name, rows_lie, stress) in
+            [("horizontal", IdtRows::Horizontal, [1.0, -3.0, 0.0]), ("vertical", IdtRows::Vertical, [-3.0, 1.0, 0.0])]
+        {
+            let case = format!("idt_centre.hcp.{label}.rows_{name}");
+            let exact = theory::idtb_centre_first_break_pa(rows_lie, lattice);
+            let num = h.first_break_pa(Load::Stress(stress));
+            push(&mut idt, case, "4.3", "first_break_splitting_stress_pa", Some(*paper_tensile), exact, num);
+        }
+    }
+    Ok((strength, idt))
+}
+
+/// `bond.hcp.<ks>.along_rows.<size>`: the paper's bond test turned through 90° — the same confined
+/// box pulled along the rows (right wall moved out by `strain·W`, the others fixed), the static
+/// oracle's first-break stress (right-wall force / (H·t), scaled to the first break) against
+/// `FBCR`.
+fn along_rows_box_row(ks_ratio: f64, columns: u32, rows: u32) -> Result<ValidationRow> {
+    let scene = paper_scene(LatticeKind::Hcp, columns, rows, ks_ratio, LoadKind::ConfinedTension, true);
+    let (lattice, model) = scene.build()?;
+    let right =
+        model.wall_index("right").ok_or_else(|| Error::Invalid("the box model has no wall called \"right\"".into()))?;
+    let mut disp = vec![[0.0; 2]; model.walls.len()];
+    disp[right] = [scene.load.strain * lattice.width_m, 0.0];
+    let sol = statics::solve(&model, &disp, RotationDofs::Auto, &[])?;
+    // the right wall moved out (+x); the balls pull it back
+    let stress_pa = -sol.wall_force_n[right][0] / (lattice.height_m * scene.lattice.thickness_m);
+    let first = super::first_break(&model, &sol.contact_fn_n, &sol.contact_fs_n).map(|(f, _)| f * stress_pa);
+    let bonds =
+        scene.bonds.as_ref().map_or((f64::INFINITY, f64::INFINITY), |b| (b.tensile_strength_n, b.shear_strength_n));
+    let lattice_bonds = theory::BondedHcp {
+        kn_n_per_m: scene.contacts.kn_n_per_m,
+        ks_n_per_m: scene.contacts.ks_n_per_m,
+        radius_m: scene.lattice.radius_m,
+        thickness_m: scene.lattice.thickness_m,
+        tensile_n: bonds.0,
+        shear_n: bonds.1,
+    };
+    Ok(row(
+        format!("bond.hcp.{}.along_rows.{columns}x{rows}", ks_label(ks_ratio)),
+        "2.3.3",
+        "first_break_stress_pa",
+        Some(lattice_bonds.eq21_pa()),
+        theory::fbcr_confined_along_rows_first_break_pa(&lattice_bonds).unwrap_or(f64::NAN),
+        first.unwrap_or(f64::NAN),
+        None,
+        model.balls.len(),
+        sol.dofs,
+        sol.assembly_s + sol.factor_s + sol.solve_s,
+    ))
 }
