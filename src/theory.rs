@@ -61,7 +61,7 @@ pub fn eq19_scc_tensile_strength_pa(tensile_force_n: f64, radius_m: f64, thickne
 }
 
 /// `EQ20` — Paper Eq. (20) as printed: $T_F = 2T_\sigma\cos\theta = \sqrt3 T_\sigma$ (a force
-/// equated to a stress; inconsistent with Eq. (21), see the spec).
+/// equated to a stress, its two sides swapped: see [`eq20s_hcp_tensile_strength_swapped_pa`]).
 pub fn eq20_hcp_bond_force_as_printed(tensile_stress_pa: f64) -> f64 {
     SQRT3 * tensile_stress_pa
 }
@@ -95,7 +95,8 @@ pub fn eq23_paper_anisotropy_pa(phi_rad: f64, kn_n_per_m: f64, ks_n_per_m: f64, 
     (a * i_const * kn_n_per_m + (phi_rad.cos() - a * theta.cos()) * j_const * ks_n_per_m) / thickness_m
 }
 
-/// `T2NU` — Table 2's Poisson row: $\nu = \frac{E}{2G} - 1$ (3D isotropic continuum).
+/// `T2NU` — Table 2's Poisson row: $\nu = \frac{E}{2G} - 1$, the identity of isotropic elasticity
+/// (2D or 3D); it holds for the HCP lattice with its 2D Young's modulus and `G = μ`.
 pub fn t2_poisson(young_pa: f64, shear_modulus_pa: f64) -> f64 {
     young_pa / (2.0 * shear_modulus_pa) - 1.0
 }
@@ -110,7 +111,8 @@ pub fn t2_shear_strength(sf_n: f64, radius_m: f64) -> f64 {
     2.0 * sf_n / radius_m
 }
 
-/// `T2KSTAR` — Table 2's stiffness ratio: $k^* = \frac{k_n}{k_s} = 2(\nu + 1)$.
+/// `T2KSTAR` — Table 2's stiffness ratio: $k^* = \frac{k_n}{k_s} = 2(\nu + 1)$ (wrong for the lattice,
+/// whose $\nu = \frac{k_n - k_s}{3k_n + k_s}$; see `spec/equations.md`).
 pub fn t2_stiffness_ratio(nu: f64) -> f64 {
     2.0 * (nu + 1.0)
 }
@@ -386,6 +388,23 @@ impl BondedHcp {
             thickness_m: 1.0,
             tensile_n: 0.5,
             shear_n: f64::INFINITY,
+        }
+    }
+
+    /// A material of Table 2 on the lattice: its printed `k_n`, `k_s`, `T_f`, `S_f`, with `R·t` from
+    /// the table's strength rows ([`crate::calibrate::table2_radius_times_thickness_m2`]) and the
+    /// specimen's thickness `t = 63 mm` (an assumption: the paper states the specimen's thickness,
+    /// not its 2D model's).
+    pub fn table2(material: &crate::calibrate::Table2Material) -> Self {
+        let (rt, _) = crate::calibrate::table2_radius_times_thickness_m2();
+        let t = crate::calibrate::PAPER_THICKNESS_M;
+        BondedHcp {
+            kn_n_per_m: material.kn_n_per_m,
+            ks_n_per_m: material.ks_n_per_m,
+            radius_m: rt / t,
+            thickness_m: t,
+            tensile_n: material.tf_n,
+            shear_n: material.sf_n,
         }
     }
 

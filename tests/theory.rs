@@ -76,19 +76,8 @@ fn first_break_closed_forms_equal_the_homogenised_bond_scan() {
 /// code path: round-off only, 1e-12.
 #[test]
 fn uniaxial_along_a_bond_and_fbps_are_the_worst_directions() {
-    let (rt, _) = calibrate::table2_radius_times_thickness_m2();
-    let t = calibrate::PAPER_THICKNESS_M;
-    let agg = &TABLE2[0];
-    let table2_aggregate = BondedHcp {
-        kn_n_per_m: agg.kn_n_per_m,
-        ks_n_per_m: agg.ks_n_per_m,
-        radius_m: rt / t,
-        thickness_m: t,
-        tensile_n: agg.tf_n,
-        shear_n: agg.sf_n,
-    };
     let mut lattices: Vec<BondedHcp> = [0.0, 0.3, 1.0].iter().map(|k| BondedHcp::paper_bond_test(k * 1e5)).collect();
-    lattices.push(table2_aggregate);
+    lattices.push(BondedHcp::table2(&TABLE2[0]));
     for l in lattices {
         let bond = Some(BondStrength { tensile_n: l.tensile_n, shear_n: l.shear_n });
         let worst = |stress: [f64; 3]| {
@@ -329,4 +318,69 @@ fn audit_points_on_the_papers_numbers() {
     let saving = 1.0 - 21.4e6 / naive;
     println!("search steps: naive {naive:.0}, saving of the narrowed search {:.3}%", 100.0 * saving);
     assert!((saving - 0.989).abs() > 0.009);
+}
+
+/// The bond test turned through 90° (`hcpdem validate`, rows `bond.hcp.*.along_rows.*`): the right
+/// wall touches only the odd rows, so it pulls on half the rows, and the first bond to break is the
+/// last horizontal bond of a pulled row, next to the moving wall; its stress is 59% (ks = 0) and
+/// 58% (ks = kn) of FBCR, against 77% and 62% of FBCN for the paper's direction.
+#[test]
+fn box_pulled_along_the_rows_breaks_at_a_pulled_row_end() {
+    use hcpdem::statics::{self, RotationDofs};
+    for file in ["sec2.3.3_bond_hcp_ks0_40x80.toml", "sec2.3.3_bond_hcp_ks_eq_kn_40x80.toml"] {
+        let scene = paper_scene(file);
+        let (lattice, model) = scene.build().expect("model");
+        let right = model.wall_index("right").expect("a right wall");
+        let mut disp = vec![[0.0; 2]; model.walls.len()];
+        disp[right] = [scene.load.strain * lattice.width_m, 0.0];
+        let sol = statics::solve(&model, &disp, RotationDofs::Auto, &[]).expect("static");
+        let (_, first) = lab::first_break(&model, &sol.contact_fn_n, &sol.contact_fs_n).expect("a bond breaks");
+        let c = scene.lattice.columns;
+        let (ball_i, ball_j) = ((first.i % c, first.i / c), (first.j % c, first.j / c));
+        println!("{file} pulled along the rows: first break {ball_i:?}–{ball_j:?} (column, row), {:?}", first.mode);
+        assert_eq!(ball_i.1, ball_j.1, "a horizontal bond");
+        assert_eq!(ball_j.0, c - 1, "at the row's right end");
+        assert_eq!(ball_j.1 % 2, 1, "of an odd row, which the right wall touches");
+        let touches_right = model.wall_contacts.iter().any(|w| w.wall as usize == right && w.ball == first.j);
+        assert!(touches_right);
+    }
+}
+
+/// Which strength Table 2's springs reach first (the spec's "tension governs" / "shear"): a
+/// first break equal to the one with the other strength removed (set infinite) is that mode's.
+/// Same closed form both ways, so exact equality.
+#[test]
+fn table2_failure_modes() {
+    let tension_only = |l: &BondedHcp| BondedHcp { shear_n: f64::INFINITY, ..*l };
+    let shear_only = |l: &BondedHcp| BondedHcp { tensile_n: f64::INFINITY, ..*l };
+    let aggregate = BondedHcp::table2(&TABLE2[0]);
+    for f in [
+        theory::fbcn_confined_normal_to_rows_first_break_pa,
+        theory::fbcr_confined_along_rows_first_break_pa,
+        theory::fbub_uniaxial_along_bond_first_break_pa,
+        theory::fbun_uniaxial_normal_to_rows_first_break_pa,
+        theory::fbps_pure_shear_first_break_pa,
+    ] {
+        assert_eq!(f(&aggregate), f(&tension_only(&aggregate)), "aggregate: tension governs");
+    }
+    for m in &TABLE2 {
+        let l = BondedHcp::table2(m);
+        let horizontal = theory::idtb_centre_first_break_pa(IdtRows::Horizontal, &l);
+        let vertical = theory::idtb_centre_first_break_pa(IdtRows::Vertical, &l);
+        assert_eq!(
+            horizontal,
+            theory::idtb_centre_first_break_pa(IdtRows::Horizontal, &tension_only(&l)),
+            "{}",
+            m.name
+        );
+        assert_eq!(vertical, theory::idtb_centre_first_break_pa(IdtRows::Vertical, &shear_only(&l)), "{}", m.name);
+        let tension_vertical = theory::idtb_centre_first_break_pa(IdtRows::Vertical, &tension_only(&l)).unwrap();
+        println!(
+            "{}: IDT centre rows horizontal {:.4e} Pa (tension), rows vertical {:.4e} Pa (shear; tension alone {tension_vertical:.4e} Pa)",
+            m.name,
+            horizontal.unwrap(),
+            vertical.unwrap()
+        );
+        assert!(tension_vertical > vertical.unwrap());
+    }
 }

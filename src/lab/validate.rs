@@ -433,8 +433,7 @@ type Loading = (&'static str, fn(&theory::BondedHcp) -> Option<f64>, Load);
 
 /// `strength.hcp.<material>.<loading>` and `idt_centre.hcp.<material>.rows_<orientation>`: the
 /// closed forms `FBCN`…`FBPS` and `IDTB` against [`HomogenisedBonds`], for the paper's bond test
-/// (ks = 0, ks = kn) and Table 2's materials (printed kn, ks, T_f, S_f; R·t from the strength
-/// rows, t = 63 mm). Rows where no bond ever breaks are left out. Returns the `strength.*` and
+/// (ks = 0, ks = kn) and Table 2's materials ([`theory::BondedHcp::table2`]). Rows where no bond ever breaks are left out. Returns the `strength.*` and
 /// the `idt_centre.*` rows.
 fn first_break_rows() -> Result<(Vec<ValidationRow>, Vec<ValidationRow>)> {
     use theory::IdtRows;
@@ -452,17 +451,8 @@ fn first_break_rows() -> Result<(Vec<ValidationRow>, Vec<ValidationRow>)> {
             (ks_label(k).to_string(), l, l.eq21_pa(), None)
         })
         .collect();
-    let (rt, _) = crate::calibrate::table2_radius_times_thickness_m2();
-    let t = crate::calibrate::PAPER_THICKNESS_M;
     for m in &crate::calibrate::TABLE2 {
-        let l = theory::BondedHcp {
-            kn_n_per_m: m.kn_n_per_m,
-            ks_n_per_m: m.ks_n_per_m,
-            radius_m: rt / t,
-            thickness_m: t,
-            tensile_n: m.tf_n,
-            shear_n: m.sf_n,
-        };
+        let l = theory::BondedHcp::table2(m);
         materials.push((format!("table2_{}", m.name), l, m.tensile_strength_pa, Some(m.shear_strength_pa)));
     }
     let (mut strength, mut idt) = (Vec::new(), Vec::new());
