@@ -59,7 +59,8 @@ fn print_run(run: &RateRun, reads: &[f64]) {
 
 /// The paper's rate on the 60 × 120 boxes of Secs. 2.1.3 (ks = 0) and 2.2.3 (ks = kn), with the
 /// scenes' `[dem]` defaults (ρ = 2650 kg/m³, local damping 0.7, dt = 0.8·dt_crit), and the same
-/// at 1/10 and 1/100 of the rate as the quasi-static reference. About a minute in release.
+/// at 1/10 and 1/100 of the rate as the quasi-static reference. About 2.5 minutes in release (on
+/// the shared 2-core machine).
 /// `cargo test --release --test lib rate::paper_rate -- --ignored --nocapture`
 #[test]
 #[ignore]
