@@ -165,7 +165,9 @@ pub fn idt_twin(test: &IdtTest, setup: &IdtSetup, rates_mm_per_s: &[f64]) -> Res
         protocol.termination.max_steps = ((3.0 * fb.delta_m / (v * setup.dt_s)).ceil() as u64) + 1000;
         let (m, _) = run_dem(&setup.model, &protocol, &setup.dem, &mut Quiet)?;
         let first = m.breaks.first().copied().ok_or_else(|| {
-            Error::Invalid(format!("the DEM at {rate} mm/s broke no bond within 3× the static first-break displacement"))
+            Error::Invalid(format!(
+                "the DEM at {rate} mm/s broke no bond within 3× the static first-break displacement"
+            ))
         })?;
         // load at δ½, interpolated between samples
         let h = &m.history;
@@ -173,7 +175,8 @@ pub fn idt_twin(test: &IdtTest, setup: &IdtSetup, rates_mm_per_s: &[f64]) -> Res
             .windows(2)
             .find(|w| w[0].displacement_m <= half && w[1].displacement_m >= half)
             .map(|w| {
-                let f = (half - w[0].displacement_m) / (w[1].displacement_m - w[0].displacement_m).max(f64::MIN_POSITIVE);
+                let f =
+                    (half - w[0].displacement_m) / (w[1].displacement_m - w[0].displacement_m).max(f64::MIN_POSITIVE);
                 w[0].load_n + f * (w[1].load_n - w[0].load_n)
             })
             .unwrap_or(f64::NAN);

@@ -16,6 +16,7 @@ mod idt;
 mod idt_twin;
 mod measure;
 mod protocol;
+mod rate;
 mod tradeoff;
 mod twin;
 pub(crate) mod validate;
@@ -30,12 +31,14 @@ pub use self::idt::{
     IdtTiming, QUASI_STATIC_RATE_LIMIT, RateCheck, phase_densities, run_idt,
 };
 pub use self::idt_twin::{
-    IDT_TWIN_FIRST_BREAK_TOLERANCE, IDT_TWIN_STIFFNESS_TOLERANCE, IdtTwin, IdtTwinRate, idt_static, idt_twin, path_load_at,
+    IDT_TWIN_FIRST_BREAK_TOLERANCE, IDT_TWIN_STIFFNESS_TOLERANCE, IdtTwin, IdtTwinRate, idt_static, idt_twin,
+    path_load_at,
 };
 pub use self::measure::{
     BondBreak, ContactForces, DemRun, Measurements, Observer, OnSample, Quiet, Sample, StopReason, WallSample,
 };
 pub use self::protocol::{CHECK_EVERY, Drive, LoadGauge, Protocol, RampDuration, Sampling, Termination, ramp_fraction};
+pub use self::rate::{RateRun, RateSample, constant_rate_run};
 pub use self::tradeoff::{TradeoffRow, tradeoff};
 pub use self::twin::{TWIN_TOLERANCE, TwinCheck, twin_check};
 pub use self::validate::{FiniteSizeLaw, Validation, ValidationRow, validate, validate_with_dem};

@@ -290,8 +290,10 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
             }
         }
     }
-    let cand_dofs: Vec<[usize; 2]> =
-        cands.iter().map(|c| [dof_index[c.ball as usize * per_ball], dof_index[c.ball as usize * per_ball + 1]]).collect();
+    let cand_dofs: Vec<[usize; 2]> = cands
+        .iter()
+        .map(|c| [dof_index[c.ball as usize * per_ball], dof_index[c.ball as usize * per_ball + 1]])
+        .collect();
     for d in &cand_dofs {
         for (a, c) in [(0, 0), (1, 0), (1, 1)] {
             if d[a] != usize::MAX && d[c] != usize::MAX {
@@ -316,7 +318,12 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
         .collect();
     let mut vals = vec![0.0; pairs.len()];
     let mut factorisations = 0u64;
-    let solve = |bonded: &[bool], closed_ij: &[bool], closed_w: &[bool], vals: &mut Vec<f64>, count: &mut u64| -> Result<Affine> {
+    let solve = |bonded: &[bool],
+                 closed_ij: &[bool],
+                 closed_w: &[bool],
+                 vals: &mut Vec<f64>,
+                 count: &mut u64|
+     -> Result<Affine> {
         // values in the pattern's order
         let mut v = 0usize;
         let mut rhs0 = vec![0.0; n];
@@ -606,8 +613,17 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
                 bonded[item] = false;
                 // a shear break in compression keeps the normal spring closed
                 closed_ij[item] = event == PathEvent::ShearBreak && fnn < 0.0;
-                let mode = if event == PathEvent::TensileBreak { BondCheck::TensileBreak } else { BondCheck::ShearBreak };
-                breaks.push(PathBreak { index, contact: item as u32, mode, delta_m: delta, load_n: load, fn_n: fnn, fs_n: fs });
+                let mode =
+                    if event == PathEvent::TensileBreak { BondCheck::TensileBreak } else { BondCheck::ShearBreak };
+                breaks.push(PathBreak {
+                    index,
+                    contact: item as u32,
+                    mode,
+                    delta_m: delta,
+                    load_n: load,
+                    fn_n: fnn,
+                    fs_n: fs,
+                });
             }
             PathEvent::Start | PathEvent::End => {}
         }
