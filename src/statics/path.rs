@@ -216,6 +216,7 @@ struct Affine {
 }
 
 /// Run the sequentially linear analysis of `model` (see the [module docs](self)).
+#[allow(clippy::needless_range_loop)] // the statuses, forces and candidates are parallel arrays
 pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult> {
     let started = Instant::now();
     if spec.wall_direction.len() != model.walls.len() {
