@@ -121,6 +121,23 @@ pub struct Model {
     pub walls: Vec<Wall>,
     /// Ball–wall contacts at the start, sorted by `(wall, ball)`.
     pub wall_contacts: Vec<WallContact>,
+    /// Supports: ball degrees of freedom held fixed (default none). Both solvers hold them: the
+    /// static oracle removes them from the unknowns, the DEM keeps them at rest.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fixed: Vec<BallFix>,
+}
+
+/// A support: which degrees of freedom of a ball are held at their initial values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct BallFix {
+    /// Ball id.
+    pub ball: u32,
+    /// Hold `x`.
+    pub x: bool,
+    /// Hold `y`.
+    pub y: bool,
+    /// Hold the rotation.
+    pub rotation: bool,
 }
 
 impl Model {
@@ -201,6 +218,7 @@ impl Model {
             contacts: lattice.contacts.iter().map(|&(i, j)| BallContact { i, j, law: 0, bonded: true }).collect(),
             walls,
             wall_contacts,
+            fixed: Vec::new(),
         })
     }
 }

@@ -581,10 +581,10 @@ pub fn cracks_svg(setup: &crate::lab::IdtSetup, m: &crate::lab::Measurements) ->
 /// The IDT twin check as text.
 pub fn idt_twin_text(t: &crate::lab::IdtTwin) -> String {
     let mut o = String::new();
-    let _ = writeln!(o, "IDT twin check: {} ({} balls)", t.name, t.balls);
+    let _ = writeln!(o, "IDT twin check: {} ({} balls, bond strengths × {})", t.name, t.balls, t.strength_scale);
     let _ = writeln!(
         o,
-        "static path: first break {:.6e} N at δ = {:.6e} m (contact {}); secant P(δ/2)/(δ/2) = {:.6e} N/m, tangent {:.6e} N/m; {} events, {} factorisations, {:.2} s; pin reaction ≤ {:.2e} of the load",
+        "static path: first break {:.6e} N at δ = {:.6e} m (contact {}); secant P(δ/2)/(δ/2) = {:.6e} N/m, tangent {:.6e} N/m; {} events, {} factorisations, {:.2} s; pin reaction {:.2e} of the load at the first break (≤ {:.2e} along the path)",
         t.static_first_break_load_n,
         t.static_first_break_displacement_m,
         t.static_first_break_contact,
@@ -593,6 +593,7 @@ pub fn idt_twin_text(t: &crate::lab::IdtTwin) -> String {
         t.static_events,
         t.static_factorisations,
         t.static_seconds,
+        t.static_pin_reaction_at_first_break,
         t.static_pin_reaction_over_load
     );
     let _ = writeln!(

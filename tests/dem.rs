@@ -371,6 +371,7 @@ fn one_ball_against_wall(x: [f64; 2], segment: Option<[[f64; 2]; 2]>) -> (f64, [
             friction: 0.0,
         }],
         wall_contacts: vec![],
+        fixed: vec![],
     };
     // a fixed step: the ball clear of every wall has no spring to take a critical step from
     let params = DemParams { dt_s: Some(1e-7), ..DemParams::default() };

@@ -259,6 +259,9 @@ pub struct Simulation {
     pub track_energy: bool,
     /// Bond breaks not yet taken by the caller.
     pub breaks: Vec<BreakRecord>,
+    /// Supports: `(ball, x, y, rotation, x₀, y₀)` — held degrees of freedom and the position they
+    /// are held at.
+    fixed: Vec<(usize, bool, bool, bool, f64, f64)>,
     laws: Vec<ContactLaw>,
     fast_laws: Vec<FastLaw>,
     group_laws: Vec<u32>,
@@ -329,6 +332,13 @@ impl Simulation {
         for (k, w) in model.walls.iter().enumerate() {
             check_wall(k, w)?;
         }
+        if let Some(f) = model.fixed.iter().find(|f| f.ball as usize >= model.balls.len()) {
+            return Err(Error::Invalid(format!(
+                "model.fixed: ball {} does not exist (the model has {} balls)",
+                f.ball,
+                model.balls.len()
+            )));
+        }
         let wall_links: Vec<WallLink> = model
             .wall_contacts
             .iter()
@@ -356,6 +366,14 @@ impl Simulation {
             counters: Counters::default(),
             track_energy: params.track_energy,
             breaks: Vec::new(),
+            fixed: model
+                .fixed
+                .iter()
+                .map(|f| {
+                    let k = f.ball as usize;
+                    (k, f.x, f.y, f.rotation, model.balls.x_m[k], model.balls.y_m[k])
+                })
+                .collect(),
             laws: model.laws.clone(),
             fast_laws: model.laws.iter().map(FastLaw::new).collect(),
             group_laws: model.group_laws.clone(),
@@ -672,6 +690,25 @@ impl Simulation {
             self.drive_walls();
         }
         let v2 = if self.track_energy { self.integrate::<true>() } else { self.integrate::<false>() };
+        if !self.fixed.is_empty() {
+            // supports: the held velocities are zero at every half step, so they contribute no
+            // kinetic energy or damping to the bookkeeping of `integrate`
+            let s = &mut self.state;
+            for &(k, fx, fy, fr, x0, y0) in &self.fixed {
+                if fx {
+                    s.vx_m_per_s[k] = 0.0;
+                    s.x_m[k] = x0;
+                }
+                if fy {
+                    s.vy_m_per_s[k] = 0.0;
+                    s.y_m[k] = y0;
+                }
+                if fr {
+                    s.omega_rad_per_s[k] = 0.0;
+                    s.rotation_rad[k] = 0.0;
+                }
+            }
+        }
         if !v2.is_finite() {
             return Err(self.unstable_nan());
         }

@@ -22,6 +22,7 @@ use super::idt::{IdtSetup, IdtTest};
 use super::measure::Quiet;
 use super::protocol::{Drive, Sampling};
 use crate::error::{Error, Result};
+use crate::model::BallFix;
 use crate::statics::{PathResult, PathSpec, PathStop, sequentially_linear};
 
 /// Stiffness tolerance of the IDT twin check (relative).
@@ -29,12 +30,11 @@ pub const IDT_TWIN_STIFFNESS_TOLERANCE: f64 = 5e-3;
 /// First-break tolerance of the IDT twin check (relative).
 pub const IDT_TWIN_FIRST_BREAK_TOLERANCE: f64 = 1e-2;
 
-/// The static oracle's path on an IDT setup: the top strip displaced downwards by δ, the bottom
-/// strip fixed, candidate strip contacts within `candidate_gap_m`, rigid-body pins at the ball
-/// nearest the centre and the ball nearest half-way up (their `x` displacement).
-pub fn idt_static(setup: &IdtSetup, stop: PathStop, max_displacement_m: f64, max_events: u64) -> Result<PathResult> {
-    let model = &setup.model;
-    let b = &model.balls;
+/// Supports that remove the rigid-body modes a specimen between frictionless strips has across
+/// the loading axis: the `x` displacement of the ball nearest the centre and of the ball nearest
+/// half-way up the vertical diameter (no reaction when the load is symmetric about that diameter).
+pub fn idt_supports(setup: &IdtSetup) -> Vec<BallFix> {
+    let b = &setup.model.balls;
     let r = 0.5 * setup.specimen.params.diameter_m;
     let nearest = |p: [f64; 2]| {
         (0..b.len())
@@ -44,6 +44,23 @@ pub fn idt_static(setup: &IdtSetup, stop: PathStop, max_displacement_m: f64, max
             })
             .unwrap_or(0) as u32
     };
+    let fix = |ball| BallFix { ball, x: true, y: false, rotation: false };
+    vec![fix(nearest([r, r])), fix(nearest([r, 1.5 * r]))]
+}
+
+/// The setup with [`idt_supports`] added to its model (the model of the twin check: both oracles
+/// hold the same supports).
+pub fn with_supports(setup: &IdtSetup) -> IdtSetup {
+    let mut s = setup.clone();
+    s.model.fixed = idt_supports(setup);
+    s
+}
+
+/// The static oracle's path on an IDT setup: the top strip displaced downwards by δ, the bottom
+/// strip fixed, candidate strip contacts within `max_displacement_m + 2R`. The model must hold its
+/// rigid-body modes (see [`with_supports`]).
+pub fn idt_static(setup: &IdtSetup, stop: PathStop, max_displacement_m: f64, max_events: u64) -> Result<PathResult> {
+    let model = &setup.model;
     let mut wall_direction = vec![[0.0, 0.0]; model.walls.len()];
     for &w in &setup.top_walls {
         wall_direction[w as usize] = [0.0, -1.0];
@@ -53,7 +70,6 @@ pub fn idt_static(setup: &IdtSetup, stop: PathStop, max_displacement_m: f64, max
         gauge_walls: setup.top_walls.clone(),
         gauge_direction: [0.0, -1.0],
         candidate_gap_m: max_displacement_m + 2.0 * setup.specimen.params.ball_radius_m,
-        pinned_ux: vec![nearest([r, r]), nearest([r, 1.5 * r])],
         stop,
         max_displacement_m,
         max_events,
@@ -107,6 +123,8 @@ pub struct IdtTwin {
     pub name: String,
     /// Balls.
     pub balls: usize,
+    /// Factor on every bond strength.
+    pub strength_scale: f64,
     /// Static first-break load, N.
     pub static_first_break_load_n: f64,
     /// Static first-break displacement, m.
@@ -123,8 +141,10 @@ pub struct IdtTwin {
     pub static_events: u64,
     /// Factorisations.
     pub static_factorisations: u64,
-    /// Largest rigid-body pin reaction over the load.
+    /// Largest rigid-body pin reaction over the load, along the path.
     pub static_pin_reaction_over_load: f64,
+    /// Rigid-body pin reaction over the load at the first break.
+    pub static_pin_reaction_at_first_break: f64,
     /// Static seconds (machine-dependent).
     pub static_seconds: f64,
     /// One entry per DEM rate, slowest first.
@@ -138,8 +158,19 @@ pub struct IdtTwin {
 }
 
 /// Run the twin check: the static path to the first break, then the DEM at each of
-/// `rates_mm_per_s` (sorted slowest first), each stopped at its first break.
-pub fn idt_twin(test: &IdtTest, setup: &IdtSetup, rates_mm_per_s: &[f64]) -> Result<IdtTwin> {
+/// `rates_mm_per_s` (sorted slowest first), each stopped at its first break. Every bond strength
+/// of the model is multiplied by `strength_scale` (1: the specimen's own; see the module docs for
+/// why a check of the solvers scales them down).
+pub fn idt_twin(test: &IdtTest, setup: &IdtSetup, rates_mm_per_s: &[f64], strength_scale: f64) -> Result<IdtTwin> {
+    crate::error::check_range("strength_scale", strength_scale, 1e-6, 1e6)?;
+    let mut supported = with_supports(setup);
+    for law in &mut supported.model.laws {
+        if let Some(b) = law.bond.as_mut() {
+            b.tensile_n *= strength_scale;
+            b.shear_n *= strength_scale;
+        }
+    }
+    let setup = &supported;
     let limit = test.max_displacement_m();
     let path = idt_static(setup, PathStop::FirstBreak, limit, 100_000)?;
     let fb = *path.breaks.first().ok_or_else(|| {
@@ -202,6 +233,7 @@ pub fn idt_twin(test: &IdtTest, setup: &IdtSetup, rates_mm_per_s: &[f64]) -> Res
     Ok(IdtTwin {
         name: test.name.clone(),
         balls: setup.model.balls.len(),
+        strength_scale,
         static_first_break_load_n: fb.load_n,
         static_first_break_displacement_m: fb.delta_m,
         static_first_break_contact: fb.contact,
@@ -211,6 +243,7 @@ pub fn idt_twin(test: &IdtTest, setup: &IdtSetup, rates_mm_per_s: &[f64]) -> Res
         static_events: path.points.len() as u64 - 1,
         static_factorisations: path.factorisations,
         static_pin_reaction_over_load: path.max_pin_reaction_over_load,
+        static_pin_reaction_at_first_break: path.end_pin_reaction_over_load,
         static_seconds: path.seconds,
         rates: out,
         stiffness_tolerance: IDT_TWIN_STIFFNESS_TOLERANCE,

@@ -262,6 +262,7 @@ pub fn build_model(lat: &DiscLattice, phase: &[Phase], laws: &PhaseLaws, thickne
         contacts,
         walls: Vec::new(),
         wall_contacts: Vec::new(),
+        fixed: Vec::new(),
     };
     (model, new_id)
 }

@@ -193,6 +193,17 @@ pub fn assemble(
             }
         }
     }
+    for f in &model.fixed {
+        let k = f.ball as usize;
+        if k >= nb {
+            return Err(Error::Invalid(format!("model.fixed: ball {k} does not exist (the model has {nb} balls)")));
+        }
+        for (held, d) in [(f.x, 0), (f.y, 1), (f.rotation && rotation_modelled, 2)] {
+            if held {
+                dof_index[k * per_ball + d] = usize::MAX;
+            }
+        }
+    }
     let mut n = 0;
     for slot in dof_index.iter_mut() {
         if *slot != usize::MAX {
@@ -213,14 +224,24 @@ pub fn assemble(
     for wc in &model.wall_contacts {
         let wall = &model.walls[wc.wall as usize];
         let (m, kw) = (wall.normal, wall.kn_n_per_m);
-        let b = dof_index[wc.ball as usize * per_ball];
-        trip.push(Triplet::new(b, b, kw * m[0] * m[0]));
-        trip.push(Triplet::new(b + 1, b + 1, kw * m[1] * m[1]));
-        trip.push(Triplet::new(b + 1, b, kw * m[0] * m[1]));
+        let (bx, by) = (dof_index[wc.ball as usize * per_ball], dof_index[wc.ball as usize * per_ball + 1]);
         let d = wall_displacement_m[wc.wall as usize];
         let dm = d[0] * m[0] + d[1] * m[1];
-        rhs[b] += kw * dm * m[0];
-        rhs[b + 1] += kw * dm * m[1];
+        if bx != usize::MAX {
+            trip.push(Triplet::new(bx, bx, kw * m[0] * m[0]));
+        }
+        if by != usize::MAX {
+            trip.push(Triplet::new(by, by, kw * m[1] * m[1]));
+        }
+        if bx != usize::MAX && by != usize::MAX {
+            trip.push(Triplet::new(bx.max(by), bx.min(by), kw * m[0] * m[1]));
+        }
+        if bx != usize::MAX {
+            rhs[bx] += kw * dm * m[0];
+        }
+        if by != usize::MAX {
+            rhs[by] += kw * dm * m[1];
+        }
     }
     let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip)
         .map_err(|e| Error::Solve(format!("assembly: {e:?}")))?;
@@ -354,9 +375,13 @@ pub fn solve(
         let f_wall = kw * delta;
         wall_force_n[wc.wall as usize][0] += f_wall * m[0];
         wall_force_n[wc.wall as usize][1] += f_wall * m[1];
-        let b = dof_index[ball * per_ball];
-        net[b] -= f_wall * m[0];
-        net[b + 1] -= f_wall * m[1];
+        let (bx, by) = (dof_index[ball * per_ball], dof_index[ball * per_ball + 1]);
+        if bx != usize::MAX {
+            net[bx] -= f_wall * m[0];
+        }
+        if by != usize::MAX {
+            net[by] -= f_wall * m[1];
+        }
         let dm = d[0] * m[0] + d[1] * m[1];
         applied_sq += (kw * dm).powi(2);
     }

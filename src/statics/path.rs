@@ -21,8 +21,8 @@
 //! contacts exist (no contact forms between balls that were not neighbours); walls are rigid and
 //! frictionless, their candidate contacts are the balls within `candidate_gap_m` of them at the
 //! start. A specimen held only by frictionless walls has rigid-body modes across the loading axis:
-//! the balls listed in `pinned_ux` have their `x` displacement held (the reactions are reported,
-//! and are a small fraction of the load when the loading is nearly symmetric).
+//! they are removed by the model's supports ([`crate::model::Model::fixed`]), which both oracles
+//! hold; the support reactions are reported.
 //!
 //! The sparsity pattern holds every candidate contact (inactive ones as explicit zeros), so the
 //! symbolic Cholesky factorisation is computed once and each event costs one numeric one.
@@ -62,8 +62,6 @@ pub struct PathSpec {
     pub gauge_direction: [f64; 2],
     /// Balls within this gap of a wall at the start are its candidate contacts, m.
     pub candidate_gap_m: f64,
-    /// Balls whose `x` displacement is held (rigid-body pins).
-    pub pinned_ux: Vec<u32>,
     /// When to stop.
     pub stop: PathStop,
     /// Stop at this displacement, m.
@@ -172,8 +170,10 @@ pub struct PathResult {
     pub contact_fs_n: Vec<f64>,
     /// Bond intact at the end.
     pub bonded: Vec<bool>,
-    /// Largest pin reaction over the path divided by the load at that point.
+    /// Largest support reaction over the path divided by the load at that point.
     pub max_pin_reaction_over_load: f64,
+    /// Largest support reaction at the end divided by the load there.
+    pub end_pin_reaction_over_load: f64,
     /// Candidate wall contacts `(wall, ball)`.
     pub candidates: Vec<(u32, u32)>,
     /// Unknowns.
@@ -210,9 +210,9 @@ struct Affine {
     /// Load at 0 and per unit δ.
     p0: f64,
     p1: f64,
-    /// Pin reactions (x), at 0 and per unit δ.
-    r0: Vec<f64>,
-    r1: Vec<f64>,
+    /// Support reactions `[x, y]` of the fixed balls, at 0 and per unit δ.
+    r0: Vec<[f64; 2]>,
+    r1: Vec<[f64; 2]>,
 }
 
 /// Run the sequentially linear analysis of `model` (see the [module docs](self)).
@@ -231,14 +231,20 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
     let rotation = model.needs_rotation();
     let per_ball = if rotation { 3 } else { 2 };
     let mut dof_index = vec![0usize; nb * per_ball];
-    for &p in &spec.pinned_ux {
-        if let Some(slot) = dof_index.get_mut(p as usize * per_ball) {
-            *slot = usize::MAX;
-        }
-    }
     if rotation {
         for p in super::gear_mode_pins(nb, model.contacts.iter().map(|c| (c.i, c.j))) {
             dof_index[p as usize * 3 + 2] = usize::MAX;
+        }
+    }
+    for f in &model.fixed {
+        let k = f.ball as usize;
+        if k >= nb {
+            return Err(Error::Invalid(format!("model.fixed: ball {k} does not exist (the model has {nb} balls)")));
+        }
+        for (held, d) in [(f.x, 0), (f.y, 1), (f.rotation && rotation, 2)] {
+            if held {
+                dof_index[k * per_ball + d] = usize::MAX;
+            }
         }
     }
     let mut n = 0;
@@ -407,12 +413,11 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
             w1: vec![0.0; cands.len()],
             p0: 0.0,
             p1: 0.0,
-            r0: vec![0.0; spec.pinned_ux.len()],
-            r1: vec![0.0; spec.pinned_ux.len()],
+            r0: vec![[0.0; 2]; model.fixed.len()],
+            r1: vec![[0.0; 2]; model.fixed.len()],
         };
-        // x-force balance on pinned balls: the reaction is minus the net x force of the springs
-        let mut fx0 = vec![0.0; nb];
-        let mut fx1 = vec![0.0; nb];
+        // force balance on the supported balls: the reaction is minus the springs' net force
+        let (mut fx0, mut fx1, mut fy0, mut fy1) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
         for (k, c) in model.contacts.iter().enumerate() {
             let law = &model.laws[c.law as usize];
             let (i, j) = (c.i as usize, c.j as usize);
@@ -435,6 +440,10 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
             fx1[i] += af.fn1[k] * nr[0] + af.fs1[k] * t[0];
             fx0[j] -= af.fn0[k] * nr[0] + af.fs0[k] * t[0];
             fx1[j] -= af.fn1[k] * nr[0] + af.fs1[k] * t[0];
+            fy0[i] += af.fn0[k] * nr[1] + af.fs0[k] * t[1];
+            fy1[i] += af.fn1[k] * nr[1] + af.fs1[k] * t[1];
+            fy0[j] -= af.fn0[k] * nr[1] + af.fs0[k] * t[1];
+            fy1[j] -= af.fn1[k] * nr[1] + af.fs1[k] * t[1];
         }
         for (m, c) in cands.iter().enumerate() {
             let ball = c.ball as usize;
@@ -447,6 +456,8 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
                 let (f0, f1) = (c.kn * af.w0[m], c.kn * af.w1[m]);
                 fx0[ball] -= f0 * c.normal[0];
                 fx1[ball] -= f1 * c.normal[0];
+                fy0[ball] -= f0 * c.normal[1];
+                fy1[ball] -= f1 * c.normal[1];
                 if is_gauge[c.wall as usize] {
                     let dd = spec.gauge_direction;
                     let proj = c.normal[0] * dd[0] + c.normal[1] * dd[1];
@@ -455,11 +466,20 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
                 }
             }
         }
-        for (k, &p) in spec.pinned_ux.iter().enumerate() {
-            af.r0[k] = -fx0[p as usize];
-            af.r1[k] = -fx1[p as usize];
+        for (k, f) in model.fixed.iter().enumerate() {
+            let p = f.ball as usize;
+            af.r0[k] = [if f.x { -fx0[p] } else { 0.0 }, if f.y { -fy0[p] } else { 0.0 }];
+            af.r1[k] = [if f.x { -fx1[p] } else { 0.0 }, if f.y { -fy1[p] } else { 0.0 }];
         }
         Ok(af)
+    };
+    // the largest support reaction magnitude at δ, N
+    let reaction = |af: &Affine, delta: f64| {
+        af.r0
+            .iter()
+            .zip(&af.r1)
+            .map(|(a, b)| ((a[0] + delta * b[0]).powi(2) + (a[1] + delta * b[1]).powi(2)).sqrt())
+            .fold(0.0, f64::max)
     };
     let mut af = solve(&bonded, &closed_ij, &closed_w, &mut vals, &mut factorisations)?;
     let mut delta = 0.0f64;
@@ -533,11 +553,8 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
             if load > peak {
                 (peak, peak_delta) = (load, delta);
             }
-            for k in 0..spec.pinned_ux.len() {
-                let r = (af.r0[k] + delta * af.r1[k]).abs();
-                if load.abs() > 0.0 {
-                    max_pin = max_pin.max(r / load.abs());
-                }
+            if load.abs() > 0.0 {
+                max_pin = max_pin.max(reaction(&af, delta) / load.abs());
             }
             if breaks.is_empty() {
                 tangent = af.p1;
@@ -653,6 +670,8 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
             break 'path PathEnd::MaxEvents;
         }
     };
+    let end_load = af.p0 + delta * af.p1;
+    let end_pin = reaction(&af, delta) / end_load.abs().max(f64::MIN_POSITIVE);
     let ne = model.contacts.len();
     let contact_fn_n = (0..ne).map(|k| af.fn0[k] + delta * af.fn1[k]).collect();
     let contact_fs_n = (0..ne).map(|k| af.fs0[k] + delta * af.fs1[k]).collect();
@@ -667,6 +686,7 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
         contact_fs_n,
         bonded,
         max_pin_reaction_over_load: max_pin,
+        end_pin_reaction_over_load: end_pin,
         candidates: cands.iter().map(|c| (c.wall, c.ball)).collect(),
         dofs: n,
         factorisations,

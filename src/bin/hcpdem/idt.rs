@@ -75,6 +75,10 @@ pub struct IdtArgs {
     /// these rates, mm/s, comma-separated).
     #[arg(long, value_delimiter = ',')]
     pub twin_rates: Option<Vec<f64>>,
+    /// Twin check: factor on every bond strength (the solvers are compared in the small-strain
+    /// range; see `lab::idt_twin`).
+    #[arg(long, default_value_t = 1.0)]
+    pub twin_strength_scale: f64,
 }
 
 impl IdtArgs {
@@ -169,7 +173,7 @@ pub fn run_scene(scene: &IdtScene, out: Option<&Path>, json: bool) -> Result<()>
 /// `hcpdem idt ...`.
 pub fn run(args: &IdtArgs) -> Result<()> {
     if let Some(rates) = &args.twin_rates {
-        if !twin(&args.scene(), rates, args.json)? {
+        if !twin(&args.scene(), rates, args.twin_strength_scale, args.json)? {
             anyhow::bail!("IDT twin check failed");
         }
         return Ok(());
@@ -178,10 +182,10 @@ pub fn run(args: &IdtArgs) -> Result<()> {
 }
 
 /// The IDT twin check of a scene at `rates` mm/s; prints the table (or JSON).
-pub fn twin(scene: &IdtScene, rates: &[f64], json: bool) -> Result<bool> {
+pub fn twin(scene: &IdtScene, rates: &[f64], strength_scale: f64, json: bool) -> Result<bool> {
     let test = IdtTest::from_scene(scene)?;
     let setup = test.setup(|_| {})?;
-    let t = lab::idt_twin(&test, &setup, rates)?;
+    let t = lab::idt_twin(&test, &setup, rates, strength_scale)?;
     let mut o = std::io::stdout().lock();
     if json {
         writeln!(o, "{}", serde_json::to_string_pretty(&t)?)?;
