@@ -510,6 +510,9 @@ strain = 1.0e-4
 /// # [dem.density_by_group_kg_per_m3]   # default: aggregate G_sb·ρ_w, mastic from the mix, rubber G·ρ_w
 /// # mastic = 2300.0
 /// track_energy = false
+/// [check]                      # what `hcpdem check` runs on this scene
+/// rates_mm_per_s = [0.5, 5.0, 50.0]
+/// strength_scale = 0.05
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -525,6 +528,26 @@ pub struct IdtScene {
     /// `[dem]`.
     #[serde(default)]
     pub dem: IdtDemSpec,
+    /// `[check]`: the twin check `hcpdem check` runs on this scene.
+    #[serde(default)]
+    pub check: IdtCheckSpec,
+}
+
+/// `[check]` of an IDT scene: how `hcpdem check` compares the DEM with the static path.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IdtCheckSpec {
+    /// DEM rates, mm/s (the slowest is held to the tolerances; default 0.5, 5, 50).
+    pub rates_mm_per_s: Vec<f64>,
+    /// Factor on every bond strength (default 0.05: the first break within the small-strain range
+    /// of the linear static path; see `lab::idt_twin`).
+    pub strength_scale: f64,
+}
+
+impl Default for IdtCheckSpec {
+    fn default() -> Self {
+        IdtCheckSpec { rates_mm_per_s: vec![0.5, 5.0, 50.0], strength_scale: 0.05 }
+    }
 }
 
 /// Interface rule as written in scene files.
@@ -738,6 +761,19 @@ impl IdtScene {
         if i.max_steps == Some(0) {
             return Err(Error::OutOfRange { field: "idt.max_steps".into(), value: 0.0, allowed: "≥ 1".into() });
         }
+        if self.check.rates_mm_per_s.is_empty() {
+            return Err(Error::Scene("check.rates_mm_per_s: give at least one rate".into()));
+        }
+        for r in &self.check.rates_mm_per_s {
+            if !(r.is_finite() && *r > 0.0) {
+                return Err(Error::OutOfRange {
+                    field: "check.rates_mm_per_s".into(),
+                    value: *r,
+                    allowed: "finite rates > 0 mm/s".into(),
+                });
+            }
+        }
+        check_range("check.strength_scale", self.check.strength_scale, 1e-6, 1e6)?;
         self.dem.solver().validate()
     }
 }

@@ -699,3 +699,71 @@ fn servo_matches_the_static_oracle_on_40x80() {
     assert!((rep.confined.stress_pa / target - 1.0).abs() <= 1e-6);
     assert!(strain_err.abs() <= 1e-3, "strain {}", rep.confined.strain);
 }
+
+/// A ball held by supports (x, y and rotation fixed) pressed into a frictional wall that slides
+/// under it: the shear spring loads until Coulomb's cap and then slips, so the wall carries
+/// exactly `μ·N` along its motion (the cap is applied exactly), and the energy balance closes:
+/// the wall work equals the slip dissipation plus the change of the stored spring energy (the
+/// normal spring starts loaded by the initial overlap). Tolerance `k_s·Δ²` with `Δ = v·dt` the
+/// slide of one step: sliding steps balance exactly (the slip work is the capped force times the
+/// slip, as the trapezoidal wall work counts it); only the step where sliding starts carries a term
+/// of at most `k_s·Δ²/2`.
+#[test]
+fn frictional_wall_slides_at_mu_n_and_balances_energy() {
+    let law = ContactLaw { kn_n_per_m: 1.0e5, ks_n_per_m: 0.0, friction: 0.5, bond: None };
+    let (r, overlap, mu) = (0.01, 1e-4, 0.4);
+    let model = Model {
+        thickness_m: 1.0,
+        balls: hcpdem::model::Balls { x_m: vec![0.0], y_m: vec![r - overlap], radius_m: vec![r], group: vec![0] },
+        group_names: vec!["ball".into()],
+        laws: vec![law],
+        group_laws: vec![0],
+        contacts: vec![],
+        walls: vec![hcpdem::model::Wall {
+            name: "floor".into(),
+            point_m: [0.0, 0.0],
+            normal: [0.0, 1.0],
+            kn_n_per_m: 1.0e5,
+            segment_m: None,
+            ks_n_per_m: 5.0e4,
+            friction: mu,
+        }],
+        wall_contacts: vec![],
+        fixed: vec![hcpdem::model::BallFix { ball: 0, x: true, y: true, rotation: true }],
+    };
+    let mut sim = Simulation::new(&model, &DemParams::default()).unwrap();
+    let v = 1e-3;
+    sim.set_wall_velocity(0, [v, 0.0]).unwrap();
+    for _ in 0..20_000 {
+        sim.step().unwrap();
+    }
+    let f = sim.walls[0].force_n;
+    let n = -f[1];
+    assert!((n / (1.0e5 * overlap) - 1.0).abs() < 1e-12, "the ball presses the wall down with k_n·overlap: {n}");
+    assert_eq!(f[0], -(mu * n), "sliding: the wall is held back by exactly μN, got {f:?}");
+    assert_eq!(sim.state.x_m[0], 0.0);
+    sim.update_strain_energy();
+    let e = sim.energy;
+    assert!(e.slip_j > 0.0);
+    let e0 = n * n / (2.0 * 1.0e5);
+    let step = v * sim.dt_s;
+    assert!((e.imbalance_j() + e0).abs() <= 5.0e4 * step * step, "{e:?}, initial {e0}");
+}
+
+/// A frictional wall needs a shear spring: `friction > 0` with `ks = 0` is refused, naming it.
+#[test]
+fn friction_without_a_shear_spring_is_refused() {
+    let mut model = BoxLattice::new(LatticeKind::Hcp, 4, 4, 0.01)
+        .and_then(|l| {
+            Model::from_box_lattice(
+                &l,
+                ContactLaw { kn_n_per_m: 1e5, ks_n_per_m: 0.0, friction: 0.5, bond: None },
+                1e5,
+                1.0,
+            )
+        })
+        .unwrap();
+    model.walls[0].friction = 0.3;
+    let e = Simulation::new(&model, &DemParams::default()).unwrap_err().to_string();
+    assert!(e.contains("ks_n_per_m") && e.contains("bottom"), "{e}");
+}

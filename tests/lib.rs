@@ -2,6 +2,7 @@
 
 mod dem;
 mod golden;
+mod idt;
 mod rate;
 mod specimen;
 mod statics;

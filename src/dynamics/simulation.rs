@@ -819,7 +819,14 @@ impl Simulation {
                         if law.ks_n_per_m > 0.0 {
                             released += (fs_t * fs_t - c.state.fs_n * c.state.fs_n) / (2.0 * law.ks_n_per_m);
                         }
-                        if ev == ContactEvent::Slip { slip_j += released } else { break_j += released }
+                        if ev == ContactEvent::Slip {
+                            // the work of the capped force over the slip, |F_s|·|F_s,trial − F_s|/k_s:
+                            // consistent with the trapezoidal wall work (the released-energy form
+                            // over-counts k_s·Δ²/2 per sliding step)
+                            slip_j += c.state.fs_n.abs() * (fs_t - c.state.fs_n).abs() / law.ks_n_per_m;
+                        } else {
+                            break_j += released
+                        }
                     }
                     let mode = match ev {
                         ContactEvent::TensileBreak => {
@@ -899,7 +906,8 @@ impl Simulation {
                     let cap = wall.friction * -f;
                     l.fs_n = if trial.abs() > cap { cap.copysign(trial) } else { trial };
                     if self.track_energy && trial.abs() > cap {
-                        slip_j += (trial * trial - l.fs_n * l.fs_n) / (2.0 * wall.ks_n_per_m);
+                        // the capped force's work over the slip (see the ball–ball slip in `forces`)
+                        slip_j += cap * (trial.abs() - cap) / wall.ks_n_per_m;
                     }
                 } else {
                     l.fs_n = 0.0;

@@ -106,6 +106,7 @@ impl IdtTest {
             specimen: SpecimenSpec { mix, seed, ..Default::default() },
             idt: IdtSpec::default(),
             dem: IdtDemSpec::default(),
+            check: Default::default(),
         };
         Self::from_scene(&scene)
     }

@@ -20,7 +20,7 @@
 //! no shear and no friction (the DEM keeps Coulomb friction); only the model's initial ball–ball
 //! contacts exist (no contact forms between balls that were not neighbours); walls are rigid and
 //! frictionless, their candidate contacts are the balls within `candidate_gap_m` of them at the
-//! start. A specimen held only by frictionless walls has rigid-body modes across the loading axis:
+//! start (and the model's bilateral wall contacts, which never open). A specimen held only by frictionless walls has rigid-body modes across the loading axis:
 //! they are removed by the model's supports ([`crate::model::Model::fixed`]), which both oracles
 //! hold; the support reactions are reported.
 //!
@@ -39,7 +39,7 @@ use super::assemble::{contact_dofs, contact_frames, contact_rows};
 use crate::contact::{BondCheck, ball_ball};
 use crate::dynamics::wall_gap;
 use crate::error::{Error, Result};
-use crate::model::Model;
+use crate::model::{Model, WallContact};
 
 /// When the path stops.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -145,7 +145,8 @@ pub enum PathEnd {
     DisplacementLimit,
     /// The event budget.
     MaxEvents,
-    /// No further event exists (every force is constant or falls with `δ`).
+    /// No further event exists (every force is constant or falls with `δ`) and the displacement
+    /// limit is infinite.
     NoEvent,
 }
 
@@ -192,6 +193,8 @@ struct Candidate {
     kn: f64,
     /// `d_w·n`: gap change per unit δ from the wall's motion.
     wall_rate: f64,
+    /// One of the model's bilateral wall contacts: always closed.
+    bilateral: bool,
 }
 
 /// The affine state of every contact for one status configuration.
@@ -273,7 +276,11 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
         let d = spec.wall_direction[w];
         for k in 0..nb {
             let (g, nrm) = wall_gap([b.x_m[k], b.y_m[k]], b.radius_m[k], wall.point_m, wall.normal, wall.segment_m);
-            if g < spec.candidate_gap_m {
+            let bilateral = model
+                .wall_contacts
+                .binary_search(&WallContact { wall: w as u32, ball: k as u32, bilateral: true })
+                .is_ok();
+            if g < spec.candidate_gap_m || bilateral {
                 cands.push(Candidate {
                     wall: w as u32,
                     ball: k as u32,
@@ -281,6 +288,7 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
                     gap0_m: g,
                     kn: wall.kn_n_per_m,
                     wall_rate: -(d[0] * nrm[0] + d[1] * nrm[1]),
+                    bilateral,
                 });
             }
         }
@@ -317,7 +325,7 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
     let mut bonded: Vec<bool> = model.contacts.iter().map(|c| c.bonded).collect();
     let mut closed_ij: Vec<bool> = vec![false; model.contacts.len()];
     let tol_gap = 1e-9 * b.radius_m.iter().copied().fold(f64::INFINITY, f64::min);
-    let mut closed_w: Vec<bool> = cands.iter().map(|c| c.gap0_m <= tol_gap).collect();
+    let mut closed_w: Vec<bool> = cands.iter().map(|c| c.bilateral || c.gap0_m <= tol_gap).collect();
     let strengths: Vec<(f64, f64)> = model
         .contacts
         .iter()
@@ -509,7 +517,7 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
             if !closed_w[m] && g < -tol_gap && -g > worst {
                 (worst, fix) = (-g, Some((PathEvent::WallClose, m)));
             }
-            if closed_w[m] && g > tol_gap && g > worst {
+            if closed_w[m] && !cands[m].bilateral && g > tol_gap && g > worst {
                 (worst, fix) = (g, Some((PathEvent::WallOpen, m)));
             }
         }
@@ -585,6 +593,9 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
                 }
             }
             for m in 0..cands.len() {
+                if cands[m].bilateral {
+                    continue;
+                }
                 if closed_w[m] && af.w1[m] > 0.0 {
                     consider(-af.w0[m] / af.w1[m], PathEvent::WallOpen, m);
                 } else if !closed_w[m] && af.w1[m] < 0.0 {
@@ -592,7 +603,7 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
                 }
             }
             let (x, e, k) = next;
-            if !x.is_finite() {
+            if !x.is_finite() && !spec.max_displacement_m.is_finite() {
                 break 'path PathEnd::NoEvent;
             }
             if x > spec.max_displacement_m {

@@ -9,7 +9,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use hcpdem::lab::{self, HistorySample};
 use hcpdem::report;
-use hcpdem::scene::Scene;
+use hcpdem::scene::{AnyScene, Scene};
 
 /// DEM subcommands.
 #[derive(Subcommand)]
@@ -166,30 +166,57 @@ pub fn run(cmd: DemCommand) -> Result<()> {
 
 fn check(paths: &[PathBuf], json: bool) -> Result<()> {
     let mut all = true;
-    let mut results = Vec::new();
+    let mut results: Vec<serde_json::Value> = Vec::new();
     let mut out = std::io::stdout().lock();
     for path in paths {
-        let scene = Scene::from_file(path)?;
-        let c = lab::twin_check(&scene)?;
-        all &= c.pass;
-        if !json {
-            writeln!(
-                out,
-                "{}: static {:.9e} Pa, dem {:.9e} Pa, difference {:+.3e} (tolerance {:.1e}) {}  [{} steps, {:.2} s]",
-                c.scene,
-                c.static_modulus_pa,
-                c.dem_modulus_pa,
-                c.relative_difference,
-                c.tolerance,
-                if c.pass { "PASS" } else { "FAIL" },
-                c.dem.steps,
-                c.dem.wall_s
-            )?;
-            if let (Some(a), Some(b)) = (c.static_first_break_stress_pa, c.dem_first_break_stress_pa) {
-                writeln!(out, "  first break: static {a:.6e} Pa, dem {b:.6e} Pa, difference {:+.3e}", b / a - 1.0)?;
+        // every scene is checked and reported, whatever happened to the others
+        let outcome = (|| -> Result<(bool, serde_json::Value, String)> {
+            match AnyScene::from_file(path)? {
+                AnyScene::Box(scene) => {
+                    let c = lab::twin_check(&scene)?;
+                    let mut text = format!(
+                        "{}: static {:.9e} Pa, dem {:.9e} Pa, difference {:+.3e} (tolerance {:.1e}) {}  [{} steps, {:.2} s]\n",
+                        c.scene,
+                        c.static_modulus_pa,
+                        c.dem_modulus_pa,
+                        c.relative_difference,
+                        c.tolerance,
+                        if c.pass { "PASS" } else { "FAIL" },
+                        c.dem.steps,
+                        c.dem.wall_s
+                    );
+                    if let (Some(a), Some(b)) = (c.static_first_break_stress_pa, c.dem_first_break_stress_pa) {
+                        text += &format!(
+                            "  first break: static {a:.6e} Pa, dem {b:.6e} Pa, difference {:+.3e}\n",
+                            b / a - 1.0
+                        );
+                    }
+                    Ok((c.pass, serde_json::to_value(&c)?, text))
+                }
+                AnyScene::Idt(scene) => {
+                    let test = lab::IdtTest::from_scene(&scene)?;
+                    let setup = test.setup(|_| {})?;
+                    let t = lab::idt_twin(&test, &setup, &scene.check.rates_mm_per_s, scene.check.strength_scale)?;
+                    Ok((t.pass, serde_json::to_value(&t)?, report::idt_twin_text(&t)))
+                }
+            }
+        })();
+        match outcome {
+            Ok((pass, value, text)) => {
+                all &= pass;
+                if !json {
+                    write!(out, "{text}")?;
+                }
+                results.push(value);
+            }
+            Err(e) => {
+                all = false;
+                if !json {
+                    writeln!(out, "{}: ERROR {e:#}", path.display())?;
+                }
+                results.push(serde_json::json!({ "scene": path.display().to_string(), "error": format!("{e:#}"), "pass": false }));
             }
         }
-        results.push(c);
     }
     if json {
         writeln!(out, "{}", serde_json::to_string_pretty(&results)?)?;

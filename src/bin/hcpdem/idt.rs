@@ -111,6 +111,7 @@ impl IdtArgs {
                 ..Default::default()
             },
             dem: Default::default(),
+            check: Default::default(),
         };
         scene.dem.local_damping = self.local_damping;
         scene
