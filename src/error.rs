@@ -1,12 +1,39 @@
 //! The crate's error type: every variant names the offending field and the allowed range.
+//!
+//! Numbers in messages are printed by [`Num`]: exact-looking for ordinary magnitudes (`0.5`,
+//! `-0.01`, `20000`), in scientific form for very large or very small ones (`1e300`, not 301
+//! digits; `5e-324`). An error read from one of several files is wrapped by [`Error::in_file`], so
+//! the message starts with that file's path.
+
+use std::fmt;
+use std::path::Path;
 
 use thiserror::Error;
+
+/// An `f64` as a message shows it: Rust's shortest round-trip form when `1e-5 ≤ |v| < 1e16`
+/// (`0.5`, `-0.01`, `123456.789`), its shortest scientific form otherwise (`1e300`, `2.5e-8`),
+/// and `0`, `-0`, `NaN`, `inf`, `-inf` as such. Every form parses back to the same bits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        let a = v.abs();
+        if v == 0.0 || !v.is_finite() || (1e-5..1e16).contains(&a) { write!(f, "{v}") } else { write!(f, "{v:e}") }
+    }
+}
+
+/// Shorthand for [`Num`]: `format!("{}", num(x))`.
+pub fn num(v: f64) -> Num {
+    Num(v)
+}
 
 /// Errors from building, calibrating or solving a model.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum Error {
     /// A scalar input outside its allowed range (also NaN or infinite values).
-    #[error("`{field}` = {value} is out of range: allowed {allowed}")]
+    #[error("`{field}` = {} is out of range: allowed {allowed}", Num(*.value))]
     OutOfRange {
         /// The field or key, as the user wrote it (e.g. `lattice.radius_m`).
         field: String,
@@ -17,8 +44,10 @@ pub enum Error {
     },
     /// A Poisson's ratio the lattice cannot produce.
     #[error(
-        "Poisson's ratio ν = {nu} is unreachable for the {lattice} lattice with normal and shear springs: \
-         reachable range is {min} ≤ ν ≤ {max:.6}{note}"
+        "Poisson's ratio ν = {} is unreachable for the {lattice} lattice with normal and shear springs: \
+         reachable range is {} ≤ ν ≤ {max:.6}{note}",
+        Num(*.nu),
+        Num(*.min)
     )]
     PoissonUnreachable {
         /// The requested ratio.
@@ -51,6 +80,99 @@ pub enum Error {
     /// A request that cannot be met for another reason (named in the message).
     #[error("{0}")]
     Invalid(String),
+    /// An input whose run would need more memory than the machine has: both numbers and the
+    /// input that sets the size (see [`crate::budget`]).
+    #[error(
+        "{what} needs about {} of memory but {} is available ({available_source}): reduce {input}",
+        crate::budget::Bytes(*.needed_bytes),
+        crate::budget::Bytes(*.available_bytes)
+    )]
+    OutOfMemory {
+        /// What would be allocated (`the static assembly of 20000000 balls`, …).
+        what: String,
+        /// The estimate, bytes.
+        needed_bytes: u64,
+        /// What the machine has, bytes.
+        available_bytes: u64,
+        /// Where the available figure comes from (`MemAvailable in /proc/meminfo`, …).
+        available_source: String,
+        /// The input(s) to change, as the user wrote them (`lattice.columns × lattice.rows`).
+        input: String,
+    },
+    /// A run whose step count, estimated before it starts, exceeds its budget.
+    #[error(
+        "{what} needs about {} steps, more than {budget_key} = {budget}: {advice}",
+        Num(*.steps_needed)
+    )]
+    StepBudget {
+        /// What the steps are for (`the top-wall ramp`, …).
+        what: String,
+        /// The estimate (a float: it may exceed `u64`).
+        steps_needed: f64,
+        /// The budget.
+        budget: u64,
+        /// The key that sets the budget (`dem.max_steps`).
+        budget_key: String,
+        /// What to change.
+        advice: String,
+    },
+    /// Reading or writing a file failed; names the path and the operation.
+    #[error("{op} {path}: {message}")]
+    Io {
+        /// What was being done (`creating`, `writing`, `syncing`, `renaming … to`).
+        op: String,
+        /// The path.
+        path: String,
+        /// The system's message.
+        message: String,
+    },
+    /// An error that arose while reading a given file (one of several inputs).
+    #[error("{path}: {error}")]
+    InFile {
+        /// The file.
+        path: String,
+        /// The error.
+        error: Box<Error>,
+    },
+}
+
+impl Error {
+    /// This error, marked as coming from the file `path` (its message then starts with the path).
+    /// An error that already names `path` (an [`Error::InFile`] or [`Error::Io`] of that path, or
+    /// a message starting with it) is returned as it is.
+    pub fn in_file(self, path: &Path) -> Error {
+        let p = path.display().to_string();
+        let named = match &self {
+            Error::InFile { path, .. } | Error::Io { path, .. } => *path == p,
+            other => other.to_string().contains(&p),
+        };
+        if named { self } else { Error::InFile { path: p, error: Box::new(self) } }
+    }
+
+    /// The error under any [`Error::InFile`] wrappers.
+    pub fn inner(&self) -> &Error {
+        match self {
+            Error::InFile { error, .. } => error.inner(),
+            other => other,
+        }
+    }
+
+    /// An [`Error::Io`] for `op` on `path`.
+    pub fn io(op: &str, path: &Path, e: &std::io::Error) -> Error {
+        Error::Io { op: op.to_string(), path: path.display().to_string(), message: e.to_string() }
+    }
+}
+
+/// Attach a file path to the error of a [`Result`] (see [`Error::in_file`]).
+pub trait WithPath<T> {
+    /// `self` with its error marked as coming from `path`.
+    fn with_path(self, path: &Path) -> Result<T>;
+}
+
+impl<T> WithPath<T> for Result<T> {
+    fn with_path(self, path: &Path) -> Result<T> {
+        self.map_err(|e| e.in_file(path))
+    }
 }
 
 /// Result alias.
@@ -61,7 +183,11 @@ pub fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<f64> {
     if value.is_finite() && value >= lo && value <= hi {
         Ok(value)
     } else {
-        Err(Error::OutOfRange { field: field.to_string(), value, allowed: format!("{lo:e} ≤ {field} ≤ {hi:e}") })
+        Err(Error::OutOfRange {
+            field: field.to_string(),
+            value,
+            allowed: format!("{} ≤ {field} ≤ {}", Num(lo), Num(hi)),
+        })
     }
 }
 
@@ -80,5 +206,50 @@ pub fn check_non_negative(field: &str, value: f64) -> Result<f64> {
         Ok(value)
     } else {
         Err(Error::OutOfRange { field: field.to_string(), value, allowed: "a finite value ≥ 0".to_string() })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_read_well_and_round_trip() {
+        let cases = [
+            (0.5, "0.5"),
+            (-0.01, "-0.01"),
+            (20000.0, "20000"),
+            (1e300, "1e300"),
+            (-1e300, "-1e300"),
+            (5e-324, "5e-324"),
+            (1e-6, "1e-6"),
+            (2.5e-8, "2.5e-8"),
+            (0.0, "0"),
+            (-0.0, "-0"),
+            (1e16, "1e16"),
+            (123456.789, "123456.789"),
+            (f64::INFINITY, "inf"),
+        ];
+        for (v, text) in cases {
+            assert_eq!(Num(v).to_string(), text);
+            assert_eq!(text.parse::<f64>().unwrap().to_bits(), v.to_bits());
+        }
+        assert_eq!(Num(f64::NAN).to_string(), "NaN");
+        // a huge value names its key and stays short
+        let e = check_positive("contacts.kn_n_per_m", -1e300).unwrap_err().to_string();
+        assert!(e.contains("contacts.kn_n_per_m") && e.contains("-1e300") && e.len() < 120, "{e}");
+        let e = check_range("load.strain", 1e300, 1e-9, 0.1).unwrap_err().to_string();
+        assert!(e.contains("1e300") && e.contains("1e-9 ≤ load.strain ≤ 0.1"), "{e}");
+    }
+
+    #[test]
+    fn errors_name_their_file_once() {
+        let e = check_positive("asphalt_pct", -1.0).unwrap_err();
+        let a = e.clone().in_file(Path::new("mixes/a.toml"));
+        assert!(a.to_string().starts_with("mixes/a.toml: ") && a.to_string().contains("asphalt_pct"));
+        assert_eq!(a.clone().in_file(Path::new("mixes/a.toml")), a);
+        assert_eq!(a.inner(), &e);
+        let r: Result<()> = Err(e);
+        assert!(r.with_path(Path::new("b.json")).unwrap_err().to_string().starts_with("b.json: "));
     }
 }

@@ -14,7 +14,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result, check_positive};
+use crate::budget;
+use crate::error::{Error, Result, check_positive, num};
 
 /// Which regular packing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, PartialOrd, Ord)]
@@ -150,6 +151,12 @@ impl BoxLattice {
         check_dims(columns, rows, radius_m)?;
         let (c, rw) = (columns as i64, rows as i64);
         let n = (c * rw) as usize;
+        let walls = 2 * c as u64 + 2 * rw as u64;
+        budget::check_memory(
+            &format!("a box lattice of {n} balls"),
+            budget::box_lattice_bytes(n as u64, walls),
+            "lattice.columns × lattice.rows",
+        )?;
         let mut x_m = Vec::with_capacity(n);
         let mut y_m = Vec::with_capacity(n);
         for j in 0..rw {
@@ -246,24 +253,36 @@ impl DiscLattice {
     pub fn new(kind: LatticeKind, radius_m: f64, centre_m: [f64; 2], disc_radius_m: f64) -> Result<Self> {
         check_positive("radius_m", radius_m)?;
         check_positive("disc_radius_m", disc_radius_m)?;
+        if !(centre_m[0].is_finite() && centre_m[1].is_finite()) {
+            return Err(Error::Invalid(format!("the disc centre {centre_m:?} is not finite")));
+        }
         if disc_radius_m < radius_m {
             return Err(Error::Invalid(format!(
-                "disc_radius_m = {disc_radius_m} is smaller than the ball radius_m = {radius_m}"
+                "disc_radius_m = {} is smaller than the ball radius_m = {}",
+                num(disc_radius_m),
+                num(radius_m)
             )));
         }
         let side = 2.0 * disc_radius_m;
-        let grid_columns = (side / (2.0 * radius_m)).floor().max(1.0) as i64;
-        let grid_rows = match kind {
-            LatticeKind::Hcp => ((side - 2.0 * radius_m) / (3f64.sqrt() * radius_m)).floor() as i64 + 1,
-            LatticeKind::Scc => grid_columns,
+        // counts in f64 first: a tiny radius must give an error, not an overflowing integer
+        let columns_f = (side / (2.0 * radius_m)).floor().max(1.0);
+        let rows_f = match kind {
+            LatticeKind::Hcp => ((side - 2.0 * radius_m) / (3f64.sqrt() * radius_m)).floor() + 1.0,
+            LatticeKind::Scc => columns_f,
         };
-        if grid_columns * grid_rows > 20_000_000 {
+        if columns_f * rows_f > 20_000_000.0 {
             return Err(Error::OutOfRange {
                 field: "disc_radius_m / radius_m".into(),
                 value: disc_radius_m / radius_m,
                 allowed: "at most 2e7 grid sites".into(),
             });
         }
+        let (grid_columns, grid_rows) = (columns_f as i64, rows_f as i64);
+        budget::check_memory(
+            &format!("a disc lattice of {} grid sites", grid_columns * grid_rows),
+            budget::disc_lattice_bytes((grid_columns * grid_rows) as u64),
+            "the ball radius (radius_m) against the disc radius",
+        )?;
         let origin = [centre_m[0] - disc_radius_m, centre_m[1] - disc_radius_m];
         let mut site_to_ball = vec![u32::MAX; (grid_columns * grid_rows) as usize];
         let (mut x_m, mut y_m, mut grid_index) = (Vec::new(), Vec::new(), Vec::new());
@@ -349,6 +368,20 @@ impl PeriodicLattice {
                 if kind == LatticeKind::Hcp { ", rows even" } else { "" }
             )));
         }
+        let sites = columns as u64 * rows as u64;
+        if sites > 20_000_000 {
+            return Err(Error::OutOfRange {
+                field: "periodic cell columns × rows".into(),
+                value: sites as f64,
+                allowed: "at most 2e7 sites".into(),
+            });
+        }
+        // bonds: 3 per HCP site (2 SCC) of 24 bytes, sorted in place
+        budget::check_memory(
+            &format!("a periodic cell of {sites} sites"),
+            sites * 3 * 24 + 4096,
+            "the periodic cell's columns × rows",
+        )?;
         let (c, rw) = (columns as i64, rows as i64);
         let (cell_width_m, cell_height_m) = match kind {
             LatticeKind::Hcp => (2.0 * radius_m * c as f64, 3f64.sqrt() * radius_m * rw as f64),
@@ -381,7 +414,7 @@ impl PeriodicLattice {
 
     /// Number of balls in the cell.
     pub fn len(&self) -> usize {
-        (self.columns * self.rows) as usize
+        self.columns as usize * self.rows as usize
     }
 
     /// True when the cell is empty (never for a built cell).

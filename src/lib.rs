@@ -10,10 +10,12 @@
 //! Every claim of the paper and its status is in `spec/equations.md`.
 #![warn(missing_docs)]
 
+pub mod budget;
 pub mod calibrate;
 pub mod contact;
 pub mod dynamics;
 pub mod error;
+pub mod fsio;
 pub mod lab;
 pub mod lattice;
 pub mod model;

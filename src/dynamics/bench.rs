@@ -7,6 +7,7 @@ use rand_pcg::Pcg64;
 use serde::Serialize;
 
 use super::{DemParams, Simulation};
+use crate::budget;
 use crate::contact::{BondStrength, ContactLaw};
 use crate::error::Result;
 use crate::lattice::{BoxLattice, LatticeKind};
@@ -47,6 +48,15 @@ pub fn lattice_simulation(balls: u32) -> Result<Simulation> {
     // square-ish box: columns·2R ≈ rows·√3R
     let columns = ((balls as f64 / 1.1547).sqrt().round() as u32).max(2);
     let rows = (balls / columns).max(2);
+    let n = columns as u64 * rows as u64;
+    let contacts = 3 * n;
+    budget::check_memory(
+        &format!("the bench lattice of {n} balls"),
+        budget::box_lattice_bytes(n, 2 * (columns + rows) as u64)
+            + budget::model_bytes(n, contacts, 2 * (columns + rows) as u64)
+            + budget::simulation_bytes(n, contacts),
+        "--balls",
+    )?;
     let lattice = BoxLattice::new(LatticeKind::Hcp, columns, rows, 0.01)?;
     let law = ContactLaw {
         kn_n_per_m: 1e5,
@@ -69,6 +79,13 @@ pub fn lattice_simulation(balls: u32) -> Result<Simulation> {
 
 /// Time `steps` steps of [`lattice_simulation`].
 pub fn run(balls: u32, steps: u64) -> Result<BenchResult> {
+    if steps == 0 {
+        return Err(crate::Error::OutOfRange {
+            field: "--steps".into(),
+            value: 0.0,
+            allowed: "≥ 1 (the rates divide by the time of the steps)".into(),
+        });
+    }
     let mut sim = lattice_simulation(balls)?;
     sim.step()?; // warm the caches
     let searches = sim.counters.contact_searches;

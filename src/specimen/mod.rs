@@ -38,6 +38,7 @@ pub use self::templates::{
     coverage_on_grid, decompose, generate_database,
 };
 
+use crate::budget;
 use crate::calibrate::InterfaceRule;
 use crate::error::{Error, Result, check_positive, check_range};
 use crate::lattice::{DiscLattice, LatticeKind};
@@ -114,7 +115,24 @@ impl SpecimenParams {
         if self.placement_tries == 0 {
             return Err(Error::OutOfRange { field: "placement_tries".into(), value: 0.0, allowed: "≥ 1".into() });
         }
-        Ok(())
+        let sites = budget::specimen_sites(self.diameter_m, self.ball_radius_m);
+        // the HCP fill's own limit, checked before the expensive skeleton is built
+        if sites > 20_000_000 {
+            return Err(Error::OutOfRange {
+                field: "ball_radius_m".into(),
+                value: self.ball_radius_m,
+                allowed: format!(
+                    "a radius whose HCP fill of the {} m specimen has at most 2e7 grid sites (about {} here)",
+                    crate::error::num(self.diameter_m),
+                    sites
+                ),
+            });
+        }
+        budget::check_memory(
+            &format!("a specimen of {sites} lattice sites"),
+            budget::specimen_bytes(sites),
+            "the number of balls: raise ball_radius_m (--ball-radius-m) or lower diameter_m",
+        )
     }
 }
 
@@ -421,6 +439,11 @@ pub fn paper_scale_input(mix: u32, seed: u64) -> Result<(DiscLattice, Vec<Pebble
     let db = TemplateDb::shipped()?;
     let dec = decompose_all(&db, &params.pebbles)?;
     let (_, mut clumps, _) = build_skeleton(&params, &db, &dec, |_| {})?;
+    if clumps.is_empty() {
+        return Err(Error::Invalid(format!(
+            "mix {mix} has no aggregate above the 1.18 mm cut-off: the paper-scale search needs clumps"
+        )));
+    }
     let per = PAPER_PEBBLES / clumps.len();
     let extra = PAPER_PEBBLES % clumps.len();
     let fine_spec = PebbleSpec { max_pebbles: per as u32 + 1, target_coverage: 1.0, grid_per_breadth: 32 };
@@ -450,12 +473,19 @@ pub fn paper_scale_input(mix: u32, seed: u64) -> Result<(DiscLattice, Vec<Pebble
 /// holds exactly [`PAPER_PEBBLES`] pebbles. The naive method runs on subsamples of `naive_balls` and `2·naive_balls`
 /// balls and is extrapolated.
 pub fn search_bench(mix: u32, seed: u64, naive_balls: usize) -> Result<SearchBench> {
+    if !(1..=PAPER_BALLS).contains(&naive_balls) {
+        return Err(Error::OutOfRange {
+            field: "--naive-balls".into(),
+            value: naive_balls as f64,
+            allowed: format!("1 ≤ naive_balls ≤ {PAPER_BALLS} (the subsample of the naive search)"),
+        });
+    }
     let (lat, pebbles, owner, n_clumps) = paper_scale_input(mix, seed)?;
     let mix_name = table1(mix)?.name;
     let (_, reports) = run_searches(&lat, &pebbles, &owner, Some(naive_balls))?;
     let mut naive_linearity = Vec::new();
     for m in [naive_balls, 2 * naive_balls] {
-        let stride = lat.x_m.len().div_ceil(m);
+        let stride = lat.x_m.len().div_ceil(m).max(1);
         let subset: Vec<u32> = (0..lat.x_m.len() as u32).step_by(stride).collect();
         let t0 = Instant::now();
         let g = group_naive(&lat, &pebbles, &owner, Some(&subset));

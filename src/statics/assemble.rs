@@ -7,6 +7,7 @@ use faer::sparse::linalg::solvers::Llt;
 use faer::sparse::{SparseColMat, Triplet};
 use serde::Serialize;
 
+use crate::budget;
 use crate::contact::ball_ball;
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -183,6 +184,7 @@ pub fn assemble(
     let nb = model.balls.len();
     let rotation_modelled = rotation == RotationDofs::Always || model.needs_rotation();
     let per_ball = if rotation_modelled { 3 } else { 2 };
+    check_budget(model, wall_displacement_m, per_ball)?;
     let mut dof_index: Vec<usize> = vec![0; nb * per_ball];
     let gear_pins =
         if rotation_modelled { gear_mode_pins(nb, model.contacts.iter().map(|c| (c.i, c.j))) } else { Vec::new() };
@@ -202,7 +204,9 @@ pub fn assemble(
     }
     let frames = contact_frames(model)?;
     let identity = |k: usize| dof_index[k];
-    let mut trip = Vec::with_capacity(model.contacts.len() * 21 + model.wall_contacts.len() * 3);
+    // a contact couples 2·per_ball DOFs: at most 10 (no rotations) or 21 lower-triangle entries
+    let per_contact = if rotation_modelled { 21 } else { 10 };
+    let mut trip = Vec::with_capacity(model.contacts.len() * per_contact + model.wall_contacts.len() * 3);
     for (c, &(nrm, tan)) in model.contacts.iter().zip(&frames) {
         let law = &model.laws[c.law as usize];
         let (bn, bs) = contact_rows(nrm, tan);
@@ -226,6 +230,55 @@ pub fn assemble(
         .map_err(|e| Error::Solve(format!("assembly: {e:?}")))?;
     Ok(Assembly { matrix, rhs, dof_index, per_ball, rotation_modelled, gear_pins, triplets: trip.len(), frames })
 }
+
+/// Before anything is allocated: the memory of the solve against what the machine has, and the
+/// force scale of every stiffness (`k·|Δ|`, `|Δ|` the largest wall displacement) against the range
+/// where `f64` arithmetic stays normal ([`budget::check_scale`]). A box model's single law is
+/// named by its scene keys (`contacts.*`, `walls.kn_n_per_m`), other models' by index.
+fn check_budget(model: &Model, wall_displacement_m: &[[f64; 2]], per_ball: usize) -> Result<()> {
+    let (nb, nc, nw) = (model.balls.len() as u64, model.contacts.len() as u64, model.wall_contacts.len() as u64);
+    budget::check_memory(
+        &format!("the static solve of {nb} balls and {nc} contacts"),
+        budget::static_solve_bytes(nb, nc, nw, per_ball as u64),
+        "the number of balls (lattice.columns × lattice.rows, or a larger ball radius for a specimen)",
+    )?;
+    let delta = wall_displacement_m.iter().fold(0.0f64, |m, d| m.max(d[0].abs()).max(d[1].abs()));
+    if !delta.is_finite() {
+        return Err(Error::Invalid(format!("a wall displacement is not finite ({wall_displacement_m:?})")));
+    }
+    let factor = [("the largest wall displacement |Δ| (m)", delta)];
+    let single = model.laws.len() == 1;
+    for (k, law) in model.laws.iter().enumerate() {
+        let key = |name: &str| if single { format!("contacts.{name}") } else { format!("laws[{k}].{name}") };
+        budget::check_scale(&key("kn_n_per_m"), law.kn_n_per_m, &factor, "force scale k_n·|Δ| (N)")?;
+        budget::check_scale(&key("ks_n_per_m"), law.ks_n_per_m, &factor, "force scale k_s·|Δ| (N)")?;
+    }
+    for (w, wall) in model.walls.iter().enumerate() {
+        let d = wall_displacement_m.get(w).map_or(0.0, |d| d[0].abs().max(d[1].abs()));
+        let key = if single { "walls.kn_n_per_m".to_string() } else { format!("walls[{w}].kn_n_per_m") };
+        budget::check_scale(&key, wall.kn_n_per_m, &[("its displacement |Δ| (m)", d)], "force scale k_w·|Δ| (N)")?;
+    }
+    Ok(())
+}
+
+/// `‖v‖₂`, computed directly, or scaled by the largest entry when the squares would underflow or
+/// overflow (then it is exact to rounding where the direct sum would be 0 or infinite). The direct
+/// sum is kept whenever it is safe, so ordinary models give the same bits as a plain sum.
+fn norm_l2(v: &[f64]) -> f64 {
+    let plain: f64 = v.iter().map(|x| x * x).sum();
+    if plain.is_finite() && ((plain == 0.0 && v.iter().all(|&x| x == 0.0)) || plain >= SAFE_SQUARE_SUM) {
+        return plain.sqrt();
+    }
+    let big = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if big == 0.0 || !big.is_finite() {
+        return big;
+    }
+    v.iter().map(|x| (x / big) * (x / big)).sum::<f64>().sqrt() * big
+}
+
+/// Smallest sum of squares trusted without scaling: 2⁵³ times the smallest normal number, so that a
+/// square lost to underflow is below the sum's last bit.
+const SAFE_SQUARE_SUM: f64 = f64::MIN_POSITIVE * 9_007_199_254_740_992.0;
 
 /// The force-free rotation mechanisms of a ball assembly and one ball per mechanism to pin.
 ///
@@ -344,7 +397,7 @@ pub fn solve(
         }
     }
     let mut wall_force_n = vec![[0.0; 2]; model.walls.len()];
-    let mut applied_sq = 0.0;
+    let mut applied = Vec::with_capacity(model.wall_contacts.len());
     for wc in &model.wall_contacts {
         let wall = &model.walls[wc.wall as usize];
         let (m, kw) = (wall.normal, wall.kn_n_per_m);
@@ -358,10 +411,11 @@ pub fn solve(
         net[b] -= f_wall * m[0];
         net[b + 1] -= f_wall * m[1];
         let dm = d[0] * m[0] + d[1] * m[1];
-        applied_sq += (kw * dm).powi(2);
+        applied.push(kw * dm);
     }
-    let res = net.iter().map(|v| v * v).sum::<f64>().sqrt();
-    let relative_residual = if applied_sq > 0.0 { res / applied_sq.sqrt() } else { res };
+    let res = norm_l2(&net);
+    let applied = norm_l2(&applied);
+    let relative_residual = if applied > 0.0 { res / applied } else { res };
     let ux_m = (0..nb).map(|b| dof(b, 0)).collect();
     let uy_m = (0..nb).map(|b| dof(b, 1)).collect();
     let rotation_rad = (0..nb).map(|b| dof(b, 2) / model.balls.radius_m[b]).collect();
