@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::contact::{BondStrength, break_factor};
 use crate::error::{Error, Result, check_non_negative, check_positive, check_range};
 use crate::lattice::LatticeKind;
+use crate::portable;
 use crate::theory;
 
 /// How a 3D material's (E, ν) map to the 2D lattice.
@@ -132,7 +133,7 @@ pub fn worst_bond_response(
     let (mut fn_max, mut fs_max, mut factor_min) = (0.0f64, 0.0f64, f64::INFINITY);
     for step in 0..720 {
         let phi = (step as f64 * 0.25).to_radians();
-        let (co, si) = (phi.cos(), phi.sin());
+        let (co, si) = (portable::cos(phi), portable::sin(phi));
         // rotate the stress state by φ (tensor rotation)
         let (sx, sy, sxy) = (stress_pa[0], stress_pa[1], stress_pa[2]);
         let rx = co * co * sx + si * si * sy - 2.0 * si * co * sxy;

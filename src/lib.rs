@@ -19,6 +19,7 @@ pub mod fsio;
 pub mod lab;
 pub mod lattice;
 pub mod model;
+pub mod portable;
 pub mod report;
 pub mod scene;
 pub mod specimen;

@@ -8,6 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::lattice::LatticeKind;
+use crate::portable;
 
 const SQRT3: f64 = 1.732_050_807_568_877_2;
 
@@ -32,7 +33,7 @@ pub fn eq06_scc_modulus_pa(kn_n_per_m: f64, thickness_m: f64) -> f64 {
 /// `EQ10` — Paper Eq. (10): vertical force of the HCP truss unit,
 /// $F = 2\cos^2\theta\,k_n\,\delta$ ($= \tfrac32 k_n\delta$ at θ = 30°), N.
 pub fn eq10_hcp_truss_force_n(kn_n_per_m: f64, delta_m: f64, theta_rad: f64) -> f64 {
-    2.0 * theta_rad.cos().powi(2) * kn_n_per_m * delta_m
+    2.0 * portable::cos(theta_rad).powi(2) * kn_n_per_m * delta_m
 }
 
 /// `EQ12` — Paper Eq. (12): HCP "modulus" $E = \frac{3\sqrt3}{4}k_n$ (here divided by `t`), Pa.
@@ -45,7 +46,7 @@ pub fn eq12_hcp_modulus_pa(kn_n_per_m: f64, thickness_m: f64) -> f64 {
 /// `EQ16` — Paper Eq. (16): vertical force of the bonded HCP unit,
 /// $F = 2(k_n\cos^2\theta + k_s\sin^2\theta)\delta$, N.
 pub fn eq16_hcp_bonded_force_n(kn_n_per_m: f64, ks_n_per_m: f64, delta_m: f64, theta_rad: f64) -> f64 {
-    2.0 * (kn_n_per_m * theta_rad.cos().powi(2) + ks_n_per_m * theta_rad.sin().powi(2)) * delta_m
+    2.0 * (kn_n_per_m * portable::cos(theta_rad).powi(2) + ks_n_per_m * portable::sin(theta_rad).powi(2)) * delta_m
 }
 
 /// `EQ17` — Paper Eq. (17) and Table 2's `E` row:
@@ -91,8 +92,9 @@ pub fn eq22_interface_harmonic(k1_n_per_m: f64, k2_n_per_m: f64) -> f64 {
 pub fn eq23_paper_anisotropy_pa(phi_rad: f64, kn_n_per_m: f64, ks_n_per_m: f64, thickness_m: f64) -> f64 {
     let theta = std::f64::consts::FRAC_PI_6;
     let (i_const, j_const) = (2.0 * SQRT3 / 3.0, 3.0 * SQRT3 / 4.0);
-    let a = phi_rad.sin() / theta.sin();
-    (a * i_const * kn_n_per_m + (phi_rad.cos() - a * theta.cos()) * j_const * ks_n_per_m) / thickness_m
+    let a = portable::sin(phi_rad) / portable::sin(theta);
+    (a * i_const * kn_n_per_m + (portable::cos(phi_rad) - a * portable::cos(theta)) * j_const * ks_n_per_m)
+        / thickness_m
 }
 
 /// `T2NU` — Table 2's Poisson row: $\nu = \frac{E}{2G} - 1$ (3D isotropic continuum).
@@ -156,7 +158,7 @@ impl Stiffness2d {
     /// `c[0][0]` of the result is the constrained modulus along direction φ.
     pub fn rotated(&self, phi_rad: f64) -> Self {
         // ε' = T_ε ε, σ' = T_σ σ, C' = T_σ C T_ε⁻¹ = T_σ C T_σᵀ (Voigt with engineering shear)
-        let (c, s) = (phi_rad.cos(), phi_rad.sin());
+        let (c, s) = (portable::cos(phi_rad), portable::sin(phi_rad));
         let ts = [[c * c, s * s, 2.0 * s * c], [s * s, c * c, -2.0 * s * c], [-s * c, s * c, c * c - s * s]];
         let mut out = [[0.0; 3]; 3];
         for (a, row) in out.iter_mut().enumerate() {
@@ -301,7 +303,7 @@ pub fn affine_bond_forces(
         .iter()
         .map(|deg| {
             let a = deg.to_radians();
-            let (nx, ny) = (a.cos(), a.sin());
+            let (nx, ny) = (portable::cos(a), portable::sin(a));
             let (tx, ty) = (-ny, nx);
             let en = [exx * nx + exy * ny, exy * nx + eyy * ny];
             let d = 2.0 * radius_m;

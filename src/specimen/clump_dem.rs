@@ -25,6 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use super::templates::{Pebble, Template};
 use crate::error::{Error, Result, check_positive, check_range};
+use crate::portable;
 
 /// Parameters of the clump DEM.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -136,7 +137,7 @@ impl RigidClump {
 
     /// Polar moment of inertia about the centroid at `scale`, kg·m².
     pub fn inertia_kg_m2(&self, p: &ClumpDemParams, scale: f64) -> f64 {
-        p.density_kg_per_m3 * p.thickness_m * self.unit_polar_moment * (self.breadth_m * scale).powi(4)
+        p.density_kg_per_m3 * p.thickness_m * self.unit_polar_moment * portable::powi(self.breadth_m * scale, 4)
     }
 
     /// Equivalent radius `√(A/π)` of the outline at `scale`, m: the size the overlap ratio is
@@ -149,7 +150,7 @@ impl RigidClump {
     #[inline]
     pub fn world_pebble(&self, k: usize, scale: f64) -> Pebble {
         let l = self.breadth_m * scale;
-        let (s, c) = self.angle_rad.sin_cos();
+        let (s, c) = portable::sin_cos(self.angle_rad);
         let q = self.pebbles[k];
         Pebble { x: self.pos_m[0] + l * (c * q.x - s * q.y), y: self.pos_m[1] + l * (s * q.x + c * q.y), r: l * q.r }
     }
@@ -601,7 +602,7 @@ impl Default for ExpansionParams {
 impl ExpansionParams {
     /// The per-step factor `(1/initial)^(1/steps)` (≈ 1.03631121 for 0.7 and 10).
     pub fn factor(&self) -> f64 {
-        (1.0 / self.initial_scale).powf(1.0 / self.steps as f64)
+        portable::powf(1.0 / self.initial_scale, 1.0 / self.steps as f64)
     }
 }
 
@@ -624,7 +625,7 @@ pub fn expand(
     let f = params.factor();
     let mut out = Vec::new();
     for k in 1..=params.steps {
-        let scale = if k == params.steps { 1.0 } else { params.initial_scale * f.powi(k as i32) };
+        let scale = if k == params.steps { 1.0 } else { params.initial_scale * portable::powi(f, k as i32) };
         dem.set_scale(scale);
         let relaxation = dem.relax(params.target_overlap_ratio, params.max_steps)?;
         let rec = ExpansionRecord { step: k, scale, relaxation };

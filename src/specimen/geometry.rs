@@ -1,6 +1,8 @@
 //! Plane-polygon geometry used by the templates: area, centroid, second moment, convex hull,
 //! Feret widths, smallest enclosing circle, point-in-polygon and distance to the boundary.
 
+use crate::portable;
+
 /// A point, m (or dimensionless for unit templates).
 pub type Point = [f64; 2];
 
@@ -114,7 +116,7 @@ fn min_caliper(hull: &[Point]) -> (f64, f64) {
         let w = hull.iter().map(|&r| cross(p, q, r).abs() / len).fold(0.0, f64::max);
         if w < best {
             best = w;
-            dir = (q[1] - p[1]).atan2(q[0] - p[0]) + std::f64::consts::FRAC_PI_2;
+            dir = portable::atan2(q[1] - p[1], q[0] - p[0]) + std::f64::consts::FRAC_PI_2;
         }
     }
     (best, dir)

@@ -8,6 +8,7 @@ use super::clump_dem::{CellGrid, RigidClump};
 use super::gradation::ClumpPlan;
 use super::templates::{Pebble, TemplateDb};
 use crate::error::{Error, Result};
+use crate::portable;
 
 /// Place the clumps of `plan` at `scale` of their size inside the disc `(centre, radius)`, each with
 /// the pebbles `pebbles_of[template]`. A clump is tried at up to `max_tries` random poses; a pose
@@ -56,7 +57,7 @@ pub fn place(
             // uniform in the disc of radius (R − reach)
             let rr = (radius_m - reach) * rng.random_range(0.0f64..1.0).sqrt();
             let phi = rng.random_range(0.0..std::f64::consts::TAU);
-            clump.pos_m = [centre_m[0] + rr * phi.cos(), centre_m[1] + rr * phi.sin()];
+            clump.pos_m = [centre_m[0] + rr * portable::cos(phi), centre_m[1] + rr * portable::sin(phi)];
             clump.angle_rad = rng.random_range(0.0..std::f64::consts::TAU);
             world.clear();
             world.extend((0..peb.len()).map(|k| clump.world_pebble(k, scale)));

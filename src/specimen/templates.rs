@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use super::geometry::{self as geo, Point};
 use crate::error::{Error, Result, check_range};
+use crate::portable;
 
 /// Fourier-descriptor parameters of one shape (Mollon & Zhao 2012).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -48,9 +49,9 @@ pub fn descriptor(spec: &FourierSpec, n: usize) -> f64 {
         1 => 0.0,
         2 => spec.d2,
         3 => spec.d3,
-        4..=7 => spec.d3 * (n as f64 / 3.0).powf(spec.alpha),
+        4..=7 => spec.d3 * portable::powf(n as f64 / 3.0, spec.alpha),
         8 => spec.d8,
-        _ => spec.d8 * (n as f64 / 8.0).powf(spec.beta),
+        _ => spec.d8 * portable::powf(n as f64 / 8.0, spec.beta),
     }
 }
 
@@ -67,12 +68,12 @@ pub fn fourier_outline(spec: &FourierSpec, phases: &[f64]) -> Option<Vec<Point>>
         let theta = 2.0 * std::f64::consts::PI * k as f64 / OUTLINE_VERTICES as f64;
         let mut r = 1.0;
         for (n, phase) in phases.iter().enumerate().take(MAX_MODE + 1).skip(2) {
-            r += descriptor(spec, n) * (n as f64 * theta - phase).cos();
+            r += descriptor(spec, n) * portable::cos(n as f64 * theta - phase);
         }
         if r < 0.25 {
             return None;
         }
-        out.push([r * theta.cos(), r * theta.sin()]);
+        out.push([r * portable::cos(theta), r * portable::sin(theta)]);
     }
     Some(out)
 }
@@ -120,7 +121,7 @@ impl Template {
         let (breadth, _) = geo::feret_widths(&hull);
         let dir = geo::min_width_direction(&hull);
         let rot = std::f64::consts::FRAC_PI_2 - dir;
-        let (s, co) = rot.sin_cos();
+        let (s, co) = portable::sin_cos(rot);
         let outline: Vec<Point> = raw
             .iter()
             .map(|p| {
@@ -162,7 +163,7 @@ pub fn measure(outline: &[Point]) -> ShapeMeasures {
         circularity: (r_ins / r_circ).sqrt(),
         convexity: area / geo::signed_area(&hull),
         roundness: 4.0 * std::f64::consts::PI * area / (per * per),
-        regularity: -excess.log10(),
+        regularity: -portable::log10(excess),
     }
 }
 
