@@ -200,8 +200,10 @@ pub struct OutputSet {
 }
 
 impl OutputSet {
-    /// Start a set that will replace the directory `dir` (created if missing, its parent too).
-    pub fn create(dir: &Path) -> Result<Self> {
+    /// Start a set that will replace the directory `dir` (created if missing, its parent too),
+    /// and that will hold the files `names` (others may be added). An existing `dir` that is not
+    /// an earlier output set and holds a file not in `names` is refused here, before any work.
+    pub fn create(dir: &Path, names: &[&str]) -> Result<Self> {
         let target = match fs::symlink_metadata(dir) {
             Ok(m) if m.file_type().is_symlink() || m.is_dir() => {
                 let real = fs::canonicalize(dir).map_err(|e| Error::io("resolving", dir, &e))?;
@@ -214,6 +216,9 @@ impl OutputSet {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => dir.to_path_buf(),
             Err(e) => return Err(Error::io("inspecting", dir, &e)),
         };
+        if target.is_dir() {
+            check_replaceable(&target, &names.iter().map(|n| n.to_string()).collect::<Vec<_>>())?;
+        }
         let parent = parent_of(&target);
         fs::create_dir_all(&parent).map_err(|e| Error::io("creating directory", &parent, &e))?;
         let staging = sibling(&target, "staging");
@@ -261,18 +266,7 @@ impl OutputSet {
             }
             Err(e) => return Err(Error::io("inspecting", &self.target, &e)),
             Ok(_) => {
-                let existing = list_names(&self.target)?;
-                let ours = existing.iter().any(|n| n == MARKER);
-                if let Some(foreign) = existing.iter().find(|n| !ours && !staged.contains(n)) {
-                    return Err(Error::Io {
-                        op: "replacing the output set".into(),
-                        path: self.target.display().to_string(),
-                        message: format!(
-                            "the directory holds `{foreign}`, which is not a file of this set; it is replaced \
-                             as a whole, so give a new or empty directory (or one written by the same command)"
-                        ),
-                    });
-                }
+                check_replaceable(&self.target, &staged)?;
                 if !exchange(&self.staging, &self.target)? {
                     let old = sibling(&self.target, "old");
                     rename(&self.target, &old)?;
@@ -299,6 +293,26 @@ impl Drop for OutputSet {
 /// The file that marks a directory as an output set (a list of its files): a set replaces such a
 /// directory whatever files it holds.
 pub const MARKER: &str = ".hcpdem-output-set";
+
+/// An existing directory may be replaced by a set of files `names` when it is an earlier output
+/// set (holds the [`MARKER`]) or holds nothing but files of `names`.
+fn check_replaceable(dir: &Path, names: &[String]) -> Result<()> {
+    let existing = list_names(dir)?;
+    if existing.iter().any(|n| n == MARKER) {
+        return Ok(());
+    }
+    match existing.iter().find(|n| !names.contains(n)) {
+        None => Ok(()),
+        Some(foreign) => Err(Error::Io {
+            op: "replacing the output set".into(),
+            path: dir.display().to_string(),
+            message: format!(
+                "the directory holds `{foreign}`, which is not a file of this set; it is replaced as a whole, so \
+                 give a new or empty directory (or one written before by the same command)"
+            ),
+        }),
+    }
+}
 
 fn not_a_directory(dir: &Path) -> Error {
     Error::Io {
@@ -366,6 +380,25 @@ pub fn check_not_an_input(output_key: &str, output: &Path, inputs: &[&Path]) -> 
             return Err(Error::Invalid(format!(
                 "{output_key} {} is the input {}: writing it would destroy the input; choose another path",
                 output.display(),
+                input.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Refuse an output directory `dir` (named by `output_key`, e.g. `--out`) that is one of
+/// `inputs` or holds one of them: an [`OutputSet`] replaces the whole directory.
+pub fn check_outside(output_key: &str, dir: &Path, inputs: &[&Path]) -> Result<()> {
+    let Some(d) = canonical_or_lexical(dir) else { return Ok(()) };
+    for input in inputs {
+        if let Some(i) = canonical_or_lexical(input)
+            && i.starts_with(&d)
+        {
+            return Err(Error::Invalid(format!(
+                "{output_key} {} holds the input {}: the output directory is replaced as a whole, which would \
+                 destroy the input; choose another directory",
+                dir.display(),
                 input.display()
             )));
         }
@@ -457,20 +490,20 @@ mod tests {
     fn an_interrupted_set_leaves_the_old_set() {
         let d = scratch("set");
         let out = d.join("results");
-        let mut s = OutputSet::create(&out).unwrap();
+        let mut s = OutputSet::create(&out, &["a.json", "b.txt"]).unwrap();
         s.write("a.json", b"A1").unwrap();
         s.write("b.txt", b"B1").unwrap();
         s.commit().unwrap();
         // second run fails after one file
         {
-            let mut s = OutputSet::create(&out).unwrap();
+            let mut s = OutputSet::create(&out, &["a.json", "b.txt"]).unwrap();
             s.write("a.json", b"A2").unwrap();
         }
         assert_eq!(fs::read(out.join("a.json")).unwrap(), b"A1");
         assert_eq!(fs::read(out.join("b.txt")).unwrap(), b"B1");
         assert_eq!(list_names(&d).unwrap(), vec!["results"], "no staging directory left");
         // a full run replaces the whole set (b.txt is not in it any more)
-        let mut s = OutputSet::create(&out).unwrap();
+        let mut s = OutputSet::create(&out, &["a.json"]).unwrap();
         s.write("a.json", b"A3").unwrap();
         fs::write(s.path("c.svg"), b"C3").unwrap();
         s.commit().unwrap();
@@ -484,10 +517,15 @@ mod tests {
     fn a_directory_with_other_files_is_refused_not_emptied() {
         let d = scratch("foreign");
         fs::write(d.join("precious.txt"), b"keep").unwrap();
-        let mut s = OutputSet::create(&d).unwrap();
-        s.write("a.json", b"A").unwrap();
-        let e = s.commit().unwrap_err().to_string();
+        let e = OutputSet::create(&d, &["a.json"]).unwrap_err().to_string();
         assert!(e.contains("precious.txt") && e.contains(&d.display().to_string()), "{e}");
+        // a file that appears while the set is written is caught at the commit
+        fs::remove_file(d.join("precious.txt")).unwrap();
+        let mut s = OutputSet::create(&d, &["a.json"]).unwrap();
+        s.write("a.json", b"A").unwrap();
+        fs::write(d.join("precious.txt"), b"keep").unwrap();
+        let e = s.commit().unwrap_err().to_string();
+        assert!(e.contains("precious.txt"), "{e}");
         assert_eq!(fs::read(d.join("precious.txt")).unwrap(), b"keep");
         assert!(!d.join("a.json").exists());
         let parent = d.parent().unwrap();
@@ -517,6 +555,10 @@ mod tests {
         }
         // a different or new file is fine
         assert!(check_not_an_input("--history", &d.join("history.csv"), &[&scene]).is_ok());
+        // an output directory holding an input
+        let e = check_outside("--out", &d, &[&scene]).unwrap_err().to_string();
+        assert!(e.contains("--out") && e.contains("scene.toml"), "{e}");
+        assert!(check_outside("--out", &d.join("results"), &[&scene]).is_ok());
         fs::remove_dir_all(&d).unwrap();
     }
 }

@@ -2,6 +2,7 @@
 
 mod budget;
 mod dem;
+mod fuzz;
 mod golden;
 mod specimen;
 mod statics;

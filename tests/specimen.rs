@@ -113,11 +113,11 @@ fn same_seed_same_bits_other_seed_other_specimen() {
     let a = specimen::specimen_json(&build(2, 11));
     let b = specimen::specimen_json(&build(2, 11));
     let c = specimen::specimen_json(&build(2, 12));
+    // the data files of an output set: timings split off (they are reported, never used)
     let strip = |mut j: specimen::SpecimenJson| {
-        for s in &mut j.summary.searches {
-            s.seconds = 0.0; // timing is reported, never used
-        }
-        serde_json::to_string(&j).unwrap()
+        let timings = specimen::split_timings(&mut j);
+        assert!(timings.search_seconds.iter().all(|(_, s)| s.is_some_and(|t| t >= 0.0)));
+        serde_json::to_string(&j).unwrap() + &specimen::summary_text(&j)
     };
     let (a, b, c) = (strip(a), strip(b), strip(c));
     assert_eq!(a, b);

@@ -21,10 +21,12 @@ use rand::RngExt;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result, check_positive, check_range};
+use crate::error::{Error, Result, WithPath, check_positive, check_range, num};
 
 /// A gradation: sieve sizes (mm, descending) and percent passing by mass, and binder content.
+/// In a mix file every key is required and an unknown key is an error (as in scene files).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Mix {
     /// Name.
     pub name: String,
@@ -35,6 +37,12 @@ pub struct Mix {
     /// Asphalt (binder) content, percent by mass of total mix.
     pub asphalt_pct: f64,
 }
+
+/// Most sieves a mix may list.
+pub const MAX_SIEVES: usize = 100;
+/// Most coarse clumps a specimen's plan may hold: 9× the 559 of the paper-scale search; placement
+/// and the expansion DEM grow faster than linearly beyond it.
+pub const MAX_CLUMPS: usize = 5000;
 
 const TABLE1_SIEVES: [f64; 10] = [19.0, 12.5, 9.5, 4.75, 2.36, 1.18, 0.6, 0.3, 0.15, 0.075];
 
@@ -64,16 +72,16 @@ pub fn table1(mix: u32) -> Result<Mix> {
 impl Mix {
     /// Validate; errors name the field.
     pub fn check(&self) -> Result<()> {
-        if self.sieves_mm.len() < 2 || self.sieves_mm.len() != self.passing_pct.len() {
+        let (ns, np) = (self.sieves_mm.len(), self.passing_pct.len());
+        if !(2..=MAX_SIEVES).contains(&ns) || ns != np {
             return Err(Error::Invalid(format!(
-                "mix `{}`: sieves_mm ({}) and passing_pct ({}) need the same length ≥ 2",
+                "mix `{}`: sieves_mm ({ns} entries) and passing_pct ({np} entries) need the same length, \
+                 2 to {MAX_SIEVES}",
                 self.name,
-                self.sieves_mm.len(),
-                self.passing_pct.len()
             )));
         }
         for (k, (&s, &p)) in self.sieves_mm.iter().zip(&self.passing_pct).enumerate() {
-            check_positive(&format!("sieves_mm[{k}]"), s)?;
+            check_range(&format!("sieves_mm[{k}]"), s, 1e-3, 1000.0)?;
             check_range(&format!("passing_pct[{k}]"), p, 0.0, 100.0)?;
             if k > 0 && s >= self.sieves_mm[k - 1] {
                 return Err(Error::Invalid(format!(
@@ -83,35 +91,47 @@ impl Mix {
             }
             if k > 0 && p > self.passing_pct[k - 1] {
                 return Err(Error::Invalid(format!(
-                    "mix `{}`: passing_pct[{k}] = {p} exceeds passing_pct[{}] = {}; % passing cannot grow as the sieve shrinks",
+                    "mix `{}`: passing_pct[{k}] = {} exceeds passing_pct[{}] = {}; % passing cannot grow as the sieve shrinks",
                     self.name,
+                    num(p),
                     k - 1,
-                    self.passing_pct[k - 1]
+                    num(self.passing_pct[k - 1])
                 )));
             }
         }
         if self.passing_pct[0] != 100.0 {
             return Err(Error::Invalid(format!(
                 "mix `{}`: the largest sieve must pass 100% (got {}); add a larger sieve",
-                self.name, self.passing_pct[0]
+                self.name,
+                num(self.passing_pct[0])
             )));
         }
         check_range("asphalt_pct", self.asphalt_pct, 0.0, 30.0)?;
         Ok(())
     }
 
-    /// Read a mix file (TOML or JSON, by extension: `name`, `sieves_mm`, `passing_pct`,
-    /// `asphalt_pct`).
-    pub fn from_file(path: &std::path::Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::Invalid(format!("cannot read mix file {}: {e}", path.display())))?;
-        let mix: Mix = if path.extension().is_some_and(|e| e == "json") {
-            serde_json::from_str(&text).map_err(|e| Error::Scene(format!("{}: {e}", path.display())))?
-        } else {
-            toml::from_str(&text).map_err(|e| Error::Scene(format!("{}: {e}", path.display())))?
-        };
+    /// Parse and check a mix from TOML text (`name`, `sieves_mm`, `passing_pct`, `asphalt_pct`;
+    /// unknown keys are errors).
+    pub fn from_toml(text: &str) -> Result<Self> {
+        let mix: Mix = toml::from_str(text).map_err(|e| Error::Invalid(format!("invalid mix file: {e}")))?;
         mix.check()?;
         Ok(mix)
+    }
+
+    /// Parse and check a mix from JSON text (the keys of [`Mix::from_toml`]).
+    pub fn from_json(text: &str) -> Result<Self> {
+        let mix: Mix = serde_json::from_str(text).map_err(|e| Error::Invalid(format!("invalid mix file: {e}")))?;
+        mix.check()?;
+        Ok(mix)
+    }
+
+    /// Read a mix file (TOML, or JSON when the name ends in `.json`); every error starts with
+    /// the path.
+    pub fn from_file(path: &std::path::Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io("reading mix file", path, &e))?;
+        let mix =
+            if path.extension().is_some_and(|e| e == "json") { Self::from_json(&text) } else { Self::from_toml(&text) };
+        mix.with_path(path)
     }
 }
 
@@ -253,6 +273,15 @@ pub fn plan_clumps(
         let mut area = 0.0;
         let mut class_items = Vec::new();
         loop {
+            if items.len() + class_items.len() >= MAX_CLUMPS {
+                return Err(Error::Invalid(format!(
+                    "the gradation asks for more than {MAX_CLUMPS} coarse clumps in a section of {} m² (class \
+                     {}–{} mm): raise cutoff_mm or lower diameter_m",
+                    num(section_area_m2),
+                    num(lower),
+                    num(upper)
+                )));
+            }
             let template = rng.random_range(0..template_areas.len());
             let breadth_mm: f64 = rng.random_range(lower..upper);
             let a = template_areas[template] * (breadth_mm * 1e-3).powi(2);

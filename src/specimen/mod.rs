@@ -26,7 +26,9 @@ pub use self::clump_dem::{
 pub use self::gradation::{
     ClumpPlan, ClumpPlanItem, GradationRow, Mix, SizeClass, Volumetrics, achieved_gradation, plan_clumps, table1,
 };
-pub use self::output::{SpecimenJson, search_table, specimen_json, summary_text, svg_picture};
+pub use self::output::{
+    SpecimenJson, SpecimenTimings, search_table, specimen_json, split_timings, summary_text, svg_picture,
+};
 pub use self::phases::{
     ContactType, Phase, PhaseLaws, RubberProps, assign_phases, build_model, contact_type, phase_laws,
     table2_ball_radius_m,
@@ -112,6 +114,18 @@ impl SpecimenParams {
         check_range("diameter_m", self.diameter_m, 1e-3, 10.0)?;
         check_positive("thickness_m", self.thickness_m)?;
         check_range("ball_radius_m", self.ball_radius_m, self.diameter_m / 20_000.0, self.diameter_m / 10.0)?;
+        check_positive("cutoff_mm", self.cutoff_mm)?;
+        if self.cutoff_mm * 1e-3 < 2.0 * self.ball_radius_m {
+            return Err(Error::OutOfRange {
+                field: "cutoff_mm".into(),
+                value: self.cutoff_mm,
+                allowed: format!(
+                    "at least one ball diameter, 2·ball_radius_m = {} mm: a clump smaller than a ball holds no \
+                     aggregate ball; raise cutoff_mm (--cutoff-mm) or lower ball_radius_m (--ball-radius-m)",
+                    crate::error::num(2e3 * self.ball_radius_m)
+                ),
+            });
+        }
         if self.placement_tries == 0 {
             return Err(Error::OutOfRange { field: "placement_tries".into(), value: 0.0, allowed: "≥ 1".into() });
         }
@@ -148,7 +162,9 @@ pub struct SearchReport {
     /// Steps (naive: balls × pebbles by construction).
     pub steps: u64,
     /// Wall-clock seconds (measured; for a subsampled naive run, extrapolated linearly in balls).
-    pub seconds: f64,
+    /// `None` in the data files of an output set: timings depend on the machine, so they are
+    /// written apart ([`split_timings`]) and the data files of a seed are byte-identical.
+    pub seconds: Option<f64>,
     /// Balls the method actually ran on (naive may run on a subsample).
     pub balls_run: u64,
     /// Whether its grouping equals the lattice method's (on the balls it ran on).
@@ -320,7 +336,7 @@ pub fn run_searches(
             balls: n as u64,
             pebbles: np,
             steps: n as u64 * np,
-            seconds: t_naive_run * n as f64 / balls_run.max(1) as f64,
+            seconds: Some(t_naive_run * n as f64 / balls_run.max(1) as f64),
             balls_run: balls_run as u64,
             agrees: naive_agrees,
         },
@@ -329,7 +345,7 @@ pub fn run_searches(
             balls: n as u64,
             pebbles: np,
             steps: narrowed.steps,
-            seconds: t_narrowed,
+            seconds: Some(t_narrowed),
             balls_run: n as u64,
             agrees: narrowed_agrees,
         },
@@ -338,7 +354,7 @@ pub fn run_searches(
             balls: n as u64,
             pebbles: np,
             steps: best.steps,
-            seconds: t_best,
+            seconds: Some(t_best),
             balls_run: n as u64,
             agrees: true,
         },

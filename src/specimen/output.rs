@@ -103,6 +103,21 @@ pub struct SpecimenJson {
     pub contacts: Vec<ContactsJson>,
 }
 
+/// The machine-dependent part of a specimen run: wall-clock seconds of each grouping search.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpecimenTimings {
+    /// `(method, seconds)` of each search, in the order of [`SummaryJson::searches`].
+    pub search_seconds: Vec<(String, Option<f64>)>,
+}
+
+/// Move the timings out of `doc` (its searches' `seconds` become `None`, shown as `(timings)` in
+/// the text summary), so that the data files of the same seed are byte-identical; the timings
+/// are returned to be written apart (`timings.json`).
+pub fn split_timings(doc: &mut SpecimenJson) -> SpecimenTimings {
+    let search_seconds = doc.summary.searches.iter_mut().map(|s| (s.method.clone(), s.seconds.take())).collect();
+    SpecimenTimings { search_seconds }
+}
+
 const PHASES: [Phase; 4] = [Phase::Aggregate, Phase::Mastic, Phase::Rubber, Phase::Void];
 
 /// Build the JSON document of a specimen.
@@ -257,10 +272,11 @@ pub fn search_table(r: &[SearchReport]) -> String {
         "method", "balls", "pebbles", "steps", "seconds", "ran on", "agrees"
     );
     for s in r {
+        let seconds = s.seconds.map_or_else(|| "(timings)".to_string(), |t| format!("{t:.5}"));
         let _ = writeln!(
             o,
-            "  {:<9} {:>8} {:>8} {:>16} {:>11.5} {:>9} {:>7}",
-            s.method, s.balls, s.pebbles, s.steps, s.seconds, s.balls_run, s.agrees
+            "  {:<9} {:>8} {:>8} {:>16} {:>11} {:>9} {:>7}",
+            s.method, s.balls, s.pebbles, s.steps, seconds, s.balls_run, s.agrees
         );
     }
     o

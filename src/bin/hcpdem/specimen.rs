@@ -1,6 +1,6 @@
 //! CLI of the virtual specimens: `specimen`, `search-bench`, `templates` (issue 3).
 
-use std::io::IsTerminal as _;
+use std::io::{IsTerminal as _, Write as _};
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
@@ -8,6 +8,7 @@ use clap::{Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use hcpdem::calibrate::InterfaceRule;
+use hcpdem::fsio;
 use hcpdem::specimen::{self, DatabaseSpec, Mix, PebbleSpec, SpecimenParams, TemplateDb};
 
 /// Interface stiffness rule.
@@ -33,7 +34,9 @@ pub enum SpecimenCommand {
         /// RNG seed.
         #[arg(long, default_value_t = 7)]
         seed: u64,
-        /// Output directory for specimen.json, summary.txt, summary.json and specimen.svg.
+        /// Output directory for specimen.json, summary.txt, summary.json, specimen.svg (data: the same
+        /// for the same seed, byte for byte) and timings.json; written as one set: a failed run
+        /// leaves an earlier set there untouched.
         #[arg(long)]
         out: Option<PathBuf>,
         /// Print the summary as JSON instead of text (and no progress bar).
@@ -102,14 +105,22 @@ fn progress(n: u64, hidden: bool) -> ProgressBar {
     pb
 }
 
-/// Dispatch a specimen subcommand.
+/// Dispatch a specimen subcommand. Everything goes through checked writes: stdout errors (a
+/// closed pipe, a full disk) are errors, not panics; `--out` is written as one atomic output set
+/// and `templates --write` as one atomic file (see `hcpdem::fsio`).
 pub fn run(cmd: SpecimenCommand) -> Result<()> {
+    // the only bare I/O errors are those of standard output (files go through fsio, which names them)
+    run_checked(cmd).map_err(|e| if e.is::<std::io::Error>() { e.context("writing to standard output") } else { e })
+}
+
+fn run_checked(cmd: SpecimenCommand) -> Result<()> {
+    let mut out = std::io::stdout().lock();
     match cmd {
         SpecimenCommand::Specimen {
             mix,
             mix_file,
             seed,
-            out,
+            out: out_dir,
             json,
             pebbles,
             cutoff_mm,
@@ -118,6 +129,9 @@ pub fn run(cmd: SpecimenCommand) -> Result<()> {
             ball_radius_m,
             interface_rule,
         } => {
+            if let (Some(dir), Some(input)) = (&out_dir, &mix_file) {
+                fsio::check_outside("--out", dir, &[input.as_path()])?;
+            }
             let mix = match mix_file {
                 Some(p) => Mix::from_file(&p)?,
                 None => specimen::table1(mix)?,
@@ -134,50 +148,62 @@ pub fn run(cmd: SpecimenCommand) -> Result<()> {
                 RuleArg::Table2 => InterfaceRule::Table2Harmonic,
                 RuleArg::Eq22 => InterfaceRule::Eq22Series,
             };
+            params.check()?;
+            // open the output set before the expensive build, so that a bad --out fails at once
+            // data files (byte-identical for a seed) and the run's timings apart
+            const FILES: [&str; 5] = ["specimen.json", "summary.json", "summary.txt", "specimen.svg", "timings.json"];
+            let mut set = out_dir.as_deref().map(|d| fsio::OutputSet::create(d, &FILES)).transpose()?;
             let pb = progress(params.expansion.steps as u64, json);
             let s = specimen::build(&params, |rec| {
                 pb.set_message(format!("scale {:.4}, {} DEM steps", rec.scale, rec.relaxation.steps));
                 pb.inc(1);
             })?;
             pb.finish_and_clear();
-            let doc = specimen::specimen_json(&s);
+            let mut doc = specimen::specimen_json(&s);
             if json {
-                println!("{}", serde_json::to_string_pretty(&doc.summary)?);
+                writeln!(out, "{}", serde_json::to_string_pretty(&doc.summary)?)?;
             } else {
-                print!("{}", specimen::summary_text(&doc));
+                write!(out, "{}", specimen::summary_text(&doc))?;
             }
-            if let Some(dir) = out {
-                std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-                std::fs::write(dir.join("specimen.json"), serde_json::to_string(&doc)?)?;
-                std::fs::write(dir.join("summary.json"), serde_json::to_string_pretty(&doc.summary)?)?;
-                std::fs::write(dir.join("summary.txt"), specimen::summary_text(&doc))?;
-                std::fs::write(dir.join("specimen.svg"), specimen::svg_picture(&s))?;
+            if let Some(mut set) = set.take() {
+                let timings = specimen::split_timings(&mut doc);
+                set.write(FILES[4], (serde_json::to_string_pretty(&timings)? + "\n").as_bytes())?;
+                set.write(FILES[0], serde_json::to_string(&doc)?.as_bytes())?;
+                set.write(FILES[1], serde_json::to_string_pretty(&doc.summary)?.as_bytes())?;
+                set.write(FILES[2], specimen::summary_text(&doc).as_bytes())?;
+                set.write(FILES[3], specimen::svg_picture(&s).as_bytes())?;
+                let dir = set.target().display().to_string();
+                set.commit()?;
                 if !json {
-                    println!("\nwrote specimen.json, summary.json, summary.txt, specimen.svg in {}", dir.display());
+                    writeln!(out, "\nwrote {} in {dir}", FILES.join(", "))?;
                 }
             }
         }
         SpecimenCommand::SearchBench { json, mix, seed, naive_balls } => {
             let b = specimen::search_bench(mix, seed, naive_balls)?;
             if json {
-                println!("{}", serde_json::to_string_pretty(&b)?);
+                writeln!(out, "{}", serde_json::to_string_pretty(&b)?)?;
             } else {
-                println!(
+                writeln!(
+                    out,
                     "{} seed {}: {} clumps, ball radius {:.4e} m (paper's 88,489 balls), paper's narrowed estimate {} steps",
                     b.mix, b.seed, b.clumps, b.ball_radius_m, b.paper_narrowed_steps
-                );
-                print!("{}", specimen::search_table(&b.reports));
+                )?;
+                write!(out, "{}", specimen::search_table(&b.reports))?;
                 for (n, s) in &b.naive_linearity {
-                    println!("  naive subsample {n:>6} balls: {s:.4} s = {:.3e} s/ball", s / *n as f64);
+                    writeln!(out, "  naive subsample {n:>6} balls: {s:.4} s = {:.3e} s/ball", s / *n as f64)?;
                 }
             }
         }
         SpecimenCommand::Templates { write, pebbles, json } => {
+            let spec = PebbleSpec::default();
+            for &k in &pebbles {
+                PebbleSpec { max_pebbles: k, ..spec }.check().context("--pebbles")?;
+            }
             let db = match &write {
                 Some(path) => {
                     let db = specimen::generate_database(&DatabaseSpec::default())?;
-                    std::fs::write(path, serde_json::to_string_pretty(&db)? + "\n")
-                        .with_context(|| format!("writing {}", path.display()))?;
+                    fsio::write_atomic(path, (serde_json::to_string_pretty(&db)? + "\n").as_bytes())?;
                     db
                 }
                 None => TemplateDb::shipped()?,
@@ -186,37 +212,40 @@ pub fn run(cmd: SpecimenCommand) -> Result<()> {
             for t in &db.templates {
                 let mut errs = Vec::new();
                 for &k in &pebbles {
-                    let d = specimen::decompose(&t.outline, &PebbleSpec { max_pebbles: k, ..PebbleSpec::default() })?;
+                    let d = specimen::decompose(&t.outline, &PebbleSpec { max_pebbles: k, ..spec })?;
                     errs.push((k, d.area_error()));
                 }
                 rows.push((t.id, t.spec, t.measures, errs));
             }
             if json {
-                println!("{}", serde_json::to_string_pretty(&rows)?);
+                writeln!(out, "{}", serde_json::to_string_pretty(&rows)?)?;
             } else {
-                print!(
+                write!(
+                    out,
                     "{:>3} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6}",
                     "id", "D2", "D3", "D8", "elong", "circ", "convex", "round", "regul"
-                );
+                )?;
                 for k in &pebbles {
-                    print!(" {:>7}", format!("err@{k}"));
+                    write!(out, " {:>7}", format!("err@{k}"))?;
                 }
-                println!();
+                writeln!(out)?;
                 for (id, s, m, errs) in &rows {
-                    print!(
+                    write!(
+                        out,
                         "{id:>3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.2}",
                         s.d2, s.d3, s.d8, m.elongation, m.circularity, m.convexity, m.roundness, m.regularity
-                    );
+                    )?;
                     for (_, e) in errs {
-                        print!(" {:>6.2}%", 100.0 * e);
+                        write!(out, " {:>6.2}%", 100.0 * e)?;
                     }
-                    println!();
+                    writeln!(out)?;
                 }
                 if let Some(p) = write {
-                    println!("wrote {}", p.display());
+                    writeln!(out, "wrote {}", p.display())?;
                 }
             }
         }
     }
+    out.flush()?;
     Ok(())
 }
