@@ -4,26 +4,27 @@
 //!
 //! # Memory
 //! Each `*_bytes` function is an upper estimate of the peak heap use of one stage, fitted to the
-//! allocations actually made (counted by a wrapping allocator in `tests/budget.rs`; print the
-//! table with `cargo test --release budget::print_measured -- --ignored --nocapture
-//! --test-threads 1`). Measured on this machine (HCP boxes, kn = ks or ks = 0, bytes per ball):
+//! allocations actually made (counted by a wrapping allocator in `tests/budget.rs`, which also
+//! checks that every estimate bounds them). Print the measurements with `cargo test --release
+//! budget::print_measured -- --ignored --nocapture --test-threads 1`; on this machine (HCP boxes,
+//! bytes per ball, in brackets measured / estimated):
 //!
-//! | balls | lattice | model | static assembly | static solve (assembly + factor) | `Simulation::new` |
+//! | balls | lattice | model | static solve, ks = 0 | static solve, ks > 0 | `Simulation` (new + 200 steps) |
 //! |---|---|---|---|---|---|
-//! | 3,200 (ks = 0 / ks > 0) | 41 | 76 | 1,287 / 2,543 | 1,926 / 5,080 | 682 |
-//! | 80,000 | 40 | 76 | 1,245 / 2,511 | 2,361 / 5,673 | 596 |
-//! | 320,000 | 40 | 76 | 1,247 / 2,504 | 2,878 / 6,852 | 596 |
-//! | 980,000 | | | | 3,210 / 7,673 | |
+//! | 3,200 | 41 (0.98) | 76 (0.99) | 1,926 (0.56) | 5,080 (0.72) | 682 (0.61) |
+//! | 80,000 | 40 (1.00) | 76 (1.00) | 2,361 (0.55) | 5,673 (0.60) | 596 (0.73) |
+//! | 320,000 | 40 (1.00) | 76 (1.00) | 2,878 (0.60) | 6,852 (0.65) | 596 (0.74) |
+//! | 980,000 | 40 (1.00) | 76 (1.00) | 3,211 (0.64) | 7,673 (0.69) | |
 //!
-//! The sparse Cholesky factor grows like `n·log n` on these planar contact graphs (nested
-//! dissection fill), so the solve is estimated as `per_ball² · 60 · ⌈log₂ balls⌉` bytes per ball
-//! (the measured figure is 72–93 % of it from 20,000 balls up), the assembly as 56 bytes per
-//! triplet slot (measured 40–45). [`check_memory`] compares an estimate with
-//! [`available_memory`]: the smallest of `MemAvailable` in `/proc/meminfo`, the cgroup's
-//! `memory.max − memory.current` and the address-space limit (`ulimit -v`) less the address space
-//! in use; where none can be read (not Linux), `HCPDEM_MEMORY_BYTES` or else an assumed 4 GiB.
-//! `HCPDEM_MEMORY_BYTES` (bytes) always lowers the figure, so a run can be given less.
-//! Estimates below [`ALWAYS_ALLOWED_BYTES`] are accepted without reading anything.
+//! (The lattice and model estimates of that run were exact counts; they now carry a 20–25 %
+//! margin.) The sparse Cholesky factor grows like `n·log n` on these planar contact graphs (nested
+//! dissection fill), so the static solve is estimated as the larger of the assembly (56 bytes per
+//! triplet slot) and the factor (`per_ball² · 60 · ⌈log₂ balls⌉` bytes per ball). [`check_memory`]
+//! compares an estimate with [`available_memory`]: the smallest of `MemAvailable` in
+//! `/proc/meminfo`, the cgroup's `memory.max − memory.current` and the address-space limit
+//! (`ulimit -v`) less the address space in use; where none can be read (not Linux), an assumed
+//! 4 GiB. `HCPDEM_MEMORY_BYTES` (bytes) always lowers the figure, so a run can be given less.
+//! Estimates up to [`ALWAYS_ALLOWED_BYTES`] are accepted without reading anything.
 
 use std::fmt;
 
@@ -60,9 +61,10 @@ fn ceil_log2(n: u64) -> u64 {
 }
 
 /// Peak bytes of a box lattice of `balls` balls (positions, contact list at its reserved capacity
-/// of 3 per ball, wall contacts): 40 bytes per ball measured.
+/// of 3 per ball, wall contacts at up to twice their count): 40 bytes per ball measured,
+/// estimated 48.
 pub fn box_lattice_bytes(balls: u64, wall_contacts: u64) -> u64 {
-    mul(balls, 16 + 24).saturating_add(mul(wall_contacts, 8)).saturating_add(4096)
+    mul(balls, 48).saturating_add(mul(wall_contacts, 16)).saturating_add(64 << 10)
 }
 
 /// Peak bytes of a disc lattice over a grid of `sites` sites (site map, kept balls with their
@@ -72,9 +74,9 @@ pub fn disc_lattice_bytes(sites: u64) -> u64 {
 }
 
 /// Bytes of a [`crate::model::Model`] of `balls` balls, `contacts` ball contacts and
-/// `wall_contacts` wall contacts (76 bytes per HCP ball measured).
+/// `wall_contacts` wall contacts (76 bytes per HCP ball measured, estimated 92).
 pub fn model_bytes(balls: u64, contacts: u64, wall_contacts: u64) -> u64 {
-    mul(balls, 28).saturating_add(mul(contacts, 16)).saturating_add(mul(wall_contacts, 12)).saturating_add(4096)
+    mul(balls, 32).saturating_add(mul(contacts, 20)).saturating_add(mul(wall_contacts, 16)).saturating_add(64 << 10)
 }
 
 /// Peak bytes of the static solve of a model (assembly, sparse matrix, Cholesky factor, solution),
@@ -252,6 +254,32 @@ pub fn check_scale(key: &str, value: f64, factors: &[(&str, f64)], product_name:
             Num(MAX_SCALE)
         ),
     })
+}
+
+/// Check the force scale `k·|Δ|` of every stiffness of `model` — each law's `k_n` and `k_s`
+/// (when > 0) against the largest wall displacement `|Δ|`, each wall's `k_n` against its own —
+/// with [`check_scale`], before a solver spends time on numbers that underflow. A box model's
+/// single law is named by its scene keys (`contacts.kn_n_per_m`, `walls.kn_n_per_m`), other
+/// models' laws and walls by index. The static solve calls it with the prescribed wall
+/// displacements; a DEM protocol should call it with the displacement its drive will reach.
+pub fn check_force_scales(model: &crate::model::Model, wall_displacement_m: &[[f64; 2]]) -> Result<()> {
+    let delta = wall_displacement_m.iter().fold(0.0f64, |m, d| m.max(d[0].abs()).max(d[1].abs()));
+    if !delta.is_finite() {
+        return Err(Error::Invalid(format!("a wall displacement is not finite ({wall_displacement_m:?})")));
+    }
+    let factor = [("the largest wall displacement |Δ| (m)", delta)];
+    let single = model.laws.len() == 1;
+    for (k, law) in model.laws.iter().enumerate() {
+        let key = |name: &str| if single { format!("contacts.{name}") } else { format!("laws[{k}].{name}") };
+        check_scale(&key("kn_n_per_m"), law.kn_n_per_m, &factor, "force scale k_n·|Δ| (N)")?;
+        check_scale(&key("ks_n_per_m"), law.ks_n_per_m, &factor, "force scale k_s·|Δ| (N)")?;
+    }
+    for (w, wall) in model.walls.iter().enumerate() {
+        let d = wall_displacement_m.get(w).map_or(0.0, |d| d[0].abs().max(d[1].abs()));
+        let key = if single { "walls.kn_n_per_m".to_string() } else { format!("walls[{w}].kn_n_per_m") };
+        check_scale(&key, wall.kn_n_per_m, &[("its displacement |Δ| (m)", d)], "force scale k_w·|Δ| (N)")?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -238,6 +238,12 @@ impl OutputSet {
         write_file(&p, bytes)
     }
 
+    /// The staging directory itself, for writers that fill a directory (e.g.
+    /// `report::validation_plots`): every file left in it at the commit is part of the set.
+    pub fn staging_dir(&self) -> &Path {
+        &self.staging
+    }
+
     /// The directory that will be replaced.
     pub fn target(&self) -> &Path {
         &self.target

@@ -139,3 +139,62 @@ fn print_measured_memory() {
         }
     }
 }
+
+/// Measured peak of a specimen build against [`budget::specimen_bytes`], at the default ball
+/// radius and half of it.
+#[test]
+#[ignore]
+fn print_measured_specimen_memory() {
+    for r in [hcpdem::specimen::table2_ball_radius_m(), 0.5 * hcpdem::specimen::table2_ball_radius_m()] {
+        let mut p = hcpdem::specimen::SpecimenParams::table1(1, 7).unwrap();
+        p.ball_radius_m = r;
+        let (s, b) = peak_of(|| hcpdem::specimen::build(&p, |_| {}).unwrap());
+        let sites = s.lattice.grid_columns as u64 * s.lattice.grid_rows as u64;
+        let estimate = budget::specimen_bytes(budget::specimen_sites(p.diameter_m, r));
+        println!(
+            "R {r:e} m: {} balls, {sites} sites, peak {b} bytes = {:.0} per site; measured/estimate {:.2}",
+            s.lattice.x_m.len(),
+            b as f64 / sites as f64,
+            b as f64 / estimate as f64
+        );
+    }
+}
+
+/// Stiffness × displacement products outside 1e-200 … 1e200 are refused naming the key; inside,
+/// even at 1e-190 N, the static solve's residual stays a relative one (its norms are scaled
+/// where the squares would underflow).
+#[test]
+fn force_scales_out_of_range_are_refused_and_tiny_ones_solve() {
+    let scene = |kn: &str| {
+        hcpdem::scene::Scene::from_toml(&format!(
+            "[lattice]\nkind = \"hcp\"\ncolumns = 4\nrows = 8\nradius_m = 0.01\n[contacts]\nkn_n_per_m = {kn}\n\
+             ks_n_per_m = {kn}\n[load]\nkind = \"confined_compression\"\nstrain = 1e-4\n"
+        ))
+        .unwrap()
+    };
+    let solve = |kn: &str| {
+        let s = scene(kn);
+        let (lat, model) = s.build().unwrap();
+        let d = vec![[0.0, 0.0], [0.0, -1e-4 * lat.height_m], [0.0, 0.0], [0.0, 0.0]];
+        statics::solve(&model, &d, RotationDofs::Auto, &[])
+    };
+    let e = solve("1e-300").unwrap_err().to_string();
+    assert!(e.contains("contacts.kn_n_per_m") && e.contains("1e-300") && e.contains("subnormal"), "{e}");
+    // k·Δ = 1e-180 × 1.4e-5 m: accepted; the solution is the kn = 1e5 one scaled (linearity), and
+    // the residual is relative (a plain sum of squares would underflow to 0 and report the
+    // absolute residual ~1e-200 as if it were relative, or 0)
+    let tiny = solve("1e-180").unwrap();
+    let unit = solve("1e5").unwrap();
+    let scale = 1e-180 / 1e5;
+    for (a, b) in tiny.contact_fn_n.iter().zip(&unit.contact_fn_n) {
+        assert!((a - b * scale).abs() <= 1e-12 * (b * scale).abs().max(1e-195), "{a} vs {}", b * scale);
+    }
+    // the same relative residual as the unscaled problem, to rounding (both ~1e-16)
+    assert!(tiny.relative_residual > 0.0 && tiny.relative_residual < 1e-12, "{}", tiny.relative_residual);
+    assert!(
+        tiny.relative_residual < 1e3 * unit.relative_residual.max(1e-16),
+        "{} vs {}",
+        tiny.relative_residual,
+        unit.relative_residual
+    );
+}

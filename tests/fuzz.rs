@@ -113,7 +113,9 @@ fn nearby_value(v: &Value, rng: &mut Pcg64) -> Value {
     match v {
         Value::Float(x) if rng.random_bool(0.5) => Value::Float(x * 10f64.powf(rng.random_range(-2.0..2.0))),
         Value::Float(_) => Value::Float(boundary_float(rng)),
-        Value::Integer(i) if rng.random_bool(0.4) => Value::Integer(rng.random_range(0..=2 * i.abs().max(1))),
+        Value::Integer(i) if rng.random_bool(0.4) => {
+            Value::Integer(rng.random_range(0..=i.unsigned_abs().clamp(1, 1 << 40) as i64 * 2))
+        }
         Value::Integer(i) => match rng.random_range(0..3) {
             0 => Value::Integer(boundary_int(rng)),
             1 => Value::Integer(i.saturating_mul(rng.random_range(2..1000))),

@@ -106,7 +106,7 @@ pub struct SpecimenJson {
 /// The machine-dependent part of a specimen run: wall-clock seconds of each grouping search.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SpecimenTimings {
-    /// `(method, seconds)` of each search, in the order of [`SummaryJson::searches`].
+    /// `(method, seconds)` of each search, in the order of the summary's `searches`.
     pub search_seconds: Vec<(String, Option<f64>)>,
 }
 

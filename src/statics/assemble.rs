@@ -232,9 +232,7 @@ pub fn assemble(
 }
 
 /// Before anything is allocated: the memory of the solve against what the machine has, and the
-/// force scale of every stiffness (`k·|Δ|`, `|Δ|` the largest wall displacement) against the range
-/// where `f64` arithmetic stays normal ([`budget::check_scale`]). A box model's single law is
-/// named by its scene keys (`contacts.*`, `walls.kn_n_per_m`), other models' by index.
+/// force scale of every stiffness ([`budget::check_force_scales`]).
 fn check_budget(model: &Model, wall_displacement_m: &[[f64; 2]], per_ball: usize) -> Result<()> {
     let (nb, nc, nw) = (model.balls.len() as u64, model.contacts.len() as u64, model.wall_contacts.len() as u64);
     budget::check_memory(
@@ -242,23 +240,7 @@ fn check_budget(model: &Model, wall_displacement_m: &[[f64; 2]], per_ball: usize
         budget::static_solve_bytes(nb, nc, nw, per_ball as u64),
         "the number of balls (lattice.columns × lattice.rows, or a larger ball radius for a specimen)",
     )?;
-    let delta = wall_displacement_m.iter().fold(0.0f64, |m, d| m.max(d[0].abs()).max(d[1].abs()));
-    if !delta.is_finite() {
-        return Err(Error::Invalid(format!("a wall displacement is not finite ({wall_displacement_m:?})")));
-    }
-    let factor = [("the largest wall displacement |Δ| (m)", delta)];
-    let single = model.laws.len() == 1;
-    for (k, law) in model.laws.iter().enumerate() {
-        let key = |name: &str| if single { format!("contacts.{name}") } else { format!("laws[{k}].{name}") };
-        budget::check_scale(&key("kn_n_per_m"), law.kn_n_per_m, &factor, "force scale k_n·|Δ| (N)")?;
-        budget::check_scale(&key("ks_n_per_m"), law.ks_n_per_m, &factor, "force scale k_s·|Δ| (N)")?;
-    }
-    for (w, wall) in model.walls.iter().enumerate() {
-        let d = wall_displacement_m.get(w).map_or(0.0, |d| d[0].abs().max(d[1].abs()));
-        let key = if single { "walls.kn_n_per_m".to_string() } else { format!("walls[{w}].kn_n_per_m") };
-        budget::check_scale(&key, wall.kn_n_per_m, &[("its displacement |Δ| (m)", d)], "force scale k_w·|Δ| (N)")?;
-    }
-    Ok(())
+    budget::check_force_scales(model, wall_displacement_m)
 }
 
 /// `‖v‖₂`, computed directly, or scaled by the largest entry when the squares would underflow or
