@@ -10,9 +10,11 @@ use std::path::Path;
 
 use thiserror::Error;
 
-/// An `f64` as a message shows it: Rust's shortest round-trip form when `1e-5 ≤ |v| < 1e16`
-/// (`0.5`, `-0.01`, `123456.789`), its shortest scientific form otherwise (`1e300`, `2.5e-8`),
-/// and `0`, `-0`, `NaN`, `inf`, `-inf` as such. Every form parses back to the same bits.
+/// An `f64` as a message shows it: Rust's shortest round-trip decimal form when `1e-3 ≤ |v| <
+/// 1e16` and it is at most 3 characters longer than the scientific one (`0.5`, `-0.01`, `20000`,
+/// `123456.789`), else its shortest scientific form (`1e300`, `2.5e-8`, `1.7588457268119896e-5`
+/// rather than `0.000017588457268119896`, `1e6` rather than `1000000`), and `0`, `-0`, `NaN`,
+/// `inf`, `-inf` as such. Every form parses back to the same bits.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Num(pub f64);
 
@@ -20,8 +22,21 @@ impl fmt::Display for Num {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let v = self.0;
         let a = v.abs();
-        if v == 0.0 || !v.is_finite() || (1e-5..1e16).contains(&a) { write!(f, "{v}") } else { write!(f, "{v:e}") }
+        if v == 0.0 || !v.is_finite() {
+            return write!(f, "{v}");
+        }
+        let (decimal, scientific) = (format!("{v}"), format!("{v:e}"));
+        if (1e-3..1e16).contains(&a) && decimal.len() <= scientific.len() + 3 {
+            f.write_str(&decimal)
+        } else {
+            f.write_str(&scientific)
+        }
     }
+}
+
+/// A count held in an `f64`: in full below 1e15 (`30000000`), else as [`Num`] (`1e300`, `inf`).
+fn count(v: f64) -> String {
+    if v.is_finite() && v.abs() < 1e15 { format!("{v:.0}") } else { Num(v).to_string() }
 }
 
 /// Shorthand for [`Num`]: `format!("{}", num(x))`.
@@ -102,7 +117,7 @@ pub enum Error {
     /// A run whose step count, estimated before it starts, exceeds its budget.
     #[error(
         "{what} needs about {} steps, more than {budget_key} = {budget}: {advice}",
-        Num(*.steps_needed)
+        count(*.steps_needed)
     )]
     StepBudget {
         /// What the steps are for (`the top-wall ramp`, …).
@@ -228,6 +243,10 @@ mod tests {
             (-0.0, "-0"),
             (1e16, "1e16"),
             (123456.789, "123456.789"),
+            (100000.0, "100000"),
+            (1e6, "1e6"),
+            (1.7588457268119896e-5, "1.7588457268119896e-5"),
+            (0.001, "0.001"),
             (f64::INFINITY, "inf"),
         ];
         for (v, text) in cases {

@@ -611,6 +611,13 @@ fn specimen_commands_refuse_bad_arguments() {
     let mix = dir.join("mix.toml");
     std::fs::write(&mix, format!("{BASE_MIX}typo = 1\n")).unwrap();
     let mix_arg = mix.to_str().unwrap().to_string();
+    let fine = dir.join("fine.toml");
+    std::fs::write(
+        &fine,
+        "name = \"fine\"\nsieves_mm = [2.36, 1.18, 0.075]\npassing_pct = [100, 40, 5]\nasphalt_pct = 6\n",
+    )
+    .unwrap();
+    let fine_arg = fine.to_str().unwrap().to_string();
     let dir_arg = dir.to_str().unwrap().to_string();
     for args in [
         vec!["search-bench", "--naive-balls", "0"],
@@ -621,6 +628,7 @@ fn specimen_commands_refuse_bad_arguments() {
         vec!["specimen", "--pebbles", "0"],
         vec!["specimen", "--out", "/dev/full"],
         vec!["specimen", "--out", &dir_arg, "--mix-file", &mix_arg],
+        vec!["specimen", "--mix-file", &fine_arg, "--cutoff-mm", "1.18", "--pebbles", "1000"],
         vec!["templates", "--pebbles", "0"],
         vec!["templates", "--write", "/dev/full"],
     ] {

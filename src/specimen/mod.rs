@@ -214,6 +214,12 @@ pub fn stream(seed: u64, k: u64) -> Pcg64 {
     Pcg64::seed_from_u64(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15).wrapping_add(k))
 }
 
+/// Most pebbles the clump skeleton may hold (clumps × pebbles per clump): 2.2× the 22,360 of the
+/// paper-scale skeleton (559 clumps × 40). A 1,180-clump skeleton of 47,200 pebbles took 42 s of
+/// CPU to expand (`hcpdem specimen --mix-file fine.toml --cutoff-mm 1.18`, sieves 2.36/1.18/0.075 mm
+/// passing 100/40/5%, on this shared 2-core machine); the cost grows faster than linearly.
+pub const MAX_SKELETON_PEBBLES: usize = 50_000;
+
 /// Largest coarse-aggregate area fraction accepted (see [`build_skeleton`]).
 pub const MAX_COARSE_AREA_FRACTION: f64 = 0.7;
 
@@ -264,6 +270,17 @@ pub fn build_skeleton(
         )));
     }
     let pebbles: Vec<Vec<Pebble>> = decompositions.iter().map(|d| d.pebbles.clone()).collect();
+    // the expansion's cost grows with the pebbles it moves: bound it before it starts
+    let total: usize = plan.items.iter().map(|it| pebbles.get(it.template as usize).map_or(0, Vec::len)).sum();
+    if total > MAX_SKELETON_PEBBLES {
+        return Err(Error::Invalid(format!(
+            "the clump skeleton would hold {total} pebbles ({} clumps × up to {} pebbles each), more than the \
+             {MAX_SKELETON_PEBBLES} the expansion is budgeted for: lower pebbles.max_pebbles (--pebbles), raise \
+             cutoff_mm (--cutoff-mm) or lower diameter_m",
+            plan.items.len(),
+            params.pebbles.max_pebbles
+        )));
+    }
     let clumps = place(
         &plan,
         db,
