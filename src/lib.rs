@@ -11,9 +11,11 @@
 #![warn(missing_docs)]
 
 pub mod calibrate;
+pub mod cases;
 pub mod contact;
 pub mod dynamics;
 pub mod error;
+pub mod export;
 pub mod lab;
 pub mod lattice;
 pub mod model;

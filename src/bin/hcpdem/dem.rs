@@ -15,14 +15,17 @@ use hcpdem::scene::Scene;
 #[derive(Subcommand)]
 pub enum DemCommand {
     /// Run a scene with both oracles and print their difference against the stated tolerance
-    /// (exit status 1 when it fails).
+    /// (exit status 1 when it fails); or, with --results, grade another code's results file.
     Check {
         /// Scene files (TOML).
-        #[arg(required = true)]
+        #[arg(required_unless_present = "results")]
         scenes: Vec<PathBuf>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
+        /// Grade this results file (JSON or CSV, spec/cases-export.md) against the oracle instead.
+        #[arg(long, conflicts_with = "scenes")]
+        results: Option<PathBuf>,
     },
     /// Step a bonded HCP lattice (normal + shear springs, rotation) and print ball-steps per second.
     BenchDem {
@@ -142,7 +145,8 @@ fn progress(quiet: bool) -> Option<ProgressBar> {
 /// Dispatch a DEM subcommand.
 pub fn run(cmd: DemCommand) -> Result<()> {
     match cmd {
-        DemCommand::Check { scenes, json } => check(&scenes, json),
+        DemCommand::Check { results: Some(path), json, .. } => crate::cases::check_results(&path, json),
+        DemCommand::Check { scenes, json, .. } => check(&scenes, json),
         DemCommand::BenchDem { balls, steps, json } => {
             let r = hcpdem::dynamics::bench::run(balls, steps)?;
             let mut out = std::io::stdout().lock();

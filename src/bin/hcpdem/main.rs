@@ -12,7 +12,9 @@ use hcpdem::lattice::LatticeKind;
 use hcpdem::report;
 use hcpdem::scene::Scene;
 
+mod cases;
 mod dem;
+mod export;
 mod specimen;
 
 #[derive(Parser)]
@@ -118,6 +120,10 @@ enum Command {
     Dem(dem::DemCommand),
     #[command(flatten)]
     Specimen(specimen::SpecimenCommand),
+    #[command(flatten)]
+    Cases(cases::CasesCommand),
+    #[command(flatten)]
+    Export(export::ExportCommand),
 }
 
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
@@ -275,6 +281,8 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Dem(cmd) => dem::run(cmd)?,
         Command::Specimen(cmd) => specimen::run(cmd)?,
+        Command::Cases(cmd) => cases::run(cmd)?,
+        Command::Export(cmd) => export::run(cmd)?,
     }
     Ok(())
 }

@@ -1,0 +1,97 @@
+//! CLI of the exports to other codes (issue 9): `export-lammps`.
+
+use std::io::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{Result, bail};
+use clap::{Subcommand, ValueEnum};
+
+use hcpdem::cases::scene_case_id;
+use hcpdem::export::lammps::{self, BondStyle};
+use hcpdem::scene::Scene;
+use hcpdem::specimen::{self, SpecimenParams};
+
+/// Bond style of the export.
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+pub enum BondsArg {
+    /// harmonic when every law has ks = 0 and bonds do not break, else bpm/rotational.
+    Auto,
+    /// bond_style bpm/rotational (normal + shear springs, rotation).
+    Bpm,
+    /// bond_style harmonic (normal springs only).
+    Harmonic,
+}
+
+/// Export subcommands.
+#[derive(Subcommand)]
+pub enum ExportCommand {
+    /// Write a LAMMPS data file, input script and case-info.json for a scene (or a specimen).
+    ExportLammps {
+        /// Scene file (TOML); omit with --specimen.
+        #[arg(required_unless_present = "specimen")]
+        scene: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Bond style.
+        #[arg(long, value_enum, default_value = "auto")]
+        bonds: BondsArg,
+        /// Case id in the results (default: scene.<file stem>, the id of `cases export`).
+        #[arg(long)]
+        case_id: Option<String>,
+        /// Export a Table 1 specimen model instead of a scene (no walls yet: the IDT strips come
+        /// with the IDT protocol).
+        #[arg(long, conflicts_with = "scene")]
+        specimen: bool,
+        /// Specimen: Table 1 mix.
+        #[arg(long, default_value_t = 1)]
+        mix: u32,
+        /// Specimen: seed.
+        #[arg(long, default_value_t = 7)]
+        seed: u64,
+    },
+}
+
+/// Dispatch an export subcommand.
+pub fn run(cmd: ExportCommand) -> Result<()> {
+    let ExportCommand::ExportLammps { scene, out, bonds, case_id, specimen: is_specimen, mix, seed } = cmd;
+    let style = match bonds {
+        BondsArg::Auto => BondStyle::Auto,
+        BondsArg::Bpm => BondStyle::BpmRotational,
+        BondsArg::Harmonic => BondStyle::Harmonic,
+    };
+    let (model, run) = match (scene, is_specimen) {
+        (Some(path), false) => {
+            let stem = path.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+            let id = case_id.unwrap_or_else(|| scene_case_id(&stem));
+            lammps::scene_run(&Scene::from_file(&path)?, &id, style)?
+        }
+        (None, true) => {
+            let built = specimen::build(&SpecimenParams::table1(mix, seed)?, |_| {})?;
+            let id = case_id.unwrap_or_else(|| format!("specimen.mix{mix}.seed{seed}"));
+            if style == BondStyle::Harmonic {
+                bail!("--bonds harmonic: a specimen's bonds break, and harmonic bonds cannot");
+            }
+            let run = lammps::unloaded_run(&built.model, &id, &format!("Table 1 mix {mix}, seed {seed}, no walls"))?;
+            (built.model, run)
+        }
+        _ => bail!("give a scene file or --specimen"),
+    };
+    let deck = lammps::deck(&model, &run)?;
+    let files = lammps::write(&deck, &out)?;
+    let mut stdout = std::io::stdout().lock();
+    writeln!(
+        stdout,
+        "{}: {} balls, {} bonds ({}), {} bond types, pair {}",
+        run.case_id,
+        deck.info.balls,
+        deck.info.bonds,
+        deck.info.bond_style,
+        deck.info.bond_types.len(),
+        if deck.info.pair_granular { "granular" } else { "none" }
+    )?;
+    for f in files {
+        writeln!(stdout, "wrote {}", f.display())?;
+    }
+    Ok(())
+}

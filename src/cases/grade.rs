@@ -1,0 +1,563 @@
+//! Grading another code's results against the oracle: the results format (JSON or CSV), the
+//! tolerance of each quantity and why, and a per-case table in which unknown cases, unknown
+//! quantities, duplicates and missing required quantities are failures, never skipped.
+
+use std::collections::BTreeMap;
+use std::fmt;
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use super::neutral::NeutralCase;
+use super::suite::{SuiteCase, suite};
+use crate::error::{Error, Result};
+use crate::lab::TWIN_TOLERANCE;
+
+/// What kind of solver produced the results: it decides the tolerances.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, PartialOrd, Ord)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// A static (linear, small-strain) solve of the same model: tight tolerances. The default.
+    Static,
+    /// An explicit dynamic (DEM) code run to equilibrium, geometrically nonlinear (hcpdem's DEM,
+    /// LAMMPS, PFC, YADE …): looser tolerances.
+    Dynamic,
+}
+
+impl Method {
+    /// Name as in results files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Static => "static",
+            Method::Dynamic => "dynamic",
+        }
+    }
+}
+
+/// A graded quantity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Quantity {
+    /// `apparent_modulus_pa`: top-wall stress / strain, Pa.
+    ApparentModulus,
+    /// `top_wall_force_n`: force of the balls on the moving wall against its motion, N.
+    TopWallForce,
+    /// `first_break_stress_pa`: stress at the first bond break under linear scaling, Pa.
+    FirstBreakStress,
+    /// `contact.<i>.<j>.fn_n`: normal force of contact `(i, j)`, N, tension positive.
+    ContactNormal {
+        /// Lower ball id.
+        i: u32,
+        /// Higher ball id.
+        j: u32,
+    },
+    /// `contact.<i>.<j>.fs_n`: shear force of contact `(i, j)`, N.
+    ContactShear {
+        /// Lower ball id.
+        i: u32,
+        /// Higher ball id.
+        j: u32,
+    },
+}
+
+impl Quantity {
+    /// The name used in results files.
+    pub fn name(&self) -> String {
+        match self {
+            Quantity::ApparentModulus => "apparent_modulus_pa".into(),
+            Quantity::TopWallForce => "top_wall_force_n".into(),
+            Quantity::FirstBreakStress => "first_break_stress_pa".into(),
+            Quantity::ContactNormal { i, j } => format!("contact.{i}.{j}.fn_n"),
+            Quantity::ContactShear { i, j } => format!("contact.{i}.{j}.fs_n"),
+        }
+    }
+
+    /// Parse a name; `None` when it is not a quantity of the format.
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "apparent_modulus_pa" => return Some(Quantity::ApparentModulus),
+            "top_wall_force_n" => return Some(Quantity::TopWallForce),
+            "first_break_stress_pa" => return Some(Quantity::FirstBreakStress),
+            _ => {}
+        }
+        let mut parts = name.split('.');
+        let (Some("contact"), Some(i), Some(j), Some(kind), None) =
+            (parts.next(), parts.next(), parts.next(), parts.next(), parts.next())
+        else {
+            return None;
+        };
+        let (i, j) = (i.parse().ok()?, j.parse().ok()?);
+        match kind {
+            "fn_n" => Some(Quantity::ContactNormal { i, j }),
+            "fs_n" => Some(Quantity::ContactShear { i, j }),
+            _ => None,
+        }
+    }
+
+    /// A per-contact force.
+    pub fn is_contact(&self) -> bool {
+        matches!(self, Quantity::ContactNormal { .. } | Quantity::ContactShear { .. })
+    }
+}
+
+/// What a tolerance is relative to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scale {
+    /// `|expected|` of the quantity itself.
+    Value,
+    /// The largest `|F_n|` or `|F_s|` of the case's expected contact forces: a small force (the
+    /// unstrained horizontal bonds of a confined box carry ~0) cannot be graded relative to itself.
+    LargestContactForce,
+}
+
+/// A tolerance: pass when `|got − expected| ≤ rel · scale`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Tolerance {
+    /// Relative bound.
+    pub rel: f64,
+    /// What `rel` multiplies.
+    pub scale: Scale,
+    /// Why the bound is what it is.
+    pub why: &'static str,
+}
+
+/// Static solvers, scalar quantities.
+pub const STATIC_REL: f64 = 1e-6;
+/// Static solvers, contact forces (relative to the largest contact force).
+pub const STATIC_CONTACT_REL: f64 = 1e-6;
+/// Dynamic codes, contact forces (relative to the largest contact force).
+pub const DYNAMIC_CONTACT_REL: f64 = 1e-2;
+
+const WHY_STATIC: &str = "a static solve of the same linear model differs from the oracle by rounding and \
+    solver tolerance only: the oracle's equilibrium residual is ~1e-15 and an independent banded Cholesky \
+    (scripts/neutral_solve.py) agrees to ~1e-13 (measured, spec/cases-export.md); 1e-6 leaves room for an \
+    iterative solve stopped at a relative residual of ~1e-9 and is far below what a modelling error moves \
+    (a missing wall spring or a mis-signed shear term: > 1e-3)";
+const WHY_STATIC_CONTACT: &str = "as the scalar quantities, relative to the largest contact force of the case";
+const WHY_DYNAMIC: &str = "an explicit code is geometrically nonlinear (O(strain) = 1e-4 at the spec strain), \
+    stops at a finite unbalanced-force ratio, and LAMMPS's BPM shear angle has an acos precision floor \
+    (~Ks·r·1.5e-8 spurious shear); max(1e-3, 10·strain) is the bound hcpdem's own DEM twin meets \
+    (lab::TWIN_TOLERANCE), and a modelling error moves these quantities by more";
+const WHY_DYNAMIC_CONTACT: &str = "relative to the largest contact force: a single contact at equilibrium carries \
+    the dynamic code's residual unbalanced force and its geometric nonlinearity undiluted (no sum over a wall), \
+    so the bound is ten times the scalar one";
+
+/// The tolerance of `quantity` for results of `method` at nominal `strain`.
+pub fn tolerance(quantity: &Quantity, method: Method, strain: f64) -> Tolerance {
+    match (method, quantity.is_contact()) {
+        (Method::Static, false) => Tolerance { rel: STATIC_REL, scale: Scale::Value, why: WHY_STATIC },
+        (Method::Static, true) => {
+            Tolerance { rel: STATIC_CONTACT_REL, scale: Scale::LargestContactForce, why: WHY_STATIC_CONTACT }
+        }
+        (Method::Dynamic, false) => {
+            Tolerance { rel: TWIN_TOLERANCE.max(10.0 * strain), scale: Scale::Value, why: WHY_DYNAMIC }
+        }
+        (Method::Dynamic, true) => Tolerance {
+            rel: DYNAMIC_CONTACT_REL.max(100.0 * strain),
+            scale: Scale::LargestContactForce,
+            why: WHY_DYNAMIC_CONTACT,
+        },
+    }
+}
+
+/// One row of a results file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ResultRow {
+    /// Case id.
+    pub case: String,
+    /// Quantity name.
+    pub quantity: String,
+    /// Value in the quantity's unit (NaN when the file held something that is not a number).
+    pub value: f64,
+}
+
+/// A parsed results file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Results {
+    /// The solver kind (default [`Method::Static`]).
+    pub method: Method,
+    /// The rows, in file order.
+    pub rows: Vec<ResultRow>,
+}
+
+/// Parse a results file: JSON when the first non-blank character is `{`, else CSV.
+///
+/// JSON: `{"method": "static"|"dynamic", "results": [{"case": …, "quantity": …, "value": …}]}`
+/// (other top-level keys are ignored). CSV: a header `case,quantity,value`, one row per value;
+/// lines starting with `#` are comments, and `# method: dynamic` sets the method.
+pub fn parse_results(text: &str) -> Result<Results> {
+    if text.trim_start().starts_with('{') { parse_json(text) } else { parse_csv(text) }
+}
+
+fn parse_method(s: &str) -> Result<Method> {
+    match s.trim() {
+        "static" => Ok(Method::Static),
+        "dynamic" => Ok(Method::Dynamic),
+        other => Err(Error::Invalid(format!("results: method `{other}`: allowed `static` or `dynamic`"))),
+    }
+}
+
+fn parse_json(text: &str) -> Result<Results> {
+    let doc: Value = serde_json::from_str(text).map_err(|e| Error::Invalid(format!("results: not JSON: {e}")))?;
+    let method = match doc.get("method") {
+        None => Method::Static,
+        Some(Value::String(s)) => parse_method(s)?,
+        Some(other) => return Err(Error::Invalid(format!("results: `method` must be a string, got {other}"))),
+    };
+    let list = doc
+        .get("results")
+        .and_then(Value::as_array)
+        .ok_or_else(|| Error::Invalid("results: no `results` array at the top level".into()))?;
+    let rows = list
+        .iter()
+        .enumerate()
+        .map(|(k, r)| {
+            let text = |key: &str| {
+                r.get(key)
+                    .and_then(Value::as_str)
+                    .map(str::to_string)
+                    .ok_or_else(|| Error::Invalid(format!("results[{k}]: `{key}` must be a string (row: {r})")))
+            };
+            let value = match r.get("value") {
+                Some(Value::Number(n)) => n.as_f64().unwrap_or(f64::NAN),
+                Some(_) => f64::NAN,
+                None => return Err(Error::Invalid(format!("results[{k}]: no `value` (row: {r})"))),
+            };
+            Ok(ResultRow { case: text("case")?, quantity: text("quantity")?, value })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Results { method, rows })
+}
+
+fn parse_csv(text: &str) -> Result<Results> {
+    let mut method = Method::Static;
+    let mut header = false;
+    let mut rows = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() {
+            continue;
+        }
+        if let Some(comment) = line.strip_prefix('#') {
+            if let Some(m) = comment.trim().strip_prefix("method:") {
+                method = parse_method(m)?;
+            }
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if !header {
+            if fields != ["case", "quantity", "value"] {
+                return Err(Error::Invalid(format!(
+                    "results: line {}: expected the CSV header `case,quantity,value`, got `{line}`",
+                    k + 1
+                )));
+            }
+            header = true;
+            continue;
+        }
+        let [case, quantity, value] = fields[..] else {
+            return Err(Error::Invalid(format!("results: line {}: expected 3 fields, got `{line}`", k + 1)));
+        };
+        rows.push(ResultRow { case: case.into(), quantity: quantity.into(), value: value.parse().unwrap_or(f64::NAN) });
+    }
+    if !header {
+        return Err(Error::Invalid("results: empty (no `case,quantity,value` header)".into()));
+    }
+    Ok(Results { method, rows })
+}
+
+/// How one graded row came out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// Within tolerance.
+    Pass,
+    /// Outside tolerance, or not a finite number.
+    Fail,
+    /// A required quantity of a case the file reports is absent.
+    Missing,
+    /// The case id or the quantity is not part of the suite.
+    Unknown,
+    /// The same case and quantity appear twice.
+    Duplicate,
+}
+
+/// One line of the grade table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GradedRow {
+    /// Case id.
+    pub case: String,
+    /// Quantity name.
+    pub quantity: String,
+    /// The oracle's value.
+    pub expected: Option<f64>,
+    /// The results file's value.
+    pub got: Option<f64>,
+    /// `(got − expected)/scale` (signed).
+    pub error: Option<f64>,
+    /// The tolerance on `|error|`.
+    pub tolerance: Option<f64>,
+    /// Verdict.
+    pub verdict: Verdict,
+    /// Explanation for anything but a pass.
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub note: String,
+}
+
+/// Contact forces of one case, summarised.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ContactSummary {
+    /// Case id.
+    pub case: String,
+    /// Contact force values graded.
+    pub graded: usize,
+    /// Values outside tolerance.
+    pub failed: usize,
+    /// The largest `|error|` and the quantity where it occurred.
+    pub worst: Option<(String, f64)>,
+    /// The tolerance (relative to the largest contact force).
+    pub tolerance: f64,
+    /// The largest expected contact force of the case, N.
+    pub largest_contact_force_n: f64,
+}
+
+/// The outcome of grading a results file.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Grade {
+    /// The method the tolerances are for.
+    pub method: Method,
+    /// Scalar quantities (and every failing contact force, up to [`MAX_CONTACT_ROWS`] per case).
+    pub rows: Vec<GradedRow>,
+    /// Contact forces per case.
+    pub contacts: Vec<ContactSummary>,
+    /// Cases of the suite that the file does not report (not graded; not a failure).
+    pub not_run: Vec<String>,
+    /// Whether every row passed (and there was at least one).
+    pub pass: bool,
+}
+
+/// Failing contact-force rows listed per case (the rest are counted).
+pub const MAX_CONTACT_ROWS: usize = 10;
+
+/// Grade `results` against the oracle: every case of the suite the file names is solved by the
+/// static oracle and every row compared.
+pub fn grade(results: &Results) -> Result<Grade> {
+    grade_against(results, &suite()?)
+}
+
+/// [`grade`] against a given list of cases.
+pub fn grade_against(results: &Results, cases: &[SuiteCase]) -> Result<Grade> {
+    let mut by_case: BTreeMap<&str, Vec<&ResultRow>> = BTreeMap::new();
+    let mut order: Vec<&str> = Vec::new();
+    for r in &results.rows {
+        let list = by_case.entry(&r.case).or_default();
+        if list.is_empty() {
+            order.push(&r.case);
+        }
+        list.push(r);
+    }
+    let mut rows = Vec::new();
+    let mut contacts = Vec::new();
+    for id in &order {
+        let given = &by_case[id];
+        let Some(case) = cases.iter().find(|c| c.id == *id) else {
+            for r in given {
+                rows.push(unknown(r, format!("no case `{id}` in the suite (see index.json of `hcpdem cases export`)")));
+            }
+            continue;
+        };
+        let (neutral, _) = NeutralCase::of(case)?;
+        let (case_rows, summary) = grade_case(&neutral, given, results.method);
+        rows.extend(case_rows);
+        contacts.extend(summary);
+    }
+    let not_run = cases.iter().filter(|c| !by_case.contains_key(c.id.as_str())).map(|c| c.id.clone()).collect();
+    let pass = !results.rows.is_empty()
+        && rows.iter().all(|r| r.verdict == Verdict::Pass)
+        && contacts.iter().all(|c| c.failed == 0);
+    Ok(Grade { method: results.method, rows, contacts, not_run, pass })
+}
+
+fn unknown(r: &ResultRow, note: String) -> GradedRow {
+    GradedRow {
+        case: r.case.clone(),
+        quantity: r.quantity.clone(),
+        expected: None,
+        got: Some(r.value),
+        error: None,
+        tolerance: None,
+        verdict: Verdict::Unknown,
+        note,
+    }
+}
+
+fn grade_case(case: &NeutralCase, given: &[&ResultRow], method: Method) -> (Vec<GradedRow>, Option<ContactSummary>) {
+    let e = &case.expected;
+    let largest = e.contact_fn_n.iter().chain(&e.contact_fs_n).fold(0.0f64, |m, f| m.max(f.abs()));
+    let contact_index: BTreeMap<(u32, u32), usize> =
+        case.contacts.iter().enumerate().map(|(k, c)| ((c.i, c.j), k)).collect();
+    let strain = case.load.strain;
+    let mut rows = Vec::new();
+    let mut seen: BTreeMap<&str, ()> = BTreeMap::new();
+    let contact_tol = tolerance(&Quantity::ContactNormal { i: 0, j: 0 }, method, strain).rel;
+    let mut summary = ContactSummary {
+        case: case.id.clone(),
+        graded: 0,
+        failed: 0,
+        worst: None,
+        tolerance: contact_tol,
+        largest_contact_force_n: largest,
+    };
+    let mut listed_failures = 0;
+    for r in given {
+        if seen.insert(&r.quantity, ()).is_some() {
+            let mut row = unknown(r, "this case and quantity appear more than once in the file".into());
+            row.verdict = Verdict::Duplicate;
+            rows.push(row);
+            continue;
+        }
+        let Some(q) = Quantity::parse(&r.quantity) else {
+            rows.push(unknown(r, format!("`{}` is not a quantity of the results format", r.quantity)));
+            continue;
+        };
+        let expected = match q {
+            Quantity::ApparentModulus => Some(e.apparent_modulus_pa),
+            Quantity::TopWallForce => Some(e.top_wall_force_n),
+            Quantity::FirstBreakStress => e.first_break_stress_pa,
+            Quantity::ContactNormal { i, j } => contact_index.get(&(i, j)).map(|&k| e.contact_fn_n[k]),
+            Quantity::ContactShear { i, j } => contact_index.get(&(i, j)).map(|&k| e.contact_fs_n[k]),
+        };
+        let Some(expected) = expected else {
+            let why = if q.is_contact() {
+                "the case has no such contact (ids are 0-based, i < j)"
+            } else {
+                "the case has no such quantity (no bond can break under this load)"
+            };
+            rows.push(unknown(r, why.into()));
+            continue;
+        };
+        let tol = tolerance(&q, method, strain);
+        let scale = match tol.scale {
+            Scale::Value => expected.abs(),
+            Scale::LargestContactForce => largest,
+        };
+        let error = (r.value - expected) / scale;
+        let ok = r.value.is_finite() && (r.value - expected).abs() <= tol.rel * scale;
+        let note = if !r.value.is_finite() {
+            "not a finite number".to_string()
+        } else if ok {
+            String::new()
+        } else {
+            format!("|error| {:.3e} > tolerance {:.1e} (relative to {})", error.abs(), tol.rel, scale_name(tol.scale))
+        };
+        let row = GradedRow {
+            case: case.id.clone(),
+            quantity: r.quantity.clone(),
+            expected: Some(expected),
+            got: Some(r.value),
+            error: Some(error),
+            tolerance: Some(tol.rel),
+            verdict: if ok { Verdict::Pass } else { Verdict::Fail },
+            note,
+        };
+        if q.is_contact() {
+            summary.graded += 1;
+            let magnitude = if error.is_finite() { error.abs() } else { f64::INFINITY };
+            if summary.worst.as_ref().is_none_or(|(_, w)| magnitude > *w) {
+                summary.worst = Some((r.quantity.clone(), magnitude));
+            }
+            if !ok {
+                summary.failed += 1;
+                if listed_failures < MAX_CONTACT_ROWS {
+                    listed_failures += 1;
+                    rows.push(row);
+                }
+            }
+        } else {
+            rows.push(row);
+        }
+    }
+    for name in &case.required {
+        if !seen.contains_key(name.as_str()) {
+            rows.push(GradedRow {
+                case: case.id.clone(),
+                quantity: name.clone(),
+                expected: None,
+                got: None,
+                error: None,
+                tolerance: None,
+                verdict: Verdict::Missing,
+                note: "required for this case but absent from the results".into(),
+            });
+        }
+    }
+    (rows, (summary.graded > 0).then_some(summary))
+}
+
+fn scale_name(s: Scale) -> &'static str {
+    match s {
+        Scale::Value => "the expected value",
+        Scale::LargestContactForce => "the largest contact force",
+    }
+}
+
+fn opt(v: Option<f64>, f: impl Fn(f64) -> String) -> String {
+    v.map_or_else(|| "-".to_string(), f)
+}
+
+impl fmt::Display for Grade {
+    fn fmt(&self, out: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(out, "method: {} (tolerances for {} solvers)", self.method.name(), self.method.name())?;
+        writeln!(
+            out,
+            "{:<60} {:<30} {:>15} {:>15} {:>10} {:>8}  verdict",
+            "case", "quantity", "expected", "got", "error", "tol"
+        )?;
+        for r in &self.rows {
+            let verdict = match r.verdict {
+                Verdict::Pass => "PASS",
+                Verdict::Fail => "FAIL",
+                Verdict::Missing => "MISSING",
+                Verdict::Unknown => "UNKNOWN",
+                Verdict::Duplicate => "DUPLICATE",
+            };
+            writeln!(
+                out,
+                "{:<60} {:<30} {:>15} {:>15} {:>10} {:>8}  {verdict}{}",
+                r.case,
+                r.quantity,
+                opt(r.expected, |x| format!("{x:.9e}")),
+                opt(r.got, |x| format!("{x:.9e}")),
+                opt(r.error, |x| format!("{x:+.2e}")),
+                opt(r.tolerance, |x| format!("{x:.0e}")),
+                if r.note.is_empty() { String::new() } else { format!(" — {}", r.note) }
+            )?;
+        }
+        for c in &self.contacts {
+            let (q, w) = c.worst.clone().unwrap_or_default();
+            writeln!(
+                out,
+                "{:<60} contact forces: {} graded, {} outside tolerance; worst |error| {:.2e} at {} \
+                 (tolerance {:.0e} of the largest contact force, {:.4e} N)  {}",
+                c.case,
+                c.graded,
+                c.failed,
+                w,
+                q,
+                c.tolerance,
+                c.largest_contact_force_n,
+                if c.failed == 0 { "PASS" } else { "FAIL" }
+            )?;
+        }
+        let failed = self.rows.iter().filter(|r| r.verdict != Verdict::Pass).count()
+            + self.contacts.iter().map(|c| c.failed.saturating_sub(MAX_CONTACT_ROWS)).sum::<usize>();
+        let passed = self.rows.iter().filter(|r| r.verdict == Verdict::Pass).count();
+        writeln!(
+            out,
+            "{}: {passed} scalar rows passed, {failed} rows failed, missing or unknown; {} cases of the suite not in \
+             the results (not graded)",
+            if self.pass { "PASS" } else { "FAIL" },
+            self.not_run.len()
+        )
+    }
+}

@@ -1,0 +1,653 @@
+//! LAMMPS export: a data file and an input script (BPM package, `lammps[mpi]` wheel 2025) for a
+//! [`Model`] and its wall motion, plus `case-info.json` for the post-processor
+//! (`scripts/lammps_results.py`) that turns LAMMPS's output into a results file for
+//! `hcpdem check --results`.
+//!
+//! # Mapping (every parameter)
+//! | hcpdem | LAMMPS |
+//! |---|---|
+//! | ball centre, radius `R`, group `g` | `Atoms # bpm/sphere`: x y 0, diameter `2R`, type `g + 1` |
+//! | disc mass `ρπR²t`, inertia `½mR²` | `set … mass v_mass` (atom-style `ρ·π·radius²·t`), `fix nve/bpm/sphere disc` |
+//! | bonded contact, law `k_n`, `k_s` (rotation) | `bond_style bpm/rotational … normalize no`, `Kr = k_n`, `Ks = k_s`, `Kt = Kb = 0`, no bond damping |
+//! | bonded contact with `k_s = 0` only | `bond_style harmonic`, `K = k_n/2` (LAMMPS's `E = K(r − r₀)²`), `r₀` = initial distance |
+//! | bond strengths `T_f`, `S_f` | `Fcr = T_f`, `Fcs = S_f`, `Tct = Tcb` = 1e300 when bonds may break; else `break no` |
+//! | unbonded contact, newly formed contacts | `pair_style granular`, `hooke k_n 0`, `tangential linear_history k_s 0 μ` (only when needed) |
+//! | bilateral wall spring `k_w` (axis-aligned wall) | `fix spring/self k_w x|y` on the wall's balls + `fix addforce` `k_w·(d·m)·m·ramp(t)` |
+//! | local damping α | `fix damping/cundall α α` (the same per-component rule) |
+//! | time step | hcpdem's DEM step (`dt_factor · dt_crit`, Gershgorin bound) |
+//! | ramp | the same half-cosine ramp over the same number of steps as `lab::run_dem` |
+//! | equilibrium | `fix halt` when mean undamped unbalanced force (`fix store/force`) / (measured wall force per wall contact) < target |
+//!
+//! # What differs (and what it means for the comparison)
+//! - LAMMPS's BPM break rule is one combined criterion `F_r/F_rc + |F_s|/F_sc + |τ_b|/τ_bc +
+//!   |τ_t|/τ_tc ≥ 1` (tension only in the first term), not PFC's separate tensile and shear tests;
+//!   with `S_f` never reached the two agree. The box scenes run with `break no` (linear springs, as
+//!   the static oracle) and the first-break stress is computed from the equilibrium bond forces
+//!   with PFC's rule by the post-processor — the same linear scaling the oracle uses.
+//! - The BPM shear angle is `acos` of a cosine: an undeformed bond carries a spurious shear force
+//!   of about `Ks·r·1.5e-8` (1e-4 of a contact force at strain 1e-4).
+//! - LAMMPS integrates with velocity Verlet, hcpdem with the staggered central difference; both
+//!   stop at a force-ratio criterion, normalised differently (hcpdem: mean contact force; here:
+//!   the mean wall-spring force on the driven wall, since LAMMPS cannot give a per-bond shear
+//!   magnitude inside the script).
+//! - Walls are the model's initial bilateral wall contacts (springs on the balls); a LAMMPS wall
+//!   cannot be reached by a ball that did not touch it at the start (none does in a box scene).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use crate::dynamics::Simulation;
+use crate::error::{Error, Result};
+use crate::lab;
+use crate::model::Model;
+use crate::scene::Scene;
+
+/// Which LAMMPS bond style carries the bonded contacts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BondStyle {
+    /// `harmonic` when every law has `k_s = 0` and bonds do not break, else `bpm/rotational`.
+    Auto,
+    /// `bpm/rotational`: normal and shear springs with ball rotation.
+    BpmRotational,
+    /// `harmonic`: normal springs only.
+    Harmonic,
+}
+
+impl BondStyle {
+    /// LAMMPS's name.
+    pub fn lammps_name(self) -> &'static str {
+        match self {
+            BondStyle::Harmonic => "harmonic",
+            _ => "bpm/rotational",
+        }
+    }
+}
+
+/// Rigid wall motion and what is measured.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WallLoad {
+    /// Final rigid displacement of each wall, m (in the model's wall order).
+    pub wall_displacement_m: Vec<[f64; 2]>,
+    /// Steps of the half-cosine ramp to the final displacement.
+    pub ramp_steps: u64,
+    /// Index of the wall whose force is measured.
+    pub measured_wall: usize,
+    /// Nominal strain (apparent modulus = stress / strain).
+    pub strain: f64,
+    /// Area that turns the wall force into a stress, `W·t`, m².
+    pub stress_area_m2: f64,
+    /// Whether `first_break_stress_pa` is graded ([`crate::cases::first_break_graded`]); the
+    /// post-processor computes it from the bond forces.
+    pub first_break: bool,
+}
+
+/// What LAMMPS is asked to do.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LammpsRun {
+    /// Case id written into the results file.
+    pub case_id: String,
+    /// Title (a comment in the files).
+    pub title: String,
+    /// The load; `None`: no walls driven, the script only checks that the model is stress-free.
+    pub load: Option<WallLoad>,
+    /// Ball density ρ, kg/m³.
+    pub density_kg_per_m3: f64,
+    /// Cundall local damping α.
+    pub local_damping: f64,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Equilibrium target of the force ratio.
+    pub unbalanced_ratio: f64,
+    /// Steps between two equilibrium checks.
+    pub check_every: u64,
+    /// Step budget of the whole run.
+    pub max_steps: u64,
+    /// Whether bonds break in LAMMPS (its combined criterion); `false`: linear springs.
+    pub bonds_break: bool,
+    /// The bond style (resolved: never [`BondStyle::Auto`]).
+    pub bond_style: BondStyle,
+}
+
+/// The equilibrium target used with `bpm/rotational` bonds instead of hcpdem's 1e-7: the BPM
+/// shear angle's `acos` precision floor keeps the force ratio (normalised by the wall force per
+/// wall contact) jittering at ~2.5e-5 on the 5×10 HCP `ks = kn` scene at strain 1e-4, where the
+/// apparent modulus has already settled to 3e-5 of the oracle (measured, README "LAMMPS cross-run").
+pub const BPM_UNBALANCED_RATIO: f64 = 1e-4;
+
+/// Hold steps allowed after the ramp, in ramp lengths (hcpdem's DEM needs about one).
+pub const MAX_HOLD_RAMPS: u64 = 20;
+
+/// One LAMMPS bond type.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BondType {
+    /// LAMMPS bond type (1-based).
+    #[serde(rename = "type")]
+    pub bond_type: u32,
+    /// The model's law index.
+    pub law: u32,
+    /// Normal stiffness, N/m.
+    pub kn_n_per_m: f64,
+    /// Shear stiffness, N/m.
+    pub ks_n_per_m: f64,
+    /// Rest length of a harmonic bond type, m (`null` for BPM: each bond stores its own).
+    pub r0_m: Option<f64>,
+    /// Bond tensile strength, N (`null`: unbreakable).
+    pub tensile_strength_n: Option<f64>,
+    /// Bond shear strength, N (`null`: unbreakable).
+    pub shear_strength_n: Option<f64>,
+}
+
+/// `case-info.json`: what the post-processor needs to turn LAMMPS's output into results.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DeckInfo {
+    /// `hcpdem-lammps-case/1`.
+    pub schema: String,
+    /// Case id.
+    pub case: String,
+    /// Title.
+    pub title: String,
+    /// `bpm/rotational` or `harmonic`.
+    pub bond_style: String,
+    /// Whether a `pair_style granular` handles unbonded and new contacts.
+    pub pair_granular: bool,
+    /// Bond types.
+    pub bond_types: Vec<BondType>,
+    /// Balls.
+    pub balls: usize,
+    /// Bonds written.
+    pub bonds: usize,
+    /// The run settings.
+    pub run: LammpsRun,
+}
+
+/// A data file, an input script and the post-processor's info.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LammpsDeck {
+    /// `data.lammps`.
+    pub data: String,
+    /// `in.lammps`.
+    pub input: String,
+    /// `case-info.json`.
+    pub info: DeckInfo,
+}
+
+/// Relative rounding of harmonic rest lengths into bond types: the residual prestress is
+/// `k_n·2R·5e-13`, 1e-8 of a contact force at strain 1e-4.
+const R0_SIGNIFICANT_DIGITS: usize = 12;
+
+/// A critical force or torque that is never reached (LAMMPS divides by it).
+const NEVER: f64 = 1e300;
+
+/// The run of a box scene: the `[load]` ramp on the top wall with the scene's `[dem]` settings,
+/// `case_id` in the results, bonds as linear springs (`break no`). Servo and prescribed-velocity
+/// scenes are refused. With `bpm/rotational` the equilibrium target is
+/// [`BPM_UNBALANCED_RATIO`] (or the scene's, if larger).
+pub fn scene_run(scene: &Scene, case_id: &str, style: BondStyle) -> Result<(Model, LammpsRun)> {
+    let p = &scene.dem;
+    if p.servo_wall.is_some() || !p.wall_velocity_m_per_s.is_empty() {
+        return Err(Error::Invalid(
+            "export-lammps: servo walls and prescribed wall velocities are not exported (only the [load] ramp)".into(),
+        ));
+    }
+    let (lattice, model) = scene.build()?;
+    let sim = Simulation::new(&model, p)?;
+    // the ramp of lab::run_dem: `ramp_transits` P-wave transit times H/c, c = √(M/ρ_eff)
+    let modulus = lab::confined_theory(scene).exact_constrained_modulus_pa;
+    let r = scene.lattice.radius_m;
+    let rho_eff = p.density_kg_per_m3 * std::f64::consts::PI * r * r / scene.lattice.kind.area_per_ball_m2(r);
+    let transit_s = lattice.height_m / (modulus / rho_eff).sqrt();
+    let ramp_steps = p.ramp_steps.unwrap_or_else(|| ((p.ramp_transits * transit_s / sim.dt_s).ceil() as u64).max(1));
+    let load = WallLoad {
+        wall_displacement_m: lab::wall_displacements(scene, lattice.height_m),
+        ramp_steps,
+        measured_wall: model.wall_index("top").unwrap_or(1),
+        strain: scene.load.strain,
+        stress_area_m2: lattice.width_m * scene.lattice.thickness_m,
+        first_break: crate::cases::first_break_graded(scene),
+    };
+    let bond_style = resolve_style(&model, false, style)?;
+    let unbalanced_ratio = if bond_style == BondStyle::BpmRotational {
+        p.unbalanced_ratio.max(BPM_UNBALANCED_RATIO)
+    } else {
+        p.unbalanced_ratio
+    };
+    let run = LammpsRun {
+        case_id: case_id.to_string(),
+        title: scene.display_name(),
+        load: Some(load),
+        density_kg_per_m3: p.density_kg_per_m3,
+        local_damping: p.local_damping,
+        dt_s: sim.dt_s,
+        unbalanced_ratio,
+        check_every: lab::CHECK_EVERY,
+        max_steps: p.max_steps.min(ramp_steps * (1 + MAX_HOLD_RAMPS)),
+        bonds_break: false,
+        bond_style,
+    };
+    Ok((model, run))
+}
+
+/// The run of a model with no load (a specimen before its test is attached): hcpdem's default
+/// DEM settings, bonds breaking by LAMMPS's rule with the model's strengths (so `bpm/rotational`).
+pub fn unloaded_run(model: &Model, case_id: &str, title: &str) -> Result<LammpsRun> {
+    let p = crate::dynamics::DemParams::default();
+    let sim = Simulation::new(model, &p)?;
+    Ok(LammpsRun {
+        case_id: case_id.to_string(),
+        title: title.to_string(),
+        load: None,
+        density_kg_per_m3: p.density_kg_per_m3,
+        local_damping: p.local_damping,
+        dt_s: sim.dt_s,
+        unbalanced_ratio: p.unbalanced_ratio,
+        check_every: lab::CHECK_EVERY,
+        max_steps: p.max_steps,
+        bonds_break: true,
+        bond_style: resolve_style(model, true, BondStyle::Auto)?,
+    })
+}
+
+/// Axis of an axis-aligned wall normal: `(0 for x | 1 for y, sign)`.
+fn wall_axis(model: &Model, w: usize) -> Result<(usize, f64)> {
+    let wall = &model.walls[w];
+    if wall.segment_m.is_some() {
+        return Err(Error::Invalid(format!(
+            "export-lammps: walls[{w}] ({}) is a finite segment; only infinite walls are exported",
+            wall.name
+        )));
+    }
+    match wall.normal {
+        [x, 0.0] if x.abs() == 1.0 => Ok((0, x)),
+        [0.0, y] if y.abs() == 1.0 => Ok((1, y)),
+        n => Err(Error::Invalid(format!(
+            "export-lammps: walls[{w}] ({}) has normal {n:?}; only normals along ±x or ±y are exported",
+            wall.name
+        ))),
+    }
+}
+
+fn resolve_style(model: &Model, bonds_break: bool, style: BondStyle) -> Result<BondStyle> {
+    let shear = model.contacts.iter().filter(|c| c.bonded).any(|c| model.laws[c.law as usize].ks_n_per_m != 0.0);
+    match style {
+        BondStyle::Auto => Ok(if shear || bonds_break { BondStyle::BpmRotational } else { BondStyle::Harmonic }),
+        BondStyle::Harmonic if shear => Err(Error::Invalid(
+            "export-lammps: harmonic bonds carry no shear force, but a bonded law has ks > 0 (use bpm/rotational)"
+                .into(),
+        )),
+        BondStyle::Harmonic if bonds_break => {
+            Err(Error::Invalid("export-lammps: harmonic bonds cannot break; use bpm/rotational".into()))
+        }
+        s => Ok(s),
+    }
+}
+
+fn round_sig(x: f64, digits: usize) -> f64 {
+    format!("{x:.*e}", digits - 1).parse().unwrap_or(x)
+}
+
+/// Bond types and the type of every bonded contact (in contact order; unbonded: `None`).
+fn bond_types(model: &Model, style: BondStyle) -> (Vec<BondType>, Vec<Option<u32>>) {
+    let mut types: Vec<BondType> = Vec::new();
+    let b = &model.balls;
+    let of_contact = model
+        .contacts
+        .iter()
+        .map(|c| {
+            if !c.bonded {
+                return None;
+            }
+            let r0 = (style == BondStyle::Harmonic).then(|| {
+                let (i, j) = (c.i as usize, c.j as usize);
+                round_sig((b.x_m[j] - b.x_m[i]).hypot(b.y_m[j] - b.y_m[i]), R0_SIGNIFICANT_DIGITS)
+            });
+            let known = types.iter().position(|t| t.law == c.law && t.r0_m == r0);
+            Some(
+                known.unwrap_or_else(|| {
+                    let law = &model.laws[c.law as usize];
+                    types.push(BondType {
+                        bond_type: types.len() as u32 + 1,
+                        law: c.law,
+                        kn_n_per_m: law.kn_n_per_m,
+                        ks_n_per_m: law.ks_n_per_m,
+                        r0_m: r0,
+                        tensile_strength_n: law.bond.map(|s| s.tensile_n),
+                        shear_strength_n: law.bond.map(|s| s.shear_n),
+                    });
+                    types.len() - 1
+                }) as u32
+                    + 1,
+            )
+        })
+        .collect();
+    (types, of_contact)
+}
+
+/// Build the deck of `model` under `run`.
+pub fn deck(model: &Model, run: &LammpsRun) -> Result<LammpsDeck> {
+    let style = resolve_style(model, run.bonds_break, run.bond_style)?;
+    for w in 0..model.walls.len() {
+        wall_axis(model, w)?;
+    }
+    if let Some(wc) = model.wall_contacts.iter().find(|w| !w.bilateral) {
+        return Err(Error::Invalid(format!(
+            "export-lammps: the contact of ball {} with wall {} is compression-only; only bilateral wall springs \
+             are exported (loading platens come with the IDT protocol)",
+            wc.ball, wc.wall
+        )));
+    }
+    if let Some(load) = &run.load
+        && (load.wall_displacement_m.len() != model.walls.len() || load.measured_wall >= model.walls.len())
+    {
+        return Err(Error::Invalid(format!(
+            "export-lammps: {} wall displacements and measured wall {} for {} walls",
+            load.wall_displacement_m.len(),
+            load.measured_wall,
+            model.walls.len()
+        )));
+    }
+    let (types, of_contact) = bond_types(model, style);
+    let pair_granular = run.bonds_break || model.contacts.iter().any(|c| !c.bonded);
+    let data = data_file(model, run, &types, &of_contact);
+    let input = input_script(model, run, style, &types, pair_granular);
+    let info = DeckInfo {
+        schema: "hcpdem-lammps-case/1".into(),
+        case: run.case_id.clone(),
+        title: run.title.clone(),
+        bond_style: style.lammps_name().into(),
+        pair_granular,
+        bond_types: types,
+        balls: model.balls.len(),
+        bonds: of_contact.iter().flatten().count(),
+        run: run.clone(),
+    };
+    Ok(LammpsDeck { data, input, info })
+}
+
+fn data_file(model: &Model, run: &LammpsRun, types: &[BondType], of_contact: &[Option<u32>]) -> String {
+    let b = &model.balls;
+    let r_max = b.radius_m.iter().fold(0.0f64, |m, &r| m.max(r));
+    let bound = |v: &[f64]| {
+        let lo = v.iter().zip(&b.radius_m).fold(f64::INFINITY, |m, (x, r)| m.min(x - r));
+        let hi = v.iter().zip(&b.radius_m).fold(f64::NEG_INFINITY, |m, (x, r)| m.max(x + r));
+        let margin = 0.1 * (hi - lo) + 2.0 * r_max;
+        (lo - margin, hi + margin)
+    };
+    let (xlo, xhi) = bound(&b.x_m);
+    let (ylo, yhi) = bound(&b.y_m);
+    let bonds = of_contact.iter().flatten().count();
+    let mut s = String::new();
+    let _ = writeln!(s, "LAMMPS data file: hcpdem case {} ({}), SI units\n", run.case_id, run.title);
+    let _ = writeln!(
+        s,
+        "{} atoms\n{} atom types\n{bonds} bonds\n{} bond types\n",
+        b.len(),
+        model.group_names.len(),
+        types.len()
+    );
+    let _ = writeln!(s, "{xlo:e} {xhi:e} xlo xhi\n{ylo:e} {yhi:e} ylo yhi\n{:e} {r_max:e} zlo zhi\n", -r_max);
+    let _ = writeln!(s, "Atoms # bpm/sphere\n");
+    for k in 0..b.len() {
+        // id molecule type diameter density x y z (the density is overwritten by `set mass`)
+        let _ = writeln!(
+            s,
+            "{} 1 {} {:e} {:e} {:e} {:e} 0",
+            k + 1,
+            b.group[k] + 1,
+            2.0 * b.radius_m[k],
+            run.density_kg_per_m3,
+            b.x_m[k],
+            b.y_m[k]
+        );
+    }
+    let _ = writeln!(s, "\nBonds\n");
+    let mut id = 0;
+    for (c, t) in model.contacts.iter().zip(of_contact) {
+        if let Some(t) = t {
+            id += 1;
+            let _ = writeln!(s, "{id} {t} {} {}", c.i + 1, c.j + 1);
+        }
+    }
+    s
+}
+
+fn input_script(model: &Model, run: &LammpsRun, style: BondStyle, types: &[BondType], pair_granular: bool) -> String {
+    let b = &model.balls;
+    let r_max = b.radius_m.iter().fold(0.0f64, |m, &r| m.max(r));
+    let r_min = b.radius_m.iter().fold(f64::INFINITY, |m, &r| m.min(r));
+    let mut s = String::new();
+    let w = |s: &mut String, line: &str| {
+        s.push_str(line);
+        s.push('\n');
+    };
+    let _ = writeln!(s, "# hcpdem export-lammps: case {} ({})", run.case_id, run.title);
+    w(&mut s, "# Parameter mapping and semantic differences: hcpdem docs, module export::lammps. SI units.");
+    w(&mut s, "units           si\ndimension       2\nboundary        f f p\natom_style      bpm/sphere");
+    // bonds are computed with newton off (required by breaking BPM bonds); ghosts carry velocities
+    w(&mut s, "newton          on off");
+    let _ = writeln!(s, "comm_modify     vel yes cutoff {:e}", 4.0 * r_max);
+    let _ = writeln!(s, "neighbor        {:e} bin\nneigh_modify    every 1 delay 0 check yes", 0.1 * r_min);
+    w(&mut s, "processors      * * 1\nread_data       data.lammps");
+    w(&mut s, "\n# disc mass m = rho*pi*R^2*t, inertia m*R^2/2 (fix nve/bpm/sphere disc)");
+    let _ = writeln!(
+        s,
+        "variable        mass atom {:e}*PI*radius*radius*{:e}\nset             group all mass v_mass",
+        run.density_kg_per_m3, model.thickness_m
+    );
+    w(&mut s, "\n# bonded contacts");
+    match style {
+        BondStyle::Harmonic => {
+            w(&mut s, "bond_style      harmonic");
+            for t in types {
+                let _ = writeln!(
+                    s,
+                    "bond_coeff      {} {:e} {:e}   # law {}: K = kn/2",
+                    t.bond_type,
+                    0.5 * t.kn_n_per_m,
+                    t.r0_m.unwrap_or(0.0),
+                    t.law
+                );
+            }
+        }
+        _ => {
+            let brk = if run.bonds_break { "yes" } else { "no" };
+            let _ = writeln!(s, "bond_style      bpm/rotational break {brk} smooth no normalize no");
+            w(&mut s, "#               type Kr Ks Kt Kb Fcr Fcs Tct Tcb gamma_n gamma_s gamma_r gamma_t");
+            for t in types {
+                let (fcr, fcs) = if run.bonds_break {
+                    (t.tensile_strength_n.unwrap_or(NEVER), t.shear_strength_n.unwrap_or(NEVER))
+                } else {
+                    (NEVER, NEVER)
+                };
+                let _ = writeln!(
+                    s,
+                    "bond_coeff      {} {:e} {:e} 0 0 {fcr:e} {fcs:e} {NEVER:e} {NEVER:e} 0 0 0 0   # law {}",
+                    t.bond_type, t.kn_n_per_m, t.ks_n_per_m, t.law
+                );
+            }
+        }
+    }
+    if pair_granular {
+        w(&mut s, "\n# unbonded and newly formed contacts: linear spring, Coulomb friction (no bond)");
+        w(&mut s, "pair_style      granular\nspecial_bonds   lj 0 1 1 coul 1 1 1");
+        let groups = model.group_names.len();
+        for g1 in 0..groups {
+            for g2 in g1..groups {
+                let law = &model.laws[model.law_between(g1 as u32, g2 as u32) as usize];
+                let _ = writeln!(
+                    s,
+                    "pair_coeff      {} {} hooke {:e} 0 tangential linear_history {:e} 0 {:e}",
+                    g1 + 1,
+                    g2 + 1,
+                    law.kn_n_per_m,
+                    law.ks_n_per_m,
+                    law.friction
+                );
+            }
+        }
+    } else {
+        w(&mut s, "pair_style      none   # every contact is a bond that does not break");
+    }
+    w(&mut s, "\nfix             integrate all nve/bpm/sphere disc");
+    let walls = wall_fixes(model, run, &mut s);
+    w(&mut s, "fix             plane all enforce2d");
+    w(&mut s, "\n# undamped unbalanced force (for the equilibrium test), then local damping");
+    w(&mut s, "fix             unbalanced all store/force");
+    let _ = writeln!(s, "fix             damping all damping/cundall {0:e} {0:e}", run.local_damping);
+    let _ = writeln!(s, "timestep        {:e}", run.dt_s);
+    match (&run.load, walls) {
+        (Some(load), Some(measured)) => loaded_run(&mut s, run, load, &measured, style),
+        _ => {
+            w(&mut s, "\n# no load yet (the test's walls or platens are added by the experiment): check the model");
+            w(&mut s, "# is stress-free and runs");
+            w(&mut s, "thermo_style    custom step pe ke\nthermo_modify   norm no\nrun             0");
+        }
+    }
+    s
+}
+
+/// The measured wall's variables, for the results.
+struct Measured {
+    force_variable: String,
+}
+
+fn id_list(ids: &[u32]) -> Vec<String> {
+    ids.chunks(40).map(|c| c.iter().map(|b| (b + 1).to_string()).collect::<Vec<_>>().join(" ")).collect()
+}
+
+/// Wall springs; returns the measured wall's force variable when there is a load.
+fn wall_fixes(model: &Model, run: &LammpsRun, s: &mut String) -> Option<Measured> {
+    if model.wall_contacts.is_empty() {
+        return None;
+    }
+    let _ = writeln!(
+        s,
+        "\n# rigid walls: a bilateral normal spring k_w between each ball and its wall, along the normal m"
+    );
+    let _ = writeln!(s, "# (spring/self about the initial position + k_w*(d.m)*m as the wall's displacement d ramps)");
+    let _ = writeln!(
+        s,
+        "variable        ramp equal (step<{0})*0.5*(1.0-cos(PI*step/{0}))+(step>={0})",
+        run.load.as_ref().map_or(1, |l| l.ramp_steps)
+    );
+    let mut measured = None;
+    for (w, wall) in model.walls.iter().enumerate() {
+        let ids: Vec<u32> = model.wall_contacts.iter().filter(|c| c.wall as usize == w).map(|c| c.ball).collect();
+        if ids.is_empty() {
+            continue;
+        }
+        let name = format!("wall_{}", wall.name);
+        for chunk in id_list(&ids) {
+            let _ = writeln!(s, "group           {name} id {chunk}");
+        }
+        let (axis, sign) = wall_axis(model, w).unwrap_or((1, 1.0));
+        let dir = ["x", "y"][axis];
+        let kw = wall.kn_n_per_m;
+        let _ = writeln!(s, "fix             {name} {name} spring/self {kw:e} {dir}");
+        let d = run.load.as_ref().map_or([0.0; 2], |l| l.wall_displacement_m[w]);
+        let dm = d[axis] * sign;
+        if dm != 0.0 {
+            let push = kw * dm * sign;
+            let (fx, fy) = if axis == 0 {
+                (format!("v_push_{}", wall.name), "0.0".into())
+            } else {
+                ("0.0".into(), format!("v_push_{}", wall.name))
+            };
+            let _ = writeln!(s, "variable        push_{} equal {push:e}*v_ramp", wall.name);
+            let _ = writeln!(s, "fix             push_{} {name} addforce {fx} {fy} 0.0", wall.name);
+        }
+        if run.load.as_ref().is_some_and(|l| l.measured_wall == w) {
+            // force of the balls on the wall against its motion: s·Σ k_w·(d·m − u·m), s = sign(d·m)
+            let against = if dm < 0.0 { -1.0 } else { 1.0 };
+            let _ = writeln!(
+                s,
+                "compute         u_{0} {name} displace/atom\ncompute         su_{0} {name} reduce sum c_u_{0}[{1}]",
+                wall.name,
+                axis + 1
+            );
+            let _ = writeln!(
+                s,
+                "variable        wall_force equal {:e}*({:e}*{}*v_ramp-({sign:e})*c_su_{})",
+                against * kw,
+                dm,
+                ids.len(),
+                wall.name
+            );
+            let _ = writeln!(s, "variable        wall_contacts equal {}", ids.len());
+            measured = Some(Measured { force_variable: "wall_force".into() });
+        }
+    }
+    measured
+}
+
+fn loaded_run(s: &mut String, run: &LammpsRun, load: &WallLoad, measured: &Measured, style: BondStyle) {
+    let f = &measured.force_variable;
+    let _ = writeln!(s, "\n# equilibrium: mean |undamped unbalanced force| / (wall force per wall contact)");
+    let _ = writeln!(
+        s,
+        "variable        fu atom sqrt(f_unbalanced[1]^2+f_unbalanced[2]^2)\ncompute         fu all reduce ave v_fu"
+    );
+    let _ = writeln!(s, "variable        ratio equal c_fu/((abs(v_{f})+1e-300)/v_wall_contacts)");
+    let _ = writeln!(s, "variable        modulus equal v_{f}/{:e}/{:e}", load.stress_area_m2, load.strain);
+    let every = (load.ramp_steps / 10).max(1);
+    let _ = writeln!(
+        s,
+        "thermo          {every}\nthermo_style    custom step v_ramp v_{f} v_ratio\nthermo_modify   norm no"
+    );
+    let _ = writeln!(s, "\n# ramp, then hold until the force ratio is below the target (or the step budget is spent)");
+    let _ = writeln!(s, "run             {}", load.ramp_steps);
+    let hold = run.max_steps.saturating_sub(load.ramp_steps).max(1);
+    let _ = writeln!(
+        s,
+        "fix             halt all halt {} v_ratio < {:e} error continue",
+        run.check_every, run.unbalanced_ratio
+    );
+    let _ = writeln!(s, "run             {hold}\nunfix           halt");
+    let _ = writeln!(s, "variable        converged equal v_ratio<{:e}", run.unbalanced_ratio);
+    let id = &run.case_id;
+    let _ = writeln!(
+        s,
+        "\n# results for `hcpdem check --results` (scalars; scripts/lammps_results.py adds the bond forces)"
+    );
+    let _ = writeln!(
+        s,
+        "print           \"\"\"{{\"method\": \"dynamic\", \"solver\": \"LAMMPS {}\", \"results\": [\n\
+         {{\"case\": \"{id}\", \"quantity\": \"top_wall_force_n\", \"value\": $(v_{f}:%.17g)}},\n\
+         {{\"case\": \"{id}\", \"quantity\": \"apparent_modulus_pa\", \"value\": $(v_modulus:%.17g)}}],\n\
+         \"run\": {{\"steps\": $(step), \"ramp_steps\": {}, \"unbalanced_ratio\": $(v_ratio:%.6e), \"converged\": $(v_converged)}}}}\"\"\" file results.json screen no",
+        style.lammps_name(),
+        load.ramp_steps
+    );
+    let forces = if style == BondStyle::Harmonic { "fx fy" } else { "b5 b6" };
+    let _ = writeln!(s, "\n# bond forces (on the first atom of each bond) and positions, for the post-processor");
+    let _ = writeln!(
+        s,
+        "compute         bforce all bond/local {forces}\ncompute         bpair all property/local batom1 batom2 btype"
+    );
+    let _ = writeln!(
+        s,
+        "dump            bonds all local 1 bonds.dump c_bpair[1] c_bpair[2] c_bpair[3] c_bforce[1] c_bforce[2]"
+    );
+    let _ =
+        writeln!(s, "dump_modify     bonds format float %.17g\ndump            atoms all custom 1 atoms.dump id x y");
+    let _ = writeln!(
+        s,
+        "dump_modify     atoms format float %.17g sort id\nrun             0\nundump          bonds\nundump          atoms"
+    );
+}
+
+/// Write `data.lammps`, `in.lammps` and `case-info.json` into `dir` (created).
+pub fn write(deck: &LammpsDeck, dir: &Path) -> Result<Vec<PathBuf>> {
+    let io = |p: &Path, e: std::io::Error| Error::Invalid(format!("{}: {e}", p.display()));
+    std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+    let info = serde_json::to_string_pretty(&deck.info).map_err(|e| Error::Invalid(format!("case-info: {e}")))?;
+    let mut files = Vec::new();
+    for (name, text) in [("data.lammps", &deck.data), ("in.lammps", &deck.input), ("case-info.json", &info)] {
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(|e| io(&path, e))?;
+        files.push(path);
+    }
+    Ok(files)
+}
