@@ -343,7 +343,7 @@ fn lammps_harmonic_bonds_carry_half_kn_and_refuse_shear() {
     let s = scene("sec2.1.3_hcp_ks0_5x10");
     let (model, run) = lammps::scene_run(&s, "scene.y", BondStyle::Auto).expect("run");
     assert_eq!(run.bond_style, BondStyle::Harmonic);
-    assert_eq!(run.unbalanced_ratio, s.dem.unbalanced_ratio);
+    assert_eq!(run.equilibrium, lammps::Equilibrium::ForceRatio(s.dem.unbalanced_ratio));
     let deck = lammps::deck(&model, &run).expect("deck");
     // E = K (r − r0)²  ⇒  K = kn/2; one type per rest length (all 2R here up to 12 digits)
     assert!(deck.input.contains("bond_coeff      1 5e4 2e-2"), "{}", deck.input);
@@ -352,7 +352,7 @@ fn lammps_harmonic_bonds_carry_half_kn_and_refuse_shear() {
     let e = lammps::scene_run(&shear, "scene.z", BondStyle::Harmonic).unwrap_err().to_string();
     assert!(e.contains("harmonic") && e.contains("ks > 0"), "{e}");
     let (_, bpm) = lammps::scene_run(&shear, "scene.z", BondStyle::Auto).expect("bpm");
-    assert_eq!(bpm.unbalanced_ratio, lammps::BPM_UNBALANCED_RATIO);
+    assert!(matches!(bpm.equilibrium, lammps::Equilibrium::WallForceSettled { rel_change: lammps::BPM_SETTLED, .. }));
 }
 
 #[test]

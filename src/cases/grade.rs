@@ -130,8 +130,8 @@ pub const DYNAMIC_CONTACT_REL: f64 = 1e-2;
 
 const WHY_STATIC: &str = "a static solve of the same linear model differs from the oracle by rounding and \
     solver tolerance only: an independent pure-Python banded Cholesky (scripts/neutral_solve.py) agrees to \
-    ≤ 7e-13 on 28 of the 29 cases and to 2.8e-9 on the one with a 1e6 stiffness contrast (kn = 1e12, \
-    kw = 1e6; measured, spec/cases-export.md); 1e-6 leaves room for an iterative solve and is far below \
+    ≤ 6.6e-13 on 27 of the 29 cases and to 2.0e-12 and 2.8e-9 on the two with a wall/ball stiffness \
+    contrast of 1e4 and 1e6 (measured, spec/cases-export.md); 1e-6 leaves room for an iterative solve and is far below \
     what a modelling error moves (a missing wall spring: 7e-2; ball j's rotation mis-signed in the shear \
     term: 1.3e-1)";
 const WHY_STATIC_CONTACT: &str = "as the scalar quantities, relative to the largest contact force of the case";

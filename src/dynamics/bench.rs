@@ -41,9 +41,9 @@ pub struct BenchResult {
     pub digest: String,
 }
 
-/// The bench lattice: an HCP box of about `balls` balls, R = 0.01 m, kn = ks = 1e5 N/m, bonded with
-/// strengths no force reaches, at rest with seeded random velocities of 1e-3·R per critical step.
-pub fn lattice_simulation(balls: u32) -> Result<Simulation> {
+/// The bench model: an HCP box of about `balls` balls, R = 0.01 m, kn = ks = 1e5 N/m, bonded with
+/// strengths no force reaches, its four walls with bilateral springs of 1e5 N/m.
+pub fn lattice_model(balls: u32) -> Result<Model> {
     // square-ish box: columns·2R ≈ rows·√3R
     let columns = ((balls as f64 / 1.1547).sqrt().round() as u32).max(2);
     let rows = (balls / columns).max(2);
@@ -54,7 +54,13 @@ pub fn lattice_simulation(balls: u32) -> Result<Simulation> {
         friction: 0.5,
         bond: Some(BondStrength { tensile_n: 1e30, shear_n: 1e30 }),
     };
-    let model = Model::from_box_lattice(&lattice, law, 1e5, 1.0)?;
+    Model::from_box_lattice(&lattice, law, 1e5, 1.0)
+}
+
+/// The bench lattice ([`lattice_model`]) at rest with seeded random velocities of 1e-3·R per
+/// critical step.
+pub fn lattice_simulation(balls: u32) -> Result<Simulation> {
+    let model = lattice_model(balls)?;
     let mut sim = Simulation::new(&model, &DemParams::default())?;
     sim.track_energy = false;
     let mut rng = Pcg64::seed_from_u64(2023);

@@ -99,8 +99,8 @@ pub struct LammpsRun {
     pub local_damping: f64,
     /// Time step, s.
     pub dt_s: f64,
-    /// Equilibrium target of the force ratio.
-    pub unbalanced_ratio: f64,
+    /// When the hold after the ramp ends.
+    pub equilibrium: Equilibrium,
     /// Steps between two equilibrium checks.
     pub check_every: u64,
     /// Step budget of the whole run.
@@ -111,11 +111,30 @@ pub struct LammpsRun {
     pub bond_style: BondStyle,
 }
 
-/// The equilibrium target used with `bpm/rotational` bonds instead of hcpdem's 1e-7: the BPM
-/// shear angle's `acos` precision floor keeps the force ratio (normalised by the wall force per
-/// wall contact) jittering at ~2.5e-5 on the 5×10 HCP `ks = kn` scene at strain 1e-4, where the
-/// apparent modulus has already settled to 3e-5 of the oracle (measured, README "LAMMPS cross-run").
-pub const BPM_UNBALANCED_RATIO: f64 = 1e-4;
+/// When a loaded run has reached equilibrium.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Equilibrium {
+    /// Mean undamped unbalanced force / (wall force per wall contact) below this (checked every
+    /// `check_every` steps): hcpdem's criterion, used with harmonic bonds.
+    ForceRatio(f64),
+    /// The measured wall force changes by less than `rel_change` of itself over a window of
+    /// `window_steps` steps (used with `bpm/rotational`, see [`BPM_SETTLED`]).
+    WallForceSettled {
+        /// Relative change allowed over a window.
+        rel_change: f64,
+        /// Window length, steps.
+        window_steps: u64,
+    },
+}
+
+/// Equilibrium of `bpm/rotational` runs: the wall force changes by less than 3e-5 over one ramp
+/// length (10 P-wave transit times). The force-ratio criterion cannot be used: the BPM shear
+/// angle's `acos` precision floor keeps the ratio at ~1.3e-4 on the 20×40 HCP `ks = kn` scene at
+/// strain 1e-4, where the wall force (in hcpdem's DEM as in LAMMPS) is still creeping by 4e-4
+/// towards equilibrium (measured, README "LAMMPS cross-run"). On that creep the remaining error
+/// is about a third of the last window's change.
+pub const BPM_SETTLED: f64 = 3e-5;
 
 /// Hold steps allowed after the ramp, in ramp lengths (hcpdem's DEM needs about one).
 pub const MAX_HOLD_RAMPS: u64 = 20;
@@ -209,10 +228,10 @@ pub fn scene_run(scene: &Scene, case_id: &str, style: BondStyle) -> Result<(Mode
         first_break: crate::cases::first_break_graded(scene),
     };
     let bond_style = resolve_style(&model, false, style)?;
-    let unbalanced_ratio = if bond_style == BondStyle::BpmRotational {
-        p.unbalanced_ratio.max(BPM_UNBALANCED_RATIO)
+    let equilibrium = if bond_style == BondStyle::BpmRotational {
+        Equilibrium::WallForceSettled { rel_change: BPM_SETTLED, window_steps: ramp_steps }
     } else {
-        p.unbalanced_ratio
+        Equilibrium::ForceRatio(p.unbalanced_ratio)
     };
     let run = LammpsRun {
         case_id: case_id.to_string(),
@@ -221,7 +240,7 @@ pub fn scene_run(scene: &Scene, case_id: &str, style: BondStyle) -> Result<(Mode
         density_kg_per_m3: p.density_kg_per_m3,
         local_damping: p.local_damping,
         dt_s: sim.dt_s,
-        unbalanced_ratio,
+        equilibrium,
         check_every: lab::CHECK_EVERY,
         max_steps: p.max_steps.min(ramp_steps * (1 + MAX_HOLD_RAMPS)),
         bonds_break: false,
@@ -242,7 +261,7 @@ pub fn unloaded_run(model: &Model, case_id: &str, title: &str) -> Result<LammpsR
         density_kg_per_m3: p.density_kg_per_m3,
         local_damping: p.local_damping,
         dt_s: sim.dt_s,
-        unbalanced_ratio: p.unbalanced_ratio,
+        equilibrium: Equilibrium::ForceRatio(p.unbalanced_ratio),
         check_every: lab::CHECK_EVERY,
         max_steps: p.max_steps,
         bonds_break: true,
@@ -350,8 +369,9 @@ pub fn deck(model: &Model, run: &LammpsRun) -> Result<LammpsDeck> {
     }
     let (types, of_contact) = bond_types(model, style);
     let pair_granular = run.bonds_break || model.contacts.iter().any(|c| !c.bonded);
-    let data = data_file(model, run, &types, &of_contact);
-    let input = input_script(model, run, style, &types, pair_granular);
+    let data = data_file(model, run, &types, &of_contact, Particles::Spheres, None);
+    let kind = ScriptKind { style, pair_granular, particles: Particles::Spheres, timed_steps: None };
+    let input = input_script(model, run, &types, kind);
     let info = DeckInfo {
         schema: "hcpdem-lammps-case/1".into(),
         case: run.case_id.clone(),
@@ -366,7 +386,26 @@ pub fn deck(model: &Model, run: &LammpsRun) -> Result<LammpsDeck> {
     Ok(LammpsDeck { data, input, info })
 }
 
-fn data_file(model: &Model, run: &LammpsRun, types: &[BondType], of_contact: &[Option<u32>]) -> String {
+/// How the balls are represented.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Particles {
+    /// `atom_style bpm/sphere`: radius, rotation (every exported case).
+    Spheres,
+    /// `atom_style bond`: point masses (the harmonic timing deck).
+    PointMasses,
+}
+
+/// Initial velocities: `(vx, vy, ω)` per ball, m/s and rad/s.
+type Velocities<'a> = Option<(&'a [f64], &'a [f64], &'a [f64])>;
+
+fn data_file(
+    model: &Model,
+    run: &LammpsRun,
+    types: &[BondType],
+    of_contact: &[Option<u32>],
+    particles: Particles,
+    velocities: Velocities,
+) -> String {
     let b = &model.balls;
     let r_max = b.radius_m.iter().fold(0.0f64, |m, &r| m.max(r));
     let bound = |v: &[f64]| {
@@ -388,19 +427,44 @@ fn data_file(model: &Model, run: &LammpsRun, types: &[BondType], of_contact: &[O
         types.len()
     );
     let _ = writeln!(s, "{xlo:e} {xhi:e} xlo xhi\n{ylo:e} {yhi:e} ylo yhi\n{:e} {r_max:e} zlo zhi\n", -r_max);
-    let _ = writeln!(s, "Atoms # bpm/sphere\n");
+    if particles == Particles::PointMasses {
+        // one mass per type: the disc mass of the type's first ball
+        let _ = writeln!(s, "Masses\n");
+        for g in 0..model.group_names.len() {
+            let r = (0..b.len()).find(|&k| b.group[k] as usize == g).map_or(0.0, |k| b.radius_m[k]);
+            let mass = run.density_kg_per_m3 * std::f64::consts::PI * r * r * model.thickness_m;
+            let _ = writeln!(s, "{} {mass:e}", g + 1);
+        }
+        let _ = writeln!(s, "\nAtoms # bond\n");
+    } else {
+        let _ = writeln!(s, "Atoms # bpm/sphere\n");
+    }
     for k in 0..b.len() {
-        // id molecule type diameter density x y z (the density is overwritten by `set mass`)
-        let _ = writeln!(
-            s,
-            "{} 1 {} {:e} {:e} {:e} {:e} 0",
-            k + 1,
-            b.group[k] + 1,
-            2.0 * b.radius_m[k],
-            run.density_kg_per_m3,
-            b.x_m[k],
-            b.y_m[k]
-        );
+        if particles == Particles::PointMasses {
+            let _ = writeln!(s, "{} 1 {} {:e} {:e} 0", k + 1, b.group[k] + 1, b.x_m[k], b.y_m[k]);
+        } else {
+            // id molecule type diameter density x y z (the density is overwritten by `set mass`)
+            let _ = writeln!(
+                s,
+                "{} 1 {} {:e} {:e} {:e} {:e} 0",
+                k + 1,
+                b.group[k] + 1,
+                2.0 * b.radius_m[k],
+                run.density_kg_per_m3,
+                b.x_m[k],
+                b.y_m[k]
+            );
+        }
+    }
+    if let Some((vx, vy, omega)) = velocities {
+        let _ = writeln!(s, "\nVelocities\n");
+        for k in 0..b.len() {
+            match particles {
+                Particles::PointMasses => writeln!(s, "{} {:e} {:e} 0", k + 1, vx[k], vy[k]),
+                Particles::Spheres => writeln!(s, "{} {:e} {:e} 0 0 0 {:e}", k + 1, vx[k], vy[k], omega[k]),
+            }
+            .unwrap_or(());
+        }
     }
     let _ = writeln!(s, "\nBonds\n");
     let mut id = 0;
@@ -413,7 +477,19 @@ fn data_file(model: &Model, run: &LammpsRun, types: &[BondType], of_contact: &[O
     s
 }
 
-fn input_script(model: &Model, run: &LammpsRun, style: BondStyle, types: &[BondType], pair_granular: bool) -> String {
+/// What the input script is for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ScriptKind {
+    style: BondStyle,
+    pair_granular: bool,
+    particles: Particles,
+    /// `Some(steps)`: a timing run of that many steps instead of the load protocol.
+    timed_steps: Option<u64>,
+}
+
+fn input_script(model: &Model, run: &LammpsRun, types: &[BondType], kind: ScriptKind) -> String {
+    let (style, pair_granular, point_masses) =
+        (kind.style, kind.pair_granular, kind.particles == Particles::PointMasses);
     let b = &model.balls;
     let r_max = b.radius_m.iter().fold(0.0f64, |m, &r| m.max(r));
     let r_min = b.radius_m.iter().fold(f64::INFINITY, |m, &r| m.min(r));
@@ -424,18 +500,23 @@ fn input_script(model: &Model, run: &LammpsRun, style: BondStyle, types: &[BondT
     };
     let _ = writeln!(s, "# hcpdem export-lammps: case {} ({})", run.case_id, run.title);
     w(&mut s, "# Parameter mapping and semantic differences: hcpdem docs, module export::lammps. SI units.");
-    w(&mut s, "units           si\ndimension       2\nboundary        f f p\natom_style      bpm/sphere");
+    w(&mut s, "units           si\ndimension       2\nboundary        f f p");
+    w(&mut s, if point_masses { "atom_style      bond" } else { "atom_style      bpm/sphere" });
     // bonds are computed with newton off (required by breaking BPM bonds); ghosts carry velocities
     w(&mut s, "newton          on off");
     let _ = writeln!(s, "comm_modify     vel yes cutoff {:e}", 4.0 * r_max);
     let _ = writeln!(s, "neighbor        {:e} bin\nneigh_modify    every 1 delay 0 check yes", 0.1 * r_min);
     w(&mut s, "processors      * * 1\nread_data       data.lammps");
-    w(&mut s, "\n# disc mass m = rho*pi*R^2*t, inertia m*R^2/2 (fix nve/bpm/sphere disc)");
-    let _ = writeln!(
-        s,
-        "variable        mass atom {:e}*PI*radius*radius*{:e}\nset             group all mass v_mass",
-        run.density_kg_per_m3, model.thickness_m
-    );
+    if point_masses {
+        w(&mut s, "# point masses: the disc mass rho*pi*R^2*t of each type is in the data file");
+    } else {
+        w(&mut s, "\n# disc mass m = rho*pi*R^2*t, inertia m*R^2/2 (fix nve/bpm/sphere disc)");
+        let _ = writeln!(
+            s,
+            "variable        mass atom {:e}*PI*radius*radius*{:e}\nset             group all mass v_mass",
+            run.density_kg_per_m3, model.thickness_m
+        );
+    }
     w(&mut s, "\n# bonded contacts");
     match style {
         BondStyle::Harmonic => {
@@ -490,15 +571,36 @@ fn input_script(model: &Model, run: &LammpsRun, style: BondStyle, types: &[BondT
     } else {
         w(&mut s, "pair_style      none   # every contact is a bond that does not break");
     }
-    w(&mut s, "\nfix             integrate all nve/bpm/sphere disc");
+    w(
+        &mut s,
+        if point_masses {
+            "\nfix             integrate all nve"
+        } else {
+            "\nfix             integrate all nve/bpm/sphere disc"
+        },
+    );
     let walls = wall_fixes(model, run, &mut s);
     w(&mut s, "fix             plane all enforce2d");
-    w(&mut s, "\n# undamped unbalanced force (for the equilibrium test), then local damping");
-    w(&mut s, "fix             unbalanced all store/force");
-    let _ = writeln!(s, "fix             damping all damping/cundall {0:e} {0:e}", run.local_damping);
+    if kind.timed_steps.is_none() {
+        w(&mut s, "\n# undamped unbalanced force (for the equilibrium test), then local damping");
+        w(&mut s, "fix             unbalanced all store/force");
+    }
+    if point_masses {
+        // damping/cundall needs rotational state; a viscous damping time of 1000 steps instead
+        let r = b.radius_m.first().copied().unwrap_or(0.0);
+        let mass = run.density_kg_per_m3 * std::f64::consts::PI * r * r * model.thickness_m;
+        let _ = writeln!(s, "fix             damping all viscous {:e}", mass / (1000.0 * run.dt_s));
+    } else {
+        let _ = writeln!(s, "fix             damping all damping/cundall {0:e} {0:e}", run.local_damping);
+    }
     let _ = writeln!(s, "timestep        {:e}", run.dt_s);
-    match (&run.load, walls) {
-        (Some(load), Some(measured)) => loaded_run(&mut s, run, load, &measured, style),
+    match (&run.load, walls, kind.timed_steps) {
+        (_, _, Some(steps)) => {
+            w(&mut s, "\n# timing: nothing but the steps in the loop; LAMMPS prints the loop time and its CPU use");
+            let _ =
+                writeln!(s, "thermo          {steps}\nthermo_style    custom step pe ke cpu\nrun             {steps}");
+        }
+        (Some(load), Some(measured), None) => loaded_run(&mut s, run, load, &measured, style),
         _ => {
             w(&mut s, "\n# no load yet (the test's walls or platens are added by the experiment): check the model");
             w(&mut s, "# is stress-free and runs");
@@ -527,11 +629,13 @@ fn wall_fixes(model: &Model, run: &LammpsRun, s: &mut String) -> Option<Measured
         "\n# rigid walls: a bilateral normal spring k_w between each ball and its wall, along the normal m"
     );
     let _ = writeln!(s, "# (spring/self about the initial position + k_w*(d.m)*m as the wall's displacement d ramps)");
-    let _ = writeln!(
-        s,
-        "variable        ramp equal (step<{0})*0.5*(1.0-cos(PI*step/{0}))+(step>={0})",
-        run.load.as_ref().map_or(1, |l| l.ramp_steps)
-    );
+    if let Some(load) = &run.load {
+        let _ = writeln!(
+            s,
+            "variable        ramp equal (step<{0})*0.5*(1.0-cos(PI*step/{0}))+(step>={0})",
+            load.ramp_steps
+        );
+    }
     let mut measured = None;
     for (w, wall) in model.walls.iter().enumerate() {
         let ids: Vec<u32> = model.wall_contacts.iter().filter(|c| c.wall as usize == w).map(|c| c.ball).collect();
@@ -596,16 +700,32 @@ fn loaded_run(s: &mut String, run: &LammpsRun, load: &WallLoad, measured: &Measu
         s,
         "thermo          {every}\nthermo_style    custom step v_ramp v_{f} v_ratio\nthermo_modify   norm no"
     );
-    let _ = writeln!(s, "\n# ramp, then hold until the force ratio is below the target (or the step budget is spent)");
+    let _ = writeln!(s, "\n# ramp, then hold until equilibrium (or the step budget is spent)");
     let _ = writeln!(s, "run             {}", load.ramp_steps);
     let hold = run.max_steps.saturating_sub(load.ramp_steps).max(1);
-    let _ = writeln!(
-        s,
-        "fix             halt all halt {} v_ratio < {:e} error continue",
-        run.check_every, run.unbalanced_ratio
-    );
-    let _ = writeln!(s, "run             {hold}\nunfix           halt");
-    let _ = writeln!(s, "variable        converged equal v_ratio<{:e}", run.unbalanced_ratio);
+    match run.equilibrium {
+        Equilibrium::ForceRatio(target) => {
+            let _ =
+                writeln!(s, "fix             halt all halt {} v_ratio < {target:e} error continue", run.check_every);
+            let _ = writeln!(s, "run             {hold}\nunfix           halt");
+            let _ = writeln!(s, "variable        converged equal v_ratio<{target:e}");
+        }
+        Equilibrium::WallForceSettled { rel_change, window_steps } => {
+            let windows = (hold / window_steps.max(1)).max(1);
+            let _ =
+                writeln!(s, "# the wall force changes by less than {rel_change:e} of itself over {window_steps} steps");
+            let _ = writeln!(s, "variable        converged equal 0\nvariable        fprev equal $(v_{f})");
+            let _ = writeln!(s, "variable        window loop {windows}\nlabel           hold");
+            let _ = writeln!(s, "run             {window_steps} pre no post no");
+            let _ = writeln!(
+                s,
+                "if              \"$(abs(v_{f}-v_fprev)) < $({rel_change:e}*abs(v_{f}))\" then &\n                \"variable converged equal 1\" \"jump SELF held\""
+            );
+            let _ =
+                writeln!(s, "variable        fprev equal $(v_{f})\nnext            window\njump            SELF hold");
+            let _ = writeln!(s, "label           held\nvariable        window delete");
+        }
+    }
     let id = &run.case_id;
     let _ = writeln!(
         s,
@@ -636,6 +756,63 @@ fn loaded_run(s: &mut String, run: &LammpsRun, load: &WallLoad, measured: &Measu
         s,
         "dump_modify     atoms format float %.17g sort id\nrun             0\nundump          bonds\nundump          atoms"
     );
+}
+
+/// A timing deck of `hcpdem bench-dem`'s lattice ([`crate::dynamics::bench::lattice_model`]): the
+/// same model, time step, damping and seeded initial velocities, stepped `steps` times with
+/// nothing else in the loop (thermo output only at the start and the end). LAMMPS prints the
+/// loop's wall time and its CPU use.
+///
+/// - [`BondStyle::BpmRotational`]: the same physics as `bench-dem` (normal + shear springs,
+///   rotation, Cundall damping, the four walls' springs).
+/// - [`BondStyle::Harmonic`]: normal springs only on point masses (`atom_style bond`, `fix nve`,
+///   `K = k_n/2`), the walls' springs, and `fix viscous` damping (`damping/cundall` needs
+///   rotational state): a code doing less physics, for scale.
+pub fn bench_deck(balls: u32, steps: u64, style: BondStyle) -> Result<LammpsDeck> {
+    let mut model = crate::dynamics::bench::lattice_model(balls)?;
+    let sim = crate::dynamics::bench::lattice_simulation(balls)?;
+    let style = match style {
+        BondStyle::Harmonic => {
+            for law in &mut model.laws {
+                law.ks_n_per_m = 0.0;
+            }
+            BondStyle::Harmonic
+        }
+        _ => BondStyle::BpmRotational,
+    };
+    let p = crate::dynamics::DemParams::default();
+    let run = LammpsRun {
+        case_id: format!("bench.{balls}"),
+        title: format!("bench-dem lattice, {} balls, {steps} steps, {}", model.balls.len(), style.lammps_name()),
+        load: None,
+        density_kg_per_m3: p.density_kg_per_m3,
+        local_damping: p.local_damping,
+        dt_s: sim.dt_s,
+        equilibrium: Equilibrium::ForceRatio(p.unbalanced_ratio),
+        check_every: lab::CHECK_EVERY,
+        max_steps: steps,
+        bonds_break: false,
+        bond_style: style,
+    };
+    let (types, of_contact) = bond_types(&model, style);
+    let st = &sim.state;
+    let particles = if style == BondStyle::Harmonic { Particles::PointMasses } else { Particles::Spheres };
+    let velocities = Some((&st.vx_m_per_s[..], &st.vy_m_per_s[..], &st.omega_rad_per_s[..]));
+    let data = data_file(&model, &run, &types, &of_contact, particles, velocities);
+    let kind = ScriptKind { style, pair_granular: false, particles, timed_steps: Some(steps) };
+    let input = input_script(&model, &run, &types, kind);
+    let info = DeckInfo {
+        schema: "hcpdem-lammps-case/1".into(),
+        case: run.case_id.clone(),
+        title: run.title.clone(),
+        bond_style: style.lammps_name().into(),
+        pair_granular: false,
+        bond_types: types,
+        balls: model.balls.len(),
+        bonds: of_contact.iter().flatten().count(),
+        run,
+    };
+    Ok(LammpsDeck { data, input, info })
 }
 
 /// Write `data.lammps`, `in.lammps` and `case-info.json` into `dir` (created).

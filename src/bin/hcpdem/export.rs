@@ -27,8 +27,8 @@ pub enum BondsArg {
 pub enum ExportCommand {
     /// Write a LAMMPS data file, input script and case-info.json for a scene (or a specimen).
     ExportLammps {
-        /// Scene file (TOML); omit with --specimen.
-        #[arg(required_unless_present = "specimen")]
+        /// Scene file (TOML); omit with --specimen or --bench-balls.
+        #[arg(required_unless_present_any = ["specimen", "bench_balls"])]
         scene: Option<PathBuf>,
         /// Output directory.
         #[arg(long)]
@@ -49,17 +49,38 @@ pub enum ExportCommand {
         /// Specimen: seed.
         #[arg(long, default_value_t = 7)]
         seed: u64,
+        /// A timing deck of the `bench-dem` lattice of about this many balls instead (same model,
+        /// step, damping and initial velocities; --bonds harmonic: normal springs on point masses).
+        #[arg(long, conflicts_with_all = ["scene", "specimen"])]
+        bench_balls: Option<u32>,
+        /// Timing deck: steps.
+        #[arg(long, default_value_t = 200)]
+        bench_steps: u64,
     },
 }
 
 /// Dispatch an export subcommand.
 pub fn run(cmd: ExportCommand) -> Result<()> {
-    let ExportCommand::ExportLammps { scene, out, bonds, case_id, specimen: is_specimen, mix, seed } = cmd;
+    let ExportCommand::ExportLammps {
+        scene,
+        out,
+        bonds,
+        case_id,
+        specimen: is_specimen,
+        mix,
+        seed,
+        bench_balls,
+        bench_steps,
+    } = cmd;
     let style = match bonds {
         BondsArg::Auto => BondStyle::Auto,
         BondsArg::Bpm => BondStyle::BpmRotational,
         BondsArg::Harmonic => BondStyle::Harmonic,
     };
+    if let Some(balls) = bench_balls {
+        let deck = lammps::bench_deck(balls, bench_steps, style)?;
+        return report(&deck, &lammps::write(&deck, &out)?);
+    }
     let (model, run) = match (scene, is_specimen) {
         (Some(path), false) => {
             let stem = path.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
@@ -78,12 +99,15 @@ pub fn run(cmd: ExportCommand) -> Result<()> {
         _ => bail!("give a scene file or --specimen"),
     };
     let deck = lammps::deck(&model, &run)?;
-    let files = lammps::write(&deck, &out)?;
+    report(&deck, &lammps::write(&deck, &out)?)
+}
+
+fn report(deck: &lammps::LammpsDeck, files: &[PathBuf]) -> Result<()> {
     let mut stdout = std::io::stdout().lock();
     writeln!(
         stdout,
         "{}: {} balls, {} bonds ({}), {} bond types, pair {}",
-        run.case_id,
+        deck.info.case,
         deck.info.balls,
         deck.info.bonds,
         deck.info.bond_style,
