@@ -14,19 +14,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/lammps-env.sh
-if [ -z "$LMP_BIN" ]; then
-    no_lammps
-    exit 0
-fi
+require_lammps
 BALLS=${1:-100000}
 ROUNDS=${2:-3}
 HCPDEM_STEPS=${HCPDEM_STEPS:-300}
 BPM_STEPS=${BPM_STEPS:-100}
 HARMONIC_STEPS=${HARMONIC_STEPS:-300}
-if [ -z "${HCPDEM:-}" ]; then
-    cargo build --release --quiet
-    HCPDEM="$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json,sys; print(json.load(sys.stdin)["target_directory"])')/release/hcpdem"
-fi
+hcpdem_binary
 export OMP_NUM_THREADS=1
 WORK=target/bench-vs-lammps
 mkdir -p "$WORK"

@@ -11,16 +11,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/lammps-env.sh
-if [ -z "$LMP_BIN" ]; then
-    no_lammps
-    exit 0
-fi
+require_lammps
 WORK=${1:-target/lammps-cross-run}
 RANKS=${RANKS:-1 2}
-if [ -z "${HCPDEM:-}" ]; then
-    cargo build --release --quiet
-    HCPDEM="$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json,sys; print(json.load(sys.stdin)["target_directory"])')/release/hcpdem"
-fi
+hcpdem_binary
 SCENES=${SCENES:-$(ls spec/scenes/*.toml | xargs -n 1 basename | sed 's/\.toml$//')}
 mkdir -p "$WORK"
 echo "LAMMPS: $LMP_BIN ($LMP_VERSION); mpirun: ${MPIRUN:-none}"

@@ -39,6 +39,22 @@ if [ -n "$LMP_BIN" ]; then
     LMP_VERSION=$(sed -n 's/^Large-scale Atomic\/Molecular Massively Parallel Simulator - //p' <<< "$lmp_help" | head -n 1)
 fi
 
+# The hcpdem binary: $HCPDEM, or a release build of this checkout.
+hcpdem_binary() {
+    if [ -z "${HCPDEM:-}" ]; then
+        cargo build --release --quiet
+        HCPDEM="$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json,sys; print(json.load(sys.stdin)["target_directory"])')/release/hcpdem"
+    fi
+}
+
+# Exit 0 with a loud "skipped: no LAMMPS" when none was found.
+require_lammps() {
+    if [ -z "$LMP_BIN" ]; then
+        no_lammps
+        exit 0
+    fi
+}
+
 no_lammps() {
     echo "=================================================================="
     echo "skipped: no LAMMPS"

@@ -86,9 +86,22 @@ fn export_round_trips_through_the_oracle() {
     for (entry, original) in index.cases.iter().zip(&small) {
         let case = NeutralCase::read(&dir.join(&entry.dir).join("case.json")).expect("read back");
         let model = case.to_model().expect("model");
-        // JSON keeps every bit (shortest round-trip floats), so the re-read model is the model
-        assert_eq!(model, original.scene.build().expect("build").1, "{}", case.id);
-        // and the oracle's solver gives the oracle's answer, bit for bit
+        let built = original.scene.build().expect("build").1;
+        // the files hold shortest round-trip decimals: the CSV, read with Rust's exact parser, gives
+        // back every bit; serde_json's default float parser may be one ulp off, so the JSON model is
+        // compared to within 2 ulps (Python's json module and strtod are exact)
+        let ulps = |a: f64, b: f64| (a - b).abs() <= 2.0 * f64::EPSILON * b.abs();
+        let b = (&model.balls, &built.balls);
+        for k in 0..built.balls.len() {
+            assert!(ulps(b.0.x_m[k], b.1.x_m[k]) && ulps(b.0.y_m[k], b.1.y_m[k]), "{} ball {k}", case.id);
+            assert!(ulps(b.0.radius_m[k], b.1.radius_m[k]), "{} ball {k}", case.id);
+        }
+        assert_eq!(
+            (&model.contacts, &model.wall_contacts, &model.laws),
+            (&built.contacts, &built.wall_contacts, &built.laws)
+        );
+        // and the oracle's solver gives the oracle's answer: 1e-12 covers the ulp of input
+        // (amplified by the conditioning, ≤ 1e4 wall/ball contrast among these cases)
         let sol = statics::solve(&model, &case.load.wall_displacement_m, RotationDofs::Auto, &[]).expect("solve");
         // the balls' force on the measured wall, against its displacement d
         let w = case.load.measured_wall as usize;
@@ -97,20 +110,29 @@ fn export_round_trips_through_the_oracle() {
         let force = -(f[0] * unit[0] + f[1] * unit[1]);
         let modulus = force / (case.load.width_m * case.thickness_m) / case.load.strain;
         let e = &case.expected;
-        assert_eq!(force, e.top_wall_force_n, "{}", case.id);
-        assert_eq!((&sol.contact_fn_n, &sol.contact_fs_n), (&e.contact_fn_n, &e.contact_fs_n), "{}", case.id);
-        // a modulus stated by spec/cases.json is met to that file's tolerance (≤ 1e-9 here); the
-        // oracle's own to rounding of the division
-        let tol = if e.source["apparent_modulus_pa"].starts_with("spec/cases.json") { 1e-9 } else { 1e-15 };
+        assert!(
+            (force / e.top_wall_force_n - 1.0).abs() < 1e-12,
+            "{}: force {force} vs {}",
+            case.id,
+            e.top_wall_force_n
+        );
+        let largest = e.contact_fn_n.iter().chain(&e.contact_fs_n).fold(0.0f64, |m, f| m.max(f.abs()));
+        for k in 0..model.contacts.len() {
+            assert!((sol.contact_fn_n[k] - e.contact_fn_n[k]).abs() <= 1e-12 * largest, "{} contact {k}", case.id);
+            assert!((sol.contact_fs_n[k] - e.contact_fs_n[k]).abs() <= 1e-12 * largest, "{} contact {k}", case.id);
+        }
+        // a modulus stated by spec/cases.json is met to that file's tolerance (≤ 1e-9 here)
+        let tol = if e.source["apparent_modulus_pa"].starts_with("spec/cases.json") { 1e-9 } else { 1e-12 };
         assert!((modulus / e.apparent_modulus_pa - 1.0).abs() < tol, "{}: modulus {modulus}", case.id);
-        // the CSV tables hold the same numbers as the JSON
+        // the CSV tables hold the model's numbers, bit for bit
         let balls = std::fs::read_to_string(dir.join(&entry.dir).join("balls.csv")).expect("balls.csv");
         let rows: Vec<&str> = balls.lines().skip(1).collect();
-        assert_eq!(rows.len(), case.balls.x_m.len());
+        assert_eq!(rows.len(), built.balls.len());
         for (k, row) in rows.iter().enumerate() {
             let f: Vec<&str> = row.split(',').collect();
-            assert_eq!(f[1].parse::<f64>().expect("x"), case.balls.x_m[k]);
-            assert_eq!(f[2].parse::<f64>().expect("y"), case.balls.y_m[k]);
+            assert_eq!(f[1].parse::<f64>().expect("x"), built.balls.x_m[k]);
+            assert_eq!(f[2].parse::<f64>().expect("y"), built.balls.y_m[k]);
+            assert_eq!(f[3].parse::<f64>().expect("r"), built.balls.radius_m[k]);
         }
         let contacts = std::fs::read_to_string(dir.join(&entry.dir).join("contacts.csv")).expect("contacts.csv");
         assert_eq!(contacts.lines().count(), case.contacts.len() + 1);

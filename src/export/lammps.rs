@@ -12,11 +12,12 @@
 //! | bonded contact with `k_s = 0` only | `bond_style harmonic`, `K = k_n/2` (LAMMPS's `E = K(r − r₀)²`), `r₀` = initial distance |
 //! | bond strengths `T_f`, `S_f` | `Fcr = T_f`, `Fcs = S_f`, `Tct = Tcb` = 1e300 when bonds may break; else `break no` |
 //! | unbonded contact, newly formed contacts | `pair_style granular`, `hooke k_n 0`, `tangential linear_history k_s 0 μ` (only when needed) |
-//! | bilateral wall spring `k_w` (axis-aligned wall) | `fix spring/self k_w x|y` on the wall's balls + `fix addforce` `k_w·(d·m)·m·ramp(t)` |
+//! | bilateral wall spring `k_w` (axis-aligned wall) | `fix spring/self k_w x` (or `y`) on the wall's balls + `fix addforce` `k_w·(d·m)·m·ramp(t)` |
 //! | local damping α | `fix damping/cundall α α` (the same per-component rule) |
 //! | time step | hcpdem's DEM step (`dt_factor · dt_crit`, Gershgorin bound) |
 //! | ramp | the same half-cosine ramp over the same number of steps as `lab::run_dem` |
-//! | equilibrium | `fix halt` when mean undamped unbalanced force (`fix store/force`) / (measured wall force per wall contact) < target |
+//! | equilibrium (harmonic) | `fix halt` when mean undamped unbalanced force (`fix store/force`) / (measured wall force per wall contact) < the scene's `unbalanced_ratio` |
+//! | equilibrium (`bpm/rotational`) | the measured wall force changes by < [`BPM_SETTLED`] over one ramp length (an input-script loop) |
 //!
 //! # What differs (and what it means for the comparison)
 //! - LAMMPS's BPM break rule is one combined criterion `F_r/F_rc + |F_s|/F_sc + |τ_b|/τ_bc +
@@ -26,12 +27,20 @@
 //!   with PFC's rule by the post-processor — the same linear scaling the oracle uses.
 //! - The BPM shear angle is `acos` of a cosine: an undeformed bond carries a spurious shear force
 //!   of about `Ks·r·1.5e-8` (1e-4 of a contact force at strain 1e-4).
-//! - LAMMPS integrates with velocity Verlet, hcpdem with the staggered central difference; both
-//!   stop at a force-ratio criterion, normalised differently (hcpdem: mean contact force; here:
-//!   the mean wall-spring force on the driven wall, since LAMMPS cannot give a per-bond shear
-//!   magnitude inside the script).
+//! - LAMMPS integrates with velocity Verlet, hcpdem with the staggered central difference. The
+//!   force ratio is normalised differently (hcpdem: mean contact force; here: the mean wall-spring
+//!   force on the driven wall, since LAMMPS cannot give a per-bond shear magnitude inside the
+//!   script), and with BPM bonds the `acos` floor keeps it near 1e-4, so BPM runs stop on the wall
+//!   force settling instead ([`BPM_SETTLED`]).
 //! - Walls are the model's initial bilateral wall contacts (springs on the balls); a LAMMPS wall
 //!   cannot be reached by a ball that did not touch it at the start (none does in a box scene).
+//!   Compression-only platens and finite wall segments are refused until the IDT protocol brings
+//!   its loading strips.
+//! - A specimen ([`unloaded_run`]) is exported with LAMMPS's own breakage (`break yes`, the
+//!   combined rule above) and `pair_style granular` for unbonded and broken contacts; a bond broken
+//!   in LAMMPS restarts its shear history at zero, where PFC keeps the (capped) shear force.
+//! - LAMMPS warns that `bpm/rotational` is "not intended for 2d use": in 2D it is exact for the
+//!   in-plane terms used here (normal, shear, rotation about z), as the cross-run shows.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -202,8 +211,8 @@ const NEVER: f64 = 1e300;
 
 /// The run of a box scene: the `[load]` ramp on the top wall with the scene's `[dem]` settings,
 /// `case_id` in the results, bonds as linear springs (`break no`). Servo and prescribed-velocity
-/// scenes are refused. With `bpm/rotational` the equilibrium target is
-/// [`BPM_UNBALANCED_RATIO`] (or the scene's, if larger).
+/// scenes are refused. Equilibrium: the scene's force ratio with harmonic bonds,
+/// [`Equilibrium::WallForceSettled`] ([`BPM_SETTLED`] per ramp length) with `bpm/rotational`.
 pub fn scene_run(scene: &Scene, case_id: &str, style: BondStyle) -> Result<(Model, LammpsRun)> {
     let p = &scene.dem;
     if p.servo_wall.is_some() || !p.wall_velocity_m_per_s.is_empty() {
@@ -780,19 +789,12 @@ pub fn bench_deck(balls: u32, steps: u64, style: BondStyle) -> Result<LammpsDeck
         }
         _ => BondStyle::BpmRotational,
     };
-    let p = crate::dynamics::DemParams::default();
+    let title = format!("bench-dem lattice, {} balls, {steps} steps, {}", model.balls.len(), style.lammps_name());
     let run = LammpsRun {
-        case_id: format!("bench.{balls}"),
-        title: format!("bench-dem lattice, {} balls, {steps} steps, {}", model.balls.len(), style.lammps_name()),
-        load: None,
-        density_kg_per_m3: p.density_kg_per_m3,
-        local_damping: p.local_damping,
-        dt_s: sim.dt_s,
-        equilibrium: Equilibrium::ForceRatio(p.unbalanced_ratio),
-        check_every: lab::CHECK_EVERY,
         max_steps: steps,
         bonds_break: false,
         bond_style: style,
+        ..unloaded_run(&model, &format!("bench.{balls}"), &title)?
     };
     let (types, of_contact) = bond_types(&model, style);
     let st = &sim.state;
