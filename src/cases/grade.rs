@@ -141,7 +141,7 @@ const WHY_DYNAMIC: &str = "an explicit code is geometrically nonlinear (O(strain
     (lab::TWIN_TOLERANCE), and a modelling error moves these quantities by more";
 const WHY_DYNAMIC_CONTACT: &str = "relative to the largest contact force: a single contact at equilibrium carries \
     the dynamic code's residual unbalanced force and its geometric nonlinearity undiluted (no sum over a wall), \
-    so the bound is ten times the scalar one";
+    so the bound is ten times the scalar one (measured: LAMMPS bpm/rotational ≤ 4.8e-4 on the spec scenes)";
 
 /// The tolerance of `quantity` for results of `method` at nominal `strain`.
 pub fn tolerance(quantity: &Quantity, method: Method, strain: f64) -> Tolerance {
