@@ -12,9 +12,11 @@
 
 pub mod budget;
 pub mod calibrate;
+pub mod cases;
 pub mod contact;
 pub mod dynamics;
 pub mod error;
+pub mod export;
 pub mod fsio;
 pub mod lab;
 pub mod lattice;

@@ -1,6 +1,7 @@
 //! Integration tests: one crate, one module per area (fewer binaries to link).
 
 mod budget;
+mod cases;
 mod dem;
 mod fuzz;
 mod golden;

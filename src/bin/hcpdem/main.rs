@@ -11,7 +11,9 @@ use hcpdem::lab;
 use hcpdem::lattice::LatticeKind;
 use hcpdem::report;
 
+mod cases;
 mod dem;
+mod export;
 mod idt;
 mod output;
 mod specimen;
@@ -125,6 +127,10 @@ enum Command {
     Dem(dem::DemCommand),
     #[command(flatten)]
     Specimen(specimen::SpecimenCommand),
+    #[command(flatten)]
+    Cases(cases::CasesCommand),
+    #[command(flatten)]
+    Export(export::ExportCommand),
 }
 
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
@@ -291,6 +297,8 @@ fn run(cli: Cli) -> Result<()> {
         Command::Idt(args) => idt::run(&args)?,
         Command::Dem(cmd) => dem::run(cmd)?,
         Command::Specimen(cmd) => specimen::run(cmd)?,
+        Command::Cases(cmd) => cases::run(cmd)?,
+        Command::Export(cmd) => export::run(cmd)?,
     }
     Ok(())
 }
