@@ -471,6 +471,19 @@ pub fn idt_text(s: &crate::lab::IdtSummary) -> String {
         "cost             {:.2} s wall, {:.3e} ball-steps/s (machine-dependent)",
         s.timing.wall_s, s.timing.ball_steps_per_s
     );
+    if let Some(p) = &s.timing.profile {
+        let total = p.search_s + p.ball_contacts_s + p.walls_s + p.integrate_s;
+        let pct = |x: f64| 100.0 * x / total.max(f64::MIN_POSITIVE);
+        let _ = writeln!(
+            o,
+            "step time        ball contacts {:.1}%, walls {:.1}%, integration {:.1}%, contact search {:.1}% ({:.3e} s per step)",
+            pct(p.ball_contacts_s),
+            pct(p.walls_s),
+            pct(p.integrate_s),
+            pct(p.search_s),
+            total / p.steps.max(1) as f64
+        );
+    }
     o
 }
 
@@ -624,4 +637,22 @@ pub fn idt_twin_text(t: &crate::lab::IdtTwin) -> String {
         if t.pass { "PASS" } else { "FAIL" }
     );
     o
+}
+
+/// An SVG line plot of named `(x, y)` series (axes fitted to the data, legend upper right).
+pub fn xy_svg(caption: &str, xdesc: &str, ydesc: &str, series: &[(String, Vec<(f64, f64)>)]) -> Result<String> {
+    let colours = [
+        RGBColor(0, 0, 0),
+        RGBColor(214, 39, 40),
+        RGBColor(31, 119, 180),
+        RGBColor(44, 160, 44),
+        RGBColor(255, 127, 14),
+        RGBColor(148, 103, 189),
+    ];
+    let s: Vec<Series<'_>> = series
+        .iter()
+        .enumerate()
+        .map(|(k, (l, pts))| (l.as_str(), colours[k % colours.len()], pts.clone(), false))
+        .collect();
+    line_plot_svg(caption, xdesc, ydesc, &s, SeriesLabelPosition::UpperRight)
 }

@@ -690,6 +690,8 @@ pub struct IdtDemSpec {
     pub skin_fraction: f64,
     /// Track the energy terms (default false).
     pub track_energy: bool,
+    /// Measure where the step's time goes (default false).
+    pub profile: bool,
 }
 
 impl Default for IdtDemSpec {
@@ -702,6 +704,7 @@ impl Default for IdtDemSpec {
             dt_factor: d.dt_factor,
             skin_fraction: d.skin_fraction,
             track_energy: false,
+            profile: false,
         }
     }
 }
@@ -789,6 +792,7 @@ impl IdtDemSpec {
             dt_factor: self.dt_factor,
             skin_fraction: self.skin_fraction,
             track_energy: self.track_energy,
+            profile: self.profile,
         }
     }
 }

@@ -651,8 +651,9 @@ fn servo_equilibrium_is_independent_of_the_gain() {
 proptest! {
     /// Segment geometry over arbitrary positions: the contact normal is a unit vector; the gap to a
     /// segment is never smaller than the signed gap to its line (the segment is part of the line);
-    /// equal to it when the centre projects onto the segment; and the gap is continuous across the
-    /// end points (within 1e-12 m of rounding).
+    /// equal to it when the centre projects onto the segment on its inward side, and to the
+    /// unsigned distance behind it (a segment is a thin two-sided plate); the gap is continuous
+    /// across the end points (within 1e-12 m of rounding) on both sides.
     #[test]
     fn segment_gap_properties(x in -2.0f64..3.0, y in -2.0f64..2.0, r in 1e-3f64..0.5, len in 0.1f64..2.0) {
         use hcpdem::dynamics::wall_gap;
@@ -661,13 +662,19 @@ proptest! {
         let (gl, _) = wall_gap([x, y], r, [0.0, 0.0], [0.0, 1.0], None);
         prop_assert!(((n[0] * n[0] + n[1] * n[1]) - 1.0).abs() < 1e-12);
         prop_assert!(g >= gl - 1e-12);
-        if (0.0..=len).contains(&x) {
+        if (0.0..=len).contains(&x) && y >= 0.0 {
             prop_assert_eq!(g.to_bits(), gl.to_bits());
         }
+        if (0.0..=len).contains(&x) && y < 0.0 {
+            prop_assert_eq!(g, -y - r);
+            prop_assert_eq!(n, [0.0, -1.0]);
+        }
         for end in [0.0, len] {
-            let (a, _) = wall_gap([end - 1e-13, y.abs()], r, [0.0, 0.0], [0.0, 1.0], seg);
-            let (b, _) = wall_gap([end + 1e-13, y.abs()], r, [0.0, 0.0], [0.0, 1.0], seg);
-            prop_assert!((a - b).abs() < 1e-12, "jump at {}: {} vs {}", end, a, b);
+            for side in [y.abs(), -y.abs()] {
+                let (a, _) = wall_gap([end - 1e-13, side], r, [0.0, 0.0], [0.0, 1.0], seg);
+                let (b, _) = wall_gap([end + 1e-13, side], r, [0.0, 0.0], [0.0, 1.0], seg);
+                prop_assert!((a - b).abs() < 1e-12, "jump at {}: {} vs {}", end, a, b);
+            }
         }
     }
 }

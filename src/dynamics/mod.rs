@@ -45,6 +45,7 @@ pub use self::params::DemParams;
 pub use self::rigid::{RigidState, local_damping};
 pub use self::search::CellGrid;
 pub use self::simulation::{
-    Balance, Contact, Counters, Energy, Servo, Simulation, WallBody, WallDrive, WallLink, wall_gap,
+    Balance, BreakRecord, Contact, Counters, Energy, Servo, Simulation, StepProfile, WallBody, WallDrive, WallLink,
+    wall_gap,
 };
 pub use self::state::{Bodies, State};

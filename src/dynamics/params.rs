@@ -30,6 +30,8 @@ pub struct DemParams {
     pub skin_fraction: f64,
     /// Track the energy terms (default true; costs ~20 % per step).
     pub track_energy: bool,
+    /// Measure where the step's time goes ([`crate::dynamics::StepProfile`]; default false).
+    pub profile: bool,
 }
 
 impl Default for DemParams {
@@ -42,6 +44,7 @@ impl Default for DemParams {
             dt_factor: 0.8,
             skin_fraction: 0.1,
             track_energy: true,
+            profile: false,
         }
     }
 }

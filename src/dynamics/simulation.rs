@@ -132,10 +132,13 @@ impl WallBody {
 /// Gap (negative: overlap) and unit contact normal (pointing from the wall towards the ball) of a
 /// ball of radius `r` centred at `x` against the wall line through `point` with inward normal
 /// `normal`, or against the finite `segment` on that line. A line, or a ball whose centre projects
-/// onto the segment's interior (end points included), gets the signed line distance
-/// `(x − p)·n − r` and the wall normal (the same bits as [`ball_wall`]); a ball beyond an end point
-/// is measured against that point: gap `|x − e| − r`, normal `(x − e)/|x − e|` (the end caps act
-/// as points).
+/// onto the segment's interior (end points included) on its inward side, gets the signed line
+/// distance `(x − p)·n − r` and the wall normal (the same bits as [`ball_wall`]); a ball beyond an
+/// end point is measured against that point: gap `|x − e| − r`, normal `(x − e)/|x − e|` (the end
+/// caps act as points). A segment is a thin two-sided plate: a ball whose centre is behind it (it
+/// went around an end, as material does around the edge of a loading strip) touches its back face,
+/// gap `|(x − p)·n| − r` with the normal reversed — an infinite line is one-sided (balls stay inside
+/// a box).
 pub fn wall_gap(
     x: [f64; 2],
     r: f64,
@@ -154,6 +157,12 @@ pub fn wall_gap(
                 return (dist - r, [d[0] / dist, d[1] / dist]);
             }
         }
+        // the signed centre distance; `d − r` has the bits of `ball_wall`
+        let d = (x[0] - point[0]) * normal[0] + (x[1] - point[1]) * normal[1];
+        if d < 0.0 {
+            return (-d - r, [-normal[0], -normal[1]]);
+        }
+        return (d - r, normal);
     }
     (ball_wall(x, r, point, normal), normal)
 }
@@ -216,6 +225,21 @@ pub struct BreakRecord {
     pub fs_n: f64,
 }
 
+/// Wall-clock seconds spent in each phase of [`Simulation::step`] (machine-dependent).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct StepProfile {
+    /// Cell-grid contact searches (only when the Verlet skin is used up).
+    pub search_s: f64,
+    /// The ball–ball contact pass: kinematics, the contact-bond law, breakage, slip.
+    pub ball_contacts_s: f64,
+    /// Ball–wall contacts and wall drives.
+    pub walls_s: f64,
+    /// Damping and integration (and supports).
+    pub integrate_s: f64,
+    /// Steps measured.
+    pub steps: u64,
+}
+
 /// A law flattened for the hot loop (strengths infinite when the law has no bond).
 #[derive(Debug, Clone, Copy)]
 struct FastLaw {
@@ -259,6 +283,9 @@ pub struct Simulation {
     pub track_energy: bool,
     /// Bond breaks not yet taken by the caller.
     pub breaks: Vec<BreakRecord>,
+    /// Where the step's time goes, when `Some` (set it to `Some(Default::default())` to measure;
+    /// four clock reads per step).
+    pub profile: Option<StepProfile>,
     /// Supports: `(ball, x, y, rotation, x₀, y₀)` — held degrees of freedom and the position they
     /// are held at.
     fixed: Vec<(usize, bool, bool, bool, f64, f64)>,
@@ -366,6 +393,7 @@ impl Simulation {
             counters: Counters::default(),
             track_energy: params.track_energy,
             breaks: Vec::new(),
+            profile: params.profile.then(StepProfile::default),
             fixed: model
                 .fixed
                 .iter()
@@ -666,12 +694,26 @@ impl Simulation {
         for k in 0..self.bodies.len() {
             let (x, y) = (self.state.x_m[k], self.state.y_m[k]);
             if !((x0..=x1).contains(&x) && (y0..=y1).contains(&y)) {
+                let kk = k as u32;
+                let held = self.contacts.iter().any(|c| (c.i == kk || c.j == kk) && c.state.bonded);
+                let broke = self.counters.tensile_breaks + self.counters.shear_breaks > 0;
+                let (vx, vy) = (self.state.vx_m_per_s[k], self.state.vy_m_per_s[k]);
+                let cause = if !held && broke {
+                    format!(
+                        "ball {k} broke loose (none of its bonds is left) and flew off at {:.3e} m/s: the material is \
+                         crushed and ejected, e.g. at the edge of a loading strip — stop the test earlier (a smaller \
+                         displacement limit or a higher post-peak fraction)",
+                        (vx * vx + vy * vy).sqrt()
+                    )
+                } else {
+                    "the motion is unbounded: time step too large for the stiffness, or a ball is not held by any \
+                     contact or wall"
+                        .to_string()
+                };
                 return Err(Error::Unstable {
                     step: self.counters.steps,
                     quantity: format!("ball {k} at ({x:.4e}, {y:.4e}) m left the domain"),
-                    cause: "the motion is unbounded: time step too large for the stiffness, or a ball is not held \
-                            by any contact or wall"
-                        .into(),
+                    cause,
                 });
             }
         }
@@ -681,14 +723,18 @@ impl Simulation {
     /// One step: forces at `x_n` (contacts, walls), then damped velocities `v_{n+½}` and positions
     /// `x_{n+1}`. Allocates nothing unless a contact search is due.
     pub fn step(&mut self) -> Result<()> {
+        let clock = self.profile.is_some().then(std::time::Instant::now);
         if 2.0 * self.travel_m + self.wall_travel_m >= self.skin_m {
             self.search()?;
         }
+        let t_search = clock.map(|c| c.elapsed().as_secs_f64());
         if self.track_energy { self.forces::<true>() } else { self.forces::<false>() }?;
+        let t_forces = clock.map(|c| c.elapsed().as_secs_f64());
         self.wall_forces();
         if self.any_driven {
             self.drive_walls();
         }
+        let t_walls = clock.map(|c| c.elapsed().as_secs_f64());
         let v2 = if self.track_energy { self.integrate::<true>() } else { self.integrate::<false>() };
         if !self.fixed.is_empty() {
             // supports: the held velocities are zero at every half step, so they contribute no
@@ -708,6 +754,14 @@ impl Simulation {
                     s.rotation_rad[k] = 0.0;
                 }
             }
+        }
+        if let (Some(c), Some(p)) = (clock, self.profile.as_mut()) {
+            let (a, b, w) = (t_search.unwrap_or(0.0), t_forces.unwrap_or(0.0), t_walls.unwrap_or(0.0));
+            p.search_s += a;
+            p.ball_contacts_s += b - a;
+            p.walls_s += w - b;
+            p.integrate_s += c.elapsed().as_secs_f64() - w;
+            p.steps += 1;
         }
         if !v2.is_finite() {
             return Err(self.unstable_nan());

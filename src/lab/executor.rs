@@ -229,6 +229,7 @@ pub fn run_dem(
             wall_s,
             ball_steps_per_s: (steps as f64 * model.balls.len() as f64) / wall_s.max(1e-12),
             servo_reached_step: reached,
+            profile: sim.profile,
         }),
     };
     Ok((m, sim))

@@ -402,6 +402,9 @@ pub struct IdtTiming {
     pub wall_s: f64,
     /// Ball-steps per second.
     pub ball_steps_per_s: f64,
+    /// Where the step's time went (with `[dem] profile = true` / `--profile`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub profile: Option<crate::dynamics::StepProfile>,
 }
 
 /// The summary of an IDT run (`summary.json`). Field names are a stable interface.
@@ -653,6 +656,6 @@ fn summarise(test: &IdtTest, setup: &IdtSetup, m: &Measurements, curve: &[CurveP
         time_s: m.time_s,
         contact_searches: d.contact_searches,
         seating_m: setup.seating_m,
-        timing: IdtTiming { wall_s: d.wall_s, ball_steps_per_s: d.ball_steps_per_s },
+        timing: IdtTiming { wall_s: d.wall_s, ball_steps_per_s: d.ball_steps_per_s, profile: d.profile },
     }
 }

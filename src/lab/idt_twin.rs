@@ -251,3 +251,84 @@ pub fn idt_twin(test: &IdtTest, setup: &IdtSetup, rates_mm_per_s: &[f64], streng
         pass,
     })
 }
+
+/// One run of the rate-free against rate-dependent comparison.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SlaRun {
+    /// `static` (sequentially linear) or the DEM's rate, e.g. `dem 5 mm/s`.
+    pub label: String,
+    /// Strip speed, mm/s (0 for the static path).
+    pub rate_mm_per_s: f64,
+    /// Peak load, N.
+    pub peak_load_n: f64,
+    /// Displacement at the peak, m.
+    pub displacement_at_peak_m: f64,
+    /// Bonds broken by the end.
+    pub bonds_broken: u64,
+    /// Why it stopped.
+    pub stop: String,
+    /// Steps (DEM) or linear solves (static).
+    pub work: u64,
+    /// Wall-clock seconds (machine-dependent).
+    pub wall_s: f64,
+    /// The load–displacement curve `(δ m, P N)` (the static path as its saw-tooth: each event's
+    /// load before and after).
+    pub curve: Vec<(f64, f64)>,
+}
+
+/// The rate-free static curve to the peak (sequentially linear analysis) against DEM curves at
+/// `rates_mm_per_s`, run under the static path's assumptions: the same supports, and friction 0
+/// on every contact law (the path's broken bond is a frictionless compression-only spring), to
+/// post-peak (the test's `stop_fraction_of_peak`).
+pub fn idt_sla_comparison(
+    test: &IdtTest,
+    setup: &IdtSetup,
+    rates_mm_per_s: &[f64],
+    max_events: u64,
+) -> Result<Vec<SlaRun>> {
+    let mut same = with_supports(setup);
+    for law in &mut same.model.laws {
+        law.friction = 0.0;
+    }
+    let limit = test.max_displacement_m();
+    let path = idt_static(&same, PathStop::PostPeak(test.idt.stop_fraction_of_peak), limit, max_events)?;
+    let mut curve = Vec::with_capacity(2 * path.points.len());
+    for p in &path.points {
+        curve.push((p.delta_m, p.load_before_n));
+        curve.push((p.delta_m, p.load_n));
+    }
+    let mut runs = vec![SlaRun {
+        label: "static (sequentially linear)".into(),
+        rate_mm_per_s: 0.0,
+        peak_load_n: path.peak_load_n,
+        displacement_at_peak_m: path.peak_delta_m,
+        bonds_broken: path.breaks.len() as u64,
+        stop: format!("{:?}", path.end),
+        work: path.factorisations,
+        wall_s: path.seconds,
+        curve,
+    }];
+    for &rate in rates_mm_per_s {
+        let v = rate * 1e-3;
+        let mut protocol = same.protocol.clone();
+        for &w in &same.top_walls {
+            protocol.drives[w as usize] = Drive::Velocity { velocity_m_per_s: [0.0, -v] };
+        }
+        protocol.termination.max_steps = ((limit / (v * same.dt_s)) * 1.1).ceil() as u64 + 100;
+        protocol.sampling = Sampling::Every(((super::CURVE_RESOLUTION_M / (v * same.dt_s)).round() as u64).max(1));
+        let (m, _) = run_dem(&same.model, &protocol, &same.dem, &mut Quiet)?;
+        let d = m.dem.expect("the DEM reports its run");
+        runs.push(SlaRun {
+            label: format!("DEM {rate} mm/s"),
+            rate_mm_per_s: rate,
+            peak_load_n: m.peak_load_n,
+            displacement_at_peak_m: m.peak_displacement_m,
+            bonds_broken: m.breaks.len() as u64,
+            stop: m.stop.name().into(),
+            work: m.steps,
+            wall_s: d.wall_s,
+            curve: m.history.iter().map(|s| (s.displacement_m, s.load_n)).collect(),
+        });
+    }
+    Ok(runs)
+}

@@ -158,6 +158,8 @@ pub struct DemRun {
     pub ball_steps_per_s: f64,
     /// First step at which a servo was within its tolerance of the target.
     pub servo_reached_step: Option<u64>,
+    /// Where the step's time went, when the solver was asked to measure it.
+    pub profile: Option<crate::dynamics::StepProfile>,
 }
 
 /// What a solver measured over a protocol.

@@ -31,8 +31,8 @@ pub use self::idt::{
     IdtTiming, QUASI_STATIC_RATE_LIMIT, RateCheck, phase_densities, run_idt,
 };
 pub use self::idt_twin::{
-    IDT_TWIN_FIRST_BREAK_TOLERANCE, IDT_TWIN_STIFFNESS_TOLERANCE, IdtTwin, IdtTwinRate, idt_static, idt_supports,
-    idt_twin, path_load_at, with_supports,
+    IDT_TWIN_FIRST_BREAK_TOLERANCE, IDT_TWIN_STIFFNESS_TOLERANCE, IdtTwin, IdtTwinRate, SlaRun, idt_sla_comparison,
+    idt_static, idt_supports, idt_twin, path_load_at, with_supports,
 };
 pub use self::measure::{
     BondBreak, ContactForces, DemRun, Measurements, Observer, OnSample, Quiet, Sample, StopReason, WallSample,

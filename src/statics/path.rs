@@ -25,7 +25,10 @@
 //! hold; the support reactions are reported.
 //!
 //! The sparsity pattern holds every candidate contact (inactive ones as explicit zeros), so the
-//! symbolic Cholesky factorisation is computed once and each event costs one numeric one.
+//! symbolic Cholesky factorisation is computed once and each event costs one numeric one. Every
+//! unknown also gets a spring to ground of `1e-12·k_n,min`, so that a fragment whose bonds have all
+//! broken stays put instead of making the stiffness singular (its effect on the loaded structure is
+//! of that relative size).
 
 use std::time::Instant;
 
@@ -317,6 +320,14 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
             }
         }
     }
+    // a tiny spring to ground on every unknown, so that a fragment whose bonds have all broken (a
+    // loose ball) leaves the stiffness positive definite: ε·k_n,min with ε = 1e-12, which changes
+    // the loaded structure's response by ~1e-12 relative per ball
+    for d in 0..n {
+        pairs.push(Pair { row: d, col: d });
+    }
+    let kn_min = model.laws.iter().map(|l| l.kn_n_per_m).fold(f64::INFINITY, f64::min);
+    let ground = 1e-12 * if kn_min.is_finite() { kn_min } else { 0.0 };
     let (symbolic, argsort) = SymbolicSparseColMat::<usize>::try_new_from_indices(n, n, &pairs)
         .map_err(|e| Error::Solve(format!("path: pattern: {e:?}")))?;
     let sym_llt = SymbolicLlt::try_new(symbolic.as_ref(), Side::Lower)
@@ -390,6 +401,9 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
                     }
                 }
             }
+        }
+        for val in vals[v..].iter_mut() {
+            *val = ground;
         }
         let a = SparseColMat::<usize, f64>::new_from_argsort(symbolic.clone(), &argsort, vals)
             .map_err(|e| Error::Solve(format!("path: values: {e:?}")))?;

@@ -64,6 +64,9 @@ pub struct IdtArgs {
     /// Accept a rate above the quasi-static limit (v/c > 1e-3 of the mastic's P-wave speed).
     #[arg(long)]
     pub allow_dynamic: bool,
+    /// Measure where the DEM step's time goes (reported in the summary's timing).
+    #[arg(long)]
+    pub profile: bool,
     /// Output directory for curve.csv, summary.json, curve.svg and cracks.svg (written as a set:
     /// into a temporary directory, then swapped in).
     #[arg(long)]
@@ -79,6 +82,15 @@ pub struct IdtArgs {
     /// range; see `lab::idt_twin`).
     #[arg(long, default_value_t = 1.0)]
     pub twin_strength_scale: f64,
+    /// Instead of the test: the rate-free static curve to the peak (sequentially linear analysis)
+    /// against DEM curves at these rates, mm/s, under the static path's assumptions (with --out:
+    /// sla.csv and sla.svg).
+    #[arg(long, value_delimiter = ',')]
+    pub sla_rates: Option<Vec<f64>>,
+    /// Instead of the test: its sensitivity to the strips — curved and flat, each at these widths,
+    /// m (comma-separated), all else as given; prints the first break and the peak of each.
+    #[arg(long, value_delimiter = ',')]
+    pub strip_sensitivity: Option<Vec<f64>>,
 }
 
 impl IdtArgs {
@@ -114,6 +126,7 @@ impl IdtArgs {
             check: Default::default(),
         };
         scene.dem.local_damping = self.local_damping;
+        scene.dem.profile = self.profile;
         scene
     }
 }
@@ -179,7 +192,112 @@ pub fn run(args: &IdtArgs) -> Result<()> {
         }
         return Ok(());
     }
+    if let Some(widths) = &args.strip_sensitivity {
+        return strip_sensitivity(&args.scene(), widths, args.json);
+    }
+    if let Some(rates) = &args.sla_rates {
+        return sla(&args.scene(), rates, args.out.as_deref(), args.json);
+    }
     run_scene(&args.scene(), args.out.as_deref(), args.json)
+}
+
+/// The IDT with curved and flat strips at each of `widths_m`.
+fn strip_sensitivity(base: &IdtScene, widths_m: &[f64], json: bool) -> Result<()> {
+    let mut rows = Vec::new();
+    for shape in [StripShape::Curved, StripShape::Flat] {
+        for &w in widths_m {
+            let mut scene = base.clone();
+            scene.idt.strip = shape;
+            scene.idt.strip_width_m = w;
+            let test = IdtTest::from_scene(&scene)?;
+            let setup = test.setup(|_| {})?;
+            let run = lab::run_idt(&test, setup, &mut lab::Quiet)?;
+            rows.push(run.summary);
+        }
+    }
+    let mut o = std::io::stdout().lock();
+    if json {
+        writeln!(o, "{}", serde_json::to_string_pretty(&rows)?)?;
+        return Ok(());
+    }
+    writeln!(
+        o,
+        "strip sensitivity: {} seed {}, R = {:.4e} m, {} mm/s",
+        rows[0].mix,
+        rows[0].seed,
+        rows[0].ball_radius_m,
+        rows[0].rate.rate_m_per_s * 1e3
+    )?;
+    writeln!(
+        o,
+        "{:>7} {:>9} {:>15} {:>14} {:>13} {:>14} {:>9} {:>9}",
+        "strip", "width mm", "first break N", "δ first m", "peak N", "δ peak m", "S_t MPa", "broken"
+    )?;
+    for r in &rows {
+        let (fb, fd) = r.first_break.as_ref().map_or((f64::NAN, f64::NAN), |f| (f.load_n, f.displacement_m));
+        writeln!(
+            o,
+            "{:>7} {:>9.2} {:>15.6e} {:>14.6e} {:>13.6e} {:>14.6e} {:>9.4} {:>9}",
+            r.strip,
+            r.strip_width_m * 1e3,
+            fb,
+            fd,
+            r.peak_force_n,
+            r.displacement_at_peak_m,
+            r.indirect_tensile_strength_pa * 1e-6,
+            r.bonds_broken[0] + r.bonds_broken[1]
+        )?;
+    }
+    Ok(())
+}
+
+/// The static curve to the peak against DEM curves at `rates`.
+fn sla(scene: &IdtScene, rates: &[f64], out: Option<&Path>, json: bool) -> Result<()> {
+    let test = IdtTest::from_scene(scene)?;
+    let setup = test.setup(|_| {})?;
+    let runs = lab::idt_sla_comparison(&test, &setup, rates, 1_000_000)?;
+    let mut o = std::io::stdout().lock();
+    if json {
+        writeln!(o, "{}", serde_json::to_string_pretty(&runs)?)?;
+    } else {
+        writeln!(o, "{}: rate-free static curve against the DEM (same supports, frictionless contacts)", test.name)?;
+        writeln!(
+            o,
+            "{:<30} {:>13} {:>13} {:>8} {:>18} {:>10} {:>9}",
+            "run", "peak N", "δ at peak m", "broken", "stop", "work", "wall s"
+        )?;
+        for r in &runs {
+            writeln!(
+                o,
+                "{:<30} {:>13.6e} {:>13.6e} {:>8} {:>18} {:>10} {:>9.2}",
+                r.label, r.peak_load_n, r.displacement_at_peak_m, r.bonds_broken, r.stop, r.work, r.wall_s
+            )?;
+        }
+        writeln!(o, "work: linear solves (static) or DEM steps")?;
+    }
+    if let Some(dir) = out {
+        let mut csv = String::from("run,strip_displacement_m,load_n\n");
+        for r in &runs {
+            for (d, p) in &r.curve {
+                csv.push_str(&format!("{},{:.8e},{:.8e}\n", r.label, d, p));
+            }
+        }
+        let series: Vec<(String, Vec<(f64, f64)>)> = runs
+            .iter()
+            .map(|r| (r.label.clone(), r.curve.iter().map(|&(d, p)| (d * 1e3, p * 1e-3)).collect()))
+            .collect();
+        let svg = report::xy_svg(
+            "IDT: rate-free static path against the DEM",
+            "strip displacement, mm",
+            "load, kN",
+            &series,
+        )?;
+        let mut set = hcpdem::fsio::OutputSet::create(dir, &["sla.csv", "sla.svg"])?;
+        set.write("sla.csv", csv.as_bytes())?;
+        set.write("sla.svg", svg.as_bytes())?;
+        set.commit()?;
+    }
+    Ok(())
 }
 
 /// The IDT twin check of a scene at `rates` mm/s; prints the table (or JSON).
@@ -196,20 +314,19 @@ pub fn twin(scene: &IdtScene, rates: &[f64], strength_scale: f64, json: bool) ->
     Ok(t.pass)
 }
 
-/// Write curve.csv, summary.json, curve.svg and cracks.svg into `dir` as one set: everything is
-/// written into a temporary sibling directory first, then swapped in, so a failed run leaves the
-/// previous set intact.
+/// Write curve.csv, summary.json, curve.svg and cracks.svg into `dir` as one set
+/// ([`hcpdem::fsio::OutputSet`]): everything is written into a staging directory first and then
+/// swapped in, so a failed run leaves the previous set intact.
 pub fn write_outputs(run: &IdtRun, dir: &Path) -> Result<()> {
-    let files = vec![
-        ("curve.csv".to_string(), curve_csv(run).into_bytes()),
-        ("summary.json".to_string(), (serde_json::to_string_pretty(&run.summary)? + "\n").into_bytes()),
-        (
-            "curve.svg".to_string(),
-            report::idt_curve_svg(std::slice::from_ref(&run.summary.name), &[&run.curve])?.into_bytes(),
-        ),
-        ("cracks.svg".to_string(), report::cracks_svg(&run.setup, &run.measurements).into_bytes()),
-    ];
-    crate::output::write_set(dir, &files).with_context(|| format!("writing the IDT output set {}", dir.display()))
+    let names = ["curve.csv", "summary.json", "curve.svg", "cracks.svg"];
+    let mut set = hcpdem::fsio::OutputSet::create(dir, &names)?;
+    set.write("curve.csv", curve_csv(run).as_bytes())?;
+    set.write("summary.json", (serde_json::to_string_pretty(&run.summary)? + "\n").as_bytes())?;
+    let svg = report::idt_curve_svg(std::slice::from_ref(&run.summary.name), &[&run.curve])?;
+    set.write("curve.svg", svg.as_bytes())?;
+    set.write("cracks.svg", report::cracks_svg(&run.setup, &run.measurements).as_bytes())?;
+    set.commit().with_context(|| format!("writing the IDT output set {}", dir.display()))?;
+    Ok(())
 }
 
 fn curve_csv(run: &IdtRun) -> String {

@@ -15,7 +15,6 @@ mod cases;
 mod dem;
 mod export;
 mod idt;
-mod output;
 mod specimen;
 
 #[derive(Parser)]
