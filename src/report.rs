@@ -422,8 +422,8 @@ pub fn idt_text(s: &crate::lab::IdtSummary) -> String {
     );
     let _ = writeln!(
         o,
-        "peak             {:.6e} N at {:.6e} m; S_t = 2P/(πDt) = {:.6e} Pa",
-        s.peak_force_n, s.displacement_at_peak_m, s.indirect_tensile_strength_pa
+        "peak             {:.6e} N at {:.6e} m; S_t = 2P/(πDt) = {:.6e} Pa (largest load at any step {:.6e} N)",
+        s.peak_force_n, s.displacement_at_peak_m, s.indirect_tensile_strength_pa, s.peak_force_any_step_n
     );
     if let Some(fb) = &s.first_break {
         let _ = writeln!(

@@ -86,6 +86,22 @@ pub fn run_dem(
     observer: &mut dyn Observer,
 ) -> Result<(Measurements, Simulation)> {
     protocol.check(model)?;
+    // resources before they are spent: memory, force scales, and the ramps against the budget
+    let (nb, nc) = (model.balls.len() as u64, model.contacts.len() as u64);
+    crate::budget::check_memory(
+        "the DEM simulation",
+        crate::budget::simulation_bytes(nb, nc),
+        "the model size (balls and contacts)",
+    )?;
+    let reach: Vec<[f64; 2]> = protocol
+        .drives
+        .iter()
+        .map(|d| match d {
+            Drive::Ramp { displacement_m, .. } => *displacement_m,
+            _ => [0.0, 0.0],
+        })
+        .collect();
+    crate::budget::check_force_scales(model, &reach)?;
     let mut sim = Simulation::new(model, params)?;
     let mut ramps: Vec<(usize, [f64; 2], u64)> = Vec::new();
     for (w, drive) in protocol.drives.iter().enumerate() {
@@ -99,6 +115,15 @@ pub fn run_dem(
     let servo = protocol.servo();
     let settle_from = ramps.iter().map(|r| r.2).max().unwrap_or(0);
     let term = protocol.termination;
+    if let Some((w, _, steps)) = ramps.iter().max_by_key(|r| r.2) {
+        crate::budget::check_steps(
+            &format!("the ramp of wall '{}' (dt = {:.4e} s)", model.walls[*w].name, sim.dt_s),
+            *steps as f64,
+            term.max_steps,
+            "max_steps",
+            "raise the step budget, shorten the ramp, or use a larger time step",
+        )?;
+    }
     let every = protocol.sampling.every(sim.dt_s);
     let load_of = |sim: &Simulation| gauge_load(protocol, |w| sim.walls[w].force_n);
     let disp_of = |sim: &Simulation| {

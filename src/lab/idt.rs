@@ -442,10 +442,13 @@ pub struct IdtSummary {
     pub local_damping: f64,
     /// The rate against the wave speed.
     pub rate: RateCheck,
-    /// Peak load of the top strip, N.
+    /// Peak load of the top strip over the curve's samples, N (what `curve.csv` shows).
     pub peak_force_n: f64,
-    /// Strip displacement at the peak, m.
+    /// Strip displacement at that sample, m.
     pub displacement_at_peak_m: f64,
+    /// Largest load at any step, N: above `peak_force_n` by the load's fluctuation between samples
+    /// (the rattle of balls against the stiff strips at a dynamic rate).
+    pub peak_force_any_step_n: f64,
     /// Indirect tensile strength `S_t = 2P/(πDt)`, Pa.
     pub indirect_tensile_strength_pa: f64,
     /// The first bond break.
@@ -594,7 +597,6 @@ fn summarise(test: &IdtTest, setup: &IdtSetup, m: &Measurements, curve: &[CurveP
             _ => pairs[k].shear += 1,
         }
     }
-    let peak = m.peak_load_n;
     let at_peak = curve.iter().max_by(|a, b| a.top_force_n.total_cmp(&b.top_force_n)).copied().unwrap_or(CurvePoint {
         time_s: 0.0,
         displacement_m: 0.0,
@@ -603,6 +605,7 @@ fn summarise(test: &IdtTest, setup: &IdtSetup, m: &Measurements, curve: &[CurveP
         tensile_broken: 0,
         shear_broken: 0,
     });
+    let peak = at_peak.top_force_n;
     let max_relative = curve
         .iter()
         .map(|c| (c.top_force_n - c.bottom_force_n).abs() / peak.abs().max(f64::MIN_POSITIVE))
@@ -636,7 +639,8 @@ fn summarise(test: &IdtTest, setup: &IdtSetup, m: &Measurements, curve: &[CurveP
         local_damping: setup.dem.local_damping,
         rate: setup.rate,
         peak_force_n: peak,
-        displacement_at_peak_m: m.peak_displacement_m,
+        displacement_at_peak_m: at_peak.displacement_m,
+        peak_force_any_step_n: m.peak_load_n,
         indirect_tensile_strength_pa: 2.0 * peak / (std::f64::consts::PI * p.diameter_m * p.thickness_m),
         first_break,
         bonds_broken_by_pair: pairs,
@@ -649,7 +653,7 @@ fn summarise(test: &IdtTest, setup: &IdtSetup, m: &Measurements, curve: &[CurveP
             max_relative,
         },
         stop: m.stop.name().into(),
-        final_load_over_peak: m.load_n / peak,
+        final_load_over_peak: m.load_n / m.peak_load_n,
         steps: m.steps,
         dt_s: d.dt_s,
         dt_crit_s: d.dt_crit_s,

@@ -3,7 +3,7 @@
 use std::io::{IsTerminal as _, Write as _};
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::Subcommand;
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -52,7 +52,13 @@ pub enum DemCommand {
 }
 
 /// Run a scene with the DEM solver (`run SCENE --solver dem`).
-pub fn run_scene(scene: &Scene, json: bool, contact_forces: Option<&Path>, history: Option<&Path>) -> Result<()> {
+pub fn run_scene(
+    scene: &Scene,
+    json: bool,
+    contact_forces: Option<&Path>,
+    history: Option<&Path>,
+    allow_unconverged: bool,
+) -> Result<()> {
     let bar = progress(json);
     let mut rows: Vec<HistorySample> = Vec::new();
     let started = std::time::Instant::now();
@@ -73,29 +79,36 @@ pub fn run_scene(scene: &Scene, json: bool, contact_forces: Option<&Path>, histo
         b.finish_and_clear();
     }
     if let Some(path) = history {
-        let mut f = std::io::BufWriter::new(
-            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
-        );
-        writeln!(f, "{}", HistorySample::CSV_HEADER)?;
+        let mut text = format!("{}\n", HistorySample::CSV_HEADER);
         for r in &rows {
-            writeln!(f, "{}", r.csv_row())?;
+            text.push_str(&r.csv_row());
+            text.push('\n');
         }
+        hcpdem::fsio::write_atomic(path, text.as_bytes())?;
     }
     if let Some(path) = contact_forces {
-        let mut f = std::io::BufWriter::new(
-            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
-        );
-        writeln!(f, "i,j,fn_n,fs_n,bonded")?;
+        let mut text = String::from("i,j,fn_n,fs_n,bonded\n");
         for c in &sim.contacts {
-            writeln!(f, "{},{},{:.12e},{:.12e},{}", c.i, c.j, c.state.fn_n, c.state.fs_n, c.state.bonded)?;
+            text.push_str(&format!("{},{},{:.12e},{:.12e},{}\n", c.i, c.j, c.state.fn_n, c.state.fs_n, c.state.bonded));
         }
+        hcpdem::fsio::write_atomic(path, text.as_bytes())?;
     }
+    let d = &rep.dem;
+    let verdict = (!d.converged).then(|| {
+        format!(
+            "NOT CONVERGED: the mean force ratio {:.3e} did not fall below {:.1e} within dem.max_steps = {}; the numbers \
+             below are not an equilibrium",
+            d.final_ratio, d.target_ratio, d.steps
+        )
+    });
     let mut out = std::io::stdout().lock();
     if json {
         writeln!(out, "{}", serde_json::to_string_pretty(&rep)?)?;
     } else {
+        if let Some(v) = &verdict {
+            writeln!(out, "{v}")?;
+        }
         write!(out, "{}", report::confined_text(&rep.confined))?;
-        let d = &rep.dem;
         writeln!(
             out,
             "DEM: {} steps ({} {} + {} hold), dt = {:.4e} s = {:.3}·dt_crit, α = {}, final mean force ratio {:.3e} \
@@ -118,6 +131,13 @@ pub fn run_scene(scene: &Scene, json: bool, contact_forces: Option<&Path>, histo
             "peak stress {:.6e} Pa; bonds broken (tension, shear) {:?}",
             rep.peak_stress_pa, rep.bonds_broken
         )?;
+        if rep.bonds_broken != [0, 0] {
+            writeln!(
+                out,
+                "note: bonds broke during the run, so the apparent modulus above is the secant stiffness of the damaged \
+                 box and the first break is the measured one"
+            )?;
+        }
         if rep.schedule.profile.starts_with("servo") {
             writeln!(
                 out,
@@ -127,7 +147,11 @@ pub fn run_scene(scene: &Scene, json: bool, contact_forces: Option<&Path>, histo
             )?;
         }
     }
-    Ok(())
+    out.flush()?;
+    match verdict {
+        Some(v) if !allow_unconverged => Err(crate::Unconverged(v).into()),
+        _ => Ok(()),
+    }
 }
 
 fn progress(quiet: bool) -> Option<ProgressBar> {
@@ -232,18 +256,18 @@ fn check(paths: &[PathBuf], json: bool) -> Result<()> {
 }
 
 fn tradeoff(dir: &Path, quick: bool) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let rows = lab::tradeoff(quick, &mut |r| eprintln!("{}", r.csv_row()))?;
-    let csv = dir.join("tradeoff.csv");
-    let mut f = std::io::BufWriter::new(std::fs::File::create(&csv)?);
-    writeln!(f, "{}", lab::TradeoffRow::CSV_HEADER)?;
+    // the set is checked before the (long) sweep and replaced as a whole after it
+    let mut set = hcpdem::fsio::OutputSet::create(dir, &["tradeoff.csv", "tradeoff.svg"])?;
+    let rows = lab::tradeoff(quick, &mut |r| crate::note!("{}", r.csv_row()))?;
+    let mut csv = format!("{}\n", lab::TradeoffRow::CSV_HEADER);
     for r in &rows {
-        writeln!(f, "{}", r.csv_row())?;
+        csv.push_str(&r.csv_row());
+        csv.push('\n');
     }
-    drop(f);
-    let svg = dir.join("tradeoff.svg");
-    report::tradeoff_plot(&rows, &svg)?;
-    eprintln!("wrote {} and {}", csv.display(), svg.display());
+    set.write("tradeoff.csv", csv.as_bytes())?;
+    report::tradeoff_plot(&rows, &set.path("tradeoff.svg"))?;
+    set.commit()?;
+    crate::note!("wrote {}/tradeoff.csv and tradeoff.svg", dir.display());
     Ok(())
 }
 

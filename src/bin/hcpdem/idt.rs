@@ -74,6 +74,9 @@ pub struct IdtArgs {
     /// Print the summary as JSON (and no progress bar).
     #[arg(long)]
     pub json: bool,
+    /// Accept a run whose step budget ended before its stop: exit 0 instead of 3.
+    #[arg(long)]
+    pub allow_unconverged: bool,
     /// Instead of the test: the twin check (static path to the first break against the DEM at
     /// these rates, mm/s, comma-separated).
     #[arg(long, value_delimiter = ',')]
@@ -163,8 +166,10 @@ fn bar(quiet: bool) -> Option<ProgressBar> {
     Some(b)
 }
 
-/// Run an IDT scene: build, run, write the output set, print the summary.
-pub fn run_scene(scene: &IdtScene, out: Option<&Path>, json: bool) -> Result<()> {
+/// Run an IDT scene: build, run, write the output set, print the summary. A run whose step budget
+/// ended before its stop (post-peak or the displacement limit) is an [`crate::Unconverged`] error
+/// unless `allow_unconverged`.
+pub fn run_scene(scene: &IdtScene, out: Option<&Path>, json: bool, allow_unconverged: bool) -> Result<()> {
     let test = IdtTest::from_scene(scene)?;
     let setup = test.setup(|_| {})?;
     let mut progress = Progress { bar: bar(json), peak_n: 0.0 };
@@ -175,13 +180,27 @@ pub fn run_scene(scene: &IdtScene, out: Option<&Path>, json: bool) -> Result<()>
     if let Some(dir) = out {
         write_outputs(&run, dir)?;
     }
+    let verdict = (run.summary.stop == "max_steps").then(|| {
+        format!(
+            "NOT FINISHED: the step budget ({} steps) ended before the post-peak stop or the displacement limit; the \
+             peak below may not be the test's",
+            run.summary.steps
+        )
+    });
     let mut o = std::io::stdout().lock();
     if json {
         writeln!(o, "{}", serde_json::to_string_pretty(&run.summary)?)?;
     } else {
+        if let Some(v) = &verdict {
+            writeln!(o, "{v}")?;
+        }
         write!(o, "{}", report::idt_text(&run.summary))?;
     }
-    Ok(())
+    o.flush()?;
+    match verdict {
+        Some(v) if !allow_unconverged => Err(crate::Unconverged(v).into()),
+        _ => Ok(()),
+    }
 }
 
 /// `hcpdem idt ...`.
@@ -198,7 +217,7 @@ pub fn run(args: &IdtArgs) -> Result<()> {
     if let Some(rates) = &args.sla_rates {
         return sla(&args.scene(), rates, args.out.as_deref(), args.json);
     }
-    run_scene(&args.scene(), args.out.as_deref(), args.json)
+    run_scene(&args.scene(), args.out.as_deref(), args.json, args.allow_unconverged)
 }
 
 /// The IDT with curved and flat strips at each of `widths_m`.

@@ -3,7 +3,7 @@
 use std::io::Write as _;
 use std::path::PathBuf;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 
 use hcpdem::calibrate::{self, Flavour, Macro, Plane};
@@ -82,6 +82,10 @@ enum Command {
         /// IDT scenes: the output directory (curve.csv, summary.json, curve.svg, cracks.svg).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Accept a DEM run that ended without meeting its criterion (equilibrium, post-peak)
+        /// within its step budget: exit 0 instead of 3 (the report still says so first).
+        #[arg(long)]
+        allow_unconverged: bool,
     },
     /// Macro-properties → micro-parameters (and Table 2 recomputed with --table2).
     Calibrate {
@@ -140,12 +144,42 @@ enum LatticeArg {
     Scc,
 }
 
+/// A run that finished without meeting its criterion (the DEM's equilibrium, or the IDT's
+/// post-peak stop) within its step budget: exit status [`EXIT_UNCONVERGED`], unless
+/// `--allow-unconverged`.
+#[derive(Debug)]
+pub struct Unconverged(pub String);
+
+impl std::fmt::Display for Unconverged {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} (exit status 3; --allow-unconverged accepts it)", self.0)
+    }
+}
+
+impl std::error::Error for Unconverged {}
+
+/// Exit status of a run that did not meet its criterion.
+pub const EXIT_UNCONVERGED: u8 = 3;
+
+/// Write a line to stderr; a failing stderr is ignored (never a panic).
+#[macro_export]
+macro_rules! note {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
+
 fn main() -> std::process::ExitCode {
     match run(Cli::parse()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
-            std::process::ExitCode::FAILURE
+            note!("error: {e:#}");
+            if e.downcast_ref::<Unconverged>().is_some() {
+                std::process::ExitCode::from(EXIT_UNCONVERGED)
+            } else {
+                std::process::ExitCode::FAILURE
+            }
         }
     }
 }
@@ -167,35 +201,64 @@ fn run(cli: Cli) -> Result<()> {
                 }
             }
             if let Some(dir) = plots {
-                for p in report::validation_plots(&v, &dir)? {
-                    eprintln!("wrote {}", p.display());
+                let names = [
+                    "fig6_modulus_vs_size_no_bond.svg",
+                    "fig8_modulus_vs_size_bonded.svg",
+                    "fig9_modulus_vs_direction.svg",
+                ];
+                let set = hcpdem::fsio::OutputSet::create(&dir, &names)?;
+                let written = report::validation_plots(&v, set.staging_dir())?;
+                set.commit()?;
+                for p in written {
+                    note!("wrote {}", dir.join(p.file_name().unwrap_or_default()).display());
                 }
             }
         }
-        Command::Run { scene, solver, json, contact_forces, history, out: out_dir } => {
-            let scene = match hcpdem::scene::AnyScene::from_file(&scene)? {
+        Command::Run { scene: scene_path, solver, json, contact_forces, history, out: out_dir, allow_unconverged } => {
+            // an output that is one of the inputs is refused before anything runs
+            for (key, p) in [("--contact-forces", &contact_forces), ("--history", &history)] {
+                if let Some(p) = p {
+                    hcpdem::fsio::check_not_an_input(key, p, &[&scene_path])?;
+                }
+            }
+            if let (Some(a), Some(b)) = (&contact_forces, &history)
+                && (a == b || hcpdem::fsio::same_file(a, b))
+            {
+                bail!("--contact-forces and --history name the same file {}", a.display());
+            }
+            if let Some(dir) = &out_dir {
+                hcpdem::fsio::check_outside("--out", dir, &[&scene_path])?;
+            }
+            let scene = match hcpdem::scene::AnyScene::from_file(&scene_path)? {
                 hcpdem::scene::AnyScene::Box(s) => s,
                 hcpdem::scene::AnyScene::Idt(s) => {
                     if solver == SolverArg::Static {
                         bail!("an IDT scene runs with --solver dem (the static oracle of an IDT is `hcpdem check`)");
                     }
-                    return idt::run_scene(&s, out_dir.as_deref(), json);
+                    return idt::run_scene(&s, out_dir.as_deref(), json, allow_unconverged);
                 }
             };
             let (rep, model, sol) = match solver {
                 SolverArg::Static => lab::run_static(&scene)?,
                 SolverArg::Dem => {
-                    return dem::run_scene(&scene, json, contact_forces.as_deref(), history.as_deref());
+                    return dem::run_scene(
+                        &scene,
+                        json,
+                        contact_forces.as_deref(),
+                        history.as_deref(),
+                        allow_unconverged,
+                    );
                 }
             };
             if let Some(path) = contact_forces {
-                let mut f = std::io::BufWriter::new(
-                    std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?,
-                );
-                writeln!(f, "i,j,fn_n,fs_n")?;
+                let mut text = String::from("i,j,fn_n,fs_n\n");
                 for (k, c) in model.contacts.iter().enumerate() {
-                    writeln!(f, "{},{},{:.12e},{:.12e}", c.i, c.j, sol.contact_fn_n[k], sol.contact_fs_n[k])?;
+                    text.push_str(&format!(
+                        "{},{},{:.12e},{:.12e}\n",
+                        c.i, c.j, sol.contact_fn_n[k], sol.contact_fs_n[k]
+                    ));
                 }
+                hcpdem::fsio::write_atomic(&path, text.as_bytes())?;
             }
             if json {
                 writeln!(out, "{}", serde_json::to_string_pretty(&rep)?)?;
@@ -299,5 +362,6 @@ fn run(cli: Cli) -> Result<()> {
         Command::Cases(cmd) => cases::run(cmd)?,
         Command::Export(cmd) => export::run(cmd)?,
     }
+    out.flush().map_err(|e| anyhow::anyhow!("writing to standard output: {e}"))?;
     Ok(())
 }
