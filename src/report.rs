@@ -490,30 +490,12 @@ pub fn idt_text(s: &crate::lab::IdtSummary) -> String {
 /// The IDT force–displacement plot (like the paper's Fig. 15): load of the top strip, kN, against
 /// its displacement, mm; one line per curve.
 pub fn idt_curve_svg(names: &[String], curves: &[&[crate::lab::CurvePoint]]) -> Result<String> {
-    let colours = [
-        RGBColor(31, 119, 180),
-        RGBColor(214, 39, 40),
-        RGBColor(44, 160, 44),
-        RGBColor(255, 127, 14),
-        RGBColor(148, 103, 189),
-        RGBColor(140, 86, 75),
-    ];
-    let series: Vec<Series<'_>> = names
+    let series: Vec<(String, Vec<(f64, f64)>)> = names
         .iter()
         .zip(curves)
-        .enumerate()
-        .map(|(k, (n, c))| {
-            let pts = c.iter().map(|p| (p.displacement_m * 1e3, p.top_force_n * 1e-3)).collect();
-            (n.as_str(), colours[k % colours.len()], pts, false)
-        })
+        .map(|(n, c)| (n.clone(), c.iter().map(|p| (p.displacement_m * 1e3, p.top_force_n * 1e-3)).collect()))
         .collect();
-    line_plot_svg(
-        "IDT: top strip load against its displacement",
-        "strip displacement, mm",
-        "load, kN",
-        &series,
-        SeriesLabelPosition::UpperRight,
-    )
+    xy_svg("IDT: top strip load against its displacement", "strip displacement, mm", "load, kN", &series)
 }
 
 /// The specimen with its broken bonds drawn by mode (tensile red, shear blue), at the peak and at

@@ -1,25 +1,4 @@
-//! The confined box tests of the paper's Section 2 (stiffness and bond strength): a
-//! [`BoxTest`] builds the lattice [`Model`] and its [`Protocol`]s, either solver runs them, and
-//! the reports read the test, the model and the [`Measurements`].
-//!
-//! # Quasi-static DEM protocol
-//! The top wall is moved from rest to its target displacement `Δ = ±strain·H` along the
-//! half-cosine ramp of [`super::ramp_fraction`] over `ramp_transits` P-wave transit times `H/c`,
-//! `c = √(M/ρ_eff)` (`M` the exact constrained modulus, `ρ_eff = m/(A_ball·t)`). It is then held
-//! while local damping removes the kinetic energy, until PFC's mean force ratio falls below
-//! `[dem] unbalanced_ratio`, checked every [`super::CHECK_EVERY`] steps.
-//!
-//! # Stress servo
-//! With `[dem] servo_wall` and `servo_stress_pa` the named wall is driven by the stress servo of
-//! [`crate::dynamics::Servo`] instead of the ramp (the other walls stay fixed unless they have a
-//! prescribed velocity): it closes in on the target stress σ* (compression positive) no faster
-//! than `servo_max_velocity_m_per_s`, then holds until `|σ − σ*| ≤ servo_tolerance·|σ*|` and the
-//! mean force ratio is below `unbalanced_ratio`. The report's strain is then the result, the
-//! wall's inward displacement over the specimen length along its normal, and the apparent modulus
-//! is `σ/strain`.
-//!
-//! The model's lattice contacts are bonded (with the scene's strengths, unbreakable without
-//! `[bonds]`) and its wall contacts bilateral: the same model for both oracles.
+//! The confined box tests (documented in the [`lab`](crate::lab) module docs, "The confined box tests").
 
 use serde::Serialize;
 
@@ -129,7 +108,7 @@ impl BoxTest {
         (modulus / rho_eff).sqrt()
     }
 
-    /// The DEM's quasi-static protocol (see the [module docs](self)): the ramp, or the servo.
+    /// The DEM's quasi-static protocol (see the [`lab`](crate::lab) module docs): the ramp, or the servo.
     pub fn dem_protocol(&self, lattice: &BoxLattice, model: &Model) -> Result<Protocol> {
         let p = &self.dem;
         let mut drives = vec![Drive::Fixed; model.walls.len()];
@@ -644,7 +623,7 @@ impl Observer for BoxHistory<'_> {
     }
 }
 
-/// Run a confined scene with the DEM quasi-statically (see the [module docs](self)): the `[load]`
+/// Run a confined scene with the DEM quasi-statically (see the [`lab`](crate::lab) module docs): the `[load]`
 /// ramp on the top wall, or the stress servo when `[dem] servo_wall` is given. `observe(sample,
 /// fraction_done)` is called at every history sample (progress bars, CSV writers observe from
 /// outside).

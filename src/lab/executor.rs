@@ -1,18 +1,4 @@
-//! The executors: one runs a [`Protocol`] on a [`Model`] with the explicit DEM, one with the static
-//! oracle, and both return [`Measurements`]. Observers watch from outside.
-//!
-//! # DEM
-//! Every step: each ramp drive sets its wall to `displacement·ramp_fraction(n + 1)` (velocity and
-//! servo drives move themselves inside [`Simulation::step`]), the solver steps, then the gauge load
-//! is read, bond breaks are taken from the solver, and the stop criteria are tested in this order:
-//! equilibrium (every [`CHECK_EVERY`] steps once every ramp has ended; with a servo, also within
-//! its tolerance), post-peak, displacement limit, step budget.
-//!
-//! # Static
-//! The linear oracle solves for the drives read as displacements: a ramp's final displacement, a
-//! constant velocity times one second (the problem is linear, so only the direction matters to
-//! stiffnesses and to proportional first-break factors). A servo drive is refused: hold a stress
-//! with the DEM, or scale the linear solution yourself.
+//! The executors (documented in the [`lab`](crate::lab) module docs, "The executors").
 
 use std::time::Instant;
 
@@ -77,7 +63,7 @@ fn dem_contacts(sim: &Simulation) -> ContactForces {
     c
 }
 
-/// Run `protocol` on `model` with the explicit DEM (see the [module docs](self)). Returns the
+/// Run `protocol` on `model` with the explicit DEM (see the [`lab`](crate::lab) module docs). Returns the
 /// measurements and the final solver state.
 pub fn run_dem(
     model: &Model,
@@ -306,7 +292,7 @@ fn fraction_done(
 }
 
 /// The wall displacements the static oracle prescribes for `protocol` (see the
-/// [module docs](self)).
+/// [`lab`](crate::lab) module docs).
 pub fn static_displacements(model: &Model, protocol: &Protocol) -> Result<Vec<[f64; 2]>> {
     protocol
         .drives
@@ -324,7 +310,7 @@ pub fn static_displacements(model: &Model, protocol: &Protocol) -> Result<Vec<[f
         .collect()
 }
 
-/// Solve `protocol` on `model` with the linear static oracle (see the [module docs](self)).
+/// Solve `protocol` on `model` with the linear static oracle (see the [`lab`](crate::lab) module docs).
 /// Returns the measurements (one history sample: the solution) and the full solution.
 pub fn run_static(
     model: &Model,

@@ -195,24 +195,7 @@ pub fn assemble(
             }
         }
     }
-    for f in &model.fixed {
-        let k = f.ball as usize;
-        if k >= nb {
-            return Err(Error::Invalid(format!("model.fixed: ball {k} does not exist (the model has {nb} balls)")));
-        }
-        for (held, d) in [(f.x, 0), (f.y, 1), (f.rotation && rotation_modelled, 2)] {
-            if held {
-                dof_index[k * per_ball + d] = usize::MAX;
-            }
-        }
-    }
-    let mut n = 0;
-    for slot in dof_index.iter_mut() {
-        if *slot != usize::MAX {
-            *slot = n;
-            n += 1;
-        }
-    }
+    let n = number_dofs(model, &mut dof_index, per_ball, rotation_modelled)?;
     let frames = contact_frames(model)?;
     let identity = |k: usize| dof_index[k];
     // a contact couples 2·per_ball DOFs: at most 10 (no rotations) or 21 lower-triangle entries
@@ -336,6 +319,32 @@ pub fn gear_mode_pins(balls: usize, contacts: impl Iterator<Item = (u32, u32)> +
         }
     }
     pins
+}
+
+/// Number the unknowns: `dof_index[b·per_ball + k]` already holds `usize::MAX` for the DOFs
+/// pinned by the caller (gear mechanisms); the model's supports ([`Model::fixed`]) are removed too,
+/// then every remaining slot gets the next index. Returns the number of unknowns.
+pub(crate) fn number_dofs(model: &Model, dof_index: &mut [usize], per_ball: usize, rotation: bool) -> Result<usize> {
+    let nb = model.balls.len();
+    for f in &model.fixed {
+        let k = f.ball as usize;
+        if k >= nb {
+            return Err(Error::Invalid(format!("model.fixed: ball {k} does not exist (the model has {nb} balls)")));
+        }
+        for (held, d) in [(f.x, 0), (f.y, 1), (f.rotation && rotation, 2)] {
+            if held {
+                dof_index[k * per_ball + d] = usize::MAX;
+            }
+        }
+    }
+    let mut n = 0;
+    for slot in dof_index.iter_mut() {
+        if *slot != usize::MAX {
+            *slot = n;
+            n += 1;
+        }
+    }
+    Ok(n)
 }
 
 /// Sparse Cholesky factorisation of an assembled system.

@@ -1,34 +1,4 @@
-//! Sequentially linear analysis: the rate-free static path of a bonded model under a prescribed
-//! wall displacement `δ`, with unilateral (compression-only) contacts, up to the first bond break
-//! or beyond the peak.
-//!
-//! Between two events the model is linear in `δ`: with the contact statuses fixed, the balls'
-//! displacements are affine, `u(δ) = u₀ + δ·u₁` (two solves with one factorisation; `u₀` carries
-//! the initial gaps of the unilateral contacts). The next event is the smallest `δ` at which
-//! - a bonded contact reaches its tensile (`F_n = T_f`) or shear (`|F_s| = S_f`) strength,
-//! - an open unilateral contact closes (gap 0), or
-//! - a closed one opens (force 0).
-//!
-//! At that `δ` the status changes and the model is re-solved *at the same `δ`*; bonds now
-//! overstressed break one at a time (the most overstressed first), each followed by a re-solve,
-//! and unilateral statuses are corrected likewise, until the state is consistent (a cascade at
-//! fixed displacement: the quasi-static limit of a displacement-controlled test). Then the path
-//! continues.
-//!
-//! Simplifications (stated once): small displacements (the geometry and contact frames are the
-//! initial ones); a broken bond becomes a compression-only normal spring about its initial gap, with
-//! no shear and no friction (the DEM keeps Coulomb friction); only the model's initial ball–ball
-//! contacts exist (no contact forms between balls that were not neighbours); walls are rigid and
-//! frictionless, their candidate contacts are the balls within `candidate_gap_m` of them at the
-//! start (and the model's bilateral wall contacts, which never open). A specimen held only by frictionless walls has rigid-body modes across the loading axis:
-//! they are removed by the model's supports ([`crate::model::Model::fixed`]), which both oracles
-//! hold; the support reactions are reported.
-//!
-//! The sparsity pattern holds every candidate contact (inactive ones as explicit zeros), so the
-//! symbolic Cholesky factorisation is computed once and each event costs one numeric one. Every
-//! unknown also gets a spring to ground of `1e-12·k_n,min`, so that a fragment whose bonds have all
-//! broken stays put instead of making the stiffness singular (its effect on the loaded structure is
-//! of that relative size).
+//! Sequentially linear analysis (documented in the [`statics`](crate::statics) module docs).
 
 use std::time::Instant;
 
@@ -38,7 +8,7 @@ use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
 use faer::sparse::{Pair, SparseColMat, SymbolicSparseColMat};
 use serde::Serialize;
 
-use super::assemble::{contact_dofs, contact_frames, contact_rows};
+use super::assemble::{contact_dofs, contact_frames, contact_rows, number_dofs};
 use crate::contact::{BondCheck, ball_ball};
 use crate::dynamics::wall_gap;
 use crate::error::{Error, Result};
@@ -221,7 +191,7 @@ struct Affine {
     r1: Vec<[f64; 2]>,
 }
 
-/// Run the sequentially linear analysis of `model` (see the [module docs](self)).
+/// Run the sequentially linear analysis of `model` (see the [`statics`](crate::statics) module docs).
 #[allow(clippy::needless_range_loop)] // the statuses, forces and candidates are parallel arrays
 pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult> {
     let started = Instant::now();
@@ -242,24 +212,7 @@ pub fn sequentially_linear(model: &Model, spec: &PathSpec) -> Result<PathResult>
             dof_index[p as usize * 3 + 2] = usize::MAX;
         }
     }
-    for f in &model.fixed {
-        let k = f.ball as usize;
-        if k >= nb {
-            return Err(Error::Invalid(format!("model.fixed: ball {k} does not exist (the model has {nb} balls)")));
-        }
-        for (held, d) in [(f.x, 0), (f.y, 1), (f.rotation && rotation, 2)] {
-            if held {
-                dof_index[k * per_ball + d] = usize::MAX;
-            }
-        }
-    }
-    let mut n = 0;
-    for slot in dof_index.iter_mut() {
-        if *slot != usize::MAX {
-            *slot = n;
-            n += 1;
-        }
-    }
+    let n = number_dofs(model, &mut dof_index, per_ball, rotation)?;
     let frames = contact_frames(model)?;
     let rows: Vec<([f64; 6], [f64; 6])> = frames.iter().map(|&(nr, t)| contact_rows(nr, t)).collect();
     let map = |k: usize| dof_index[k];
