@@ -5,7 +5,8 @@
 //! 3073: the paper's micro-parameter equations and the exact lattice theory they should agree with
 //! ([`theory`], [`calibrate`]), regular lattices ([`lattice`]), the model both solvers consume
 //! ([`model`], [`contact`]), the static stiffness oracle ([`statics`]) and experiments
-//! ([`lab`]) described by scene files ([`scene`]), reported by [`report`].
+//! ([`lab`]) described by scene files ([`scene`]), reported by [`report`]; golden curves and
+//! their review diffs in [`golden`].
 //!
 //! Every claim of the paper and its status is in `spec/equations.md`.
 #![warn(missing_docs)]
@@ -14,6 +15,7 @@ pub mod calibrate;
 pub mod contact;
 pub mod dynamics;
 pub mod error;
+pub mod golden;
 pub mod lab;
 pub mod lattice;
 pub mod model;

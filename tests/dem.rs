@@ -107,8 +107,8 @@ fn runs_are_bit_identical() {
 }
 
 /// The golden digest of a fixed scene catches drift of the solver's arithmetic: any change to the
-/// force law, the integrator or an iteration order changes it. Regenerate (after review) with
-/// `HCPDEM_BLESS=1 cargo test --release golden_digest`.
+/// force law, the integrator or an iteration order changes it. Accept (after review) with
+/// `HCPDEM_BLESS=1 cargo test --release` (the one accept flow, `tests/accept.rs`).
 #[test]
 fn golden_digest() {
     let s = scene(
@@ -120,13 +120,7 @@ fn golden_digest() {
         "[dem]\nramp_steps = 300\nmax_steps = 600\nunbalanced_ratio = 1e-15\n",
     );
     let (digest, _) = final_digest(&s);
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/dem/hcp10x20_tension_600steps.digest");
-    let got = format!("{digest:016x}\n");
-    if std::env::var_os("HCPDEM_BLESS").is_some() {
-        std::fs::write(&path, &got).unwrap();
-    }
-    let want = std::fs::read_to_string(&path).unwrap();
-    assert_eq!(got, want, "DEM state digest changed (golden/dem/)");
+    crate::accept::check_digest("dem/hcp10x20_tension_600steps.digest", digest);
 }
 
 /// Undamped elastic run: wall work = strain + kinetic energy. The leapfrog-consistent kinetic term

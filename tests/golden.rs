@@ -1,40 +1,14 @@
 //! Golden reference curves: recomputed and compared with the committed files in `golden/`.
 //!
-//! A mismatch fails with the differing lines. To accept a change on purpose, rerun with
-//! `HCPDEM_UPDATE_GOLDEN=1 cargo test --release golden` and commit the rewritten file with a
-//! message that says why the numbers moved.
-
-use std::path::PathBuf;
+//! The files are text at 9 significant digits, compared exactly. A mismatch fails with the changed
+//! lines and fields and writes `NAME.new` beside the golden; accept with
+//! `HCPDEM_BLESS=1 cargo test --release` (the one accept flow, `tests/accept.rs`) and commit the
+//! rewritten file with a message that says why the numbers moved. The review machinery for curves
+//! (resampling, tolerances, readable diff, overlay SVG) is tested in `golden_review`.
 
 use hcpdem::lab;
 
-fn golden_path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("golden").join(name)
-}
-
-/// Compare `text` with `golden/<name>`; values are printed at 9 significant digits, so the
-/// comparison is exact text (a real change of 1e-9 relative shows as a diff).
-fn check_golden(name: &str, text: &str) {
-    let path = golden_path(name);
-    if std::env::var_os("HCPDEM_UPDATE_GOLDEN").is_some() {
-        std::fs::write(&path, text).expect("write golden file");
-        return;
-    }
-    let committed = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("{}: {e} (create it with HCPDEM_UPDATE_GOLDEN=1)", path.display()));
-    if committed != text {
-        let mut diff = String::new();
-        for (k, (a, b)) in committed.lines().zip(text.lines()).enumerate() {
-            if a != b {
-                diff.push_str(&format!("line {}:\n  golden: {a}\n  now:    {b}\n", k + 1));
-            }
-        }
-        if committed.lines().count() != text.lines().count() {
-            diff.push_str(&format!("line count: golden {} now {}\n", committed.lines().count(), text.lines().count()));
-        }
-        panic!("{} differs from the recomputed curve:\n{diff}", path.display());
-    }
-}
+use crate::accept::check_text;
 
 /// The static oracle's confined modulus against model size, for every series of the paper's
 /// Figs. 6 and 8 (and the larger sizes of the finite-size law).
@@ -49,7 +23,7 @@ fn static_modulus_vs_size() {
             text.push_str(&format!("{},{rows},{deficit:.9e}\n", law.series));
         }
     }
-    check_golden("static_modulus_vs_size.csv", &text);
+    check_text("static_modulus_vs_size.csv", &text);
 }
 
 /// Every row of the validation table (values only, no timings).
@@ -68,5 +42,5 @@ fn validation_values() {
             f(r.paper_dem)
         ));
     }
-    check_golden("validation.csv", &text);
+    check_text("validation.csv", &text);
 }

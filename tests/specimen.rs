@@ -205,15 +205,9 @@ fn digest(s: &specimen::Specimen) -> u64 {
 }
 
 /// Golden digest of `hcpdem specimen --mix 1 --seed 7`: any change to the templates, gradation,
-/// placement, clump DEM, fill or phases changes it. Review the change, then re-bless with
-/// `HCPDEM_BLESS=1 cargo test --release specimen::golden`.
+/// placement, clump DEM, fill or phases changes it. Review the change, then accept with
+/// `HCPDEM_BLESS=1 cargo test --release` (the one accept flow, `tests/accept.rs`).
 #[test]
 fn golden_digest_of_mix1_seed7() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/golden/specimen/mix1_seed7.digest");
-    let got = format!("{:016x}\n", digest(&build(1, 7)));
-    if std::env::var_os("HCPDEM_BLESS").is_some() {
-        std::fs::write(path, &got).unwrap();
-    }
-    let want = std::fs::read_to_string(path).expect("golden digest missing: run with HCPDEM_BLESS=1");
-    assert_eq!(got, want, "the mix-1 seed-7 specimen changed; review and re-bless");
+    crate::accept::check_digest("specimen/mix1_seed7.digest", digest(&build(1, 7)));
 }

@@ -12,6 +12,7 @@ use hcpdem::lattice::LatticeKind;
 use hcpdem::report;
 
 mod dem;
+mod golden;
 mod idt;
 mod output;
 mod specimen;
@@ -125,6 +126,9 @@ enum Command {
     Dem(dem::DemCommand),
     #[command(flatten)]
     Specimen(specimen::SpecimenCommand),
+    /// Golden curves: compare two curves within tolerances (`golden diff`), make a golden file.
+    #[command(subcommand)]
+    Golden(golden::GoldenCommand),
 }
 
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
@@ -291,6 +295,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Idt(args) => idt::run(&args)?,
         Command::Dem(cmd) => dem::run(cmd)?,
         Command::Specimen(cmd) => specimen::run(cmd)?,
+        Command::Golden(cmd) => golden::run(cmd)?,
     }
     Ok(())
 }
