@@ -28,6 +28,11 @@ fn idt_like(x: f64) -> f64 {
     }
 }
 
+/// A smooth load rising to the peak: `F = P(1 − (1 − x/x_p)²)`.
+fn smooth(x: f64) -> f64 {
+    PEAK_N * (1.0 - (1.0 - x / PEAK_X_M).powi(2))
+}
+
 /// Samples every `dx` metres of travel from `dx` to the end (like `curve.csv`, 1 µm).
 fn sampled(dx: f64, f: impl Fn(f64) -> f64) -> Curve {
     let n = (END_X_M / dx).floor() as usize;
@@ -117,7 +122,6 @@ fn identical_curves_pass() {
 /// 1e-4 shift (10× the bound) is caught.
 #[test]
 fn different_grids_are_resampled() {
-    let smooth = |x: f64| PEAK_N * (1.0 - (1.0 - x / PEAK_X_M).powi(2));
     let (h_old, h_new) = (1e-6, 0.7e-6);
     let bound = h_new * h_new * PEAK_N / (4.0 * PEAK_X_M * PEAK_X_M);
     let old = sampled(h_old, smooth);
@@ -280,5 +284,60 @@ fn perturbed_idt_shows_a_readable_diff() {
     eprintln!("{message}");
     assert!(message.contains("part at") && message.contains("local_damping"), "{message}");
     assert!(beside(&path, ".diff.svg").exists());
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// `hcpdem golden diff` on another code's curve (its own column names, a 0.7 µm grid, the smooth
+/// load of `different_grids_are_resampled`, whose interpolation error is ~1e-8 of the load): exit
+/// 1 with the parting named and the overlay written when a 1% shift is planted after 1.5 mm, 0 for
+/// the same curve, 2 with the column named for a column that is not there. (On the saw-tooth
+/// curve the other grid would also show each 2% drop, spread over one of its steps.)
+#[test]
+fn cli_golden_diff_exit_status() {
+    let dir = scratch("cli");
+    let write = |name: &str, dx: f64, f: &dyn Fn(f64) -> f64| {
+        let c = sampled(dx, f);
+        let mut s = String::from("u_m,P_n\n");
+        for (x, y) in c.x.iter().zip(&c.y) {
+            s.push_str(&format!("{x:.8e},{y:.8e}\n"));
+        }
+        let path = dir.join(name);
+        std::fs::write(&path, s).unwrap();
+        path
+    };
+    let ours = write("ours.csv", 1e-6, &smooth);
+    let theirs = write("theirs.csv", 0.7e-6, &|x| if x > 1.5e-3 { 1.01 * smooth(x) } else { smooth(x) });
+    let svg = dir.join("overlay.svg");
+    let run = |args: &[&std::ffi::OsStr]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_hcpdem")).args(args).output().unwrap()
+    };
+    let tol = ["--x", "u_m", "--y", "P_n", "--rel-tol", "2e-3"].map(std::ffi::OsStr::new);
+    let mut args = vec![
+        "golden".as_ref(),
+        "diff".as_ref(),
+        ours.as_os_str(),
+        theirs.as_os_str(),
+        "--svg".as_ref(),
+        svg.as_os_str(),
+    ];
+    args.extend(tol);
+    let out = run(&args);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{text}");
+    // their curve is interpolated between their samples either side of 1.5 mm, so it is partly
+    // shifted already at our point x = 1.5 mm: that is where they part
+    assert!(text.contains("part at  x = 0.0015 (last agreeing x = 0.001499)"), "{text}");
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+    let mut same = vec!["golden".as_ref(), "diff".as_ref(), ours.as_os_str(), ours.as_os_str(), "--json".as_ref()];
+    same.extend(tol);
+    let out = run(&same);
+    assert_eq!(out.status.code(), Some(0));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(json["same"], serde_json::Value::Bool(true));
+    let bad =
+        ["golden", "diff", ours.to_str().unwrap(), theirs.to_str().unwrap(), "--y", "force"].map(std::ffi::OsStr::new);
+    let out = run(&bad);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no column `force`; columns are u_m, P_n"));
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -71,3 +71,36 @@ pub fn idt_golden(
     g.summary = idt_summary_entries(&json);
     Ok(g)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_entries_pick_the_reviewed_numbers_and_skip_timings() {
+        let json = serde_json::json!({
+            "name": "IDT", "balls": 912, "local_damping": 0.7, "rate": { "rate_m_per_s": 0.05 },
+            "peak_force_n": 13363.45, "first_break": { "load_n": 6730.7, "mode": "shear_break" },
+            "bonds_broken": [50, 23],
+            "bonds_broken_by_pair": [{ "phases": "aggregate-mastic", "tensile": 32, "shear": 12 }],
+            "stop": "post_peak", "timing": { "wall_s": 9.9 }, "final_state_digest": "00ff"
+        });
+        let keys: Vec<(String, Value)> = idt_summary_entries(&json);
+        let want = [
+            ("balls", Value::Number(912.0)),
+            ("local_damping", Value::Number(0.7)),
+            ("rate_m_per_s", Value::Number(0.05)),
+            ("peak_force_n", Value::Number(13363.45)),
+            ("first_break_load_n", Value::Number(6730.7)),
+            ("first_break_mode", Value::Text("shear_break".into())),
+            ("bonds_broken_tensile", Value::Number(50.0)),
+            ("bonds_broken_shear", Value::Number(23.0)),
+            ("bonds_broken_aggregate-mastic_tensile", Value::Number(32.0)),
+            ("bonds_broken_aggregate-mastic_shear", Value::Number(12.0)),
+            ("stop", Value::Text("post_peak".into())),
+            ("final_state_digest", Value::Text("00ff".into())),
+        ];
+        let want: Vec<(String, Value)> = want.into_iter().map(|(k, v)| (k.to_string(), v)).collect();
+        assert_eq!(keys, want);
+    }
+}

@@ -2,6 +2,7 @@
 //! axis with the tolerance band, the point where they part marked on both.
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::curve::round_significant;
@@ -65,14 +66,41 @@ fn x_span(d: &CurveDiff) -> (f64, f64) {
     if hi > lo { (lo, hi) } else { (lo - 0.5 * lo.abs().max(1e-12), hi + 0.5 * hi.abs().max(1e-12)) }
 }
 
-fn parting_line<DB: DrawingBackend>(
-    chart: &mut ChartContext<
-        '_,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A panel over `xs × ys` with its axes drawn.
+fn panel<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    d: &CurveDiff,
+    ys: (f64, f64),
+    y_desc: &str,
+) -> Result<Chart<'a, DB>> {
+    let (x0, x1) = x_span(d);
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, ys.0..ys.1)
+        .map_err(plot_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(d.x_name.as_str())
+        .y_desc(y_desc)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .light_line_style(RGBColor(242, 242, 242))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .draw()
+        .map_err(plot_err)?;
+    Ok(chart)
+}
+
+/// The dashed line where the curves part, then the legend at `legend`.
+fn finish<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
     d: &CurveDiff,
     (y0, y1): (f64, f64),
+    legend: SeriesLabelPosition,
 ) -> Result<()> {
     if let Some(p) = d.first_parting {
         let style = ShapeStyle { color: MARK.to_rgba(), filled: false, stroke_width: 1 };
@@ -82,30 +110,21 @@ fn parting_line<DB: DrawingBackend>(
             .label(format!("they part at x = {}", num(p.at.x)))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
     }
+    chart
+        .configure_series_labels()
+        .position(legend)
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.85))
+        .draw()
+        .map_err(plot_err)?;
     Ok(())
 }
 
 fn curves_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &CurveDiff, old: &str, new: &str) -> Result<()> {
-    let (x0, x1) = x_span(d);
     let old_pts: Vec<(f64, f64)> = d.points.iter().filter_map(|p| Some((p.x, p.old?))).collect();
     let new_pts: Vec<(f64, f64)> = d.points.iter().filter_map(|p| Some((p.x, p.new?))).collect();
-    let (y0, y1) = span(old_pts.iter().chain(&new_pts).map(|p| p.1));
-    let mut chart = ChartBuilder::on(area)
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(80)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(plot_err)?;
-    chart
-        .configure_mesh()
-        .x_desc(d.x_name.as_str())
-        .y_desc(d.y_name.as_str())
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .light_line_style(RGBColor(242, 242, 242))
-        .bold_line_style(RGBColor(215, 215, 215))
-        .draw()
-        .map_err(plot_err)?;
+    let ys = span(old_pts.iter().chain(&new_pts).map(|p| p.1));
+    let mut chart = panel(area, d, ys, &d.y_name)?;
     let thick = ShapeStyle { color: OLD.mix(0.55), filled: false, stroke_width: 4 };
     let thin = ShapeStyle { color: NEW.to_rgba(), filled: false, stroke_width: 1 };
     chart
@@ -130,38 +149,14 @@ fn curves_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &CurveDiff
             num(d.peak_new.x)
         ))
         .legend(|(x, y)| Circle::new((x + 10, y), 4, NEW.filled()));
-    parting_line(&mut chart, d, (y0, y1))?;
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.85))
-        .draw()
-        .map_err(plot_err)?;
-    Ok(())
+    finish(&mut chart, d, ys, SeriesLabelPosition::UpperLeft)
 }
 
 fn delta_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &CurveDiff) -> Result<()> {
-    let (x0, x1) = x_span(d);
     let both: Vec<(f64, f64, f64)> = d.points.iter().filter_map(|p| Some((p.x, p.delta()?, p.allowed))).collect();
     let top = both.iter().map(|&(_, dy, a)| dy.abs().max(a)).fold(0.0, f64::max);
     let top = if top > 0.0 { 1.1 * top } else { 1.0 };
-    let mut chart = ChartBuilder::on(area)
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(80)
-        .build_cartesian_2d(x0..x1, -top..top)
-        .map_err(plot_err)?;
-    chart
-        .configure_mesh()
-        .x_desc(d.x_name.as_str())
-        .y_desc(format!("Δ {} = new − old", d.y_name))
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .light_line_style(RGBColor(242, 242, 242))
-        .bold_line_style(RGBColor(215, 215, 215))
-        .draw()
-        .map_err(plot_err)?;
+    let mut chart = panel(area, d, (-top, top), &format!("Δ {} = new − old", d.y_name))?;
     if let (Some(first), Some(last)) = (both.first(), both.last()) {
         let band: Vec<(f64, f64)> =
             both.iter().map(|&(x, _, a)| (x, a)).chain(both.iter().rev().map(|&(x, _, a)| (x, -a))).collect();
@@ -189,13 +184,5 @@ fn delta_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &CurveDiff)
             .label("Δ = new − old")
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], NEW.mix(0.35).filled()));
     }
-    parting_line(&mut chart, d, (-top, top))?;
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperMiddle)
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.85))
-        .draw()
-        .map_err(plot_err)?;
-    Ok(())
+    finish(&mut chart, d, (-top, top), SeriesLabelPosition::UpperMiddle)
 }

@@ -200,7 +200,7 @@ fn summary_text(s: &mut String, rows: &[SummaryDelta]) {
     }
     let _ = writeln!(s, "summary: {} of {} entries differ", shown.len(), rows.len());
     let w = shown.iter().map(|r| r.key.chars().count()).max().unwrap_or(3).max(3);
-    let _ = writeln!(s, "  {:<w$} {:>18} {:>18}  {:<22} verdict", "key", "old", "new", "Δ");
+    let _ = writeln!(s, "  {:<w$} {:>18} {:>18}  {:<24} verdict", "key", "old", "new", "Δ");
     for r in shown {
         let delta = match (&r.old, &r.new) {
             (Some(Value::Number(o)), Some(Value::Number(n))) => delta_text(*o, *n),
@@ -214,7 +214,7 @@ fn summary_text(s: &mut String, rows: &[SummaryDelta]) {
         };
         let _ = writeln!(
             s,
-            "  {:<w$} {:>18} {:>18}  {:<22} {verdict}",
+            "  {:<w$} {:>18} {:>18}  {:<24} {verdict}",
             r.key,
             value_text(&r.old),
             value_text(&r.new),
