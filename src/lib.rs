@@ -11,14 +11,19 @@
 //! Every claim of the paper and its status is in `spec/equations.md`.
 #![warn(missing_docs)]
 
+pub mod budget;
 pub mod calibrate;
+pub mod cases;
 pub mod contact;
 pub mod dynamics;
 pub mod error;
+pub mod export;
+pub mod fsio;
 pub mod golden;
 pub mod lab;
 pub mod lattice;
 pub mod model;
+pub mod portable;
 pub mod report;
 pub mod scene;
 pub mod specimen;

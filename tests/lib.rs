@@ -1,9 +1,13 @@
 //! Integration tests: one crate, one module per area (fewer binaries to link).
 
 mod accept;
+mod budget;
+mod cases;
 mod dem;
+mod fuzz;
 mod golden;
 mod golden_review;
+mod idt;
 mod rate;
 mod specimen;
 mod statics;

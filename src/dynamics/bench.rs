@@ -7,6 +7,7 @@ use rand_pcg::Pcg64;
 use serde::Serialize;
 
 use super::{DemParams, Simulation};
+use crate::budget;
 use crate::contact::{BondStrength, ContactLaw};
 use crate::error::Result;
 use crate::lattice::{BoxLattice, LatticeKind};
@@ -41,12 +42,21 @@ pub struct BenchResult {
     pub digest: String,
 }
 
-/// The bench lattice: an HCP box of about `balls` balls, R = 0.01 m, kn = ks = 1e5 N/m, bonded with
-/// strengths no force reaches, at rest with seeded random velocities of 1e-3·R per critical step.
-pub fn lattice_simulation(balls: u32) -> Result<Simulation> {
+/// The bench model: an HCP box of about `balls` balls, R = 0.01 m, kn = ks = 1e5 N/m, bonded with
+/// strengths no force reaches, its four walls with bilateral springs of 1e5 N/m.
+pub fn lattice_model(balls: u32) -> Result<Model> {
     // square-ish box: columns·2R ≈ rows·√3R
     let columns = ((balls as f64 / 1.1547).sqrt().round() as u32).max(2);
     let rows = (balls / columns).max(2);
+    let n = columns as u64 * rows as u64;
+    let contacts = 3 * n;
+    budget::check_memory(
+        &format!("the bench lattice of {n} balls"),
+        budget::box_lattice_bytes(n, 2 * (columns + rows) as u64)
+            + budget::model_bytes(n, contacts, 2 * (columns + rows) as u64)
+            + budget::simulation_bytes(n, contacts),
+        "--balls",
+    )?;
     let lattice = BoxLattice::new(LatticeKind::Hcp, columns, rows, 0.01)?;
     let law = ContactLaw {
         kn_n_per_m: 1e5,
@@ -54,7 +64,13 @@ pub fn lattice_simulation(balls: u32) -> Result<Simulation> {
         friction: 0.5,
         bond: Some(BondStrength { tensile_n: 1e30, shear_n: 1e30 }),
     };
-    let model = Model::from_box_lattice(&lattice, law, 1e5, 1.0)?;
+    Model::from_box_lattice(&lattice, law, 1e5, 1.0)
+}
+
+/// The bench lattice ([`lattice_model`]) at rest with seeded random velocities of 1e-3·R per
+/// critical step.
+pub fn lattice_simulation(balls: u32) -> Result<Simulation> {
+    let model = lattice_model(balls)?;
     let mut sim = Simulation::new(&model, &DemParams::default())?;
     sim.track_energy = false;
     let mut rng = Pcg64::seed_from_u64(2023);
@@ -69,6 +85,13 @@ pub fn lattice_simulation(balls: u32) -> Result<Simulation> {
 
 /// Time `steps` steps of [`lattice_simulation`].
 pub fn run(balls: u32, steps: u64) -> Result<BenchResult> {
+    if steps == 0 {
+        return Err(crate::Error::OutOfRange {
+            field: "--steps".into(),
+            value: 0.0,
+            allowed: "≥ 1 (the rates divide by the time of the steps)".into(),
+        });
+    }
     let mut sim = lattice_simulation(balls)?;
     sim.step()?; // warm the caches
     let searches = sim.counters.contact_searches;

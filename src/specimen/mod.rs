@@ -26,7 +26,9 @@ pub use self::clump_dem::{
 pub use self::gradation::{
     ClumpPlan, ClumpPlanItem, GradationRow, Mix, SizeClass, Volumetrics, achieved_gradation, plan_clumps, table1,
 };
-pub use self::output::{SpecimenJson, search_table, specimen_json, summary_text, svg_picture};
+pub use self::output::{
+    SpecimenJson, SpecimenTimings, search_table, specimen_json, split_timings, summary_text, svg_picture,
+};
 pub use self::phases::{
     ContactType, Phase, PhaseLaws, RubberProps, assign_phases, build_model, contact_type, phase_laws,
     table2_ball_radius_m,
@@ -38,6 +40,7 @@ pub use self::templates::{
     coverage_on_grid, decompose, generate_database,
 };
 
+use crate::budget;
 use crate::calibrate::InterfaceRule;
 use crate::error::{Error, Result, check_positive, check_range};
 use crate::lattice::{DiscLattice, LatticeKind};
@@ -111,10 +114,41 @@ impl SpecimenParams {
         check_range("diameter_m", self.diameter_m, 1e-3, 10.0)?;
         check_positive("thickness_m", self.thickness_m)?;
         check_range("ball_radius_m", self.ball_radius_m, self.diameter_m / 20_000.0, self.diameter_m / 10.0)?;
+        check_positive("cutoff_mm", self.cutoff_mm)?;
+        // a clump narrower than the ball radius may hold no ball centre at all (between R and 2R
+        // some of the smallest clumps do: a coarse model, allowed — the CI-size IDT uses R = 1.5 mm)
+        if self.cutoff_mm * 1e-3 < self.ball_radius_m {
+            return Err(Error::OutOfRange {
+                field: "cutoff_mm".into(),
+                value: self.cutoff_mm,
+                allowed: format!(
+                    "at least the ball radius, ball_radius_m = {} mm: a clump narrower than a ball radius holds \
+                     no aggregate ball; raise cutoff_mm (--cutoff-mm) or lower ball_radius_m (--ball-radius-m)",
+                    crate::error::num(1e3 * self.ball_radius_m)
+                ),
+            });
+        }
         if self.placement_tries == 0 {
             return Err(Error::OutOfRange { field: "placement_tries".into(), value: 0.0, allowed: "≥ 1".into() });
         }
-        Ok(())
+        let sites = budget::specimen_sites(self.diameter_m, self.ball_radius_m);
+        // the HCP fill's own limit, checked before the expensive skeleton is built
+        if sites > 20_000_000 {
+            return Err(Error::OutOfRange {
+                field: "ball_radius_m".into(),
+                value: self.ball_radius_m,
+                allowed: format!(
+                    "a radius whose HCP fill of the {} m specimen has at most 2e7 grid sites (about {} here)",
+                    crate::error::num(self.diameter_m),
+                    sites
+                ),
+            });
+        }
+        budget::check_memory(
+            &format!("a specimen of {sites} lattice sites"),
+            budget::specimen_bytes(sites),
+            "the number of balls: raise ball_radius_m (--ball-radius-m) or lower diameter_m",
+        )
     }
 }
 
@@ -130,7 +164,9 @@ pub struct SearchReport {
     /// Steps (naive: balls × pebbles by construction).
     pub steps: u64,
     /// Wall-clock seconds (measured; for a subsampled naive run, extrapolated linearly in balls).
-    pub seconds: f64,
+    /// `None` in the data files of an output set: timings depend on the machine, so they are
+    /// written apart ([`split_timings`]) and the data files of a seed are byte-identical.
+    pub seconds: Option<f64>,
     /// Balls the method actually ran on (naive may run on a subsample).
     pub balls_run: u64,
     /// Whether its grouping equals the lattice method's (on the balls it ran on).
@@ -179,6 +215,12 @@ pub fn decompose_all(db: &TemplateDb, spec: &PebbleSpec) -> Result<Vec<Decomposi
 pub fn stream(seed: u64, k: u64) -> Pcg64 {
     Pcg64::seed_from_u64(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15).wrapping_add(k))
 }
+
+/// Most pebbles the clump skeleton may hold (clumps × pebbles per clump): 2.2× the 22,360 of the
+/// paper-scale skeleton (559 clumps × 40). A 1,180-clump skeleton of 47,200 pebbles took 42 s of
+/// CPU to expand (`hcpdem specimen --mix-file fine.toml --cutoff-mm 1.18`, sieves 2.36/1.18/0.075 mm
+/// passing 100/40/5%, on this shared 2-core machine); the cost grows faster than linearly.
+pub const MAX_SKELETON_PEBBLES: usize = 50_000;
 
 /// Largest coarse-aggregate area fraction accepted (see [`build_skeleton`]).
 pub const MAX_COARSE_AREA_FRACTION: f64 = 0.7;
@@ -230,6 +272,17 @@ pub fn build_skeleton(
         )));
     }
     let pebbles: Vec<Vec<Pebble>> = decompositions.iter().map(|d| d.pebbles.clone()).collect();
+    // the expansion's cost grows with the pebbles it moves: bound it before it starts
+    let total: usize = plan.items.iter().map(|it| pebbles.get(it.template as usize).map_or(0, Vec::len)).sum();
+    if total > MAX_SKELETON_PEBBLES {
+        return Err(Error::Invalid(format!(
+            "the clump skeleton would hold {total} pebbles ({} clumps × up to {} pebbles each), more than the \
+             {MAX_SKELETON_PEBBLES} the expansion is budgeted for: lower pebbles.max_pebbles (--pebbles), raise \
+             cutoff_mm (--cutoff-mm) or lower diameter_m",
+            plan.items.len(),
+            params.pebbles.max_pebbles
+        )));
+    }
     let clumps = place(
         &plan,
         db,
@@ -302,7 +355,7 @@ pub fn run_searches(
             balls: n as u64,
             pebbles: np,
             steps: n as u64 * np,
-            seconds: t_naive_run * n as f64 / balls_run.max(1) as f64,
+            seconds: Some(t_naive_run * n as f64 / balls_run.max(1) as f64),
             balls_run: balls_run as u64,
             agrees: naive_agrees,
         },
@@ -311,7 +364,7 @@ pub fn run_searches(
             balls: n as u64,
             pebbles: np,
             steps: narrowed.steps,
-            seconds: t_narrowed,
+            seconds: Some(t_narrowed),
             balls_run: n as u64,
             agrees: narrowed_agrees,
         },
@@ -320,7 +373,7 @@ pub fn run_searches(
             balls: n as u64,
             pebbles: np,
             steps: best.steps,
-            seconds: t_best,
+            seconds: Some(t_best),
             balls_run: n as u64,
             agrees: true,
         },
@@ -421,6 +474,11 @@ pub fn paper_scale_input(mix: u32, seed: u64) -> Result<(DiscLattice, Vec<Pebble
     let db = TemplateDb::shipped()?;
     let dec = decompose_all(&db, &params.pebbles)?;
     let (_, mut clumps, _) = build_skeleton(&params, &db, &dec, |_| {})?;
+    if clumps.is_empty() {
+        return Err(Error::Invalid(format!(
+            "mix {mix} has no aggregate above the 1.18 mm cut-off: the paper-scale search needs clumps"
+        )));
+    }
     let per = PAPER_PEBBLES / clumps.len();
     let extra = PAPER_PEBBLES % clumps.len();
     let fine_spec = PebbleSpec { max_pebbles: per as u32 + 1, target_coverage: 1.0, grid_per_breadth: 32 };
@@ -450,12 +508,19 @@ pub fn paper_scale_input(mix: u32, seed: u64) -> Result<(DiscLattice, Vec<Pebble
 /// holds exactly [`PAPER_PEBBLES`] pebbles. The naive method runs on subsamples of `naive_balls` and `2·naive_balls`
 /// balls and is extrapolated.
 pub fn search_bench(mix: u32, seed: u64, naive_balls: usize) -> Result<SearchBench> {
+    if !(1..=PAPER_BALLS).contains(&naive_balls) {
+        return Err(Error::OutOfRange {
+            field: "--naive-balls".into(),
+            value: naive_balls as f64,
+            allowed: format!("1 ≤ naive_balls ≤ {PAPER_BALLS} (the subsample of the naive search)"),
+        });
+    }
     let (lat, pebbles, owner, n_clumps) = paper_scale_input(mix, seed)?;
     let mix_name = table1(mix)?.name;
     let (_, reports) = run_searches(&lat, &pebbles, &owner, Some(naive_balls))?;
     let mut naive_linearity = Vec::new();
     for m in [naive_balls, 2 * naive_balls] {
-        let stride = lat.x_m.len().div_ceil(m);
+        let stride = lat.x_m.len().div_ceil(m).max(1);
         let subset: Vec<u32> = (0..lat.x_m.len() as u32).step_by(stride).collect();
         let t0 = Instant::now();
         let g = group_naive(&lat, &pebbles, &owner, Some(&subset));

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand, ValueEnum};
 
+use hcpdem::fsio;
 use hcpdem::golden::{self, DiffOptions, GoldenCurve, Grid, Table, Tolerance};
 
 /// `hcpdem golden …`.
@@ -54,7 +55,7 @@ pub struct DiffArgs {
     pub all: bool,
     /// Relative tolerance per point, of |old| (`|new − old| ≤ abs + rel·|old|`). The default 1e-9
     /// is exact agreement at a golden file's 9 digits.
-    #[arg(long, default_value_t = 1e-9)]
+    #[arg(long, default_value = "1e-9")]
     pub rel_tol: f64,
     /// Absolute tolerance per point, in the unit of y.
     #[arg(long, default_value_t = 0.0)]
@@ -133,6 +134,9 @@ fn default_ys(old: &Table, new: &Table, x: &str, all: bool) -> Vec<String> {
 }
 
 fn diff(a: &DiffArgs) -> Result<bool> {
+    if let Some(svg) = &a.svg {
+        fsio::check_not_an_input("--svg", svg, &[&a.old, &a.new])?;
+    }
     let (old, new) = (load(&a.old)?, load(&a.new)?);
     let x = a.x.clone().unwrap_or_else(|| default_x(&old));
     let ys = if a.y.is_empty() { default_ys(&old, &new, &x, a.all) } else { a.y.clone() };
@@ -155,7 +159,7 @@ fn diff(a: &DiffArgs) -> Result<bool> {
     if let Some(path) = &a.svg {
         let curve = d.curves.iter().find(|c| !c.same()).unwrap_or(&d.curves[0]);
         let svg = golden::overlay_svg(curve, &a.old.display().to_string(), &a.new.display().to_string())?;
-        std::fs::write(path, svg).with_context(|| format!("writing {}", path.display()))?;
+        fsio::write_atomic(path, svg.as_bytes())?;
         eprintln!("wrote {}", path.display());
     }
     out.flush()?;
@@ -163,6 +167,7 @@ fn diff(a: &DiffArgs) -> Result<bool> {
 }
 
 fn resample(a: &ResampleArgs) -> Result<()> {
+    fsio::check_not_an_input("--out", &a.out, &[&a.input])?;
     let table = load(&a.input)?;
     let x = a.x.clone().unwrap_or_else(|| default_x(&table));
     let title = a.title.clone().unwrap_or_else(|| match table.meta_value("title") {
@@ -171,7 +176,7 @@ fn resample(a: &ResampleArgs) -> Result<()> {
     });
     let mut g = GoldenCurve::resample(&table, &x, a.step, &title)?;
     g.summary = table.summary();
-    std::fs::write(&a.out, g.to_text()).with_context(|| format!("writing {}", a.out.display()))?;
+    fsio::write_atomic(&a.out, g.to_text().as_bytes())?;
     eprintln!("wrote {} ({} points every {} of {x})", a.out.display(), g.x.len(), a.step);
     Ok(())
 }

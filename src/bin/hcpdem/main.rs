@@ -11,7 +11,9 @@ use hcpdem::lab;
 use hcpdem::lattice::LatticeKind;
 use hcpdem::report;
 
+mod cases;
 mod dem;
+mod export;
 mod golden;
 mod idt;
 mod output;
@@ -126,6 +128,10 @@ enum Command {
     Dem(dem::DemCommand),
     #[command(flatten)]
     Specimen(specimen::SpecimenCommand),
+    #[command(flatten)]
+    Cases(cases::CasesCommand),
+    #[command(flatten)]
+    Export(export::ExportCommand),
     /// Golden curves: compare two curves within tolerances (`golden diff`), make a golden file.
     #[command(subcommand)]
     Golden(golden::GoldenCommand),
@@ -295,6 +301,8 @@ fn run(cli: Cli) -> Result<()> {
         Command::Idt(args) => idt::run(&args)?,
         Command::Dem(cmd) => dem::run(cmd)?,
         Command::Specimen(cmd) => specimen::run(cmd)?,
+        Command::Cases(cmd) => cases::run(cmd)?,
+        Command::Export(cmd) => export::run(cmd)?,
         Command::Golden(cmd) => golden::run(cmd)?,
     }
     Ok(())
