@@ -250,7 +250,8 @@ fn harness_text_and_digest() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
-/// The CI-size IDT (Mix 1, seed 7, R = 1.5 mm: 912 balls) at local damping 0.69 against 0.7: the
+/// The CI-size IDT (`spec/scenes/idt/idt_ci_mix1_seed7.toml`: Mix 1, seed 7, R = 1.5 mm, 912
+/// balls) at local damping 0.69 against 0.7: the
 /// resampled golden files (10 µm of strip travel) differ, and the diff says where and by how much.
 /// Ignored: two IDT runs (about 10 s each in release on the shared 2-core machine); the golden IDT
 /// test itself, at the size CI recomputes, belongs to the IDT experiment.
@@ -258,14 +259,11 @@ fn harness_text_and_digest() {
 #[ignore = "two CI-size IDT runs, ~25 s"]
 fn perturbed_idt_shows_a_readable_diff() {
     use hcpdem::lab::{self, IdtTest};
-    use hcpdem::scene::{IdtScene, SpecimenSpec};
+    use hcpdem::scene::AnyScene;
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/spec/scenes/idt/idt_ci_mix1_seed7.toml");
+    let AnyScene::Idt(ci) = AnyScene::from_file(std::path::Path::new(path)).unwrap() else { panic!("an IDT scene") };
     let golden_of = |damping: f64| {
-        let mut scene = IdtScene {
-            name: None,
-            specimen: SpecimenSpec { mix: 1, seed: 7, ball_radius_m: Some(0.0015), ..Default::default() },
-            idt: Default::default(),
-            dem: Default::default(),
-        };
+        let mut scene = ci.clone();
         scene.dem.local_damping = damping;
         let test = IdtTest::from_scene(&scene).unwrap();
         let run = lab::run_idt(&test, test.setup(|_| {}).unwrap(), &mut lab::Quiet).unwrap();
