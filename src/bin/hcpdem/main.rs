@@ -16,7 +16,6 @@ mod dem;
 mod export;
 mod golden;
 mod idt;
-mod output;
 mod specimen;
 
 #[derive(Parser)]
