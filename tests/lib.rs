@@ -1,10 +1,12 @@
 //! Integration tests: one crate, one module per area (fewer binaries to link).
 
+mod accept;
 mod budget;
 mod cases;
 mod dem;
 mod fuzz;
 mod golden;
+mod golden_review;
 mod idt;
 mod rate;
 mod specimen;

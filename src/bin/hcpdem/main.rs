@@ -14,6 +14,7 @@ use hcpdem::report;
 mod cases;
 mod dem;
 mod export;
+mod golden;
 mod idt;
 mod specimen;
 
@@ -134,6 +135,9 @@ enum Command {
     Cases(cases::CasesCommand),
     #[command(flatten)]
     Export(export::ExportCommand),
+    /// Golden curves: compare two curves within tolerances (`golden diff`), make a golden file.
+    #[command(subcommand)]
+    Golden(golden::GoldenCommand),
 }
 
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
@@ -361,6 +365,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Specimen(cmd) => specimen::run(cmd)?,
         Command::Cases(cmd) => cases::run(cmd)?,
         Command::Export(cmd) => export::run(cmd)?,
+        Command::Golden(cmd) => golden::run(cmd)?,
     }
     out.flush().map_err(|e| anyhow::anyhow!("writing to standard output: {e}"))?;
     Ok(())
