@@ -107,8 +107,8 @@ fn runs_are_bit_identical() {
 }
 
 /// The golden digest of a fixed scene catches drift of the solver's arithmetic: any change to the
-/// force law, the integrator or an iteration order changes it. Regenerate (after review) with
-/// `HCPDEM_BLESS=1 cargo test --release golden_digest`.
+/// force law, the integrator or an iteration order changes it. Accept (after review) with
+/// `HCPDEM_BLESS=1 cargo test --release` (the one accept flow, `tests/accept.rs`).
 #[test]
 fn golden_digest() {
     let s = scene(
@@ -120,13 +120,7 @@ fn golden_digest() {
         "[dem]\nramp_steps = 300\nmax_steps = 600\nunbalanced_ratio = 1e-15\n",
     );
     let (digest, _) = final_digest(&s);
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/dem/hcp10x20_tension_600steps.digest");
-    let got = format!("{digest:016x}\n");
-    if std::env::var_os("HCPDEM_BLESS").is_some() {
-        std::fs::write(&path, &got).unwrap();
-    }
-    let want = std::fs::read_to_string(&path).unwrap();
-    assert_eq!(got, want, "DEM state digest changed (golden/dem/)");
+    crate::accept::check_digest("dem/hcp10x20_tension_600steps.digest", digest);
 }
 
 /// Undamped elastic run: wall work = strain + kinetic energy. The leapfrog-consistent kinetic term
@@ -222,6 +216,7 @@ pub(crate) fn ramp_protocol(
             servo_tolerance: None,
             displacement_limit_m: None,
             post_peak_fraction: None,
+            first_break: false,
             max_steps,
         },
         sampling: lab::Sampling::Every(1 << 40),
@@ -366,8 +361,11 @@ fn one_ball_against_wall(x: [f64; 2], segment: Option<[[f64; 2]; 2]>) -> (f64, [
             normal: [0.0, 1.0],
             kn_n_per_m: 1.0e5,
             segment_m: segment,
+            ks_n_per_m: 0.0,
+            friction: 0.0,
         }],
         wall_contacts: vec![],
+        fixed: vec![],
     };
     // a fixed step: the ball clear of every wall has no spring to take a critical step from
     let params = DemParams { dt_s: Some(1e-7), ..DemParams::default() };
@@ -647,8 +645,9 @@ fn servo_equilibrium_is_independent_of_the_gain() {
 proptest! {
     /// Segment geometry over arbitrary positions: the contact normal is a unit vector; the gap to a
     /// segment is never smaller than the signed gap to its line (the segment is part of the line);
-    /// equal to it when the centre projects onto the segment; and the gap is continuous across the
-    /// end points (within 1e-12 m of rounding).
+    /// equal to it when the centre projects onto the segment on its inward side, and to the
+    /// unsigned distance behind it (a segment is a thin two-sided plate); the gap is continuous
+    /// across the end points (within 1e-12 m of rounding) on both sides.
     #[test]
     fn segment_gap_properties(x in -2.0f64..3.0, y in -2.0f64..2.0, r in 1e-3f64..0.5, len in 0.1f64..2.0) {
         use hcpdem::dynamics::wall_gap;
@@ -657,13 +656,19 @@ proptest! {
         let (gl, _) = wall_gap([x, y], r, [0.0, 0.0], [0.0, 1.0], None);
         prop_assert!(((n[0] * n[0] + n[1] * n[1]) - 1.0).abs() < 1e-12);
         prop_assert!(g >= gl - 1e-12);
-        if (0.0..=len).contains(&x) {
+        if (0.0..=len).contains(&x) && y >= 0.0 {
             prop_assert_eq!(g.to_bits(), gl.to_bits());
         }
+        if (0.0..=len).contains(&x) && y < 0.0 {
+            prop_assert_eq!(g, -y - r);
+            prop_assert_eq!(n, [0.0, -1.0]);
+        }
         for end in [0.0, len] {
-            let (a, _) = wall_gap([end - 1e-13, y.abs()], r, [0.0, 0.0], [0.0, 1.0], seg);
-            let (b, _) = wall_gap([end + 1e-13, y.abs()], r, [0.0, 0.0], [0.0, 1.0], seg);
-            prop_assert!((a - b).abs() < 1e-12, "jump at {}: {} vs {}", end, a, b);
+            for side in [y.abs(), -y.abs()] {
+                let (a, _) = wall_gap([end - 1e-13, side], r, [0.0, 0.0], [0.0, 1.0], seg);
+                let (b, _) = wall_gap([end + 1e-13, side], r, [0.0, 0.0], [0.0, 1.0], seg);
+                prop_assert!((a - b).abs() < 1e-12, "jump at {}: {} vs {}", end, a, b);
+            }
         }
     }
 }
@@ -694,4 +699,72 @@ fn servo_matches_the_static_oracle_on_40x80() {
     );
     assert!((rep.confined.stress_pa / target - 1.0).abs() <= 1e-6);
     assert!(strain_err.abs() <= 1e-3, "strain {}", rep.confined.strain);
+}
+
+/// A ball held by supports (x, y and rotation fixed) pressed into a frictional wall that slides
+/// under it: the shear spring loads until Coulomb's cap and then slips, so the wall carries
+/// exactly `μ·N` along its motion (the cap is applied exactly), and the energy balance closes:
+/// the wall work equals the slip dissipation plus the change of the stored spring energy (the
+/// normal spring starts loaded by the initial overlap). Tolerance `k_s·Δ²` with `Δ = v·dt` the
+/// slide of one step: sliding steps balance exactly (the slip work is the capped force times the
+/// slip, as the trapezoidal wall work counts it); only the step where sliding starts carries a term
+/// of at most `k_s·Δ²/2`.
+#[test]
+fn frictional_wall_slides_at_mu_n_and_balances_energy() {
+    let law = ContactLaw { kn_n_per_m: 1.0e5, ks_n_per_m: 0.0, friction: 0.5, bond: None };
+    let (r, overlap, mu) = (0.01, 1e-4, 0.4);
+    let model = Model {
+        thickness_m: 1.0,
+        balls: hcpdem::model::Balls { x_m: vec![0.0], y_m: vec![r - overlap], radius_m: vec![r], group: vec![0] },
+        group_names: vec!["ball".into()],
+        laws: vec![law],
+        group_laws: vec![0],
+        contacts: vec![],
+        walls: vec![hcpdem::model::Wall {
+            name: "floor".into(),
+            point_m: [0.0, 0.0],
+            normal: [0.0, 1.0],
+            kn_n_per_m: 1.0e5,
+            segment_m: None,
+            ks_n_per_m: 5.0e4,
+            friction: mu,
+        }],
+        wall_contacts: vec![],
+        fixed: vec![hcpdem::model::BallFix { ball: 0, x: true, y: true, rotation: true }],
+    };
+    let mut sim = Simulation::new(&model, &DemParams::default()).unwrap();
+    let v = 1e-3;
+    sim.set_wall_velocity(0, [v, 0.0]).unwrap();
+    for _ in 0..20_000 {
+        sim.step().unwrap();
+    }
+    let f = sim.walls[0].force_n;
+    let n = -f[1];
+    assert!((n / (1.0e5 * overlap) - 1.0).abs() < 1e-12, "the ball presses the wall down with k_n·overlap: {n}");
+    assert_eq!(f[0], -(mu * n), "sliding: the wall is held back by exactly μN, got {f:?}");
+    assert_eq!(sim.position_m(0)[0], 0.0);
+    sim.update_strain_energy();
+    let e = sim.energy;
+    assert!(e.slip_j > 0.0);
+    let e0 = n * n / (2.0 * 1.0e5);
+    let step = v * sim.dt_s;
+    assert!((e.imbalance_j() + e0).abs() <= 5.0e4 * step * step, "{e:?}, initial {e0}");
+}
+
+/// A frictional wall needs a shear spring: `friction > 0` with `ks = 0` is refused, naming it.
+#[test]
+fn friction_without_a_shear_spring_is_refused() {
+    let mut model = BoxLattice::new(LatticeKind::Hcp, 4, 4, 0.01)
+        .and_then(|l| {
+            Model::from_box_lattice(
+                &l,
+                ContactLaw { kn_n_per_m: 1e5, ks_n_per_m: 0.0, friction: 0.5, bond: None },
+                1e5,
+                1.0,
+            )
+        })
+        .unwrap();
+    model.walls[0].friction = 0.3;
+    let e = Simulation::new(&model, &DemParams::default()).unwrap_err().to_string();
+    assert!(e.contains("ks_n_per_m") && e.contains("bottom"), "{e}");
 }

@@ -1,12 +1,15 @@
 //! The DEM kernel's promises (issue 10): every SIMD path this CPU supports gives the same bits on
 //! the same scenes — a bonded lattice, a confined-tension box whose bonds break, a loose packing
-//! where contacts form and slip — and the locality renumbering of the balls is invisible (a model
-//! given in any ball order gives the same results, ball for ball).
+//! where contacts form and slip (against frictional walls, with supports), the CI IDT specimen
+//! between frictional curved strips with supports while its bonds break — and the locality
+//! renumbering of the balls is invisible (a model given in any ball order gives the same results,
+//! ball for ball).
 
 use hcpdem::contact::{BondStrength, ContactLaw};
 use hcpdem::dynamics::{DemParams, SimdPath, Simulation, bench};
 use hcpdem::lab;
-use hcpdem::model::{BallContact, Balls, Model, Wall, WallContact};
+use hcpdem::model::{BallContact, BallFix, Balls, Model, Wall, WallContact};
+use hcpdem::scene::{AnyScene, IdtScene};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
@@ -100,6 +103,83 @@ fn every_path_gives_the_same_bits_when_contacts_form_and_slip() {
     assert!(f64::from_bits(slip) > 0.0, "contacts slipped");
 }
 
+/// The loose packing of [`loose_packing`] against walls with friction 0.4 (shear springs of
+/// 5e4 N/m), with three supports (ball 0 held in x, y and rotation, ball 1 in y only, ball 2 in
+/// rotation only), energy tracked, the bottom wall pushed inwards and sliding sideways: the wall
+/// contacts stick and slip, the held degrees of freedom stay at their initial values exactly, and
+/// every path gives the same bits (state, wall shear forces, every energy term).
+#[test]
+fn every_path_gives_the_same_bits_with_wall_friction_and_supports() {
+    let mut model = loose_packing(5, 300);
+    for w in &mut model.walls {
+        (w.friction, w.ks_n_per_m) = (0.4, 5e4);
+    }
+    model.fixed = vec![
+        BallFix { ball: 0, x: true, y: true, rotation: true },
+        BallFix { ball: 1, x: false, y: true, rotation: false },
+        BallFix { ball: 2, x: false, y: false, rotation: true },
+    ];
+    let run = |p: SimdPath| {
+        let params = DemParams { simd_path: Some(p), dt_s: Some(2e-5), ..DemParams::default() };
+        let mut sim = Simulation::new(&model, &params).unwrap();
+        let mut rng = Pcg64::seed_from_u64(9);
+        for k in 0..model.balls.len() {
+            let v = [rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5)];
+            sim.set_velocity(k, v, rng.random_range(-50.0..50.0));
+        }
+        sim.set_wall_velocity(0, [0.02, 0.05]).unwrap();
+        sim.set_wall_velocity(1, [0.0, -0.05]).unwrap();
+        for _ in 0..3000 {
+            sim.step().unwrap();
+        }
+        sim.update_strain_energy();
+        let e = sim.energy;
+        let energy = [e.strain_j, e.kinetic_j, e.damping_j, e.slip_j, e.break_j, e.wall_work_j].map(f64::to_bits);
+        let shear: Vec<u64> = sim.wall_links.iter().map(|l| l.fs_n.to_bits()).collect();
+        let held = [sim.position_m(0), [sim.position_m(1)[1], sim.rotation_rad(0)], [sim.rotation_rad(2), 0.0]];
+        (sim.digest(), energy, shear, held.map(|h| h.map(f64::to_bits)))
+    };
+    let (_, energy, shear, held) = same_on_every_path("wall friction and supports", run);
+    let b = &model.balls;
+    assert_eq!(held[0], [b.x_m[0], b.y_m[0]].map(f64::to_bits), "ball 0 held at its place");
+    assert_eq!(held[1], [b.y_m[1], 0.0].map(f64::to_bits), "ball 1 held in y, ball 0 in rotation");
+    assert_eq!(held[2][0], 0.0f64.to_bits(), "ball 2 held in rotation");
+    let sheared = shear.iter().filter(|&&s| f64::from_bits(s) != 0.0).count();
+    assert!(sheared > 0, "wall contacts carry shear ({sheared})");
+    assert!(f64::from_bits(energy[3]) > 0.0, "contacts slipped");
+}
+
+/// The CI IDT specimen (spec/scenes/idt/idt_ci_mix1_seed7.toml: 912 balls in five phases, curved
+/// strips of segment walls) with strip friction 0.3, the twin check's two supports, the top strip
+/// driven at 1 m/s (20 × the paper's rate, dynamic — to reach bond breaks within 6,000 steps),
+/// energy tracked: the measurements (breaks in order with their loads, history, energies) and the
+/// final state are the same bits on every path.
+#[test]
+fn every_path_gives_the_same_bits_on_the_ci_idt_with_friction_supports_and_breaks() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/spec/scenes/idt/idt_ci_mix1_seed7.toml");
+    let mut scene: IdtScene = match AnyScene::from_file(std::path::Path::new(path)).unwrap() {
+        AnyScene::Idt(s) => s,
+        AnyScene::Box(_) => panic!("the CI IDT scene was read as a box scene"),
+    };
+    scene.idt.strip_friction = 0.3;
+    scene.idt.rate_mm_per_s = 1000.0;
+    scene.idt.allow_dynamic = true;
+    let test = lab::IdtTest::from_scene(&scene).unwrap();
+    let setup = lab::with_supports(&test.setup(|_| {}).unwrap());
+    assert_eq!(setup.model.fixed.len(), 2);
+    let mut protocol = setup.protocol.clone();
+    protocol.termination.max_steps = 6000;
+    protocol.termination.post_peak_fraction = None;
+    let (breaks, _) = same_on_every_path("CI IDT", |p| {
+        let params = DemParams { simd_path: Some(p), track_energy: true, ..setup.dem.clone() };
+        let (mut m, sim) = lab::run_dem_protocol(&setup.model, &protocol, &params, &mut lab::Quiet).unwrap();
+        m.dem = None; // wall-clock timings
+        let shear: Vec<u64> = sim.wall_links.iter().map(|l| l.fs_n.to_bits()).collect();
+        (m.breaks.len(), (sim.digest(), shear, format!("{m:?}")))
+    });
+    assert!(breaks > 0, "bonds broke ({breaks})");
+}
+
 /// `n` non-overlapping balls of radii 0.8, 1.0 and 1.2 × 5 mm dropped at random in a box
 /// 0.3 × 0.2 m (300 balls fill about 40 %), four walls, no contacts.
 fn loose_packing(seed: u64, n: usize) -> Model {
@@ -122,6 +202,8 @@ fn loose_packing(seed: u64, n: usize) -> Model {
         normal,
         kn_n_per_m: 1e5,
         segment_m: None,
+        ks_n_per_m: 0.0,
+        friction: 0.0,
     };
     Model {
         thickness_m: 1.0,
@@ -137,6 +219,7 @@ fn loose_packing(seed: u64, n: usize) -> Model {
             wall("right", [w, 0.0], [-1.0, 0.0]),
         ],
         wall_contacts: vec![],
+        fixed: vec![],
     }
 }
 
@@ -166,13 +249,15 @@ fn permuted(model: &Model, perm: &[u32]) -> Model {
         .collect();
     out.wall_contacts = model.wall_contacts.iter().map(|w| WallContact { ball: perm[w.ball as usize], ..*w }).collect();
     out.wall_contacts.sort_unstable();
+    out.fixed = model.fixed.iter().map(|f| BallFix { ball: perm[f.ball as usize], ..*f }).collect();
     out
 }
 
 /// The locality order is a property of the geometry, not of the ids: a lattice model with its
 /// balls numbered at random runs to the same bits, ball for ball and contact for contact, as the
-/// model in its own order (bonded 20×30 HCP box with finite strengths, seeded velocities of
-/// 2e-3·R per critical step, the top wall pulled at that speed, 400 steps, bonds breaking).
+/// model in its own order (bonded 20×30 HCP box with finite strengths, walls with friction 0.5,
+/// two supports, seeded velocities of 2e-3·R per critical step, the top wall pulled at that
+/// speed, 400 steps, bonds breaking).
 #[test]
 fn the_ball_order_of_the_model_is_invisible() {
     let law = ContactLaw {
@@ -182,7 +267,14 @@ fn the_ball_order_of_the_model_is_invisible() {
         bond: Some(BondStrength { tensile_n: 0.05, shear_n: 0.05 }),
     };
     let lattice = hcpdem::lattice::BoxLattice::new(hcpdem::lattice::LatticeKind::Hcp, 20, 30, 0.01).unwrap();
-    let model = Model::from_box_lattice(&lattice, law, 1e5, 1.0).unwrap();
+    let mut model = Model::from_box_lattice(&lattice, law, 1e5, 1.0).unwrap();
+    model.fixed = vec![
+        BallFix { ball: 3, x: true, y: true, rotation: true },
+        BallFix { ball: 250, x: true, y: false, rotation: false },
+    ];
+    for w in &mut model.walls {
+        (w.friction, w.ks_n_per_m) = (0.5, 1e5);
+    }
     let n = model.balls.len();
     let mut perm: Vec<u32> = (0..n as u32).collect();
     let mut rng = Pcg64::seed_from_u64(11);

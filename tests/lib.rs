@@ -1,7 +1,15 @@
 //! Integration tests: one crate, one module per area (fewer binaries to link).
 
+mod accept;
+mod budget;
+mod cases;
 mod dem;
+mod fuzz;
 mod golden;
+mod golden_review;
+mod idt;
 mod kernel;
+mod rate;
 mod specimen;
 mod statics;
+mod theory;

@@ -113,11 +113,11 @@ fn same_seed_same_bits_other_seed_other_specimen() {
     let a = specimen::specimen_json(&build(2, 11));
     let b = specimen::specimen_json(&build(2, 11));
     let c = specimen::specimen_json(&build(2, 12));
+    // the data files of an output set: timings split off (they are reported, never used)
     let strip = |mut j: specimen::SpecimenJson| {
-        for s in &mut j.summary.searches {
-            s.seconds = 0.0; // timing is reported, never used
-        }
-        serde_json::to_string(&j).unwrap()
+        let timings = specimen::split_timings(&mut j);
+        assert!(timings.search_seconds.iter().all(|(_, s)| s.is_some_and(|t| t >= 0.0)));
+        serde_json::to_string(&j).unwrap() + &specimen::summary_text(&j)
     };
     let (a, b, c) = (strip(a), strip(b), strip(c));
     assert_eq!(a, b);
@@ -193,9 +193,9 @@ fn digest(s: &specimen::Specimen) -> u64 {
         }
     };
     for c in &s.clumps {
-        eat(c.pos_m[0].to_bits());
-        eat(c.pos_m[1].to_bits());
-        eat(c.angle_rad.to_bits());
+        eat(c.body.pos_m[0].to_bits());
+        eat(c.body.pos_m[1].to_bits());
+        eat(c.body.angle_rad.to_bits());
     }
     for (p, c) in s.phase.iter().zip(&s.clump_of_ball) {
         eat(*p as u64);
@@ -205,15 +205,9 @@ fn digest(s: &specimen::Specimen) -> u64 {
 }
 
 /// Golden digest of `hcpdem specimen --mix 1 --seed 7`: any change to the templates, gradation,
-/// placement, clump DEM, fill or phases changes it. Review the change, then re-bless with
-/// `HCPDEM_BLESS=1 cargo test --release specimen::golden`.
+/// placement, clump DEM, fill or phases changes it. Review the change, then accept with
+/// `HCPDEM_BLESS=1 cargo test --release` (the one accept flow, `tests/accept.rs`).
 #[test]
 fn golden_digest_of_mix1_seed7() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/golden/specimen/mix1_seed7.digest");
-    let got = format!("{:016x}\n", digest(&build(1, 7)));
-    if std::env::var_os("HCPDEM_BLESS").is_some() {
-        std::fs::write(path, &got).unwrap();
-    }
-    let want = std::fs::read_to_string(path).expect("golden digest missing: run with HCPDEM_BLESS=1");
-    assert_eq!(got, want, "the mix-1 seed-7 specimen changed; review and re-bless");
+    crate::accept::check_digest("specimen/mix1_seed7.digest", digest(&build(1, 7)));
 }

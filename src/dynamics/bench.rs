@@ -7,6 +7,7 @@ use rand_pcg::Pcg64;
 use serde::Serialize;
 
 use super::{DemParams, SimdPath, Simulation};
+use crate::budget;
 use crate::contact::{BondStrength, ContactLaw};
 use crate::error::Result;
 use crate::lattice::{BoxLattice, LatticeKind};
@@ -65,6 +66,15 @@ pub fn lattice_model(balls: u32) -> Result<Model> {
     // square-ish box: columns·2R ≈ rows·√3R
     let columns = ((balls as f64 / 1.1547).sqrt().round() as u32).max(2);
     let rows = (balls / columns).max(2);
+    let n = columns as u64 * rows as u64;
+    let contacts = 3 * n;
+    budget::check_memory(
+        &format!("the bench lattice of {n} balls"),
+        budget::box_lattice_bytes(n, 2 * (columns + rows) as u64)
+            + budget::model_bytes(n, contacts, 2 * (columns + rows) as u64)
+            + budget::simulation_bytes(n, contacts),
+        "--balls",
+    )?;
     let lattice = BoxLattice::new(LatticeKind::Hcp, columns, rows, 0.01)?;
     let law = ContactLaw {
         kn_n_per_m: 1e5,
@@ -96,6 +106,13 @@ fn seeded(model: &Model) -> Result<Simulation> {
 
 /// Time `steps` steps of [`lattice_simulation`] on `path` (default: the widest the CPU supports).
 pub fn run(balls: u32, steps: u64, path: Option<SimdPath>) -> Result<BenchResult> {
+    if steps == 0 {
+        return Err(crate::Error::OutOfRange {
+            field: "--steps".into(),
+            value: 0.0,
+            allowed: "≥ 1 (the rates divide by the time of the steps)".into(),
+        });
+    }
     let stream_gb_per_s = stream_bandwidth_gb_per_s();
     let mut sim = lattice_simulation(balls)?;
     if let Some(p) = path {

@@ -36,6 +36,7 @@
 pub mod bench;
 mod kernel;
 mod params;
+mod rigid;
 mod search;
 mod simulation;
 mod state;
@@ -43,7 +44,10 @@ mod timestep;
 
 pub use self::kernel::{MemoryFigures, SimdPath};
 pub use self::params::DemParams;
+pub use self::rigid::{RigidState, local_damping};
+pub use self::search::CellGrid;
 pub use self::simulation::{
-    Balance, BreakRecord, Contact, Counters, Energy, Servo, Simulation, WallBody, WallDrive, WallLink, wall_gap,
+    Balance, BreakRecord, Contact, Counters, Energy, Servo, Simulation, StepProfile, WallBody, WallDrive, WallLink,
+    wall_gap,
 };
 pub use self::state::{Bodies, State};

@@ -34,6 +34,8 @@ pub struct DemParams {
     /// SIMD path of the force pass (`scalar`, `avx2`, `avx512`; default: the widest this CPU
     /// supports). Every path gives the same bits; a path the CPU lacks is an error.
     pub simd_path: Option<SimdPath>,
+    /// Measure where the step's time goes ([`crate::dynamics::StepProfile`]; default false).
+    pub profile: bool,
 }
 
 impl Default for DemParams {
@@ -47,6 +49,7 @@ impl Default for DemParams {
             skin_fraction: 0.1,
             track_energy: true,
             simd_path: None,
+            profile: false,
         }
     }
 }

@@ -30,19 +30,23 @@ pub struct Contact {
     pub state: ContactState,
 }
 
-/// A ball–wall contact. Initial contacts (`glued`) are linear bilateral springs that never break,
-/// exactly as in the static oracle; contacts that form later are compression-only. All are
-/// frictionless (walls carry normal force only).
+/// A ball–wall contact. Initial contacts (`glued`, the model's bilateral wall contacts) are linear
+/// springs that never break, exactly as in the static oracle; the others are compression-only.
+/// On a wall with friction, a compressive contact also carries an incremental shear spring with
+/// Coulomb slip (PFC's linear model, the wall taking the role of ball `i` without rotation).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct WallLink {
     /// Wall index.
     pub wall: u32,
-    /// Ball id.
+    /// Ball: the solver's index ([`Simulation::model_ball`] gives the model id).
     pub ball: u32,
     /// Initial (bilateral) contact.
     pub glued: bool,
     /// Normal force, N, tension positive.
     pub fn_n: f64,
+    /// Shear force, N, along the contact tangent `t = (−n_y, n_x)` of the wall normal `n` (the
+    /// ball–ball convention with the wall as `i`; zero on frictionless walls).
+    pub fs_n: f64,
 }
 
 /// How a wall moves.
@@ -96,6 +100,10 @@ pub struct WallBody {
     pub normal: [f64; 2],
     /// Normal stiffness, N/m.
     pub kn_n_per_m: f64,
+    /// Shear stiffness, N/m (used when `friction > 0`).
+    pub ks_n_per_m: f64,
+    /// Coulomb friction coefficient (0: frictionless).
+    pub friction: f64,
     /// Force the balls exert on the wall at the current step, N.
     pub force_n: [f64; 2],
     /// End points of the segment at the start (`None`: an infinite line), m. The segment moves
@@ -129,10 +137,13 @@ impl WallBody {
 /// Gap (negative: overlap) and unit contact normal (pointing from the wall towards the ball) of a
 /// ball of radius `r` centred at `x` against the wall line through `point` with inward normal
 /// `normal`, or against the finite `segment` on that line. A line, or a ball whose centre projects
-/// onto the segment's interior (end points included), gets the signed line distance
-/// `(x − p)·n − r` and the wall normal (the same bits as [`ball_wall`]); a ball beyond an end point
-/// is measured against that point: gap `|x − e| − r`, normal `(x − e)/|x − e|` (the end caps act
-/// as points).
+/// onto the segment's interior (end points included) on its inward side, gets the signed line
+/// distance `(x − p)·n − r` and the wall normal (the same bits as [`ball_wall`]); a ball beyond an
+/// end point is measured against that point: gap `|x − e| − r`, normal `(x − e)/|x − e|` (the end
+/// caps act as points). A segment is a thin two-sided plate: a ball whose centre is behind it (it
+/// went around an end, as material does around the edge of a loading strip) touches its back face,
+/// gap `|(x − p)·n| − r` with the normal reversed — an infinite line is one-sided (balls stay inside
+/// a box).
 pub fn wall_gap(
     x: [f64; 2],
     r: f64,
@@ -151,6 +162,12 @@ pub fn wall_gap(
                 return (dist - r, [d[0] / dist, d[1] / dist]);
             }
         }
+        // the signed centre distance; `d − r` has the bits of `ball_wall`
+        let d = (x[0] - point[0]) * normal[0] + (x[1] - point[1]) * normal[1];
+        if d < 0.0 {
+            return (-d - r, [-normal[0], -normal[1]]);
+        }
+        return (d - r, normal);
     }
     (ball_wall(x, r, point, normal), normal)
 }
@@ -213,6 +230,21 @@ pub struct BreakRecord {
     pub fs_n: f64,
 }
 
+/// Wall-clock seconds spent in each phase of [`Simulation::step`] (machine-dependent).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct StepProfile {
+    /// Cell-grid contact searches (only when the Verlet skin is used up).
+    pub search_s: f64,
+    /// The ball–ball contact pass: kinematics, the contact-bond law, breakage, slip.
+    pub ball_contacts_s: f64,
+    /// Ball–wall contacts and wall drives.
+    pub walls_s: f64,
+    /// Damping and integration (and supports).
+    pub integrate_s: f64,
+    /// Steps measured.
+    pub steps: u64,
+}
+
 /// The explicit DEM solver on one model.
 ///
 /// Internally the balls are in the locality order of [`super::kernel::layout`] (the identity for
@@ -248,6 +280,12 @@ pub struct Simulation {
     pub track_energy: bool,
     /// Bond breaks not yet taken by the caller.
     pub breaks: Vec<BreakRecord>,
+    /// Where the step's time goes, when `Some` (set it to `Some(Default::default())` to measure;
+    /// four clock reads per step).
+    pub profile: Option<StepProfile>,
+    /// Supports: `(ball (solver index), x, y, rotation, x₀, y₀)` — held degrees of freedom and the
+    /// position they are held at.
+    fixed: Vec<(usize, bool, bool, bool, f64, f64)>,
     laws: Vec<ContactLaw>,
     group_laws: Vec<u32>,
     n_groups: usize,
@@ -316,6 +354,8 @@ impl Simulation {
                 initial_point_m: w.point_m,
                 normal: w.normal,
                 kn_n_per_m: w.kn_n_per_m,
+                ks_n_per_m: w.ks_n_per_m,
+                friction: w.friction,
                 force_n: [0.0; 2],
                 initial_segment_m: w.segment_m,
                 drive: WallDrive::Position,
@@ -325,10 +365,23 @@ impl Simulation {
         for (k, w) in model.walls.iter().enumerate() {
             check_wall(k, w)?;
         }
+        if let Some(f) = model.fixed.iter().find(|f| f.ball as usize >= model.balls.len()) {
+            return Err(Error::Invalid(format!(
+                "model.fixed: ball {} does not exist (the model has {} balls)",
+                f.ball,
+                model.balls.len()
+            )));
+        }
         let mut wall_links: Vec<WallLink> = model
             .wall_contacts
             .iter()
-            .map(|wc| WallLink { wall: wc.wall, ball: rank[wc.ball as usize], glued: wc.bilateral, fn_n: 0.0 })
+            .map(|wc| WallLink {
+                wall: wc.wall,
+                ball: rank[wc.ball as usize],
+                glued: wc.bilateral,
+                fn_n: 0.0,
+                fs_n: 0.0,
+            })
             .collect();
         wall_links.sort_by_key(|l| (l.wall, l.ball));
         let rmin = bodies.radius_m.iter().fold(f64::INFINITY, |a, &b| a.min(b));
@@ -343,6 +396,14 @@ impl Simulation {
         let span = (x1 - x0).max(y1 - y0);
         let nw = walls.len();
         let n = bodies.len();
+        let fixed = model
+            .fixed
+            .iter()
+            .map(|f| {
+                let k = f.ball as usize;
+                (rank[k] as usize, f.x, f.y, f.rotation, model.balls.x_m[k], model.balls.y_m[k])
+            })
+            .collect();
         let mut sim = Simulation {
             kernel: Kernel::new(&model.laws, n, params.simd_path),
             bodies,
@@ -356,6 +417,8 @@ impl Simulation {
             counters: Counters::default(),
             track_energy: params.track_energy,
             breaks: Vec::new(),
+            profile: params.profile.then(StepProfile::default),
+            fixed,
             laws: model.laws.clone(),
             group_laws: model.group_laws.clone(),
             n_groups: model.group_names.len(),
@@ -441,7 +504,7 @@ impl Simulation {
                 j: None,
                 normal: w.gap([x[k], y[k]], self.bodies.radius_m[k]).1,
                 kn_n_per_m: w.kn_n_per_m,
-                ks_n_per_m: 0.0,
+                ks_n_per_m: if w.friction > 0.0 { w.ks_n_per_m } else { 0.0 },
             });
         }
         let b = &self.bodies;
@@ -632,7 +695,7 @@ impl Simulation {
             for k in 0..b.len() {
                 let gap = wall.gap([s.x_m[k], s.y_m[k]], b.radius_m[k]).0;
                 if gap < self.skin_m && have.binary_search(&(w as u32, k as u32)).is_err() {
-                    links.push(WallLink { wall: w as u32, ball: k as u32, glued: false, fn_n: 0.0 });
+                    links.push(WallLink { wall: w as u32, ball: k as u32, glued: false, fn_n: 0.0, fs_n: 0.0 });
                     added = true;
                 }
             }
@@ -666,12 +729,28 @@ impl Simulation {
         for k in 0..self.bodies.len() {
             let (x, y) = (self.state.x_m[k], self.state.y_m[k]);
             if !((x0..=x1).contains(&x) && (y0..=y1).contains(&y)) {
+                let (kk, id) = (k as u32, self.order[k]);
+                let mut held = false;
+                let lay = &self.kernel.layout;
+                lay.for_each(|i, j, lane| held |= (i == kk || j == kk) && lay.bonded(lane));
+                let broke = self.counters.tensile_breaks + self.counters.shear_breaks > 0;
+                let (vx, vy) = (self.state.vx_m_per_s[k], self.state.vy_m_per_s[k]);
+                let cause = if !held && broke {
+                    format!(
+                        "ball {id} broke loose (none of its bonds is left) and flew off at {:.3e} m/s: the material is \
+                         crushed and ejected, e.g. at the edge of a loading strip — stop the test earlier (a smaller \
+                         displacement limit or a higher post-peak fraction)",
+                        (vx * vx + vy * vy).sqrt()
+                    )
+                } else {
+                    "the motion is unbounded: time step too large for the stiffness, or a ball is not held by any \
+                     contact or wall"
+                        .to_string()
+                };
                 return Err(Error::Unstable {
                     step: self.counters.steps,
-                    quantity: format!("ball {} at ({x:.4e}, {y:.4e}) m left the domain", self.order[k]),
-                    cause: "the motion is unbounded: time step too large for the stiffness, or a ball is not held \
-                            by any contact or wall"
-                        .into(),
+                    quantity: format!("ball {id} at ({x:.4e}, {y:.4e}) m left the domain"),
+                    cause,
                 });
             }
         }
@@ -682,20 +761,24 @@ impl Simulation {
     /// `x_{n+1}` — the contacts and the integration fused in one pass of the kernel
     /// ([`super::kernel`]). Allocates nothing unless a contact search is due or a bond breaks.
     pub fn step(&mut self) -> Result<()> {
+        let clock = self.profile.is_some().then(std::time::Instant::now);
         if 2.0 * self.travel_m + self.wall_travel_m >= self.skin_m {
             self.search()?;
         }
+        let t_search = clock.map(|c| c.elapsed().as_secs_f64());
         // the wall forces at x_n go into the (zero) force accumulators; the sweep adds the contacts
         self.wall_forces();
         if self.any_driven {
             self.drive_walls();
         }
+        let t_walls = clock.map(|c| c.elapsed().as_secs_f64());
         let (dt, alpha) = (self.dt_s, self.damping);
         let out = if self.track_energy {
             self.kernel.sweep::<true>(&mut self.state, &self.bodies, &self.laws, dt, alpha)
         } else {
             self.kernel.sweep::<false>(&mut self.state, &self.bodies, &self.laws, dt, alpha)
         };
+        let t_sweep = clock.map(|c| c.elapsed().as_secs_f64());
         let ev = out.events;
         self.counters.tensile_breaks += ev.tensile;
         self.counters.shear_breaks += ev.shear;
@@ -732,6 +815,33 @@ impl Simulation {
             self.energy.damping_j += out.damping_j;
         }
         self.travel_m += out.vmax2.sqrt() * dt;
+        if !self.fixed.is_empty() {
+            // supports: the held velocities are zero at every half step, so they contribute no
+            // kinetic energy or damping to the bookkeeping of `integrate`
+            let s = &mut self.state;
+            for &(k, fx, fy, fr, x0, y0) in &self.fixed {
+                if fx {
+                    s.vx_m_per_s[k] = 0.0;
+                    s.x_m[k] = x0;
+                }
+                if fy {
+                    s.vy_m_per_s[k] = 0.0;
+                    s.y_m[k] = y0;
+                }
+                if fr {
+                    s.omega_rad_per_s[k] = 0.0;
+                    s.rotation_rad[k] = 0.0;
+                }
+            }
+        }
+        if let (Some(c), Some(p)) = (clock, self.profile.as_mut()) {
+            let (a, w, b) = (t_search.unwrap_or(0.0), t_walls.unwrap_or(0.0), t_sweep.unwrap_or(0.0));
+            p.search_s += a;
+            p.walls_s += w - a;
+            p.ball_contacts_s += b - w;
+            p.integrate_s += c.elapsed().as_secs_f64() - b;
+            p.steps += 1;
+        }
         if !out.vsum2.is_finite() {
             return Err(self.unstable_nan());
         }
@@ -758,20 +868,48 @@ impl Simulation {
     /// Ball–wall forces; wall forces and (trapezoidal) wall work.
     fn wall_forces(&mut self) {
         let s = &mut self.state;
+        let dt = self.dt_s;
         for wall in self.walls.iter_mut() {
             wall.force_n = [0.0; 2];
         }
+        let mut slip_j = 0.0;
         for l in self.wall_links.iter_mut() {
             let wall = &mut self.walls[l.wall as usize];
             let k = l.ball as usize;
-            let (gap, n) = wall.gap([s.x_m[k], s.y_m[k]], self.bodies.radius_m[k]);
+            let r = self.bodies.radius_m[k];
+            let (gap, n) = wall.gap([s.x_m[k], s.y_m[k]], r);
             let f = if l.glued || gap < 0.0 { wall.kn_n_per_m * gap } else { 0.0 };
             l.fn_n = f;
+            if wall.friction > 0.0 {
+                // shear at the contact point: the wall is `i` (no rotation), the ball `j`
+                let t = [-n[1], n[0]];
+                let (wv, w) = (wall.velocity_m_per_s, s.omega_rad_per_s[k]);
+                let ds = ((s.vx_m_per_s[k] - wv[0]) * t[0] + (s.vy_m_per_s[k] - wv[1]) * t[1] - r * w) * dt;
+                if f < 0.0 {
+                    let trial = l.fs_n + wall.ks_n_per_m * ds;
+                    let cap = wall.friction * -f;
+                    l.fs_n = if trial.abs() > cap { cap.copysign(trial) } else { trial };
+                    if self.track_energy && trial.abs() > cap {
+                        // the capped force's work over the slip (as the kernel's ball–ball slip work)
+                        slip_j += cap * (trial.abs() - cap) / wall.ks_n_per_m;
+                    }
+                } else {
+                    l.fs_n = 0.0;
+                }
+                let fs = l.fs_n;
+                s.fx_n[k] -= f * n[0] + fs * t[0];
+                s.fy_n[k] -= f * n[1] + fs * t[1];
+                s.moment_n_m[k] += r * fs;
+                wall.force_n[0] += f * n[0] + fs * t[0];
+                wall.force_n[1] += f * n[1] + fs * t[1];
+                continue;
+            }
             s.fx_n[k] -= f * n[0];
             s.fy_n[k] -= f * n[1];
             wall.force_n[0] += f * n[0];
             wall.force_n[1] += f * n[1];
         }
+        self.energy.slip_j += slip_j;
         if self.track_energy {
             for (w, wall) in self.walls.iter().enumerate() {
                 let (p0, f0) = (self.prev_wall_point_m[w], self.prev_wall_force_n[w]);
@@ -798,7 +936,11 @@ impl Simulation {
             }
         });
         for l in &self.wall_links {
-            e += l.fn_n * l.fn_n / (2.0 * self.walls[l.wall as usize].kn_n_per_m);
+            let w = &self.walls[l.wall as usize];
+            e += l.fn_n * l.fn_n / (2.0 * w.kn_n_per_m);
+            if w.friction > 0.0 {
+                e += l.fs_n * l.fs_n / (2.0 * w.ks_n_per_m);
+            }
         }
         self.energy.strain_j = e;
     }
@@ -1047,6 +1189,20 @@ fn check_wall(k: usize, w: &crate::model::Wall) -> Result<()> {
             field: format!("walls[{k}].normal ('{}')", w.name),
             value: n2.sqrt(),
             allowed: "a unit vector (|n| = 1 within 1e-12)".into(),
+        });
+    }
+    if !(w.friction.is_finite() && w.friction >= 0.0 && w.ks_n_per_m.is_finite() && w.ks_n_per_m >= 0.0) {
+        return Err(Error::OutOfRange {
+            field: format!("walls[{k}].friction / ks_n_per_m ('{}')", w.name),
+            value: w.friction,
+            allowed: "finite values ≥ 0".into(),
+        });
+    }
+    if w.friction > 0.0 && w.ks_n_per_m <= 0.0 {
+        return Err(Error::OutOfRange {
+            field: format!("walls[{k}].ks_n_per_m ('{}')", w.name),
+            value: w.ks_n_per_m,
+            allowed: "> 0 when the wall has friction (the shear spring carries the friction force)".into(),
         });
     }
     if let Some([a, b]) = w.segment_m {

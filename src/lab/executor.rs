@@ -1,18 +1,4 @@
-//! The executors: one runs a [`Protocol`] on a [`Model`] with the explicit DEM, one with the static
-//! oracle, and both return [`Measurements`]. Observers watch from outside.
-//!
-//! # DEM
-//! Every step: each ramp drive sets its wall to `displacement·ramp_fraction(n + 1)` (velocity and
-//! servo drives move themselves inside [`Simulation::step`]), the solver steps, then the gauge load
-//! is read, bond breaks are taken from the solver, and the stop criteria are tested in this order:
-//! equilibrium (every [`CHECK_EVERY`] steps once every ramp has ended; with a servo, also within
-//! its tolerance), post-peak, displacement limit, step budget.
-//!
-//! # Static
-//! The linear oracle solves for the drives read as displacements: a ramp's final displacement, a
-//! constant velocity times one second (the problem is linear, so only the direction matters to
-//! stiffnesses and to proportional first-break factors). A servo drive is refused: hold a stress
-//! with the DEM, or scale the linear solution yourself.
+//! The executors (documented in the [`lab`](crate::lab) module docs, "The executors").
 
 use std::time::Instant;
 
@@ -78,7 +64,7 @@ fn dem_contacts(sim: &Simulation) -> ContactForces {
     c
 }
 
-/// Run `protocol` on `model` with the explicit DEM (see the [module docs](self)). Returns the
+/// Run `protocol` on `model` with the explicit DEM (see the [`lab`](crate::lab) module docs). Returns the
 /// measurements and the final solver state.
 pub fn run_dem(
     model: &Model,
@@ -87,6 +73,22 @@ pub fn run_dem(
     observer: &mut dyn Observer,
 ) -> Result<(Measurements, Simulation)> {
     protocol.check(model)?;
+    // resources before they are spent: memory, force scales, and the ramps against the budget
+    let (nb, nc) = (model.balls.len() as u64, model.contacts.len() as u64);
+    crate::budget::check_memory(
+        "the DEM simulation",
+        crate::budget::simulation_bytes(nb, nc),
+        "the model size (balls and contacts)",
+    )?;
+    let reach: Vec<[f64; 2]> = protocol
+        .drives
+        .iter()
+        .map(|d| match d {
+            Drive::Ramp { displacement_m, .. } => *displacement_m,
+            _ => [0.0, 0.0],
+        })
+        .collect();
+    crate::budget::check_force_scales(model, &reach)?;
     let mut sim = Simulation::new(model, params)?;
     let mut ramps: Vec<(usize, [f64; 2], u64)> = Vec::new();
     for (w, drive) in protocol.drives.iter().enumerate() {
@@ -100,6 +102,15 @@ pub fn run_dem(
     let servo = protocol.servo();
     let settle_from = ramps.iter().map(|r| r.2).max().unwrap_or(0);
     let term = protocol.termination;
+    if let Some((w, _, steps)) = ramps.iter().max_by_key(|r| r.2) {
+        crate::budget::check_steps(
+            &format!("the ramp of wall '{}' (dt = {:.4e} s)", model.walls[*w].name, sim.dt_s),
+            *steps as f64,
+            term.max_steps,
+            "max_steps",
+            "raise the step budget, shorten the ramp, or use a larger time step",
+        )?;
+    }
     let every = protocol.sampling.every(sim.dt_s);
     let load_of = |sim: &Simulation| gauge_load(protocol, |w| sim.walls[w].force_n);
     let disp_of = |sim: &Simulation| {
@@ -170,6 +181,9 @@ pub fn run_dem(
                 (stop, stopping) = (StopReason::Equilibrium, true);
             }
         }
+        if !stopping && term.first_break && !breaks.is_empty() {
+            (stop, stopping) = (StopReason::FirstBreak, true);
+        }
         if !stopping
             && let Some(f) = term.post_peak_fraction
             && !breaks.is_empty()
@@ -227,6 +241,7 @@ pub fn run_dem(
             wall_s,
             ball_steps_per_s: (steps as f64 * model.balls.len() as f64) / wall_s.max(1e-12),
             servo_reached_step: reached,
+            profile: sim.profile,
         }),
     };
     Ok((m, sim))
@@ -278,7 +293,7 @@ fn fraction_done(
 }
 
 /// The wall displacements the static oracle prescribes for `protocol` (see the
-/// [module docs](self)).
+/// [`lab`](crate::lab) module docs).
 pub fn static_displacements(model: &Model, protocol: &Protocol) -> Result<Vec<[f64; 2]>> {
     protocol
         .drives
@@ -296,7 +311,7 @@ pub fn static_displacements(model: &Model, protocol: &Protocol) -> Result<Vec<[f
         .collect()
 }
 
-/// Solve `protocol` on `model` with the linear static oracle (see the [module docs](self)).
+/// Solve `protocol` on `model` with the linear static oracle (see the [`lab`](crate::lab) module docs).
 /// Returns the measurements (one history sample: the solution) and the full solution.
 pub fn run_static(
     model: &Model,

@@ -121,6 +121,8 @@ pub enum StopReason {
     DisplacementLimit,
     /// The load fell below the set fraction of its peak after a bond broke.
     PostPeak,
+    /// The first bond broke.
+    FirstBreak,
     /// The step budget ran out before any criterion was met.
     MaxSteps,
 }
@@ -133,6 +135,7 @@ impl StopReason {
             StopReason::Equilibrium => "equilibrium",
             StopReason::DisplacementLimit => "displacement_limit",
             StopReason::PostPeak => "post_peak",
+            StopReason::FirstBreak => "first_break",
             StopReason::MaxSteps => "max_steps",
         }
     }
@@ -155,6 +158,8 @@ pub struct DemRun {
     pub ball_steps_per_s: f64,
     /// First step at which a servo was within its tolerance of the target.
     pub servo_reached_step: Option<u64>,
+    /// Where the step's time went, when the solver was asked to measure it.
+    pub profile: Option<crate::dynamics::StepProfile>,
 }
 
 /// What a solver measured over a protocol.

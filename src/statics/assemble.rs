@@ -7,6 +7,7 @@ use faer::sparse::linalg::solvers::Llt;
 use faer::sparse::{SparseColMat, Triplet};
 use serde::Serialize;
 
+use crate::budget;
 use crate::contact::ball_ball;
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -183,6 +184,7 @@ pub fn assemble(
     let nb = model.balls.len();
     let rotation_modelled = rotation == RotationDofs::Always || model.needs_rotation();
     let per_ball = if rotation_modelled { 3 } else { 2 };
+    check_budget(model, wall_displacement_m, per_ball)?;
     let mut dof_index: Vec<usize> = vec![0; nb * per_ball];
     let gear_pins =
         if rotation_modelled { gear_mode_pins(nb, model.contacts.iter().map(|c| (c.i, c.j))) } else { Vec::new() };
@@ -193,16 +195,12 @@ pub fn assemble(
             }
         }
     }
-    let mut n = 0;
-    for slot in dof_index.iter_mut() {
-        if *slot != usize::MAX {
-            *slot = n;
-            n += 1;
-        }
-    }
+    let n = number_dofs(model, &mut dof_index, per_ball, rotation_modelled)?;
     let frames = contact_frames(model)?;
     let identity = |k: usize| dof_index[k];
-    let mut trip = Vec::with_capacity(model.contacts.len() * 21 + model.wall_contacts.len() * 3);
+    // a contact couples 2·per_ball DOFs: at most 10 (no rotations) or 21 lower-triangle entries
+    let per_contact = if rotation_modelled { 21 } else { 10 };
+    let mut trip = Vec::with_capacity(model.contacts.len() * per_contact + model.wall_contacts.len() * 3);
     for (c, &(nrm, tan)) in model.contacts.iter().zip(&frames) {
         let law = &model.laws[c.law as usize];
         let (bn, bs) = contact_rows(nrm, tan);
@@ -213,19 +211,60 @@ pub fn assemble(
     for wc in &model.wall_contacts {
         let wall = &model.walls[wc.wall as usize];
         let (m, kw) = (wall.normal, wall.kn_n_per_m);
-        let b = dof_index[wc.ball as usize * per_ball];
-        trip.push(Triplet::new(b, b, kw * m[0] * m[0]));
-        trip.push(Triplet::new(b + 1, b + 1, kw * m[1] * m[1]));
-        trip.push(Triplet::new(b + 1, b, kw * m[0] * m[1]));
+        let (bx, by) = (dof_index[wc.ball as usize * per_ball], dof_index[wc.ball as usize * per_ball + 1]);
         let d = wall_displacement_m[wc.wall as usize];
         let dm = d[0] * m[0] + d[1] * m[1];
-        rhs[b] += kw * dm * m[0];
-        rhs[b + 1] += kw * dm * m[1];
+        if bx != usize::MAX {
+            trip.push(Triplet::new(bx, bx, kw * m[0] * m[0]));
+        }
+        if by != usize::MAX {
+            trip.push(Triplet::new(by, by, kw * m[1] * m[1]));
+        }
+        if bx != usize::MAX && by != usize::MAX {
+            trip.push(Triplet::new(bx.max(by), bx.min(by), kw * m[0] * m[1]));
+        }
+        if bx != usize::MAX {
+            rhs[bx] += kw * dm * m[0];
+        }
+        if by != usize::MAX {
+            rhs[by] += kw * dm * m[1];
+        }
     }
     let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trip)
         .map_err(|e| Error::Solve(format!("assembly: {e:?}")))?;
     Ok(Assembly { matrix, rhs, dof_index, per_ball, rotation_modelled, gear_pins, triplets: trip.len(), frames })
 }
+
+/// Before anything is allocated: the memory of the solve against what the machine has, and the
+/// force scale of every stiffness ([`budget::check_force_scales`]).
+fn check_budget(model: &Model, wall_displacement_m: &[[f64; 2]], per_ball: usize) -> Result<()> {
+    let (nb, nc, nw) = (model.balls.len() as u64, model.contacts.len() as u64, model.wall_contacts.len() as u64);
+    budget::check_memory(
+        &format!("the static solve of {nb} balls and {nc} contacts"),
+        budget::static_solve_bytes(nb, nc, nw, per_ball as u64),
+        "the number of balls (lattice.columns × lattice.rows, or a larger ball radius for a specimen)",
+    )?;
+    budget::check_force_scales(model, wall_displacement_m)
+}
+
+/// `‖v‖₂`, computed directly, or scaled by the largest entry when the squares would underflow or
+/// overflow (then it is exact to rounding where the direct sum would be 0 or infinite). The direct
+/// sum is kept whenever it is safe, so ordinary models give the same bits as a plain sum.
+fn norm_l2(v: &[f64]) -> f64 {
+    let plain: f64 = v.iter().map(|x| x * x).sum();
+    if plain.is_finite() && ((plain == 0.0 && v.iter().all(|&x| x == 0.0)) || plain >= SAFE_SQUARE_SUM) {
+        return plain.sqrt();
+    }
+    let big = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if big == 0.0 || !big.is_finite() {
+        return big;
+    }
+    v.iter().map(|x| (x / big) * (x / big)).sum::<f64>().sqrt() * big
+}
+
+/// Smallest sum of squares trusted without scaling: 2⁵³ times the smallest normal number, so that a
+/// square lost to underflow is below the sum's last bit.
+const SAFE_SQUARE_SUM: f64 = f64::MIN_POSITIVE * 9_007_199_254_740_992.0;
 
 /// The force-free rotation mechanisms of a ball assembly and one ball per mechanism to pin.
 ///
@@ -280,6 +319,32 @@ pub fn gear_mode_pins(balls: usize, contacts: impl Iterator<Item = (u32, u32)> +
         }
     }
     pins
+}
+
+/// Number the unknowns: `dof_index[b·per_ball + k]` already holds `usize::MAX` for the DOFs
+/// pinned by the caller (gear mechanisms); the model's supports ([`Model::fixed`]) are removed too,
+/// then every remaining slot gets the next index. Returns the number of unknowns.
+pub(crate) fn number_dofs(model: &Model, dof_index: &mut [usize], per_ball: usize, rotation: bool) -> Result<usize> {
+    let nb = model.balls.len();
+    for f in &model.fixed {
+        let k = f.ball as usize;
+        if k >= nb {
+            return Err(Error::Invalid(format!("model.fixed: ball {k} does not exist (the model has {nb} balls)")));
+        }
+        for (held, d) in [(f.x, 0), (f.y, 1), (f.rotation && rotation, 2)] {
+            if held {
+                dof_index[k * per_ball + d] = usize::MAX;
+            }
+        }
+    }
+    let mut n = 0;
+    for slot in dof_index.iter_mut() {
+        if *slot != usize::MAX {
+            *slot = n;
+            n += 1;
+        }
+    }
+    Ok(n)
 }
 
 /// Sparse Cholesky factorisation of an assembled system.
@@ -344,7 +409,7 @@ pub fn solve(
         }
     }
     let mut wall_force_n = vec![[0.0; 2]; model.walls.len()];
-    let mut applied_sq = 0.0;
+    let mut applied = Vec::with_capacity(model.wall_contacts.len());
     for wc in &model.wall_contacts {
         let wall = &model.walls[wc.wall as usize];
         let (m, kw) = (wall.normal, wall.kn_n_per_m);
@@ -354,14 +419,19 @@ pub fn solve(
         let f_wall = kw * delta;
         wall_force_n[wc.wall as usize][0] += f_wall * m[0];
         wall_force_n[wc.wall as usize][1] += f_wall * m[1];
-        let b = dof_index[ball * per_ball];
-        net[b] -= f_wall * m[0];
-        net[b + 1] -= f_wall * m[1];
+        let (bx, by) = (dof_index[ball * per_ball], dof_index[ball * per_ball + 1]);
+        if bx != usize::MAX {
+            net[bx] -= f_wall * m[0];
+        }
+        if by != usize::MAX {
+            net[by] -= f_wall * m[1];
+        }
         let dm = d[0] * m[0] + d[1] * m[1];
-        applied_sq += (kw * dm).powi(2);
+        applied.push(kw * dm);
     }
-    let res = net.iter().map(|v| v * v).sum::<f64>().sqrt();
-    let relative_residual = if applied_sq > 0.0 { res / applied_sq.sqrt() } else { res };
+    let res = norm_l2(&net);
+    let applied = norm_l2(&applied);
+    let relative_residual = if applied > 0.0 { res / applied } else { res };
     let ux_m = (0..nb).map(|b| dof(b, 0)).collect();
     let uy_m = (0..nb).map(|b| dof(b, 1)).collect();
     let rotation_rad = (0..nb).map(|b| dof(b, 2) / model.balls.radius_m[b]).collect();

@@ -3,26 +3,29 @@
 use std::io::{IsTerminal as _, Write as _};
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::Subcommand;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use hcpdem::lab::{self, HistorySample};
 use hcpdem::report;
-use hcpdem::scene::Scene;
+use hcpdem::scene::{AnyScene, Scene};
 
 /// DEM subcommands.
 #[derive(Subcommand)]
 pub enum DemCommand {
     /// Run a scene with both oracles and print their difference against the stated tolerance
-    /// (exit status 1 when it fails).
+    /// (exit status 1 when it fails); or, with --results, grade another code's results file.
     Check {
         /// Scene files (TOML).
-        #[arg(required = true)]
+        #[arg(required_unless_present = "results")]
         scenes: Vec<PathBuf>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
+        /// Grade this results file (JSON or CSV, spec/cases-export.md) against the oracle instead.
+        #[arg(long, conflicts_with = "scenes")]
+        results: Option<PathBuf>,
     },
     /// Step a bonded HCP lattice (normal + shear springs, rotation) and print ball-steps per second.
     BenchDem {
@@ -57,7 +60,13 @@ pub enum DemCommand {
 }
 
 /// Run a scene with the DEM solver (`run SCENE --solver dem`).
-pub fn run_scene(scene: &Scene, json: bool, contact_forces: Option<&Path>, history: Option<&Path>) -> Result<()> {
+pub fn run_scene(
+    scene: &Scene,
+    json: bool,
+    contact_forces: Option<&Path>,
+    history: Option<&Path>,
+    allow_unconverged: bool,
+) -> Result<()> {
     let bar = progress(json);
     let mut rows: Vec<HistorySample> = Vec::new();
     let started = std::time::Instant::now();
@@ -78,29 +87,36 @@ pub fn run_scene(scene: &Scene, json: bool, contact_forces: Option<&Path>, histo
         b.finish_and_clear();
     }
     if let Some(path) = history {
-        let mut f = std::io::BufWriter::new(
-            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
-        );
-        writeln!(f, "{}", HistorySample::CSV_HEADER)?;
+        let mut text = format!("{}\n", HistorySample::CSV_HEADER);
         for r in &rows {
-            writeln!(f, "{}", r.csv_row())?;
+            text.push_str(&r.csv_row());
+            text.push('\n');
         }
+        hcpdem::fsio::write_atomic(path, text.as_bytes())?;
     }
     if let Some(path) = contact_forces {
-        let mut f = std::io::BufWriter::new(
-            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
-        );
-        writeln!(f, "i,j,fn_n,fs_n,bonded")?;
+        let mut text = String::from("i,j,fn_n,fs_n,bonded\n");
         for c in &sim.contacts() {
-            writeln!(f, "{},{},{:.12e},{:.12e},{}", c.i, c.j, c.state.fn_n, c.state.fs_n, c.state.bonded)?;
+            text.push_str(&format!("{},{},{:.12e},{:.12e},{}\n", c.i, c.j, c.state.fn_n, c.state.fs_n, c.state.bonded));
         }
+        hcpdem::fsio::write_atomic(path, text.as_bytes())?;
     }
+    let d = &rep.dem;
+    let verdict = (!d.converged).then(|| {
+        format!(
+            "NOT CONVERGED: the mean force ratio {:.3e} did not fall below {:.1e} within dem.max_steps = {}; the numbers \
+             below are not an equilibrium",
+            d.final_ratio, d.target_ratio, d.steps
+        )
+    });
     let mut out = std::io::stdout().lock();
     if json {
         writeln!(out, "{}", serde_json::to_string_pretty(&rep)?)?;
     } else {
+        if let Some(v) = &verdict {
+            writeln!(out, "{v}")?;
+        }
         write!(out, "{}", report::confined_text(&rep.confined))?;
-        let d = &rep.dem;
         writeln!(
             out,
             "DEM: {} steps ({} {} + {} hold), dt = {:.4e} s = {:.3}·dt_crit, α = {}, final mean force ratio {:.3e} \
@@ -123,6 +139,13 @@ pub fn run_scene(scene: &Scene, json: bool, contact_forces: Option<&Path>, histo
             "peak stress {:.6e} Pa; bonds broken (tension, shear) {:?}",
             rep.peak_stress_pa, rep.bonds_broken
         )?;
+        if rep.bonds_broken != [0, 0] {
+            writeln!(
+                out,
+                "note: bonds broke during the run, so the apparent modulus above is the secant stiffness of the damaged \
+                 box and the first break is the measured one"
+            )?;
+        }
         if rep.schedule.profile.starts_with("servo") {
             writeln!(
                 out,
@@ -132,7 +155,11 @@ pub fn run_scene(scene: &Scene, json: bool, contact_forces: Option<&Path>, histo
             )?;
         }
     }
-    Ok(())
+    out.flush()?;
+    match verdict {
+        Some(v) if !allow_unconverged => Err(crate::Unconverged(v).into()),
+        _ => Ok(()),
+    }
 }
 
 fn progress(quiet: bool) -> Option<ProgressBar> {
@@ -150,7 +177,8 @@ fn progress(quiet: bool) -> Option<ProgressBar> {
 /// Dispatch a DEM subcommand.
 pub fn run(cmd: DemCommand) -> Result<()> {
     match cmd {
-        DemCommand::Check { scenes, json } => check(&scenes, json),
+        DemCommand::Check { results: Some(path), json, .. } => crate::cases::check_results(&path, json),
+        DemCommand::Check { scenes, json, .. } => check(&scenes, json),
         DemCommand::BenchDem { balls, steps, path, events: true, json } => {
             let path = path.map(|p| hcpdem::dynamics::SimdPath::parse(&p)).transpose()?;
             let e = hcpdem::dynamics::bench::event_costs(balls, steps.min(u32::MAX as u64) as u32, path)?;
@@ -211,30 +239,57 @@ pub fn run(cmd: DemCommand) -> Result<()> {
 
 fn check(paths: &[PathBuf], json: bool) -> Result<()> {
     let mut all = true;
-    let mut results = Vec::new();
+    let mut results: Vec<serde_json::Value> = Vec::new();
     let mut out = std::io::stdout().lock();
     for path in paths {
-        let scene = Scene::from_file(path)?;
-        let c = lab::twin_check(&scene)?;
-        all &= c.pass;
-        if !json {
-            writeln!(
-                out,
-                "{}: static {:.9e} Pa, dem {:.9e} Pa, difference {:+.3e} (tolerance {:.1e}) {}  [{} steps, {:.2} s]",
-                c.scene,
-                c.static_modulus_pa,
-                c.dem_modulus_pa,
-                c.relative_difference,
-                c.tolerance,
-                if c.pass { "PASS" } else { "FAIL" },
-                c.dem.steps,
-                c.dem.wall_s
-            )?;
-            if let (Some(a), Some(b)) = (c.static_first_break_stress_pa, c.dem_first_break_stress_pa) {
-                writeln!(out, "  first break: static {a:.6e} Pa, dem {b:.6e} Pa, difference {:+.3e}", b / a - 1.0)?;
+        // every scene is checked and reported, whatever happened to the others
+        let outcome = (|| -> Result<(bool, serde_json::Value, String)> {
+            match AnyScene::from_file(path)? {
+                AnyScene::Box(scene) => {
+                    let c = lab::twin_check(&scene)?;
+                    let mut text = format!(
+                        "{}: static {:.9e} Pa, dem {:.9e} Pa, difference {:+.3e} (tolerance {:.1e}) {}  [{} steps, {:.2} s]\n",
+                        c.scene,
+                        c.static_modulus_pa,
+                        c.dem_modulus_pa,
+                        c.relative_difference,
+                        c.tolerance,
+                        if c.pass { "PASS" } else { "FAIL" },
+                        c.dem.steps,
+                        c.dem.wall_s
+                    );
+                    if let (Some(a), Some(b)) = (c.static_first_break_stress_pa, c.dem_first_break_stress_pa) {
+                        text += &format!(
+                            "  first break: static {a:.6e} Pa, dem {b:.6e} Pa, difference {:+.3e}\n",
+                            b / a - 1.0
+                        );
+                    }
+                    Ok((c.pass, serde_json::to_value(&c)?, text))
+                }
+                AnyScene::Idt(scene) => {
+                    let test = lab::IdtTest::from_scene(&scene)?;
+                    let setup = test.setup(|_| {})?;
+                    let t = lab::idt_twin(&test, &setup, &scene.check.rates_mm_per_s, scene.check.strength_scale)?;
+                    Ok((t.pass, serde_json::to_value(&t)?, report::idt_twin_text(&t)))
+                }
+            }
+        })();
+        match outcome {
+            Ok((pass, value, text)) => {
+                all &= pass;
+                if !json {
+                    write!(out, "{text}")?;
+                }
+                results.push(value);
+            }
+            Err(e) => {
+                all = false;
+                if !json {
+                    writeln!(out, "{}: ERROR {e:#}", path.display())?;
+                }
+                results.push(serde_json::json!({ "scene": path.display().to_string(), "error": format!("{e:#}"), "pass": false }));
             }
         }
-        results.push(c);
     }
     if json {
         writeln!(out, "{}", serde_json::to_string_pretty(&results)?)?;
@@ -246,18 +301,18 @@ fn check(paths: &[PathBuf], json: bool) -> Result<()> {
 }
 
 fn tradeoff(dir: &Path, quick: bool) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let rows = lab::tradeoff(quick, &mut |r| eprintln!("{}", r.csv_row()))?;
-    let csv = dir.join("tradeoff.csv");
-    let mut f = std::io::BufWriter::new(std::fs::File::create(&csv)?);
-    writeln!(f, "{}", lab::TradeoffRow::CSV_HEADER)?;
+    // the set is checked before the (long) sweep and replaced as a whole after it
+    let mut set = hcpdem::fsio::OutputSet::create(dir, &["tradeoff.csv", "tradeoff.svg"])?;
+    let rows = lab::tradeoff(quick, &mut |r| crate::note!("{}", r.csv_row()))?;
+    let mut csv = format!("{}\n", lab::TradeoffRow::CSV_HEADER);
     for r in &rows {
-        writeln!(f, "{}", r.csv_row())?;
+        csv.push_str(&r.csv_row());
+        csv.push('\n');
     }
-    drop(f);
-    let svg = dir.join("tradeoff.svg");
-    report::tradeoff_plot(&rows, &svg)?;
-    eprintln!("wrote {} and {}", csv.display(), svg.display());
+    set.write("tradeoff.csv", csv.as_bytes())?;
+    report::tradeoff_plot(&rows, &set.path("tradeoff.svg"))?;
+    set.commit()?;
+    crate::note!("wrote {}/tradeoff.csv and tradeoff.svg", dir.display());
     Ok(())
 }
 

@@ -114,7 +114,7 @@ pub(crate) struct Params<'a> {
 }
 
 /// Elastic energy released when the trial forces `(fn_t, fs_t)` become `(fn, fs)`, J (the
-/// solver's bookkeeping of slip and break work).
+/// solver's bookkeeping of break work).
 #[inline]
 pub(crate) fn released_j(law: &ContactLaw, fn_t: f64, fs_t: f64, fn_n: f64, fs_n: f64) -> f64 {
     let mut e = (fn_t * fn_t - fn_n * fn_n) / (2.0 * law.kn_n_per_m);
@@ -124,11 +124,13 @@ pub(crate) fn released_j(law: &ContactLaw, fn_t: f64, fs_t: f64, fn_n: f64, fs_n
     e
 }
 
-/// Slip work of the lanes in `slip_bits`, in lane order (energy tracking only).
+/// Slip work of the lanes in `slip_bits`, in lane order (energy tracking only): the work of the
+/// capped force over the slip, `|F_s|·|F_s,trial − F_s|/k_s` — consistent with the trapezoidal
+/// wall work (the released-energy form over-counts `k_s·Δ²/2` per sliding step); the wall
+/// contacts' slip is counted the same way.
 #[cold]
 #[inline(never)]
 fn slip_work(
-    fn_t: &[f64; CHUNK],
     fs_t: &[f64; CHUNK],
     fs_n: &[f64; CHUNK],
     slip_bits: u32,
@@ -138,14 +140,15 @@ fn slip_work(
 ) {
     for (q, &law) in laws.iter().enumerate() {
         if slip_bits >> q & 1 != 0 {
-            ev.slip_j += released_j(&full[law as usize], fn_t[q], fs_t[q], fn_t[q], fs_n[q]);
+            ev.slip_j += fs_n[q].abs() * (fs_t[q] - fs_n[q]).abs() / full[law as usize].ks_n_per_m;
         }
     }
 }
 
-/// Cundall local damping `F·(1 − α·sign(F·v))`, with the three factors `1 − α·s` for
-/// `s = 1, −1, 0` computed once (`1 − α·1`, `1 − α·(−1)` and `1 − α·0` are exactly `1 − α`,
-/// `1 + α` and 1).
+/// Cundall local damping `F·(1 − α·sign(F·v))` in lanes: the same bits as
+/// [`crate::dynamics::local_damping`] (the one damping function of the crate; the test below
+/// holds them together), with the three factors `1 − α·s` for `s = 1, −1, 0` computed once
+/// (`1 − α·1`, `1 − α·(−1)` and `1 − α·0` are exactly `1 − α`, `1 + α` and 1).
 #[inline(always)]
 fn damped<L: Lanes>(l: L, f: L::V, v: L::V, k: &Consts<L::V>) -> L::V {
     let pw = l.mul(f, v);
@@ -553,8 +556,8 @@ fn tail<L: Lanes, const TRACK: bool>(
     if TRACK {
         let slip_bits = l.bits(slip);
         if slip_bits != 0 {
-            let (fnt_a, fst_a, fs_a) = (l.unpack(fn_t), l.unpack(fs_t), l.unpack(f_s));
-            slip_work(&fnt_a, &fst_a, &fs_a, slip_bits, &cx.law[lane0..lane0 + w], cx.full, cx.ev);
+            let (fst_a, fs_a) = (l.unpack(fs_t), l.unpack(f_s));
+            slip_work(&fst_a, &fs_a, slip_bits, &cx.law[lane0..lane0 + w], cx.full, cx.ev);
         }
     }
     unsafe { l.store_at(cx.fs_n, lane0, f_s) };
@@ -683,6 +686,55 @@ fn integrate<L: Lanes, const TRACK: bool>(l: L, cx: &mut Cx, c: usize, live: usi
             let unb = l.sqrt(l.add(l.mul(f_x, f_x), l.mul(f_y, f_y)));
             let old = l.load(&sums.unbalanced[at..]);
             l.store(&mut sums.unbalanced[at..], l.add(old, unb));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::simd::{Lanes, Scalar};
+    use super::*;
+
+    /// The lane damping of every available path against [`crate::dynamics::local_damping`] on
+    /// forces and velocities of every sign (zeros of both signs, a NaN, an infinity): the same
+    /// bits, for a few damping coefficients.
+    fn damping_as_local_damping<L: Lanes>(l: L) {
+        let vals = [0.0, -0.0, 2.5, -2.5, 1e-300, -7.0, f64::INFINITY, f64::NAN];
+        for alpha in [0.0, 0.25, 0.7, 0.8] {
+            let k = Consts {
+                zero: l.splat(0.0),
+                one: l.splat(1.0),
+                half: l.splat(0.5),
+                dt: l.splat(1.0),
+                half_dt: l.splat(0.5),
+                damp_pos: l.splat(1.0 - alpha),
+                damp_neg: l.splat(1.0 + alpha),
+            };
+            for (a, &fv) in vals.iter().enumerate() {
+                let (mut f, mut v) = ([0.0; 8], [0.0; 8]);
+                for q in 0..L::W {
+                    f[q] = fv;
+                    v[q] = vals[(a + q) % vals.len()];
+                }
+                let got = l.unpack(damped(l, l.pack(&f), l.pack(&v), &k));
+                for q in 0..L::W {
+                    let want = crate::dynamics::local_damping(f[q], v[q], alpha);
+                    assert_eq!(got[q].to_bits(), want.to_bits(), "F = {}, v = {}, α = {alpha}", f[q], v[q]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn lane_damping_is_local_damping() {
+        damping_as_local_damping(Scalar);
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v3) = pulp::x86::V3::try_new() {
+            v3.vectorize(|| damping_as_local_damping(super::super::simd::Avx2(v3)));
+        }
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v4) = pulp::x86::V4::try_new() {
+            v4.vectorize(|| damping_as_local_damping(super::super::simd::Avx512(v4)));
         }
     }
 }
