@@ -59,9 +59,14 @@ pub enum Drive {
 }
 
 /// The half-cosine ramp: the fraction of the target displacement at `step` of `ramp_steps`,
-/// `(1 − cos(π·step/ramp_steps))/2`, and 1 from `ramp_steps` on.
+/// `(1 − cos(π·step/ramp_steps))/2`, and 1 from `ramp_steps` on. The cosine is
+/// [`crate::portable::cos`], so a ramped run has the same bits on every machine.
 pub fn ramp_fraction(step: u64, ramp_steps: u64) -> f64 {
-    if step >= ramp_steps { 1.0 } else { 0.5 * (1.0 - (std::f64::consts::PI * step as f64 / ramp_steps as f64).cos()) }
+    if step >= ramp_steps {
+        1.0
+    } else {
+        0.5 * (1.0 - crate::portable::cos(std::f64::consts::PI * step as f64 / ramp_steps as f64))
+    }
 }
 
 /// Which walls' force is the measured load, and the direction it is read along.
