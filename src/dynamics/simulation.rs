@@ -247,9 +247,10 @@ pub struct StepProfile {
 
 /// The explicit DEM solver on one model.
 ///
-/// Internally the balls are in the locality order of [`super::kernel::layout`] (the identity for
-/// every lattice this crate builds); every id the solver reports or accepts is the model's, except
-/// [`WallLink::ball`], which is the solver's own index ([`Simulation::model_ball`] maps it).
+/// Internally the balls are in the locality order of the kernel's layout
+/// (`dynamics::kernel::layout`; the identity for every lattice this crate builds); every id the
+/// solver reports or accepts is the model's, except [`WallLink::ball`], which is the solver's own
+/// index ([`Simulation::model_ball`] maps it).
 #[derive(Debug, Clone)]
 pub struct Simulation {
     /// Constant ball properties (solver order).
@@ -759,7 +760,7 @@ impl Simulation {
 
     /// One step: forces at `x_n` (walls, then contacts), damped velocities `v_{n+½}` and positions
     /// `x_{n+1}` — the contacts and the integration fused in one pass of the kernel
-    /// ([`super::kernel`]). Allocates nothing unless a contact search is due or a bond breaks.
+    /// (`dynamics::kernel`). Allocates nothing unless a contact search is due or a bond breaks.
     pub fn step(&mut self) -> Result<()> {
         let clock = self.profile.is_some().then(std::time::Instant::now);
         if 2.0 * self.travel_m + self.wall_travel_m >= self.skin_m {
