@@ -9,7 +9,9 @@
 #   scripts/bench-vs-lammps.sh [BALLS [ROUNDS]]          (default 100000 balls, 3 rounds)
 #
 # Environment: HCPDEM_STEPS (default 300), BPM_STEPS (default 100), HARMONIC_STEPS (default 300),
-# LMP / LAMMPS_VENV (scripts/lammps-env.sh), HCPDEM (default: the release build of this checkout).
+# HCPDEM_PATHS (SIMD paths of bench-dem, each timed every round; default "default", the widest the
+# CPU has; e.g. "scalar avx2 avx512"), LMP / LAMMPS_VENV (scripts/lammps-env.sh), HCPDEM (default:
+# the release build of this checkout).
 # Prints "skipped: no LAMMPS" and exits 0 when no LAMMPS is found.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,6 +22,7 @@ ROUNDS=${2:-3}
 HCPDEM_STEPS=${HCPDEM_STEPS:-300}
 BPM_STEPS=${BPM_STEPS:-100}
 HARMONIC_STEPS=${HARMONIC_STEPS:-300}
+HCPDEM_PATHS=${HCPDEM_PATHS:-default}
 hcpdem_binary
 export OMP_NUM_THREADS=1
 WORK=target/bench-vs-lammps
@@ -53,18 +56,22 @@ r = json.load(sys.stdin)
 print("%.4e %.4e" % (r["ball_steps_per_cpu_s"], r["ball_steps_per_s"]))'
 }
 
-printf '%-6s %-26s %-26s %-26s %10s %10s  %s\n' round "hcpdem (per CPU-s, wall)" "LAMMPS bpm (CPU-s, wall)" \
-    "LAMMPS harmonic (CPU-s, wall)" "h/bpm" "h/harm" load
+printf '%-6s %-8s %-26s %-26s %-26s %10s %10s  %s\n' round path "hcpdem (per CPU-s, wall)" \
+    "LAMMPS bpm (CPU-s, wall)" "LAMMPS harmonic (CPU-s, wall)" "h/bpm" "h/harm" load
 for round in $(seq 1 "$ROUNDS"); do
-    h=$("$HCPDEM" bench-dem --balls "$BALLS" --steps "$HCPDEM_STEPS" --json | hcpdem_rate)
     (cd "$WORK/bpm" && "$LMP_BIN" -in in.lammps -log log.lammps -screen none)
     b=$(lammps_rate "$WORK/bpm/log.lammps")
     (cd "$WORK/harmonic" && "$LMP_BIN" -in in.lammps -log log.lammps -screen none)
     m=$(lammps_rate "$WORK/harmonic/log.lammps")
-    read -r hc hw <<< "$h"
     read -r bc bw <<< "$b"
     read -r mc mw <<< "$m"
-    printf '%-6s %-26s %-26s %-26s %10.3f %10.3f  %s\n' "$round" "$hc $hw" "$bc $bw" "$mc $mw" \
-        "$(awk "BEGIN { print $hc / $bc }")" "$(awk "BEGIN { print $hc / $mc }")" "$(cut -d' ' -f1 /proc/loadavg)"
+    for path in $HCPDEM_PATHS; do
+        args=()
+        [ "$path" = default ] || args=(--path "$path")
+        h=$("$HCPDEM" bench-dem --balls "$BALLS" --steps "$HCPDEM_STEPS" ${args[@]+"${args[@]}"} --json | hcpdem_rate)
+        read -r hc hw <<< "$h"
+        printf '%-6s %-8s %-26s %-26s %-26s %10.3f %10.3f  %s\n' "$round" "$path" "$hc $hw" "$bc $bw" "$mc $mw" \
+            "$(awk "BEGIN { print $hc / $bc }")" "$(awk "BEGIN { print $hc / $mc }")" "$(cut -d' ' -f1 /proc/loadavg)"
+    done
 done
 echo "(ratios are ball-steps per CPU-second, hcpdem over LAMMPS, within the same round)"

@@ -153,8 +153,11 @@ pub fn run(balls: u32, steps: u64, path: Option<SimdPath>) -> Result<BenchResult
 }
 
 /// Single-thread streaming bandwidth, GB/s: the best of 5 passes of `a[k] = b[k] + s·c[k]` (the
-/// STREAM triad) over three 32 MiB arrays (larger than this machine's caches per core), counting
-/// 3 × 8 bytes per element plus the write-allocate read of `a` (32 bytes per element).
+/// STREAM triad) over three 32 MiB arrays (larger than a core's private caches; on a machine
+/// whose shared last-level cache holds 96 MiB — the 2-core development box's 480 MiB L3 does —
+/// it is that cache's bandwidth for one core), counting 3 × 8 bytes per element plus the
+/// write-allocate read of `a` (32 bytes per element). (Compiled for AVX-512 it measures the same
+/// on that box, 17–18 GB/s.)
 pub fn stream_bandwidth_gb_per_s() -> f64 {
     let n = 4 << 20;
     let (b, c) = (vec![1.0f64; n], vec![2.0f64; n]);
