@@ -476,7 +476,7 @@ pub fn idt_text(s: &crate::lab::IdtSummary) -> String {
         let pct = |x: f64| 100.0 * x / total.max(f64::MIN_POSITIVE);
         let _ = writeln!(
             o,
-            "step time        ball contacts {:.1}%, walls {:.1}%, integration {:.1}%, contact search {:.1}% ({:.3e} s per step)",
+            "step time        contacts + integration (fused) {:.1}%, walls {:.1}%, supports and bookkeeping {:.1}%, contact search {:.1}% ({:.3e} s per step)",
             pct(p.ball_contacts_s),
             pct(p.walls_s),
             pct(p.integrate_s),

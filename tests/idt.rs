@@ -18,7 +18,7 @@ fn ci_scene() -> IdtScene {
 
 /// The twin check on the CI-size specimen (912 balls): at the slowest rate (0.5 mm/s,
 /// v/c = 1.8e-6) the DEM's secant stiffness and first-break load agree with the static path within
-/// 0.5 % and 1 % (measured −0.16 % and −0.34 %: the residual is the geometric nonlinearity at the
+/// 0.5 % and 1 % (measured −0.16 % and −0.35 %: the residual is the geometric nonlinearity at the
 /// loaded balls, of the order of the local strain, 1.6e-3 at this load); the agreement degrades as
 /// the rate rises (at the paper's 50 mm/s the stiffness is off by more than the tolerance). The
 /// first break is the same bond in every run.

@@ -235,11 +235,13 @@ pub struct BreakRecord {
 pub struct StepProfile {
     /// Cell-grid contact searches (only when the Verlet skin is used up).
     pub search_s: f64,
-    /// The ball–ball contact pass: kinematics, the contact-bond law, breakage, slip.
+    /// The kernel's fused pass: the ball–ball contacts (kinematics, the contact-bond law,
+    /// breakage, slip) and, chunk by chunk as their balls complete, damping and integration.
     pub ball_contacts_s: f64,
     /// Ball–wall contacts and wall drives.
     pub walls_s: f64,
-    /// Damping and integration (and supports).
+    /// After the fused pass: supports, break records and the step's bookkeeping (the
+    /// integration itself is in [`StepProfile::ball_contacts_s`]).
     pub integrate_s: f64,
     /// Steps measured.
     pub steps: u64,
