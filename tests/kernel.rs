@@ -1,11 +1,12 @@
 //! The DEM kernel's promises (issue 10): every SIMD path this CPU supports gives the same bits on
 //! the same scenes — a bonded lattice, a confined-tension box whose bonds break, a loose packing
 //! where contacts form and slip (against frictional walls, with supports), the CI IDT specimen
-//! between frictional curved strips with supports while its bonds break — and the locality
-//! renumbering of the balls is invisible (a model given in any ball order gives the same results,
-//! ball for ball).
+//! between frictional curved strips with supports while its bonds break — the law in the lanes is
+//! `contact::update_linear_bond`'s on every path (intact, breaking in tension and in shear,
+//! slipping, separated), and the locality renumbering of the balls is invisible (a model given in
+//! any ball order gives the same results, ball for ball).
 
-use hcpdem::contact::{BondStrength, ContactLaw};
+use hcpdem::contact::{BondStrength, ContactEvent, ContactLaw, ContactState, update_linear_bond};
 use hcpdem::dynamics::{DemParams, SimdPath, Simulation, bench};
 use hcpdem::lab;
 use hcpdem::model::{BallContact, BallFix, Balls, Model, Wall, WallContact};
@@ -178,6 +179,88 @@ fn every_path_gives_the_same_bits_on_the_ci_idt_with_friction_supports_and_break
         (m.breaks.len(), (sim.digest(), shear, format!("{m:?}")))
     });
     assert!(breaks > 0, "bonds broke ({breaks})");
+}
+
+/// The law in the lanes against [`update_linear_bond`] itself (an independent expectation, not
+/// one path against another): two balls of R = 10 mm on the x axis with one contact, `j` moving
+/// along the tangent so that the shear increment is `Δδ_s = v·dt`, no damping, one step, on every
+/// path. Seven cases: an intact bond, a tensile break, a shear break in compression (friction
+/// cap) and in tension (both forces dropped), an unbonded contact slipping, one touching without
+/// slip, and one separated. The stored shear force, the reported normal force and the bond flag
+/// equal the function's bit for bit (the same operations on the same operands); the velocity and
+/// spin change of ball 0 equal `F·dt/m` and `R·F_s·dt/I` to 1e-12 relative (one rounding of the
+/// update, and of `F` recovered from it); a break is recorded with its mode.
+#[test]
+fn the_lanes_follow_update_linear_bond() {
+    let law = ContactLaw {
+        kn_n_per_m: 1e5,
+        ks_n_per_m: 5e4,
+        friction: 0.5,
+        bond: Some(BondStrength { tensile_n: 10.0, shear_n: 0.3 }),
+    };
+    // (bonded, gap m, Δδ_s m, the expected event)
+    let cases = [
+        (true, -1e-5, 2e-6, ContactEvent::None),
+        (true, 2e-4, 0.0, ContactEvent::TensileBreak),
+        (true, -1e-5, 1.6e-5, ContactEvent::ShearBreak),
+        (true, 5e-5, 1.6e-5, ContactEvent::ShearBreak),
+        (false, -1e-5, 1.6e-5, ContactEvent::Slip),
+        (false, -1e-5, 4e-6, ContactEvent::None),
+        (false, 1e-5, 4e-6, ContactEvent::Separated),
+    ];
+    let r = 0.01;
+    for (bonded, gap, ds, event) in cases {
+        let model = Model {
+            thickness_m: 1.0,
+            balls: Balls { x_m: vec![0.0, 2.0 * r + gap], y_m: vec![0.0; 2], radius_m: vec![r; 2], group: vec![0; 2] },
+            group_names: vec!["ball".into()],
+            laws: vec![law],
+            group_laws: vec![0],
+            contacts: vec![BallContact { i: 0, j: 1, law: 0, bonded }],
+            walls: vec![],
+            wall_contacts: vec![],
+            fixed: vec![],
+        };
+        let mut st = ContactState { fn_n: 0.0, fs_n: 0.0, bonded };
+        let d = model.balls.x_m[1] - model.balls.x_m[0];
+        assert_eq!(update_linear_bond(&law, &mut st, d - r - r, ds), event, "case {bonded} {gap} {ds}");
+        for p in SimdPath::supported() {
+            let params = DemParams { simd_path: Some(p), local_damping: 0.0, ..DemParams::default() };
+            let mut sim = Simulation::new(&model, &params).unwrap();
+            let dt = sim.dt_s;
+            sim.set_velocity(1, [0.0, ds / dt], 0.0);
+            // the increment the kernel sees: ((v_j − v_i)·t − 0)·dt with t = (0, 1)
+            let ds_run = ds / dt * dt;
+            let mut want = ContactState { fn_n: 0.0, fs_n: 0.0, bonded };
+            update_linear_bond(&law, &mut want, d - r - r, ds_run);
+            sim.step().unwrap();
+            let what = format!("{} case bonded {bonded}, gap {gap:e}, Δδ_s {ds:e}", p.name());
+            let c = sim.contacts()[0];
+            assert_eq!(c.state.fs_n.to_bits(), want.fs_n.to_bits(), "{what}: F_s");
+            assert_eq!(c.state.fn_n.to_bits(), want.fn_n.to_bits(), "{what}: F_n");
+            assert_eq!(c.state.bonded, want.bonded, "{what}: bond");
+            // applied force on ball 0 (the normal from 0 to 1 is +x, the tangent +y)
+            let (m, inertia) = (sim.mass_kg(0), 0.5 * sim.mass_kg(0) * r * r);
+            let (v, w) = sim.velocity(0);
+            let close = |got: f64, want: f64, scale: f64| (got - want).abs() <= 1e-12 * scale;
+            let scale = (want.fn_n.abs() + want.fs_n.abs()).max(1e-300) * dt / m;
+            assert!(close(v[0], want.fn_n * dt / m, scale), "{what}: v_x {} vs {}", v[0], want.fn_n * dt / m);
+            assert!(close(v[1], want.fs_n * dt / m, scale), "{what}: v_y {} vs {}", v[1], want.fs_n * dt / m);
+            let ws = r * want.fs_n.abs().max(1e-300) * dt / inertia;
+            assert!(close(w, r * want.fs_n * dt / inertia, ws), "{what}: ω {w} vs {}", r * want.fs_n * dt / inertia);
+            let breaks = sim.take_breaks();
+            let broke = matches!(event, ContactEvent::TensileBreak | ContactEvent::ShearBreak);
+            assert_eq!(breaks.len(), broke as usize, "{what}: break records");
+            if let Some(b) = breaks.first() {
+                let mode = if event == ContactEvent::TensileBreak {
+                    hcpdem::contact::BondCheck::TensileBreak
+                } else {
+                    hcpdem::contact::BondCheck::ShearBreak
+                };
+                assert_eq!((b.i, b.j, b.mode), (0, 1, mode), "{what}");
+            }
+        }
+    }
 }
 
 /// `n` non-overlapping balls of radii 0.8, 1.0 and 1.2 × 5 mm dropped at random in a box
