@@ -625,3 +625,95 @@ pub fn idt_twin_text(t: &crate::lab::IdtTwin) -> String {
     );
     o
 }
+
+/// `golden/static_modulus_vs_size.csv`: the static oracle's deficit `1 − E_app/E_∞` against the
+/// number of rows, for every series of the finite-size law (9 significant digits: a real change of
+/// 1e-9 relative shows as a diff). `v` must be a [`crate::lab::validate`]`(true)` run.
+pub fn golden_modulus_vs_size_csv(v: &Validation) -> String {
+    let mut text = String::from(
+        "# series,rows,deficit_1_minus_eapp_over_einf (hcpdem static oracle, kn = kw = 1e5 N/m, R = 0.01 m, t = 1 m)\n",
+    );
+    for law in &v.finite_size {
+        for (rows, deficit, _) in &law.points {
+            let _ = writeln!(text, "{},{rows},{deficit:.9e}", law.series);
+        }
+    }
+    text
+}
+
+/// `golden/validation.csv`: every row of the validation table, values only (no timings), 9
+/// significant digits.
+pub fn golden_validation_csv(v: &Validation) -> String {
+    let mut text = String::from("# case,paper_theory,exact_theory,static_oracle,paper_dem\n");
+    let f = |x: Option<f64>| x.map(|v| format!("{v:.9e}")).unwrap_or_default();
+    for r in &v.rows {
+        let _ = writeln!(
+            text,
+            "{},{},{},{},{}",
+            r.case,
+            f(r.paper_theory),
+            f(Some(r.exact_theory)),
+            f(Some(r.static_oracle)),
+            f(r.paper_dem)
+        );
+    }
+    text
+}
+
+/// One line of a golden CSV that differs from its recomputation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GoldenChange {
+    /// Line number (1-based) in the committed file; for an added or removed line, where it is.
+    pub line: usize,
+    /// The committed line (`None`: the recomputation has an extra line).
+    pub committed: Option<String>,
+    /// The recomputed line (`None`: the committed line is gone).
+    pub now: Option<String>,
+    /// Per changed numeric field: `(field index, committed, now, now/committed − 1)`.
+    pub numbers: Vec<(usize, f64, f64, f64)>,
+}
+
+/// The lines of two golden CSV texts that differ, with the relative change of every numeric field
+/// that moved (a text field that changed shows only in the lines).
+pub fn golden_diff(committed: &str, now: &str) -> Vec<GoldenChange> {
+    let (a, b): (Vec<&str>, Vec<&str>) = (committed.lines().collect(), now.lines().collect());
+    let mut out = Vec::new();
+    for k in 0..a.len().max(b.len()) {
+        let (old, new) = (a.get(k).copied(), b.get(k).copied());
+        if old == new {
+            continue;
+        }
+        let mut numbers = Vec::new();
+        if let (Some(old), Some(new)) = (old, new) {
+            for (f, (x, y)) in old.split(',').zip(new.split(',')).enumerate() {
+                if let (Ok(x), Ok(y)) = (x.trim().parse::<f64>(), y.trim().parse::<f64>())
+                    && x != y
+                {
+                    numbers.push((f, x, y, y / x - 1.0));
+                }
+            }
+        }
+        out.push(GoldenChange {
+            line: k + 1,
+            committed: old.map(str::to_string),
+            now: new.map(str::to_string),
+            numbers,
+        });
+    }
+    out
+}
+
+/// [`golden_diff`] as text: each differing line, committed and recomputed, and the relative change
+/// of each number that moved.
+pub fn golden_diff_text(changes: &[GoldenChange]) -> String {
+    let mut o = String::new();
+    for c in changes {
+        let _ = writeln!(o, "line {}:", c.line);
+        let _ = writeln!(o, "  golden: {}", c.committed.as_deref().unwrap_or("(no line)"));
+        let _ = writeln!(o, "  now:    {}", c.now.as_deref().unwrap_or("(no line)"));
+        for (field, x, y, rel) in &c.numbers {
+            let _ = writeln!(o, "  field {field}: {x:.9e} -> {y:.9e} ({rel:+.3e} relative)");
+        }
+    }
+    o
+}

@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use hcpdem::lab;
+use hcpdem::{lab, report};
 
 fn golden_path(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("golden").join(name)
@@ -23,15 +23,12 @@ fn check_golden(name: &str, text: &str) {
     let committed = std::fs::read_to_string(&path)
         .unwrap_or_else(|e| panic!("{}: {e} (create it with HCPDEM_UPDATE_GOLDEN=1)", path.display()));
     if committed != text {
-        let mut diff = String::new();
-        for (k, (a, b)) in committed.lines().zip(text.lines()).enumerate() {
-            if a != b {
-                diff.push_str(&format!("line {}:\n  golden: {a}\n  now:    {b}\n", k + 1));
-            }
-        }
-        if committed.lines().count() != text.lines().count() {
-            diff.push_str(&format!("line count: golden {} now {}\n", committed.lines().count(), text.lines().count()));
-        }
+        let changes = report::golden_diff(&committed, text);
+        let diff = if changes.is_empty() {
+            "only the line endings or the final newline differ\n".to_string()
+        } else {
+            report::golden_diff_text(&changes)
+        };
         panic!("{} differs from the recomputed curve:\n{diff}", path.display());
     }
 }
@@ -41,14 +38,7 @@ fn check_golden(name: &str, text: &str) {
 #[test]
 fn static_modulus_vs_size() {
     let v = lab::validate(true).expect("validate");
-    let mut text = String::from(
-        "# series,rows,deficit_1_minus_eapp_over_einf (hcpdem static oracle, kn = kw = 1e5 N/m, R = 0.01 m, t = 1 m)\n",
-    );
-    for law in &v.finite_size {
-        for (rows, deficit, _) in &law.points {
-            text.push_str(&format!("{},{rows},{deficit:.9e}\n", law.series));
-        }
-    }
+    let text = report::golden_modulus_vs_size_csv(&v);
     check_golden("static_modulus_vs_size.csv", &text);
 }
 
@@ -56,17 +46,24 @@ fn static_modulus_vs_size() {
 #[test]
 fn validation_values() {
     let v = lab::validate(false).expect("validate");
-    let mut text = String::from("# case,paper_theory,exact_theory,static_oracle,paper_dem\n");
-    let f = |x: Option<f64>| x.map(|v| format!("{v:.9e}")).unwrap_or_default();
-    for r in &v.rows {
-        text.push_str(&format!(
-            "{},{},{},{},{}\n",
-            r.case,
-            f(r.paper_theory),
-            f(Some(r.exact_theory)),
-            f(Some(r.static_oracle)),
-            f(r.paper_dem)
-        ));
-    }
+    let text = report::golden_validation_csv(&v);
     check_golden("validation.csv", &text);
+}
+
+/// The review diff names each changed line and the relative change of each number that moved
+/// (here 1.000000000e5 → 1.000000100e5: +1.0e-7), and an added line.
+#[test]
+fn golden_diff_names_lines_and_relative_changes() {
+    let committed = "# h\ncase.a,1.000000000e5,2.0\ncase.b,3.0,4.0\n";
+    let now = "# h\ncase.a,1.000000100e5,2.0\ncase.b,3.0,4.0\ncase.c,5.0,6.0\n";
+    let changes = report::golden_diff(committed, now);
+    assert_eq!(changes.len(), 2);
+    assert_eq!(changes[0].line, 2);
+    let (field, _, _, rel) = changes[0].numbers[0];
+    assert_eq!(field, 1);
+    assert!((rel - 1e-7).abs() < 1e-15, "{rel}");
+    assert_eq!((changes[1].line, changes[1].committed.as_deref()), (4, None));
+    let text = report::golden_diff_text(&changes);
+    assert!(text.contains("line 2:") && text.contains("(+1.000e-7 relative)") && text.contains("(no line)"), "{text}");
+    assert!(report::golden_diff(committed, committed).is_empty());
 }

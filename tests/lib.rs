@@ -2,6 +2,7 @@
 
 mod budget;
 mod cases;
+mod conformance;
 mod dem;
 mod fuzz;
 mod golden;

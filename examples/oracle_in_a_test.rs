@@ -1,0 +1,579 @@
+//! hcpdem as the oracle in another implementation's `cargo test`.
+//!
+//! [`BandSolver`] is a small static solver written for the purpose from the model's equations —
+//! it calls nothing of hcpdem's statics, only reads its `Model` and `Protocol` — : the linear
+//! stiffness of the ball lattice and its wall springs, factored by a banded Cholesky of its own,
+//! and, for a protocol that stops at the first bond break (the IDT case), the sequentially linear
+//! path with unilateral wall contacts. It implements [`conformance::Solver`] and passes the whole
+//! suite; two deliberately wrong variants fail with a readable report:
+//! - [`Variant::WrongShearSign`]: ball `j`'s rotation enters the shear displacement with the wrong
+//!   sign, `δ_s = (u_j − u_i)·t − (R_i ω_i − R_j ω_j)`;
+//! - [`Variant::MissingWall`]: the springs of one wall are left out.
+//!
+//! ```sh
+//! cargo test --release --example oracle_in_a_test   # the suite as #[test]s, and the wrong variants failing
+//! cargo run --release --example oracle_in_a_test    # the reports of the three solvers
+//! ```
+//!
+//! In another crate the same needs `hcpdem` as a dev-dependency and
+//! `hcpdem::conformance_tests!(BandSolver::new(Variant::Correct));` in a test file.
+// the band, the contact rows and the wall springs are parallel arrays indexed together
+#![allow(clippy::needless_range_loop)]
+
+use hcpdem::cases::Method;
+use hcpdem::conformance::{self, ContactForce, FirstBreak, GaugePoint, Problem, Response, SolveError, Solver};
+use hcpdem::lab::{Drive, Protocol};
+use hcpdem::model::{Model, Wall};
+
+/// Which solver: the correct one or a deliberately wrong one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Variant {
+    /// The model's equations.
+    Correct,
+    /// Ball `j`'s rotation enters the shear displacement with the wrong sign.
+    WrongShearSign,
+    /// The springs of the wall of this name are missing.
+    MissingWall(&'static str),
+}
+
+/// A static lattice solver: banded Cholesky, rotations as `a = R·ω` (m) when any contact has a
+/// shear spring, a zero pivot (a force-free mechanism: the counter-rotation of a square lattice)
+/// pins its unknown.
+#[derive(Debug, Clone, Copy)]
+pub struct BandSolver {
+    variant: Variant,
+}
+
+impl BandSolver {
+    /// A solver of `variant`.
+    pub fn new(variant: Variant) -> Self {
+        BandSolver { variant }
+    }
+}
+
+/// A symmetric band matrix (lower band stored row by row) and its in-place Cholesky factor.
+struct Band {
+    n: usize,
+    bw: usize,
+    a: Vec<f64>,
+    pinned: Vec<bool>,
+}
+
+impl Band {
+    fn new(n: usize, bw: usize) -> Self {
+        Band { n, bw, a: vec![0.0; n * (bw + 1)], pinned: vec![false; n] }
+    }
+    fn at(&self, i: usize, j: usize) -> usize {
+        i * (self.bw + 1) + (i - j)
+    }
+    fn add(&mut self, i: usize, j: usize, v: f64) {
+        let (i, j) = if i >= j { (i, j) } else { (j, i) };
+        let k = self.at(i, j);
+        self.a[k] += v;
+    }
+    /// `A = L·Lᵀ` in place; a pivot below 1e-10 of its diagonal (or a zero diagonal) pins the
+    /// unknown: its row and column become those of the identity.
+    fn factor(&mut self) {
+        for i in 0..self.n {
+            let lo = i.saturating_sub(self.bw);
+            for j in lo..=i {
+                let mut s = self.a[self.at(i, j)];
+                for k in lo.max(j.saturating_sub(self.bw))..j {
+                    s -= self.a[self.at(i, k)] * self.a[self.at(j, k)];
+                }
+                if j < i {
+                    let l = if self.pinned[j] { 0.0 } else { s / self.a[self.at(j, j)] };
+                    let k = self.at(i, j);
+                    self.a[k] = l;
+                } else {
+                    let diagonal = self.a[self.at(i, i)];
+                    if s.is_nan() || s <= 1e-10 * diagonal {
+                        self.pinned[i] = true;
+                        for k in lo..i {
+                            let at = self.at(i, k);
+                            self.a[at] = 0.0;
+                        }
+                        let at = self.at(i, i);
+                        self.a[at] = 1.0;
+                    } else {
+                        let at = self.at(i, i);
+                        self.a[at] = s.sqrt();
+                    }
+                }
+            }
+        }
+    }
+    /// Solve `L·Lᵀ·x = b` (pinned unknowns are 0).
+    fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; self.n];
+        for i in 0..self.n {
+            if self.pinned[i] {
+                continue;
+            }
+            let mut s = b[i];
+            for k in i.saturating_sub(self.bw)..i {
+                s -= self.a[self.at(i, k)] * y[k];
+            }
+            y[i] = s / self.a[self.at(i, i)];
+        }
+        for i in (0..self.n).rev() {
+            let mut s = y[i];
+            for r in i + 1..(i + self.bw + 1).min(self.n) {
+                s -= self.a[self.at(r, i)] * y[r];
+            }
+            y[i] = s / self.a[self.at(i, i)];
+        }
+        y
+    }
+}
+
+/// A wall spring: ball `ball` against wall `wall` along the normal `m` at the start, gap
+/// `g = g₀ + u·m + δ·rate`.
+struct Spring {
+    wall: usize,
+    ball: usize,
+    m: [f64; 2],
+    k: f64,
+    gap0_m: f64,
+    rate: f64,
+    bilateral: bool,
+}
+
+/// The assembled problem: unknown numbering, contact rows and wall springs.
+struct Lattice<'a> {
+    model: &'a Model,
+    per: usize,
+    held: Vec<bool>,
+    /// Per contact: unknowns `[ix, iy, ia, jx, jy, ja]` (rotations absent when `per = 2`), the
+    /// normal and shear rows.
+    rows: Vec<([usize; 6], [f64; 6], [f64; 6])>,
+    springs: Vec<Spring>,
+    bw: usize,
+}
+
+/// One linear solve: everything affine in `δ` (`x(δ) = x0 + δ·x1`).
+struct Affine {
+    fn0: Vec<f64>,
+    fn1: Vec<f64>,
+    fs0: Vec<f64>,
+    fs1: Vec<f64>,
+    w0: Vec<f64>,
+    w1: Vec<f64>,
+}
+
+fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+/// The gap of a ball (centre `x`, radius `r`) to a wall and the contact normal: the line, or the
+/// segment with its end points acting as points.
+fn wall_gap(x: [f64; 2], r: f64, w: &Wall) -> (f64, [f64; 2]) {
+    if let Some([a, b]) = w.segment_m {
+        let e = [b[0] - a[0], b[1] - a[1]];
+        let s = dot([x[0] - a[0], x[1] - a[1]], e) / dot(e, e);
+        if !(0.0..=1.0).contains(&s) {
+            let c = if s < 0.0 { a } else { b };
+            let d = [x[0] - c[0], x[1] - c[1]];
+            let dist = dot(d, d).sqrt();
+            return (dist - r, [d[0] / dist, d[1] / dist]);
+        }
+    }
+    (dot([x[0] - w.point_m[0], x[1] - w.point_m[1]], w.normal) - r, w.normal)
+}
+
+/// The wall displacements the drives prescribe (a velocity for one second: only the direction of
+/// a linear problem's load matters).
+fn prescribed(model: &Model, protocol: &Protocol) -> Result<Vec<[f64; 2]>, SolveError> {
+    protocol
+        .drives
+        .iter()
+        .zip(&model.walls)
+        .map(|(d, w)| match d {
+            Drive::Fixed => Ok([0.0, 0.0]),
+            Drive::Ramp { displacement_m, .. } => Ok(*displacement_m),
+            Drive::Velocity { velocity_m_per_s } => Ok(*velocity_m_per_s),
+            Drive::Servo(_) => Err(format!("wall {}: a static solver cannot hold a stress", w.name).into()),
+        })
+        .collect()
+}
+
+impl<'a> Lattice<'a> {
+    /// `direction[w]`: wall `w`'s displacement per unit `δ`; `candidate_gap_m`: unilateral wall
+    /// contacts are sought within this gap (`None`: only the model's wall contacts).
+    fn new(
+        model: &'a Model,
+        variant: Variant,
+        direction: &[[f64; 2]],
+        candidate_gap_m: Option<f64>,
+    ) -> Result<Self, SolveError> {
+        let b = &model.balls;
+        let per = if model.laws.iter().any(|l| l.ks_n_per_m != 0.0) { 3 } else { 2 };
+        let mut held = vec![false; b.len() * per];
+        for f in &model.fixed {
+            let k = f.ball as usize * per;
+            (held[k], held[k + 1]) = (f.x, f.y);
+            if per == 3 {
+                held[k + 2] = f.rotation;
+            }
+        }
+        let j_rotation = if variant == Variant::WrongShearSign { 1.0 } else { -1.0 };
+        let mut bw = per - 1;
+        let mut rows = Vec::with_capacity(model.contacts.len());
+        for c in &model.contacts {
+            if !c.bonded {
+                return Err(format!(
+                    "contact ({}, {}) is unbonded: this small solver models bonded contacts",
+                    c.i, c.j
+                )
+                .into());
+            }
+            let (i, j) = (c.i as usize, c.j as usize);
+            let d = [b.x_m[j] - b.x_m[i], b.y_m[j] - b.y_m[i]];
+            let len = dot(d, d).sqrt();
+            let n = [d[0] / len, d[1] / len];
+            let t = [-n[1], n[0]];
+            let rot = |ball: usize| if per == 3 { ball * 3 + 2 } else { usize::MAX };
+            let dofs = [i * per, i * per + 1, rot(i), j * per, j * per + 1, rot(j)];
+            // δ_n = (u_j − u_i)·n ; δ_s = (u_j − u_i)·t − (a_i + a_j), a = R·ω
+            let bn = [-n[0], -n[1], 0.0, n[0], n[1], 0.0];
+            let bs = [-t[0], -t[1], -1.0, t[0], t[1], j_rotation];
+            bw = bw.max(j * per + per - 1 - i * per);
+            rows.push((dofs, bn, bs));
+        }
+        let mut springs = Vec::new();
+        let skipped = |w: usize| matches!(variant, Variant::MissingWall(name) if model.walls[w].name == name);
+        for (w, wall) in model.walls.iter().enumerate() {
+            if skipped(w) {
+                continue;
+            }
+            let listed = |ball: usize| {
+                model
+                    .wall_contacts
+                    .iter()
+                    .find(|c| c.wall as usize == w && c.ball as usize == ball)
+                    .map(|c| c.bilateral)
+            };
+            for k in 0..b.len() {
+                let (gap0, m) = wall_gap([b.x_m[k], b.y_m[k]], b.radius_m[k], wall);
+                let listed = listed(k);
+                if listed.is_none() && candidate_gap_m.is_none_or(|g| gap0 >= g) {
+                    continue;
+                }
+                let bilateral = listed == Some(true);
+                springs.push(Spring {
+                    wall: w,
+                    ball: k,
+                    m,
+                    k: wall.kn_n_per_m,
+                    // a bilateral contact is a spring about the initial geometry
+                    gap0_m: if bilateral { 0.0 } else { gap0 },
+                    rate: -dot(direction[w], m),
+                    bilateral,
+                });
+            }
+        }
+        Ok(Lattice { model, per, held, rows, springs, bw })
+    }
+
+    /// Assemble and solve with the wall springs `closed`, both right-hand sides (at δ = 0 and per
+    /// unit δ).
+    fn solve(&self, closed: &[bool]) -> Affine {
+        let n = self.held.len();
+        let mut k = Band::new(n, self.bw);
+        let (mut r0, mut r1) = (vec![0.0; n], vec![0.0; n]);
+        let free = |d: usize| d != usize::MAX && !self.held[d];
+        for (c, (dofs, bn, bs)) in self.model.contacts.iter().zip(&self.rows) {
+            let law = &self.model.laws[c.law as usize];
+            for a in 0..6 {
+                for e in 0..=a {
+                    if free(dofs[a]) && free(dofs[e]) {
+                        let v = law.kn_n_per_m * bn[a] * bn[e] + law.ks_n_per_m * bs[a] * bs[e];
+                        k.add(dofs[a], dofs[e], v);
+                    }
+                }
+            }
+        }
+        for (s, &on) in self.springs.iter().zip(closed) {
+            if !on {
+                continue;
+            }
+            let d = [s.ball * self.per, s.ball * self.per + 1];
+            for a in 0..2 {
+                if !free(d[a]) {
+                    continue;
+                }
+                for e in 0..=a {
+                    if free(d[e]) {
+                        k.add(d[a], d[e], s.k * s.m[a] * s.m[e]);
+                    }
+                }
+                // energy k/2·(g₀ + u·m + δ·rate)²
+                r0[d[a]] -= s.k * s.gap0_m * s.m[a];
+                r1[d[a]] -= s.k * s.rate * s.m[a];
+            }
+        }
+        k.factor();
+        let (u0, u1) = (k.solve(&r0), k.solve(&r1));
+        let at = |u: &[f64], d: usize| if free(d) { u[d] } else { 0.0 };
+        let project =
+            |u: &[f64], row: &[f64; 6], dofs: &[usize; 6]| (0..6).map(|a| row[a] * at(u, dofs[a])).sum::<f64>();
+        let mut af = Affine { fn0: vec![], fn1: vec![], fs0: vec![], fs1: vec![], w0: vec![], w1: vec![] };
+        for (c, (dofs, bn, bs)) in self.model.contacts.iter().zip(&self.rows) {
+            let law = &self.model.laws[c.law as usize];
+            af.fn0.push(law.kn_n_per_m * project(&u0, bn, dofs));
+            af.fn1.push(law.kn_n_per_m * project(&u1, bn, dofs));
+            af.fs0.push(law.ks_n_per_m * project(&u0, bs, dofs));
+            af.fs1.push(law.ks_n_per_m * project(&u1, bs, dofs));
+        }
+        for s in &self.springs {
+            let d = [s.ball * self.per, s.ball * self.per + 1];
+            let um = |u: &[f64]| at(u, d[0]) * s.m[0] + at(u, d[1]) * s.m[1];
+            af.w0.push(s.gap0_m + um(&u0));
+            af.w1.push(s.rate + um(&u1));
+        }
+        af
+    }
+
+    /// Forces on the walls at `δ` (`k·g·m` of each closed spring), N.
+    fn wall_forces(&self, af: &Affine, closed: &[bool], delta: f64) -> Vec<[f64; 2]> {
+        let mut f = vec![[0.0; 2]; self.model.walls.len()];
+        for (m, s) in self.springs.iter().enumerate() {
+            if closed[m] {
+                let force = s.k * (af.w0[m] + delta * af.w1[m]);
+                f[s.wall][0] += force * s.m[0];
+                f[s.wall][1] += force * s.m[1];
+            }
+        }
+        f
+    }
+
+    fn contacts(&self, af: &Affine, delta: f64) -> Vec<ContactForce> {
+        self.model
+            .contacts
+            .iter()
+            .enumerate()
+            .map(|(k, c)| ContactForce {
+                i: c.i,
+                j: c.j,
+                fn_n: af.fn0[k] + delta * af.fn1[k],
+                fs_n: af.fs0[k] + delta * af.fs1[k],
+            })
+            .collect()
+    }
+}
+
+/// The gauge load `−Σ F_w·d` over the protocol's gauge walls, N.
+fn gauge_load(protocol: &Protocol, wall_force_n: &[[f64; 2]]) -> f64 {
+    -protocol.gauge.walls.iter().map(|&w| dot(wall_force_n[w as usize], protocol.gauge.direction)).sum::<f64>()
+}
+
+impl Solver for BandSolver {
+    fn name(&self) -> String {
+        match self.variant {
+            Variant::Correct => "band solver (examples/oracle_in_a_test.rs)".into(),
+            Variant::WrongShearSign => "band solver, ball j's rotation mis-signed in the shear term".into(),
+            Variant::MissingWall(w) => format!("band solver, without the {w} wall's springs"),
+        }
+    }
+    fn method(&self) -> Method {
+        Method::Static
+    }
+    fn solve(&mut self, p: &Problem<'_>) -> Result<Response, SolveError> {
+        let disp = prescribed(p.model, p.protocol)?;
+        if p.protocol.termination.first_break {
+            return self.path(p, &disp);
+        }
+        // the linear problem: the prescribed displacements are δ = 1
+        let lattice = Lattice::new(p.model, self.variant, &disp, None)?;
+        let closed = vec![true; lattice.springs.len()];
+        let af = lattice.solve(&closed);
+        let wall_force_n = lattice.wall_forces(&af, &closed, 1.0);
+        let g = &p.protocol.gauge;
+        let gauge_m = g.walls.iter().map(|&w| dot(disp[w as usize], g.direction)).sum::<f64>() / g.walls.len() as f64;
+        Ok(Response {
+            curve: vec![
+                GaugePoint { displacement_m: 0.0, load_n: 0.0 },
+                GaugePoint { displacement_m: gauge_m, load_n: gauge_load(p.protocol, &wall_force_n) },
+            ],
+            contacts: lattice.contacts(&af, 1.0),
+            wall_force_n,
+            first_break: None,
+        })
+    }
+}
+
+impl BandSolver {
+    /// The sequentially linear path up to the first bond that reaches a strength: between events
+    /// everything is affine in the gauge displacement `δ`; the next event is the smallest `δ` at
+    /// which a bond reaches `F_n = T` or `|F_s| = S`, an open wall contact's gap reaches 0 or a
+    /// closed one's force does.
+    fn path(&self, p: &Problem<'_>, disp: &[[f64; 2]]) -> Result<Response, SolveError> {
+        let (model, protocol) = (p.model, p.protocol);
+        let g = &protocol.gauge;
+        let rate = g.walls.iter().map(|&w| dot(disp[w as usize], g.direction)).sum::<f64>() / g.walls.len() as f64;
+        let direction: Vec<[f64; 2]> = disp.iter().map(|d| [d[0] / rate, d[1] / rate]).collect();
+        let limit =
+            protocol.termination.displacement_limit_m.ok_or("a first-break protocol needs a displacement limit")?;
+        let r = &model.balls.radius_m;
+        let (r_min, r_max) = r.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+        let lattice = Lattice::new(model, self.variant, &direction, Some(limit + 2.0 * r_max))?;
+        let tol = 1e-9 * r_min;
+        let mut closed: Vec<bool> = lattice.springs.iter().map(|s| s.bilateral || s.gap0_m <= tol).collect();
+        let strength: Vec<(f64, f64)> = model
+            .contacts
+            .iter()
+            .map(|c| {
+                model.laws[c.law as usize].bond.map_or((f64::INFINITY, f64::INFINITY), |b| (b.tensile_n, b.shear_n))
+            })
+            .collect();
+        let load =
+            |af: &Affine, closed: &[bool], delta: f64| gauge_load(protocol, &lattice.wall_forces(af, closed, delta));
+        let mut af = lattice.solve(&closed);
+        let mut delta = 0.0f64;
+        let mut curve = vec![GaugePoint { displacement_m: 0.0, load_n: load(&af, &closed, 0.0) }];
+        let respond = |af: &Affine, closed: &[bool], delta: f64, curve: Vec<GaugePoint>, first_break| Response {
+            wall_force_n: lattice.wall_forces(af, closed, delta),
+            contacts: lattice.contacts(af, delta),
+            curve,
+            first_break,
+        };
+        loop {
+            // a bond over its strength at δ breaks now; an unilateral contact on the wrong side of
+            // zero changes status now (the worst first)
+            let over = (0..model.contacts.len()).find(|&k| {
+                let (t, s) = strength[k];
+                af.fn0[k] + delta * af.fn1[k] > t * (1.0 + 1e-12)
+                    || (af.fs0[k] + delta * af.fs1[k]).abs() > s * (1.0 + 1e-12)
+            });
+            if let Some(k) = over {
+                let c = model.contacts[k];
+                let fb = FirstBreak { i: c.i, j: c.j, load_n: load(&af, &closed, delta), displacement_m: delta };
+                return Ok(respond(&af, &closed, delta, curve, Some(fb)));
+            }
+            let wrong = (0..lattice.springs.len())
+                .filter(|&m| !lattice.springs[m].bilateral)
+                .map(|m| {
+                    let gap = af.w0[m] + delta * af.w1[m];
+                    (m, if closed[m] { gap } else { -gap })
+                })
+                .filter(|&(_, v)| v > tol)
+                .max_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((m, _)) = wrong {
+                closed[m] = !closed[m];
+                af = lattice.solve(&closed);
+                curve.push(GaugePoint { displacement_m: delta, load_n: load(&af, &closed, delta) });
+                continue;
+            }
+            // the next event along δ
+            let mut next = (f64::INFINITY, Event::Bond(0));
+            let mut consider = |x: f64, e: Event| {
+                if x > delta * (1.0 + 1e-12) + f64::MIN_POSITIVE && x < next.0 {
+                    next = (x, e);
+                }
+            };
+            for k in 0..model.contacts.len() {
+                let (t, s) = strength[k];
+                if af.fn1[k] > 0.0 {
+                    consider((t - af.fn0[k]) / af.fn1[k], Event::Bond(k));
+                }
+                if af.fs1[k] != 0.0 {
+                    let target = if af.fs1[k] > 0.0 { s } else { -s };
+                    consider((target - af.fs0[k]) / af.fs1[k], Event::Bond(k));
+                }
+            }
+            for m in 0..lattice.springs.len() {
+                let opening = closed[m] && af.w1[m] > 0.0;
+                let closing = !closed[m] && af.w1[m] < 0.0;
+                if !lattice.springs[m].bilateral && (opening || closing) {
+                    consider(-af.w0[m] / af.w1[m], Event::Wall(m));
+                }
+            }
+            let (x, event) = next;
+            if x > limit {
+                curve.push(GaugePoint { displacement_m: limit, load_n: load(&af, &closed, limit) });
+                return Ok(respond(&af, &closed, limit, curve, None));
+            }
+            delta = x;
+            let before = load(&af, &closed, delta);
+            curve.push(GaugePoint { displacement_m: delta, load_n: before });
+            match event {
+                Event::Bond(k) => {
+                    let c = model.contacts[k];
+                    let fb = FirstBreak { i: c.i, j: c.j, load_n: before, displacement_m: delta };
+                    return Ok(respond(&af, &closed, delta, curve, Some(fb)));
+                }
+                Event::Wall(m) => {
+                    closed[m] = !closed[m];
+                    af = lattice.solve(&closed);
+                    curve.push(GaugePoint { displacement_m: delta, load_n: load(&af, &closed, delta) });
+                }
+            }
+        }
+    }
+}
+
+/// What happens next on the path.
+#[derive(Debug, Clone, Copy)]
+enum Event {
+    /// Contact `k`'s bond reaches a strength.
+    Bond(usize),
+    /// Wall spring `m` closes or opens.
+    Wall(usize),
+}
+
+fn main() -> hcpdem::Result<()> {
+    for variant in [Variant::Correct, Variant::WrongShearSign, Variant::MissingWall("left")] {
+        let report = conformance::run(&mut BandSolver::new(variant), |_| true)?;
+        println!("{report}");
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // every case of the suite as a #[test] of this example
+    hcpdem::conformance_tests!(BandSolver::new(Variant::Correct));
+
+    fn assert_fails_readably(variant: Variant, id: &str, quantity: conformance::Quantity, at_least: f64) {
+        let case = conformance::case(id).unwrap();
+        let report = conformance::run_case(&mut BandSolver::new(variant), &case);
+        let text = report.to_string();
+        eprintln!("{text}");
+        assert!(!report.pass(), "the wrong variant {variant:?} passed {id}");
+        for part in [&format!("FAIL case {id}"), quantity.name(), "expected", "got", "relative error", "tolerance"] {
+            assert!(text.contains(part), "the report lacks `{part}`:\n{text}");
+        }
+        let check = report.checks.iter().find(|c| c.quantity == quantity).unwrap();
+        assert!(!check.pass && check.error.unwrap().abs() >= at_least, "{check}");
+    }
+
+    /// The mis-signed shear term stiffens nothing it should and softens the bonded HCP box: its
+    /// modulus is off by 13 % (measured −1.31e-1), 1e5 tolerances away.
+    #[test]
+    fn wrong_shear_sign_fails_readably() {
+        let id = "scene.sec2.2.3_hcp_ks_eq_kn_5x10";
+        assert_fails_readably(Variant::WrongShearSign, id, conformance::Quantity::ApparentModulus, 1e-1);
+    }
+
+    /// Without the left wall's springs an HCP box spreads sideways: its modulus is off by 6.7 %
+    /// (measured −6.69e-2).
+    #[test]
+    fn missing_wall_fails_readably() {
+        let id = "scene.sec2.1.3_hcp_ks0_5x10";
+        assert_fails_readably(Variant::MissingWall("left"), id, conformance::Quantity::ApparentModulus, 5e-2);
+    }
+
+    /// Each defect fails only where it acts: with ks = 0 there is no shear term, and a square
+    /// lattice with ks = 0 does not push on its side walls — so both wrong variants pass the SCC
+    /// ks = 0 box. The suite's failures point at the defect.
+    #[test]
+    fn the_wrong_variants_pass_where_their_defect_does_not_act() {
+        let case = conformance::case("scene.sec2.1.3_scc_ks0_5x10").unwrap();
+        for variant in [Variant::WrongShearSign, Variant::MissingWall("left")] {
+            let report = conformance::run_case(&mut BandSolver::new(variant), &case);
+            assert!(report.pass(), "{report}");
+        }
+    }
+}
