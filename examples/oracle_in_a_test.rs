@@ -549,16 +549,16 @@ mod tests {
         assert!(!check.pass && check.error.unwrap().abs() >= at_least, "{check}");
     }
 
-    /// The mis-signed shear term stiffens nothing it should and softens the bonded HCP box: its
-    /// modulus is off by 13 % (measured −1.31e-1), 1e5 tolerances away.
+    /// The mis-signed shear term softens the bonded HCP box: its modulus is off by −13 % (measured
+    /// −1.313e-1, 1.3e5 tolerances away).
     #[test]
     fn wrong_shear_sign_fails_readably() {
         let id = "scene.sec2.2.3_hcp_ks_eq_kn_5x10";
         assert_fails_readably(Variant::WrongShearSign, id, conformance::Quantity::ApparentModulus, 1e-1);
     }
 
-    /// Without the left wall's springs an HCP box spreads sideways: its modulus is off by 6.7 %
-    /// (measured −6.69e-2).
+    /// Without the left wall's springs an HCP box spreads sideways: its modulus is off by −6.7 %
+    /// (measured −6.687e-2).
     #[test]
     fn missing_wall_fails_readably() {
         let id = "scene.sec2.1.3_hcp_ks0_5x10";

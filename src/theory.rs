@@ -511,7 +511,7 @@ pub fn fbps_pure_shear_first_break_pa(lattice: &BondedHcp) -> Option<f64> {
 /// `W = (2·columns + 1)·R`, `H = 2R + (rows − 1)·√3·R`) between **rigid** frictionless walls, Pa:
 /// $E_{app} = M\cdot\frac{2c − 1}{2c + 1}\cdot\frac{H}{H − 2R}$ with `M` the constrained modulus
 /// ([`hcp_constrained_modulus_pa`]); exact for `k_s = 0`. With rigid walls the affine strain
-/// $ε' = Δ/(H − 2R)$ of the centre-to-centre height is an exact equilibrium of the box: a ball
+/// $ε^\prime = Δ/(H − 2R)$ of the centre-to-centre height is an exact equilibrium of the box: a ball
 /// that lacks a neighbour either lacks only a horizontal bond, which carries no force under a
 /// vertical strain, or touches a wall whose normal takes its unbalanced force. So the whole
 /// deficit is geometric: the top wall's force is carried by the `2c − 1` inclined bonds of a row
@@ -566,9 +566,9 @@ pub enum IdtRows {
 
 /// `IDTB` — the splitting stress $σ_{xx} = 2P/(πDt)$ at which the first bond of the infinite
 /// HCP lattice breaks under the disc-centre state of [`idtc_disc_centre_stress_pa`]
-/// ($σ_{yy} = −3σ_{xx}$), Pa; `None` when no bond ever breaks. With $ε_∥$ and $ε_⊥$ the strains
+/// ($σ_{yy} = −3σ_{xx}$), Pa; `None` when no bond ever breaks. With $ε_\parallel$ and $ε_\perp$ the strains
 /// along and normal to the tension:
-/// $ε_∥ = (1 + 3ν)σ/E$, $ε_⊥ = −(3 + ν)σ/E$.
+/// $ε_\parallel = (1 + 3ν)σ/E$, $ε_\perp = −(3 + ν)σ/E$.
 /// Rows horizontal: the 0° bonds stretch, $F_n = 2k_nR(1 + 3ν)σ/E$, and when tension governs
 /// $σ^* = \frac{\sqrt3T_f}{2Rt}\cdot\frac{k_n + k_s}{3k_n − k_s}$ — **1/3 of Paper Eq. (21)** at
 /// $k_s = 0$, equal to it at $k_s = k_n$.

@@ -2,8 +2,9 @@
 //!
 //! The static oracle passes every case (the IDT case through the protocol's static reading, which
 //! must reproduce the twin check's `lab::idt_static` path); the DEM passes the light cases here and
-//! the heavy ones in `cargo test --release -- --ignored dem_`. The independent implementation and
-//! its wrong variants are `examples/oracle_in_a_test.rs` (run by `cargo test` too).
+//! runs the heavy ones with `cargo test --release --test lib -- --ignored conformance::dem`. The
+//! independent implementation and its wrong variants are `examples/oracle_in_a_test.rs` (run by
+//! `cargo test` too).
 
 use hcpdem::cases::Method;
 use hcpdem::conformance::{self, Problem, Quantity, Response, SolveError, Solver, StaticOracle};
@@ -13,7 +14,7 @@ mod static_oracle {
 }
 
 mod dem {
-    hcpdem::conformance_tests!(hcpdem::conformance::DemOracle, heavy: #[ignore = "heavy for the DEM: cargo test --release -- --ignored"]);
+    hcpdem::conformance_tests!(hcpdem::conformance::DemOracle, heavy: #[ignore = "heavy for the DEM: cargo test --release --test lib -- --ignored conformance::dem"]);
 }
 
 /// The static oracle with its answer edited: `edit` changes the response.

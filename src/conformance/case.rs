@@ -41,9 +41,10 @@ pub const IDT_STATIC_REL: f64 = 1e-6;
 const WHY_IDT_STATIC: &str = "a static solver reads the IDT as the sequentially linear path of the same \
     linearised model (initial geometry and contact normals, unilateral strip contacts, supports): between events \
     everything is linear in δ and each event is the root of a linear function, so two implementations differ by \
-    rounding only (the example's independent banded-Cholesky path, examples/oracle_in_a_test.rs, agrees to \
-    ≤ 1e-11, measured); 1e-6 leaves room for an iterative solve and is far below what a modelling error \
-    moves";
+    rounding only (the independent banded-Cholesky path of examples/oracle_in_a_test.rs agrees to 9.8e-13 on \
+    the secant stiffness, measured); 1e-6 leaves room for an iterative solve and is far below what a modelling \
+    error moves (ball j's rotation mis-signed in the shear term: +5.3e-2 on the stiffness, +2.4e-1 on the first \
+    break)";
 const WHY_IDT_DYNAMIC_STIFFNESS: &str = "the IDT twin check's bound (lab::IDT_TWIN_STIFFNESS_TOLERANCE): at \
     0.5 mm/s (v/c = 1.8e-6) a DEM differs from the linear path by its geometric nonlinearity at the loaded \
     balls (~the local strain, 1.6e-3) and the static path's linearised strip contacts; hcpdem's DEM meets it \

@@ -395,6 +395,14 @@ impl fmt::Display for Report {
         for c in self.cases.iter().filter(|c| !c.pass()) {
             write!(f, "\n{c}")?;
         }
+        let largest = self
+            .cases
+            .iter()
+            .flat_map(|c| c.checks.iter().filter_map(move |k| k.error.map(|e| (c, k, e.abs()))))
+            .max_by(|a, b| a.2.total_cmp(&b.2));
+        if let Some((c, k, e)) = largest {
+            writeln!(f, "largest |relative error|: {e:.3e} ({} of {})", k.quantity.name(), c.case)?;
+        }
         let failed = self.cases.iter().filter(|c| !c.pass()).count();
         write!(
             f,

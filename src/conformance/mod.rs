@@ -38,7 +38,7 @@
 //!
 //! # The suite
 //! [`ids`] lists every case; [`case`] builds one. Each [`Case`] holds a model, a protocol per
-//! [`Method`], the expected value of every graded [`Quantity`] with its source, and (box cases)
+//! [`Method`](crate::cases::Method), the expected value of every graded [`Quantity`] with its source, and (box cases)
 //! every contact force:
 //! - every spec scene (`spec/scenes/*.toml`: the paper's Section 2 stiffness tests and its bond
 //!   tests in confined tension) and every model vector of `spec/cases.json` — the cases of
@@ -52,7 +52,7 @@
 //!   its first bond break, graded on the secant stiffness and the first-break load.
 //!
 //! # How a solver reads a problem
-//! - **Static** ([`Method::Static`]): the drives are prescribed wall displacements (a ramp's final
+//! - **Static** ([`Method::Static`](crate::cases::Method::Static)): the drives are prescribed wall displacements (a ramp's final
 //!   displacement; a constant velocity times one second — the problem is linear, so only its
 //!   direction matters). Small displacements: the geometry and contact frames are the initial
 //!   ones; every initial contact is a pair of linear springs `F_n = k_n·δ_n`,
@@ -64,8 +64,8 @@
 //!   ([`crate::statics::sequentially_linear`]): wall contacts are unilateral and form when a gap
 //!   reaches zero (candidates: balls within `displacement_limit + 2·R_max` of a wall; a seated
 //!   contact with gap ≤ 1e-9·R is closed at the start).
-//! - **Dynamic** ([`Method::Dynamic`]): run the protocol in time ([`crate::lab::executor`]'s
-//!   semantics: ramps, velocities, the stop criteria) with the case's densities
+//! - **Dynamic** ([`Method::Dynamic`](crate::cases::Method::Dynamic)): run the protocol in time (the
+//!   semantics of [`crate::lab::run_dem_protocol`]: ramps, velocities, the stop criteria) with the case's densities
 //!   ([`Problem::dem`]).
 //!
 //! The response needs, for a box case, the final wall forces and every initial contact's forces
