@@ -638,3 +638,37 @@ pub fn xy_svg(caption: &str, xdesc: &str, ydesc: &str, series: &[(String, Vec<(f
         .collect();
     line_plot_svg(caption, xdesc, ydesc, &s, SeriesLabelPosition::UpperRight)
 }
+
+/// `golden/static_modulus_vs_size.csv`: the static oracle's deficit `1 − E_app/E_∞` against the
+/// number of rows, for every series of the finite-size law (9 significant digits: a real change of
+/// 1e-9 relative shows as a diff). `v` must be a [`crate::lab::validate`]`(true)` run.
+pub fn golden_modulus_vs_size_csv(v: &Validation) -> String {
+    let mut text = String::from(
+        "# series,rows,deficit_1_minus_eapp_over_einf (hcpdem static oracle, kn = kw = 1e5 N/m, R = 0.01 m, t = 1 m)\n",
+    );
+    for law in &v.finite_size {
+        for (rows, deficit, _) in &law.points {
+            let _ = writeln!(text, "{},{rows},{deficit:.9e}", law.series);
+        }
+    }
+    text
+}
+
+/// `golden/validation.csv`: every row of the validation table, values only (no timings), 9
+/// significant digits.
+pub fn golden_validation_csv(v: &Validation) -> String {
+    let mut text = String::from("# case,paper_theory,exact_theory,static_oracle,paper_dem\n");
+    let f = |x: Option<f64>| x.map(|v| format!("{v:.9e}")).unwrap_or_default();
+    for r in &v.rows {
+        let _ = writeln!(
+            text,
+            "{},{},{},{},{}",
+            r.case,
+            f(r.paper_theory),
+            f(Some(r.exact_theory)),
+            f(Some(r.static_oracle)),
+            f(r.paper_dem)
+        );
+    }
+    text
+}

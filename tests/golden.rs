@@ -6,7 +6,7 @@
 //! rewritten file with a message that says why the numbers moved. The review machinery for curves
 //! (resampling, tolerances, readable diff, overlay SVG) is tested in `golden_review`.
 
-use hcpdem::lab;
+use hcpdem::{lab, report};
 
 use crate::accept::check_text;
 
@@ -15,14 +15,7 @@ use crate::accept::check_text;
 #[test]
 fn static_modulus_vs_size() {
     let v = lab::validate(true).expect("validate");
-    let mut text = String::from(
-        "# series,rows,deficit_1_minus_eapp_over_einf (hcpdem static oracle, kn = kw = 1e5 N/m, R = 0.01 m, t = 1 m)\n",
-    );
-    for law in &v.finite_size {
-        for (rows, deficit, _) in &law.points {
-            text.push_str(&format!("{},{rows},{deficit:.9e}\n", law.series));
-        }
-    }
+    let text = report::golden_modulus_vs_size_csv(&v);
     check_text("static_modulus_vs_size.csv", &text);
 }
 
@@ -30,17 +23,6 @@ fn static_modulus_vs_size() {
 #[test]
 fn validation_values() {
     let v = lab::validate(false).expect("validate");
-    let mut text = String::from("# case,paper_theory,exact_theory,static_oracle,paper_dem\n");
-    let f = |x: Option<f64>| x.map(|v| format!("{v:.9e}")).unwrap_or_default();
-    for r in &v.rows {
-        text.push_str(&format!(
-            "{},{},{},{},{}\n",
-            r.case,
-            f(r.paper_theory),
-            f(Some(r.exact_theory)),
-            f(Some(r.static_oracle)),
-            f(r.paper_dem)
-        ));
-    }
+    let text = report::golden_validation_csv(&v);
     check_text("validation.csv", &text);
 }

@@ -3,6 +3,7 @@
 mod accept;
 mod budget;
 mod cases;
+mod conformance;
 mod dem;
 mod fuzz;
 mod golden;
