@@ -625,3 +625,330 @@ pub fn idt_twin_text(t: &crate::lab::IdtTwin) -> String {
     );
     o
 }
+
+// ---------------------------------------------------------------- the paper's Section 4 (issue 8)
+
+fn mean_sd_text(s: &crate::lab::MeanSd, scale: f64, prec: usize) -> String {
+    if s.n == 0 {
+        "-".into()
+    } else if s.sd.is_nan() {
+        format!("{:.prec$}", s.mean * scale)
+    } else {
+        format!("{:.prec$} ± {:.prec$}", s.mean * scale, s.sd * scale)
+    }
+}
+
+/// The Section 4 table as text: one row per calibration and mix (mean ± sample sd over the
+/// seeds), the paper's lab and DEM peaks and our errors against them, the ratios to Mix 1; then
+/// the exact calibration's micro-parameters (`exact`, when it ran) with the clamped ν said.
+pub fn paper_text(stats: &[crate::lab::PaperStat], exact: Option<&[crate::specimen::ExactPhase]>) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{:<7} {:>3} {:>2} {:>16} {:>15} {:>15} {:>16} {:>7} {:>8} {:>7} {:>8} {:>5} {:>20}",
+        "laws",
+        "mix",
+        "n",
+        "peak kN",
+        "S_t MPa",
+        "δ_peak mm",
+        "first break kN",
+        "lab kN",
+        "vs lab",
+        "DEM kN",
+        "vs DEM",
+        "±2sd",
+        "P/P_mix1 ours|lab|DEM"
+    );
+    for s in stats {
+        let _ = writeln!(
+            o,
+            "{:<7} {:>3} {:>2} {:>16} {:>15} {:>15} {:>16} {:>7.2} {:>+7.1}% {:>7.2} {:>+7.1}% {:>5} {:>20}",
+            s.calibration.name(),
+            s.mix,
+            s.peak_force_n.n,
+            mean_sd_text(&s.peak_force_n, 1e-3, 3),
+            mean_sd_text(&s.indirect_tensile_strength_pa, 1e-6, 3),
+            mean_sd_text(&s.displacement_at_peak_m, 1e3, 3),
+            mean_sd_text(&s.first_break_load_n, 1e-3, 3),
+            s.paper_lab_peak_n * 1e-3,
+            100.0 * s.error_vs_lab,
+            s.paper_dem_peak_n * 1e-3,
+            100.0 * s.error_vs_paper_dem,
+            if s.lab_within_2sd { "yes" } else { "no" },
+            format!(
+                "{}|{:.3}|{:.3}",
+                s.peak_over_mix1.map_or("-".into(), |r| format!("{r:.3}")),
+                s.lab_over_mix1,
+                s.paper_dem_over_mix1
+            )
+        );
+    }
+    let _ = writeln!(
+        o,
+        "(the paper's S_t = 2P/(πDt), D = 100 mm, t = 63 mm: lab {}; its DEM {} MPa; it prints no displacement at the peak)",
+        crate::lab::PAPER_LAB_PEAK_N.map(|p| format!("{:.3}", crate::lab::paper_st_pa(p) * 1e-6)).join(", "),
+        crate::lab::PAPER_DEM_PEAK_N.map(|p| format!("{:.3}", crate::lab::paper_st_pa(p) * 1e-6)).join(", ")
+    );
+    if let Some(phases) = exact {
+        let _ = writeln!(
+            o,
+            "exact calibration (plane stress, Table 2's E, ν, σ, τ, μ; interface springs by the interface rule):"
+        );
+        for p in phases {
+            let m = &p.micro;
+            let shear = if m.shear_n == f64::MAX {
+                "unbounded (ks = 0: no bond carries shear)".into()
+            } else {
+                format!("{:.4e} N", m.shear_n)
+            };
+            let nu = if p.clamped {
+                format!("ν = {} CLAMPED to {:.4} (the HCP lattice's maximum, ks = 0)", p.poisson_asked, p.poisson_used)
+            } else if p.poisson_asked.is_nan() {
+                format!("ν = {:.4} (of its springs)", p.poisson_used)
+            } else {
+                format!("ν = {}", p.poisson_used)
+            };
+            let _ = writeln!(
+                o,
+                "  {:<9} kn = {:.4e} N/m, ks = {:.4e} N/m, T_f = {:.4e} N, S_f = {shear}; {nu}; lattice E = {:.4e} Pa",
+                p.name, m.kn_n_per_m, m.ks_n_per_m, m.tensile_n, m.achieved_young_pa
+            );
+        }
+    }
+    o
+}
+
+const MIX_COLOURS: [RGBColor; 3] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44)];
+
+/// The paper's Fig. 15c done across seeds: load against strip displacement per mix, every seed's
+/// curve thin, the mean over the seeds bold with a ±1 sd band, and the paper's lab peak of the
+/// mix as a dashed line; one panel per calibration.
+pub fn paper_curves_svg(bands: &[crate::lab::CurveBand], runs: &[crate::lab::PaperRun]) -> Result<String> {
+    let mut cals: Vec<crate::specimen::Calibration> = Vec::new();
+    for b in bands {
+        if !cals.contains(&b.calibration) {
+            cals.push(b.calibration);
+        }
+    }
+    if cals.is_empty() {
+        return Err(Error::Invalid("no curves to plot".into()));
+    }
+    let x1 = runs.iter().filter_map(|r| r.curve.last().map(|p| p[0] * 1e3)).fold(0.0, f64::max).max(1e-6);
+    let y1 = runs
+        .iter()
+        .flat_map(|r| r.curve.iter().map(|p| p[1] * 1e-3))
+        .chain(crate::lab::PAPER_LAB_PEAK_N.map(|p| p * 1e-3))
+        .fold(0.0, f64::max)
+        * 1.08;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (560 * cals.len() as u32, 500)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        for (area, cal) in root.split_evenly((1, cals.len())).iter().zip(&cals) {
+            let mut chart = ChartBuilder::on(area)
+                .caption(format!("IDT, {} laws: mean ± sd over seeds", cal.name()), ("sans-serif", 17))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(60)
+                .build_cartesian_2d(0.0..x1, 0.0..y1)
+                .map_err(plot_err)?;
+            chart.configure_mesh().x_desc("strip displacement, mm").y_desc("load, kN").draw().map_err(plot_err)?;
+            for b in bands.iter().filter(|b| b.calibration == *cal) {
+                let colour = MIX_COLOURS[(b.mix as usize + 2) % 3];
+                for r in runs.iter().filter(|r| r.calibration == *cal && r.mix == b.mix) {
+                    let pts = r.curve.iter().map(|p| (p[0] * 1e3, p[1] * 1e-3));
+                    chart.draw_series(LineSeries::new(pts, colour.mix(0.3).stroke_width(1))).map_err(plot_err)?;
+                }
+                let full: Vec<usize> = (0..b.displacement_m.len()).filter(|&k| b.count[k] == b.runs).collect();
+                if b.runs > 1 {
+                    let upper = full.iter().map(|&k| (b.displacement_m[k] * 1e3, (b.mean_n[k] + b.sd_n[k]) * 1e-3));
+                    let lower =
+                        full.iter().rev().map(|&k| (b.displacement_m[k] * 1e3, (b.mean_n[k] - b.sd_n[k]) * 1e-3));
+                    let outline: Vec<(f64, f64)> = upper.chain(lower).collect();
+                    chart
+                        .draw_series(std::iter::once(Polygon::new(outline, colour.mix(0.2).filled())))
+                        .map_err(plot_err)?;
+                }
+                let mean = full.iter().map(|&k| (b.displacement_m[k] * 1e3, b.mean_n[k] * 1e-3));
+                let style = colour.stroke_width(3);
+                chart
+                    .draw_series(LineSeries::new(mean, style))
+                    .map_err(plot_err)?
+                    .label(format!("Mix {} ({} seeds)", b.mix, b.runs))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                let lab = crate::lab::PAPER_LAB_PEAK_N[b.mix as usize - 1] * 1e-3;
+                chart
+                    .draw_series(DashedLineSeries::new(vec![(0.0, lab), (x1, lab)], 6, 4, colour.stroke_width(1)))
+                    .map_err(plot_err)?
+                    .label(format!("Mix {} lab peak {lab:.2} kN", b.mix))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(1)));
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .border_style(BLACK)
+                .background_style(WHITE.mix(0.85))
+                .draw()
+                .map_err(plot_err)?;
+        }
+        root.present().map_err(plot_err)?;
+    }
+    Ok(svg)
+}
+
+/// The IDT trade-off sweep as text: per knob, each run's peak, first break, displacement at the
+/// peak and cost, with the peak against its reference; then the seed noise floor per radius.
+pub fn idt_tradeoff_text(rows: &[crate::lab::IdtTradeoffRow]) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{:<8} {:>4} {:>7} {:>6} {:>8} {:>9} {:>5} {:>10} {:>11} {:>10} {:>10} {:>9} {:>9} {:>9}  reference",
+        "varied",
+        "seed",
+        "R mm",
+        "balls",
+        "mm/s",
+        "v/c",
+        "α",
+        "peak kN",
+        "1st brk kN",
+        "δ_peak mm",
+        "steps",
+        "wall s",
+        "cpu s",
+        "vs ref"
+    );
+    for r in rows {
+        let p = &r.point;
+        let _ = writeln!(
+            o,
+            "{:<8} {:>4} {:>7.3} {:>6} {:>8} {:>9.2e} {:>5} {:>10.4} {:>11.4} {:>10.4} {:>10} {:>9.1} {:>9.1} {:>+8.2}%  {}",
+            p.varied,
+            p.seed,
+            p.ball_radius_m * 1e3,
+            r.balls,
+            p.rate_mm_per_s,
+            r.rate_over_wave_speed,
+            p.local_damping,
+            r.peak_force_n * 1e-3,
+            r.first_break_load_n * 1e-3,
+            r.displacement_at_peak_m * 1e3,
+            r.steps,
+            r.wall_s,
+            r.cpu_s,
+            100.0 * r.peak_vs_reference,
+            r.reference
+        );
+    }
+    for (radius, cv, n) in crate::lab::seed_noise_floor(rows) {
+        let _ = writeln!(
+            o,
+            "seed noise floor at R = {} mm: sd/mean of the peak {:.2}% over {n} seeds",
+            radius * 1e3,
+            100.0 * cv
+        );
+    }
+    o
+}
+
+/// The IDT trade-off plot: the peak against its reference (%, `peak_vs_reference`) against the
+/// rate (log), the radius and the damping, with the seed noise floor (±sd/mean, dashed) and ±1%
+/// (dotted grey); and the cost (on-CPU seconds, log) against the rate per radius.
+pub fn idt_tradeoff_svg(rows: &[crate::lab::IdtTradeoffRow]) -> Result<String> {
+    let floor = crate::lab::seed_noise_floor(rows).iter().map(|f| f.1).fold(0.0, f64::max);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1100, 820)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let panels = root.split_evenly((2, 2));
+        let colours = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189)];
+        // series: (panel, label, points); panel 0 rate, 1 radius, 2 damping, 3 cost
+        type Lines = Vec<(String, Vec<(f64, f64)>)>;
+        let mut lines: [Lines; 4] = Default::default();
+        let mut add = |panel: usize, label: String, x: f64, y: f64| match lines[panel].iter_mut().find(|l| l.0 == label)
+        {
+            Some(l) => l.1.push((x, y)),
+            None => lines[panel].push((label, vec![(x, y)])),
+        };
+        for r in rows {
+            let p = &r.point;
+            let pct = 100.0 * r.peak_vs_reference;
+            let rmm = p.ball_radius_m * 1e3;
+            match p.varied.as_str() {
+                "rate" => {
+                    add(0, format!("R {rmm} mm"), p.rate_mm_per_s.log10(), pct);
+                    add(3, format!("R {rmm} mm"), p.rate_mm_per_s.log10(), r.cpu_s.max(1e-3).log10());
+                }
+                "radius" => add(1, format!("{} mm/s", p.rate_mm_per_s), rmm, pct),
+                "damping" => add(2, format!("{} mm/s, R {rmm} mm", p.rate_mm_per_s), p.local_damping, pct),
+                _ => {}
+            }
+        }
+        let titles = [
+            ("peak vs the slowest rate, %", "log10 rate, mm/s", "peak / slowest − 1, %"),
+            ("peak vs the finest radius, %", "ball radius R, mm", "peak / finest − 1, %"),
+            ("peak vs α = 0.7, %", "local damping α", "peak / (α = 0.7) − 1, %"),
+            ("cost of the rate sweep", "log10 rate, mm/s", "log10 CPU seconds"),
+        ];
+        for (k, area) in panels.iter().enumerate() {
+            let pts = lines[k].iter().flat_map(|l| l.1.iter().copied());
+            let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+            for (x, y) in pts.filter(|p| p.0.is_finite() && p.1.is_finite()) {
+                (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+            }
+            if !x0.is_finite() {
+                continue;
+            }
+            if k < 3 {
+                let band = (100.0 * floor).max(1.0);
+                (y0, y1) = (y0.min(-band), y1.max(band));
+            }
+            let (xpad, ypad) = (0.05 * (x1 - x0).max(1e-3), 0.08 * (y1 - y0).max(1e-3));
+            let (x0, x1, y0, y1) = (x0 - xpad, x1 + xpad, y0 - ypad, y1 + ypad);
+            let mut chart = ChartBuilder::on(area)
+                .caption(titles[k].0, ("sans-serif", 16))
+                .margin(10)
+                .x_label_area_size(36)
+                .y_label_area_size(56)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(plot_err)?;
+            chart.configure_mesh().x_desc(titles[k].1).y_desc(titles[k].2).draw().map_err(plot_err)?;
+            if k < 3 {
+                let grey = RGBColor(150, 150, 150).stroke_width(1);
+                for y in [-1.0, 1.0] {
+                    chart.draw_series(DashedLineSeries::new(vec![(x0, y), (x1, y)], 2, 3, grey)).map_err(plot_err)?;
+                }
+                let black = BLACK.stroke_width(1);
+                for (n, y) in [-100.0 * floor, 100.0 * floor].into_iter().enumerate() {
+                    let s = chart
+                        .draw_series(DashedLineSeries::new(vec![(x0, y), (x1, y)], 8, 4, black))
+                        .map_err(plot_err)?;
+                    if n == 0 {
+                        s.label(format!("seed noise ±{:.2}%", 100.0 * floor))
+                            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], black));
+                    }
+                }
+            }
+            for (n, (label, data)) in lines[k].iter().enumerate() {
+                let style = colours[n % colours.len()].stroke_width(2);
+                let mut data = data.clone();
+                data.sort_by(|a, b| a.0.total_cmp(&b.0));
+                chart
+                    .draw_series(LineSeries::new(data, style).point_size(3))
+                    .map_err(plot_err)?
+                    .label(label.as_str())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::LowerRight)
+                .border_style(BLACK)
+                .background_style(WHITE.mix(0.85))
+                .draw()
+                .map_err(plot_err)?;
+        }
+        root.present().map_err(plot_err)?;
+    }
+    Ok(svg)
+}

@@ -15,6 +15,7 @@ mod executor;
 mod idt;
 mod idt_twin;
 mod measure;
+mod paper;
 mod protocol;
 mod rate;
 mod tradeoff;
@@ -36,6 +37,11 @@ pub use self::idt_twin::{
 };
 pub use self::measure::{
     BondBreak, ContactForces, DemRun, Measurements, Observer, OnSample, Quiet, Sample, StopReason, WallSample,
+};
+pub use self::paper::{
+    CurveBand, FIRST_SEED, IdtTradeoffPoint, IdtTradeoffRow, MeanSd, PAPER_DEM_PEAK_N, PAPER_LAB_PEAK_N,
+    PAPER_RUN_CSV_HEADER, PAPER_SPECIMEN_M, PaperRun, PaperStat, curve_bands, idt_tradeoff, idt_tradeoff_grid,
+    paper_st_pa, paper_table, paper_tests, run_paper_test, seed_noise_floor,
 };
 pub use self::protocol::{CHECK_EVERY, Drive, LoadGauge, Protocol, RampDuration, Sampling, Termination, ramp_fraction};
 pub use self::rate::{RateRun, RateSample, constant_rate_run};

@@ -30,8 +30,8 @@ pub use self::output::{
     SpecimenJson, SpecimenTimings, search_table, specimen_json, split_timings, summary_text, svg_picture,
 };
 pub use self::phases::{
-    ContactType, Phase, PhaseLaws, RubberProps, assign_phases, build_model, contact_type, phase_laws,
-    table2_ball_radius_m,
+    Calibration, ContactType, ExactPhase, HCP_MAX_POISSON, Phase, PhaseLaws, RubberProps, assign_phases, build_model,
+    contact_type, exact_phase_micro, phase_laws, phase_laws_calibrated, table2_ball_radius_m,
 };
 pub use self::placement::place;
 pub use self::search::{Grouping, MASTIC, group_lattice, group_naive, group_narrowed, inside};
@@ -75,6 +75,9 @@ pub struct SpecimenParams {
     pub interface_rule: InterfaceRule,
     /// Rubber properties.
     pub rubber: RubberProps,
+    /// How the phases' contact laws come from Table 2 (default: as printed).
+    #[serde(default, skip_serializing_if = "Calibration::is_table2")]
+    pub calibration: Calibration,
     /// Run the naive search on every ball (else on a subsample of about 2,000 balls,
     /// extrapolated).
     pub naive_full: bool,
@@ -102,6 +105,7 @@ impl SpecimenParams {
             clump_dem: ClumpDemParams::default(),
             interface_rule: InterfaceRule::Table2Harmonic,
             rubber: RubberProps::default(),
+            calibration: Calibration::Table2,
             naive_full: true,
         }
     }
@@ -403,7 +407,13 @@ pub fn build(params: &SpecimenParams, observe: impl FnMut(&ExpansionRecord)) -> 
     let n_void = (n * v.air_voids_pct / 100.0).round() as usize;
     let n_rubber = (n * v.rubber_volume_fraction(params.mix.asphalt_pct)).round() as usize;
     let phase = assign_phases(&clump_of_ball, n_rubber, n_void, &mut stream(params.seed, 2))?;
-    let laws = phase_laws(params.ball_radius_m, params.thickness_m, params.interface_rule, &params.rubber)?;
+    let laws = phase_laws_calibrated(
+        params.ball_radius_m,
+        params.thickness_m,
+        params.interface_rule,
+        &params.rubber,
+        params.calibration,
+    )?;
     let (model, model_id) = build_model(&lattice, &phase, &laws, params.thickness_m);
     Ok(Specimen {
         params: params.clone(),

@@ -48,6 +48,10 @@ pub enum DemCommand {
         /// Only the 40×80 case and a reduced grid (for a quick look).
         #[arg(long)]
         quick: bool,
+        /// Instead: the IDT's peak, first break and cost against rate, ball radius, damping and
+        /// seed (`crate::paper::idt_tradeoff`).
+        #[arg(long)]
+        idt: bool,
     },
 }
 
@@ -164,7 +168,8 @@ pub fn run(cmd: DemCommand) -> Result<()> {
             }
             Ok(())
         }
-        DemCommand::Tradeoff { out, quick } => tradeoff(&out, quick),
+        DemCommand::Tradeoff { out, quick, idt: true } => crate::paper::idt_tradeoff(&out, quick),
+        DemCommand::Tradeoff { out, quick, idt: false } => tradeoff(&out, quick),
     }
 }
 

@@ -79,6 +79,9 @@ pub struct IdtArgs {
     /// range; see `lab::idt_twin`).
     #[arg(long, default_value_t = 1.0)]
     pub twin_strength_scale: f64,
+    /// The paper's Section 4 across mixes and seeds (`--paper`; see `crate::paper`).
+    #[command(flatten)]
+    pub paper: crate::paper::PaperArgs,
 }
 
 impl IdtArgs {
@@ -173,6 +176,9 @@ pub fn run_scene(scene: &IdtScene, out: Option<&Path>, json: bool) -> Result<()>
 
 /// `hcpdem idt ...`.
 pub fn run(args: &IdtArgs) -> Result<()> {
+    if args.paper.paper {
+        return crate::paper::run(args);
+    }
     if let Some(rates) = &args.twin_rates {
         if !twin(&args.scene(), rates, args.twin_strength_scale, args.json)? {
             anyhow::bail!("IDT twin check failed");

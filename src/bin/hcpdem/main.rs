@@ -16,6 +16,7 @@ mod dem;
 mod export;
 mod idt;
 mod output;
+mod paper;
 mod specimen;
 
 #[derive(Parser)]
