@@ -482,16 +482,17 @@ pub struct IdtTradeoffPoint {
     pub local_damping: f64,
 }
 
-/// The sweep `hcpdem tradeoff --idt` runs (Mix 1). Cost grows as `1/(rate·R³)` (balls `∝ 1/R²`,
-/// steps `∝ 1/(rate·dt)`, `dt ∝ R`), so the slow rates run at the coarse radii:
-/// - `rate`: 0.5, 1.5, 5, 15, 50, 150, 500 mm/s at R = 2 mm; 5 … 500 mm/s at R = 1.5 mm; 50, 150,
-///   500 mm/s at the paper's R = 0.476 mm;
-/// - `radius`: R = 2, 1.5, 1, 0.75, 0.476 mm at 50 mm/s, and 2, 1.5, 1 mm at 5 mm/s;
-/// - `damping`: α = 0.05, 0.1, 0.3, 0.5, 0.7, 0.9 at R = 2 mm, 50 and 5 mm/s;
-/// - `seed`: seeds 7–11 at R = 2, 1.5 and 1 mm, 50 mm/s (the noise floor).
+/// The sweep `hcpdem tradeoff --idt` runs (Mix 1, seed 7 unless said). Cost grows as
+/// `1/(rate·R³)` (balls `∝ 1/R²`, steps `∝ 1/(rate·dt)`, `dt ∝ R`; measured here: 3 CPU-s at
+/// R = 2 mm and 50 mm/s, 216 CPU-s at R = 0.476 mm), so the slow rates run at the coarse radii
+/// and the whole sweep is about 16 CPU-minutes:
+/// - `rate`: 0.5, 1.5, 5, 15, 50, 150, 500 mm/s at R = 2 mm; 5, 50, 500 mm/s at R = 1.5 mm;
+/// - `radius`: R = 2, 1.5, 1, 0.75, 0.476 mm (the paper's) at 50 mm/s; 2 and 1.5 mm at 5 mm/s;
+/// - `damping`: α = 0.05, 0.1, 0.3, 0.5, 0.7, 0.9 at R = 2 mm and 50 mm/s; 0.1, 0.3, 0.7 at 5 mm/s;
+/// - `seed`: seeds 7–11 at R = 2 and 1.5 mm, 7–9 at 1 mm, 50 mm/s (the noise floor).
 ///
-/// `quick`: R = 2 mm only — rates 5, 50, 500 mm/s, α = 0.3, 0.7, seeds 7–9, and R = 1.5 mm at
-/// 50 mm/s.
+/// `quick`: R = 2 mm — rates 5, 50, 500 mm/s, α = 0.3, 0.7, seeds 7–9 — and R = 1.5 mm at
+/// 50 mm/s (about 1 CPU-minute).
 pub fn idt_tradeoff_grid(quick: bool) -> Vec<IdtTradeoffPoint> {
     let p = |varied: &str, seed: u64, r_mm: f64, rate: f64, alpha: f64| IdtTradeoffPoint {
         varied: varied.into(),
@@ -501,46 +502,23 @@ pub fn idt_tradeoff_grid(quick: bool) -> Vec<IdtTradeoffPoint> {
         rate_mm_per_s: rate,
         local_damping: alpha,
     };
+    let s0 = FIRST_SEED;
     let mut g = Vec::new();
     if quick {
-        for rate in [5.0, 50.0, 500.0] {
-            g.push(p("rate", FIRST_SEED, 2.0, rate, 0.7));
-        }
-        for r in [2.0, 1.5] {
-            g.push(p("radius", FIRST_SEED, r, 50.0, 0.7));
-        }
-        for a in [0.3, 0.7] {
-            g.push(p("damping", FIRST_SEED, 2.0, 50.0, a));
-        }
-        for s in FIRST_SEED..FIRST_SEED + 3 {
-            g.push(p("seed", s, 2.0, 50.0, 0.7));
-        }
+        g.extend([5.0, 50.0, 500.0].map(|v| p("rate", s0, 2.0, v, 0.7)));
+        g.extend([2.0, 1.5].map(|r| p("radius", s0, r, 50.0, 0.7)));
+        g.extend([0.3, 0.7].map(|a| p("damping", s0, 2.0, 50.0, a)));
+        g.extend((s0..s0 + 3).map(|s| p("seed", s, 2.0, 50.0, 0.7)));
         return g;
     }
-    for rate in [0.5, 1.5, 5.0, 15.0, 50.0, 150.0, 500.0] {
-        g.push(p("rate", FIRST_SEED, 2.0, rate, 0.7));
-    }
-    for rate in [5.0, 15.0, 50.0, 150.0, 500.0] {
-        g.push(p("rate", FIRST_SEED, 1.5, rate, 0.7));
-    }
-    for rate in [50.0, 150.0, 500.0] {
-        g.push(p("rate", FIRST_SEED, 0.476, rate, 0.7));
-    }
-    for r in [2.0, 1.5, 1.0, 0.75, 0.476] {
-        g.push(p("radius", FIRST_SEED, r, 50.0, 0.7));
-    }
-    for r in [2.0, 1.5, 1.0] {
-        g.push(p("radius", FIRST_SEED, r, 5.0, 0.7));
-    }
-    for rate in [50.0, 5.0] {
-        for a in [0.05, 0.1, 0.3, 0.5, 0.7, 0.9] {
-            g.push(p("damping", FIRST_SEED, 2.0, rate, a));
-        }
-    }
-    for r in [2.0, 1.5, 1.0] {
-        for s in FIRST_SEED..FIRST_SEED + 5 {
-            g.push(p("seed", s, r, 50.0, 0.7));
-        }
+    g.extend([0.5, 1.5, 5.0, 15.0, 50.0, 150.0, 500.0].map(|v| p("rate", s0, 2.0, v, 0.7)));
+    g.extend([5.0, 50.0, 500.0].map(|v| p("rate", s0, 1.5, v, 0.7)));
+    g.extend([2.0, 1.5, 1.0, 0.75, 0.476].map(|r| p("radius", s0, r, 50.0, 0.7)));
+    g.extend([2.0, 1.5].map(|r| p("radius", s0, r, 5.0, 0.7)));
+    g.extend([0.05, 0.1, 0.3, 0.5, 0.7, 0.9].map(|a| p("damping", s0, 2.0, 50.0, a)));
+    g.extend([0.1, 0.3, 0.7].map(|a| p("damping", s0, 2.0, 5.0, a)));
+    for (r, n) in [(2.0, 5), (1.5, 5), (1.0, 3)] {
+        g.extend((s0..s0 + n).map(|s| p("seed", s, r, 50.0, 0.7)));
     }
     g
 }
