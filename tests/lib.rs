@@ -6,6 +6,7 @@ mod dem;
 mod fuzz;
 mod golden;
 mod idt;
+mod paper;
 mod rate;
 mod specimen;
 mod statics;
