@@ -9,6 +9,7 @@ mod fuzz;
 mod golden;
 mod golden_review;
 mod idt;
+mod paper;
 mod rate;
 mod specimen;
 mod statics;

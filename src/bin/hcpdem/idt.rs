@@ -94,6 +94,9 @@ pub struct IdtArgs {
     /// m (comma-separated), all else as given; prints the first break and the peak of each.
     #[arg(long, value_delimiter = ',')]
     pub strip_sensitivity: Option<Vec<f64>>,
+    /// The paper's Section 4 across mixes and seeds (`--paper`; see `crate::paper`).
+    #[command(flatten)]
+    pub paper: crate::paper::PaperArgs,
 }
 
 impl IdtArgs {
@@ -205,6 +208,9 @@ pub fn run_scene(scene: &IdtScene, out: Option<&Path>, json: bool, allow_unconve
 
 /// `hcpdem idt ...`.
 pub fn run(args: &IdtArgs) -> Result<()> {
+    if args.paper.paper {
+        return crate::paper::run(args);
+    }
     if let Some(rates) = &args.twin_rates {
         if !twin(&args.scene(), rates, args.twin_strength_scale, args.json)? {
             anyhow::bail!("IDT twin check failed");
