@@ -34,6 +34,12 @@ pub fn tan(x: f64) -> f64 {
     libm::tan(x)
 }
 
+/// `asin x`, radians in `[−π/2, π/2]`.
+#[inline]
+pub fn asin(x: f64) -> f64 {
+    libm::asin(x)
+}
+
 /// `atan2(y, x)`, radians in `[−π, π]`.
 #[inline]
 pub fn atan2(y: f64, x: f64) -> f64 {

@@ -219,7 +219,6 @@ pub fn check_digest(name: &str, digest: u64) {
 }
 
 /// Check a golden curve (the text of a [`golden::GoldenCurve`]) against `golden/<name>`.
-#[allow(dead_code)] // for the golden IDT curves (golden/idt/), whose test comes with the IDT experiment
 pub fn check_curve(name: &str, text: &str, check: &CurveCheck) {
     enforce(compare_curve_at(&golden_path(name), text, check, accepting()));
 }

@@ -36,6 +36,7 @@ use crate::contact::BondCheck;
 use crate::dynamics::{DemParams, Simulation, wall_gap};
 use crate::error::{Error, Result, check_range};
 use crate::model::{Model, Wall};
+use crate::portable;
 use crate::scene::{IdtDemSpec, IdtScene, IdtSpec, SpecimenSpec, StripShape};
 use crate::specimen::{self, Mix, Specimen, SpecimenParams};
 use crate::theory;
@@ -280,10 +281,10 @@ fn strip_walls(idt: &IdtSpec, centre: [f64; 2], r: f64, top: bool, kn: f64, ks: 
         }
         StripShape::Curved => {
             let n = idt.strip_segments as usize;
-            let beta = (half / r).asin();
+            let beta = portable::asin(half / r);
             let vertex = |k: usize| {
                 let theta = side * std::f64::consts::FRAC_PI_2 - beta + 2.0 * beta * k as f64 / n as f64;
-                [centre[0] + r * theta.cos(), centre[1] + r * theta.sin()]
+                [centre[0] + r * portable::cos(theta), centre[1] + r * portable::sin(theta)]
             };
             (0..n).map(|k| wall(k, vertex(k), vertex(k + 1))).collect()
         }
@@ -328,7 +329,7 @@ fn passing_at(mix: &Mix, size_mm: f64) -> f64 {
     }
     for k in 1..s.len() {
         if size_mm >= s[k] {
-            let f = (size_mm.ln() - s[k].ln()) / (s[k - 1].ln() - s[k].ln());
+            let f = (portable::ln(size_mm) - portable::ln(s[k])) / (portable::ln(s[k - 1]) - portable::ln(s[k]));
             return p[k] + f * (p[k - 1] - p[k]);
         }
     }
@@ -475,6 +476,9 @@ pub struct IdtSummary {
     pub contact_searches: u64,
     /// How far the strips were moved to seat them `[top, bottom]`, m.
     pub seating_m: [f64; 2],
+    /// FNV-1a digest of the DEM's final state ([`Simulation::digest`](crate::dynamics::Simulation::digest)),
+    /// 16 hex digits: equal digests mean bit-identical runs.
+    pub final_state_digest: String,
     /// Timings (machine-dependent).
     pub timing: IdtTiming,
 }
@@ -536,7 +540,7 @@ fn load_on(walls: &[u32], f: impl Fn(usize) -> [f64; 2], d: [f64; 2]) -> f64 {
 
 /// Run the IDT with the DEM. `observer` sees the run (progress bars, writers).
 pub fn run_idt(test: &IdtTest, setup: IdtSetup, observer: &mut dyn Observer) -> Result<IdtRun> {
-    let (m, _sim) = run_dem(&setup.model, &setup.protocol, &setup.dem, observer)?;
+    let (m, sim) = run_dem(&setup.model, &setup.protocol, &setup.dem, observer)?;
     let curve: Vec<CurvePoint> = m
         .history
         .iter()
@@ -549,7 +553,8 @@ pub fn run_idt(test: &IdtTest, setup: IdtSetup, observer: &mut dyn Observer) -> 
             shear_broken: s.bonds_broken[1],
         })
         .collect();
-    let summary = summarise(test, &setup, &m, &curve);
+    let mut summary = summarise(test, &setup, &m, &curve);
+    summary.final_state_digest = format!("{:016x}", sim.digest());
     Ok(IdtRun { test: test.clone(), setup, measurements: m, curve, summary })
 }
 
@@ -572,7 +577,7 @@ fn summarise(test: &IdtTest, setup: &IdtSetup, m: &Measurements, curve: &[CurveP
             step: e.step,
             x_m: x,
             y_m: y,
-            radius_fraction: ((x - r).powi(2) + (y - r).powi(2)).sqrt() / r,
+            radius_fraction: ((x - r) * (x - r) + (y - r) * (y - r)).sqrt() / r,
             phases: pair_name(model, e.groups),
             mode: e.mode,
         }
@@ -659,6 +664,7 @@ fn summarise(test: &IdtTest, setup: &IdtSetup, m: &Measurements, curve: &[CurveP
         dt_crit_s: d.dt_crit_s,
         time_s: m.time_s,
         contact_searches: d.contact_searches,
+        final_state_digest: String::new(),
         seating_m: setup.seating_m,
         timing: IdtTiming { wall_s: d.wall_s, ball_steps_per_s: d.ball_steps_per_s, profile: d.profile },
     }

@@ -90,6 +90,7 @@ pub fn run(args: &IdtArgs) -> Result<()> {
     };
     let tests = lab::paper_tests(&base, &calibrations, &p.mixes, &seeds)?;
     let mut runs = Vec::with_capacity(tests.len());
+    let mut failed: Vec<serde_json::Value> = Vec::new();
     for (k, (c, mix, test)) in tests.iter().enumerate() {
         let dir = args.out.as_ref().map(|d| d.join(c.name()).join(format!("mix{mix}_seed{}", test.specimen.seed)));
         let label = format!("[{}/{}] {} laws, Mix {mix}, seed {}", k + 1, tests.len(), c.name(), test.specimen.seed);
@@ -105,13 +106,23 @@ pub fn run(args: &IdtArgs) -> Result<()> {
                 );
                 r
             }
-            None => {
-                let (run, row) = lab::run_paper_test(*c, *mix, test, &mut lab::Quiet)?;
-                if let Some(d) = &dir {
-                    crate::idt::write_outputs(&run, d)?;
+            None => match lab::run_paper_test(*c, *mix, test, &mut lab::Quiet) {
+                Ok((run, row)) => {
+                    if let Some(d) = &dir {
+                        crate::idt::write_outputs(&run, d)?;
+                    }
+                    row
                 }
-                row
-            }
+                // a run that stops with an error (a ball ejected, an instability) is reported
+                // and left out of the statistics; the table says how many seeds each row has
+                Err(e) => {
+                    eprintln!("{label}: FAILED: {e}");
+                    failed.push(serde_json::json!({
+                        "calibration": c.name(), "mix": mix, "seed": test.specimen.seed, "error": e.to_string(),
+                    }));
+                    continue;
+                }
+            },
         };
         eprintln!(
             "{label}: peak {:.4} kN at {:.4} mm, {} balls, {} steps, {:.1} s wall{}",
@@ -131,8 +142,22 @@ pub fn run(args: &IdtArgs) -> Result<()> {
     } else {
         None
     };
-    let text = report::paper_text(&stats, exact.as_ref().map(|e| e.as_slice()));
-    let json = serde_json::json!({ "conditions": base, "stats": stats, "runs": runs, "exact_calibration": exact });
+    let mut text = report::paper_text(&stats, exact.as_ref().map(|e| e.as_slice()));
+    if !failed.is_empty() {
+        text.push_str(&format!("\n{} run(s) failed and are not in the statistics:\n", failed.len()));
+        for f in &failed {
+            text.push_str(&format!(
+                "  {} laws, Mix {}, seed {}: {}\n",
+                f["calibration"].as_str().unwrap_or("?"),
+                f["mix"],
+                f["seed"],
+                f["error"].as_str().unwrap_or("?")
+            ));
+        }
+    }
+    let json = serde_json::json!({
+        "conditions": base, "stats": stats, "runs": runs, "failed_runs": failed, "exact_calibration": exact,
+    });
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         let mut csv = String::from(lab::PAPER_RUN_CSV_HEADER);
