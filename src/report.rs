@@ -143,6 +143,25 @@ fn plot_err<E: std::fmt::Debug>(e: E) -> Error {
     Error::Invalid(format!("plotting failed: {e:?}"))
 }
 
+/// Draw a chart's legend (the series labels) at `position`, boxed on a translucent white ground:
+/// the legend style of every plot of the crate.
+pub(crate) fn draw_legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<()>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .position(position)
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.85))
+        .draw()
+        .map_err(plot_err)
+}
+
 /// One line of a plot: label, colour, points, dashed?
 pub type Series<'a> = (&'a str, RGBColor, Vec<(f64, f64)>, bool);
 
@@ -228,13 +247,7 @@ pub fn line_plot_svg(
                     .legend(legend_line);
             }
         }
-        chart
-            .configure_series_labels()
-            .position(legend)
-            .border_style(BLACK)
-            .background_style(WHITE.mix(0.85))
-            .draw()
-            .map_err(plot_err)?;
+        draw_legend(&mut chart, legend)?;
         root.present().map_err(plot_err)?;
     }
     Ok(svg)
@@ -831,13 +844,7 @@ pub fn paper_curves_svg(bands: &[crate::lab::CurveBand], runs: &[crate::lab::Pap
                     .label(format!("Mix {} lab peak {lab:.2} kN", b.mix))
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(1)));
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .border_style(BLACK)
-                .background_style(WHITE.mix(0.85))
-                .draw()
-                .map_err(plot_err)?;
+            draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         }
         root.present().map_err(plot_err)?;
     }
@@ -987,13 +994,7 @@ pub fn idt_tradeoff_svg(rows: &[crate::lab::IdtTradeoffRow]) -> Result<String> {
                     .label(label.as_str())
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::LowerRight)
-                .border_style(BLACK)
-                .background_style(WHITE.mix(0.85))
-                .draw()
-                .map_err(plot_err)?;
+            draw_legend(&mut chart, SeriesLabelPosition::LowerRight)?;
         }
         root.present().map_err(plot_err)?;
     }

@@ -110,13 +110,7 @@ fn finish<'a, DB: DrawingBackend + 'a>(
             .label(format!("they part at x = {}", num(p.at.x)))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
     }
-    chart
-        .configure_series_labels()
-        .position(legend)
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.85))
-        .draw()
-        .map_err(plot_err)?;
+    crate::report::draw_legend(chart, legend)?;
     Ok(())
 }
 
