@@ -793,6 +793,7 @@ impl IdtDemSpec {
             skin_fraction: self.skin_fraction,
             track_energy: self.track_energy,
             profile: self.profile,
+            simd_path: None,
         }
     }
 }

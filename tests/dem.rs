@@ -11,7 +11,7 @@ use hcpdem::scene::Scene;
 use hcpdem::statics::{self, RotationDofs};
 use proptest::prelude::*;
 
-fn scene(kind: &str, columns: u32, rows: u32, ks: f64, load: &str, extra: &str) -> Scene {
+pub(crate) fn scene(kind: &str, columns: u32, rows: u32, ks: f64, load: &str, extra: &str) -> Scene {
     Scene::from_toml(&format!(
         r#"
 [lattice]
@@ -183,7 +183,7 @@ fn ball_leaving_the_domain_is_reported() {
     let mut sim = Simulation::new(&model, &DemParams { local_damping: 0.0, ..DemParams::default() }).unwrap();
     // interior ball 5, flung upwards: unbonded contacts cannot hold it, walls are lines it has left
     sim.wall_links.clear();
-    sim.state.vy_m_per_s[5] = 1e3;
+    sim.set_velocity(5, [0.0, 1e3], 0.0);
     let err = (0..100_000).try_for_each(|_| sim.step()).unwrap_err();
     match err {
         Error::Unstable { quantity, .. } => assert!(quantity.contains("left the domain"), "{quantity}"),
@@ -193,7 +193,7 @@ fn ball_leaving_the_domain_is_reported() {
 
 /// The quasi-static ramp protocol on wall `wall` of `model`: a half-cosine ramp to `target_y_m`
 /// over `ramp_steps`, the other walls fixed, then hold until the force ratio is below `ratio`.
-fn ramp_protocol(
+pub(crate) fn ramp_protocol(
     model: &Model,
     wall: usize,
     target_y_m: f64,
@@ -742,7 +742,7 @@ fn frictional_wall_slides_at_mu_n_and_balances_energy() {
     let n = -f[1];
     assert!((n / (1.0e5 * overlap) - 1.0).abs() < 1e-12, "the ball presses the wall down with k_n·overlap: {n}");
     assert_eq!(f[0], -(mu * n), "sliding: the wall is held back by exactly μN, got {f:?}");
-    assert_eq!(sim.state.x_m[0], 0.0);
+    assert_eq!(sim.position_m(0)[0], 0.0);
     sim.update_strain_energy();
     let e = sim.energy;
     assert!(e.slip_j > 0.0);

@@ -34,6 +34,7 @@
 //! arrays twice.
 
 pub mod bench;
+mod kernel;
 mod params;
 mod rigid;
 mod search;
@@ -41,6 +42,7 @@ mod simulation;
 mod state;
 mod timestep;
 
+pub use self::kernel::{MemoryFigures, SimdPath};
 pub use self::params::DemParams;
 pub use self::rigid::{RigidState, local_damping};
 pub use self::search::CellGrid;

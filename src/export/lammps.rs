@@ -799,7 +799,7 @@ pub fn bench_deck(balls: u32, steps: u64, style: BondStyle) -> Result<LammpsDeck
         ..unloaded_run(&model, &format!("bench.{balls}"), &title)?
     };
     let (types, of_contact) = bond_types(&model, style);
-    let st = &sim.state;
+    let st = sim.state_snapshot(); // the model's ball order
     let particles = if style == BondStyle::Harmonic { Particles::PointMasses } else { Particles::Spheres };
     let velocities = Some((&st.vx_m_per_s[..], &st.vy_m_per_s[..], &st.omega_rad_per_s[..]));
     let data = data_file(&model, &run, &types, &of_contact, particles, velocities);

@@ -35,6 +35,14 @@ pub enum DemCommand {
         /// Steps to time.
         #[arg(long, default_value_t = 200)]
         steps: u64,
+        /// SIMD path of the force pass: scalar, avx2 or avx512 (default: the widest this CPU
+        /// supports; every path gives the same bits).
+        #[arg(long)]
+        path: Option<String>,
+        /// Measure what a broken bond, a contact search and unbonded contacts cost instead
+        /// (best of `--steps` repetitions).
+        #[arg(long)]
+        events: bool,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -92,7 +100,7 @@ pub fn run_scene(
     }
     if let Some(path) = contact_forces {
         let mut text = String::from("i,j,fn_n,fs_n,bonded\n");
-        for c in &sim.contacts {
+        for c in &sim.contacts() {
             text.push_str(&format!("{},{},{:.12e},{:.12e},{}\n", c.i, c.j, c.state.fn_n, c.state.fs_n, c.state.bonded));
         }
         hcpdem::fsio::write_atomic(path, text.as_bytes())?;
@@ -175,8 +183,32 @@ pub fn run(cmd: DemCommand) -> Result<()> {
     match cmd {
         DemCommand::Check { results: Some(path), json, .. } => crate::cases::check_results(&path, json),
         DemCommand::Check { scenes, json, .. } => check(&scenes, json),
-        DemCommand::BenchDem { balls, steps, json } => {
-            let r = hcpdem::dynamics::bench::run(balls, steps)?;
+        DemCommand::BenchDem { balls, steps, path, events: true, json } => {
+            let path = path.map(|p| hcpdem::dynamics::SimdPath::parse(&p)).transpose()?;
+            let e = hcpdem::dynamics::bench::event_costs(balls, steps.min(u32::MAX as u64) as u32, path)?;
+            let mut out = std::io::stdout().lock();
+            if json {
+                writeln!(out, "{}", serde_json::to_string_pretty(&e)?)?;
+            } else {
+                writeln!(
+                    out,
+                    "{} balls, {} contacts, path {}: step {:.3e} s; {} bonds broken in one step: +{:.3e} s per break; \
+                     a contact search: +{:.3e} s; all contacts unbonded: step {:.3e} s",
+                    e.balls,
+                    e.contacts,
+                    e.simd_path.name(),
+                    e.step_s,
+                    e.breaks,
+                    e.per_break_s,
+                    e.search_s,
+                    e.unbonded_step_s
+                )?;
+            }
+            Ok(())
+        }
+        DemCommand::BenchDem { balls, steps, path, events: false, json } => {
+            let path = path.map(|p| hcpdem::dynamics::SimdPath::parse(&p)).transpose()?;
+            let r = hcpdem::dynamics::bench::run(balls, steps, path)?;
             let mut out = std::io::stdout().lock();
             if json {
                 writeln!(out, "{}", serde_json::to_string_pretty(&r)?)?;
@@ -189,6 +221,19 @@ pub fn run(cmd: DemCommand) -> Result<()> {
                 if let (Some(c), Some(b)) = (r.cpu_seconds, r.ball_steps_per_cpu_s) {
                     writeln!(out, "on-CPU time {c:.3} s: {b:.3e} ball-steps per CPU-second (shared machines)")?;
                 }
+                writeln!(
+                    out,
+                    "path {}; {:.0} B/ball, {:.1} B/contact ({:.3} lanes/contact); {:.0} B moved per ball-step; \
+                     stream {:.1} GB/s → bandwidth bound {:.3e} ball-steps/s; digest {}",
+                    r.simd_path.name(),
+                    r.bytes_per_ball,
+                    r.bytes_per_contact,
+                    r.lanes_per_contact,
+                    r.bytes_moved_per_ball_step,
+                    r.stream_gb_per_s,
+                    r.roofline_ball_steps_per_s,
+                    r.digest
+                )?;
             }
             Ok(())
         }

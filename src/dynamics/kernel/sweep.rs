@@ -1,0 +1,740 @@
+//! The fused force–integrate pass, written once over [`Lanes`].
+//!
+//! One sweep over the chunks in ball order. For chunk `c` (balls `8c..8c + 8`):
+//! 1. every block `s` (slot-major, then lane): the contact law of each lane (PFC linear contact
+//!    bond, [`crate::contact::update_linear_bond`]'s arithmetic exactly), the force on `i` added
+//!    to a per-lane running sum started at zero, the force on `j` added to `j`'s accumulator;
+//! 2. the chunk's balls are then complete — every contact `(i', k)` has `i' ≤ k`, so it sits in
+//!    this chunk or an earlier one — and are integrated at once: net force = accumulator (wall
+//!    forces, then the contacts where the ball is `j`, in block order) + the running sum, Cundall
+//!    local damping, the staggered central-difference update. The accumulator is zeroed for the
+//!    next step.
+//!
+//! The `j` side of a block is either one contiguous vector load (on a lattice, most blocks) or a
+//! gather. The whole law runs in the lanes — intact bonds, breaks (tension, shear with the
+//! friction cap in compression), unbonded contacts (separation, Coulomb slip) — as masks over the
+//! same IEEE operations [`crate::contact::update_linear_bond`] performs; only the bookkeeping of
+//! an event leaves the vector path, out of line and in lane order: the break record (and its
+//! released energy), and with energy tracking the slip work. Per-ball reductions (the largest
+//! speed, kinetic and damping energy, the unbalanced force) are kept as 8 partial sums by lane
+//! position and combined in a fixed order, so the result is the same on every path.
+
+use super::layout::{Block, CHUNK, CONTIGUOUS, DISTINCT, Layout, UNIFORM};
+use super::simd::Lanes;
+use crate::contact::{BondCheck, ContactLaw};
+
+/// The laws as structure of arrays (strengths infinite for a law without a bond, which is how
+/// [`crate::contact::update_linear_bond`] treats a bonded contact of such a law).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct LawTable {
+    pub kn: Vec<f64>,
+    pub ks: Vec<f64>,
+    pub mu: Vec<f64>,
+    pub tensile: Vec<f64>,
+    pub shear: Vec<f64>,
+}
+
+impl LawTable {
+    pub(crate) fn new(laws: &[ContactLaw]) -> Self {
+        let mut t = LawTable::default();
+        for law in laws {
+            let (tensile, shear) = law.bond.map_or((f64::INFINITY, f64::INFINITY), |b| (b.tensile_n, b.shear_n));
+            t.kn.push(law.kn_n_per_m);
+            t.ks.push(law.ks_n_per_m);
+            t.mu.push(law.friction);
+            t.tensile.push(tensile);
+            t.shear.push(shear);
+        }
+        t
+    }
+}
+
+/// The ball arrays of one sweep (internal order, all of length `n`).
+pub(crate) struct Balls<'a> {
+    /// Positions `x_n` (read).
+    pub x: &'a [f64],
+    pub y: &'a [f64],
+    /// Positions `x_{n+1}` (written).
+    pub x_new: &'a mut [f64],
+    pub y_new: &'a mut [f64],
+    /// Velocities `v_{n−½}` in, `v_{n+½}` out.
+    pub vx: &'a mut [f64],
+    pub vy: &'a mut [f64],
+    pub w: &'a mut [f64],
+    /// Rotation, updated in place.
+    pub th: &'a mut [f64],
+    /// Force accumulators: wall forces in, zero out.
+    pub fx: &'a mut [f64],
+    pub fy: &'a mut [f64],
+    pub mz: &'a mut [f64],
+    pub r: &'a [f64],
+    pub im: &'a [f64],
+    pub ii: &'a [f64],
+}
+
+/// A bond broken during the sweep (internal ids).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RawBreak {
+    pub i: u32,
+    pub j: u32,
+    pub origin: u32,
+    pub mode: BondCheck,
+    pub fn_n: f64,
+    pub fs_n: f64,
+}
+
+/// What left the vector path.
+#[derive(Debug, Default)]
+pub(crate) struct Events {
+    pub tensile: u64,
+    pub shear: u64,
+    pub breaks: Vec<RawBreak>,
+    pub slip_j: f64,
+    pub break_j: f64,
+    /// A contact had coincident or non-finite centres (found again after the sweep, in order).
+    pub bad: bool,
+}
+
+/// Per-lane-position partial reductions.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct Partials {
+    pub vmax2: [f64; CHUNK],
+    pub vsum2: [f64; CHUNK],
+    pub kin: [f64; CHUNK],
+    pub damp: [f64; CHUNK],
+    pub unbalanced: [f64; CHUNK],
+}
+
+/// Fixed inputs of a sweep.
+pub(crate) struct Params<'a> {
+    pub dt: f64,
+    pub alpha: f64,
+    pub laws: &'a LawTable,
+    pub full: &'a [ContactLaw],
+}
+
+/// Elastic energy released when the trial forces `(fn_t, fs_t)` become `(fn, fs)`, J (the
+/// solver's bookkeeping of break work).
+#[inline]
+pub(crate) fn released_j(law: &ContactLaw, fn_t: f64, fs_t: f64, fn_n: f64, fs_n: f64) -> f64 {
+    let mut e = (fn_t * fn_t - fn_n * fn_n) / (2.0 * law.kn_n_per_m);
+    if law.ks_n_per_m > 0.0 {
+        e += (fs_t * fs_t - fs_n * fs_n) / (2.0 * law.ks_n_per_m);
+    }
+    e
+}
+
+/// Slip work of the lanes in `slip_bits`, in lane order (energy tracking only): the work of the
+/// capped force over the slip, `|F_s|·|F_s,trial − F_s|/k_s` — consistent with the trapezoidal
+/// wall work (the released-energy form over-counts `k_s·Δ²/2` per sliding step); the wall
+/// contacts' slip is counted the same way.
+#[cold]
+#[inline(never)]
+fn slip_work(
+    fs_t: &[f64; CHUNK],
+    fs_n: &[f64; CHUNK],
+    slip_bits: u32,
+    laws: &[u32],
+    full: &[ContactLaw],
+    ev: &mut Events,
+) {
+    for (q, &law) in laws.iter().enumerate() {
+        if slip_bits >> q & 1 != 0 {
+            ev.slip_j += fs_n[q].abs() * (fs_t[q] - fs_n[q]).abs() / full[law as usize].ks_n_per_m;
+        }
+    }
+}
+
+/// Cundall local damping `F·(1 − α·sign(F·v))` in lanes: the same bits as
+/// [`crate::dynamics::local_damping`] (the one damping function of the crate; the test below
+/// holds them together), with the three factors `1 − α·s` for `s = 1, −1, 0` computed once
+/// (`1 − α·1`, `1 − α·(−1)` and `1 − α·0` are exactly `1 − α`, `1 + α` and 1).
+#[inline(always)]
+fn damped<L: Lanes>(l: L, f: L::V, v: L::V, k: &Consts<L::V>) -> L::V {
+    let pw = l.mul(f, v);
+    l.mul(f, l.select(l.gt(pw, k.zero), k.damp_pos, l.select(l.lt(pw, k.zero), k.damp_neg, k.one)))
+}
+
+/// Everything one sweep reads and writes.
+pub(crate) struct Pass<'a> {
+    pub b: Balls<'a>,
+    pub lay: &'a mut Layout,
+    pub p: Params<'a>,
+    pub ev: Events,
+    pub sums: Partials,
+}
+
+/// Constants of a sweep, splatted once.
+#[derive(Clone, Copy)]
+struct Consts<V> {
+    zero: V,
+    one: V,
+    half: V,
+    dt: V,
+    half_dt: V,
+    damp_pos: V,
+    damp_neg: V,
+}
+
+/// The arrays of one sweep as local slices of known lengths (one bounds check per block, and no
+/// reloads of slice pointers after each store).
+struct Cx<'a> {
+    x: &'a [f64],
+    y: &'a [f64],
+    x_new: &'a mut [f64],
+    y_new: &'a mut [f64],
+    vx: &'a mut [f64],
+    vy: &'a mut [f64],
+    w: &'a mut [f64],
+    th: &'a mut [f64],
+    fx: &'a mut [f64],
+    fy: &'a mut [f64],
+    mz: &'a mut [f64],
+    r: &'a [f64],
+    im: &'a [f64],
+    ii: &'a [f64],
+    chunk_blocks: &'a [u32],
+    j: &'a [u32],
+    law: &'a [u32],
+    origin: &'a [u32],
+    fs_n: &'a mut [f64],
+    metas: &'a mut [Block],
+    laws: &'a LawTable,
+    full: &'a [ContactLaw],
+    dt: f64,
+    ev: &'a mut Events,
+    sums: &'a mut Partials,
+}
+
+impl<'a> Cx<'a> {
+    fn new(pass: &'a mut Pass) -> Self {
+        let Pass { b, lay, p, ev, sums } = pass;
+        let n = b.x.len();
+        let nl = lay.j.len();
+        let t = p.laws;
+        let nlaws = lay.laws;
+        assert!([t.kn.len(), t.ks.len(), t.mu.len(), t.tensile.len(), t.shear.len()].iter().all(|&m| m >= nlaws));
+        assert!(lay.chunk_blocks.last().is_none_or(|&b| b as usize == lay.blocks.len()));
+        Cx {
+            x: &b.x[..n],
+            y: &b.y[..n],
+            x_new: &mut b.x_new[..n],
+            y_new: &mut b.y_new[..n],
+            vx: &mut b.vx[..n],
+            vy: &mut b.vy[..n],
+            w: &mut b.w[..n],
+            th: &mut b.th[..n],
+            fx: &mut b.fx[..n],
+            fy: &mut b.fy[..n],
+            mz: &mut b.mz[..n],
+            r: &b.r[..n],
+            im: &b.im[..n],
+            ii: &b.ii[..n],
+            chunk_blocks: &lay.chunk_blocks,
+            j: &lay.j[..nl],
+            law: &lay.law[..nl],
+            origin: &lay.origin[..nl],
+            fs_n: &mut lay.fs_n[..nl],
+            metas: &mut lay.blocks[..],
+            laws: p.laws,
+            full: p.full,
+            dt: p.dt,
+            ev,
+            sums,
+        }
+    }
+}
+
+/// One group's own balls (the `i` side): centre, velocity, radius, and `R·ω`.
+#[derive(Clone, Copy)]
+struct Me<V> {
+    x: V,
+    y: V,
+    vx: V,
+    vy: V,
+    r: V,
+    rw: V,
+}
+
+/// A chunk's own balls, one `Me` per group of lanes.
+#[derive(Clone, Copy)]
+struct Mine<L: Lanes> {
+    x: L::Rows,
+    y: L::Rows,
+    vx: L::Rows,
+    vy: L::Rows,
+    w: L::Rows,
+    r: L::Rows,
+    rw: L::Rows,
+}
+
+impl<L: Lanes> Mine<L> {
+    #[inline(always)]
+    fn load(l: L, cx: &Cx, b0: usize, groups: usize) -> Self {
+        let z = l.rows(l.splat(0.0));
+        let mut m = Mine::<L> { x: z, y: z, vx: z, vy: z, w: z, r: z, rw: z };
+        assert!(b0 + groups * L::W <= cx.x.len());
+        for g in 0..groups {
+            let k = b0 + g * L::W;
+            // SAFETY: `k + W ≤ b0 + groups·W ≤ n`, asserted above; every ball array has length n.
+            unsafe {
+                m.x[g] = l.load_at(cx.x, k);
+                m.y[g] = l.load_at(cx.y, k);
+                m.vx[g] = l.load_at(cx.vx, k);
+                m.vy[g] = l.load_at(cx.vy, k);
+                m.w[g] = l.load_at(cx.w, k);
+                m.r[g] = l.load_at(cx.r, k);
+            }
+            m.rw[g] = l.mul(m.r[g], m.w[g]);
+        }
+        m
+    }
+    #[inline(always)]
+    fn at(&self, g: usize) -> Me<L::V> {
+        Me { x: self.x[g], y: self.y[g], vx: self.vx[g], vy: self.vy[g], r: self.r[g], rw: self.rw[g] }
+    }
+}
+
+/// The running sums of the forces on a chunk's balls as `i`, one value per ball.
+#[derive(Clone, Copy)]
+struct Sums<L: Lanes> {
+    x: L::Rows,
+    y: L::Rows,
+    m: L::Rows,
+}
+
+/// The geometry of a group's contacts at `x_n`: centre distance, unit normal (from `i` to `j`),
+/// gap, shear increment `Δδ_s = [(v_j − v_i)·t − (R_i ω_i + R_j ω_j)]·dt`, and `R_j`.
+#[derive(Clone, Copy)]
+struct Geom<V> {
+    d: V,
+    nx: V,
+    ny: V,
+    gap: V,
+    ds: V,
+    rj: V,
+}
+
+/// A group whose geometry is computed and whose law and forces are still to come.
+#[derive(Clone, Copy)]
+struct Pending<V> {
+    c: usize,
+    blk: usize,
+    g: usize,
+    geo: Geom<V>,
+}
+
+/// Sweep chunks `first..last`; the last one has `live_last` balls (8 unless `L::W == 1`).
+///
+/// Software pipeline: the geometry of the next group of lanes — its square root and division —
+/// is issued before the law and the forces of the current one (across chunk boundaries too), so
+/// the divider keeps working while the current group's long dependent tail waits. A chunk is
+/// integrated as soon as its last group is finished: its balls are then complete (a contact
+/// `(i', k)` has `i' ≤ k`, so it sits in this chunk or an earlier one). Every side effect runs in
+/// the canonical order, so the pipeline changes no bit.
+#[inline(always)]
+pub(crate) fn run<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, first: usize, last: usize, live_last: usize) {
+    debug_assert!(live_last == CHUNK || L::W == 1);
+    let alpha = pass.p.alpha;
+    let mut cx = Cx::new(pass);
+    let k = Consts {
+        zero: l.splat(0.0),
+        one: l.splat(1.0),
+        half: l.splat(0.5),
+        dt: l.splat(cx.dt),
+        half_dt: l.splat(0.5 * cx.dt),
+        damp_pos: l.splat(1.0 - alpha),
+        damp_neg: l.splat(1.0 + alpha),
+    };
+    let wmask = (1u32 << L::W) - 1;
+    let nl = cx.j.len();
+    let n = cx.x.len();
+    let zeros = l.rows(k.zero);
+    let mut pend: Option<Pending<L::V>> = None;
+    let mut prev: Option<(usize, usize, Mine<L>, Sums<L>)> = None;
+    for c in first..last {
+        let live = if c + 1 == last { live_last } else { CHUNK };
+        let groups = live.div_ceil(L::W);
+        let mine = Mine::<L>::load(l, &cx, c * CHUNK, groups);
+        let mut sums = Sums::<L> { x: zeros, y: zeros, m: zeros };
+        let (fb, lb) = (cx.chunk_blocks[c] as usize, cx.chunk_blocks[c + 1] as usize);
+        for blk in fb..lb {
+            let meta = cx.metas[blk];
+            assert!((blk + 1) * CHUNK <= nl && (meta.flags & CONTIGUOUS == 0 || meta.j0 as usize + CHUNK <= n));
+            for g in 0..groups {
+                if (meta.present as u32 >> (g * L::W)) & wmask == 0 {
+                    continue;
+                }
+                let geo = geometry::<L>(l, &cx, meta, blk, g * L::W, &mine.at(g), &k);
+                if let Some(u) = pend.take() {
+                    if u.c == c {
+                        finish::<L, TRACK>(l, &mut cx, &u, &mine, &mut sums, &k);
+                    } else if let Some((pc, plive, pmine, mut psums)) = prev.take() {
+                        finish::<L, TRACK>(l, &mut cx, &u, &pmine, &mut psums, &k);
+                        integrate::<L, TRACK>(l, &mut cx, pc, plive, &psums, &k);
+                    }
+                }
+                pend = Some(Pending { c, blk, g, geo });
+            }
+        }
+        // the previous chunk, if its last group was finished above or it had none
+        if let Some((pc, plive, pmine, mut psums)) = prev.take() {
+            if let Some(u) = pend.take_if(|u| u.c == pc) {
+                finish::<L, TRACK>(l, &mut cx, &u, &pmine, &mut psums, &k);
+            }
+            integrate::<L, TRACK>(l, &mut cx, pc, plive, &psums, &k);
+        }
+        prev = Some((c, live, mine, sums));
+    }
+    if let Some((pc, plive, pmine, mut psums)) = prev.take() {
+        if let Some(u) = pend.take() {
+            finish::<L, TRACK>(l, &mut cx, &u, &pmine, &mut psums, &k);
+        }
+        integrate::<L, TRACK>(l, &mut cx, pc, plive, &psums, &k);
+    }
+}
+
+/// Finish a pending group from its geometry.
+#[inline(always)]
+fn finish<L: Lanes, const TRACK: bool>(
+    l: L,
+    cx: &mut Cx,
+    u: &Pending<L::V>,
+    mine: &Mine<L>,
+    sums: &mut Sums<L>,
+    k: &Consts<L::V>,
+) {
+    let meta = cx.metas[u.blk];
+    let bit0 = u.g * L::W;
+    let i0 = u.c * CHUNK + bit0;
+    let me = mine.at(u.g);
+    let mut s = (sums.x[u.g], sums.y[u.g], sums.m[u.g]);
+    tail::<L, TRACK>(l, cx, meta, u.blk, bit0, i0, &me, &mut s, &u.geo, k);
+    (sums.x[u.g], sums.y[u.g], sums.m[u.g]) = s;
+}
+
+/// The geometry of the `L::W` lanes from bit `bit0` of block `blk` (no side effects).
+#[inline(always)]
+fn geometry<L: Lanes>(
+    l: L,
+    cx: &Cx,
+    meta: Block,
+    blk: usize,
+    bit0: usize,
+    me: &Me<L::V>,
+    k: &Consts<L::V>,
+) -> Geom<L::V> {
+    let w = L::W;
+    let lane0 = blk * CHUNK + bit0;
+    // SAFETY (every access below): the caller asserted `(blk + 1)·8 ≤ lanes` and, for a
+    // contiguous block, `j0 + 8 ≤ n`; the layout holds only ids < n (checked when it is built);
+    // every ball array has length n (`Cx` is built so).
+    let idx = unsafe { cx.j.get_unchecked(lane0..lane0 + w) };
+    let jb = meta.j0 as usize + bit0;
+    let (xj, yj, vxj, vyj, wj, rj) = if meta.flags & CONTIGUOUS != 0 {
+        unsafe {
+            (
+                l.load_at(cx.x, jb),
+                l.load_at(cx.y, jb),
+                l.load_at(cx.vx, jb),
+                l.load_at(cx.vy, jb),
+                l.load_at(cx.w, jb),
+                l.load_at(cx.r, jb),
+            )
+        }
+    } else {
+        unsafe {
+            (
+                l.gather(cx.x, idx),
+                l.gather(cx.y, idx),
+                l.gather(cx.vx, idx),
+                l.gather(cx.vy, idx),
+                l.gather(cx.w, idx),
+                l.gather(cx.r, idx),
+            )
+        }
+    };
+    // the normal from i to j, the tangent turned 90° anticlockwise
+    let dx = l.sub(xj, me.x);
+    let dy = l.sub(yj, me.y);
+    let d = l.sqrt(l.add(l.mul(dx, dx), l.mul(dy, dy)));
+    let inv = l.div(k.one, d);
+    let nx = l.mul(dx, inv);
+    let ny = l.mul(dy, inv);
+    let (tx, ty) = (l.neg(ny), nx);
+    let gap = l.sub(l.sub(d, me.r), rj);
+    let ds = l.mul(
+        l.sub(l.add(l.mul(l.sub(vxj, me.vx), tx), l.mul(l.sub(vyj, me.vy), ty)), l.add(me.rw, l.mul(rj, wj))),
+        k.dt,
+    );
+    Geom { d, nx, ny, gap, ds, rj }
+}
+
+/// The contacts of one group of lanes (`L::W` lanes from bit `bit0` of block `blk`; their `i`
+/// are balls `i0..i0 + L::W`), from their geometry: the law (PFC linear contact bond, the
+/// arithmetic of [`crate::contact::update_linear_bond`] branch-free), the shear force stored,
+/// the force on `i` added to the running sums `s`, the force on `j` to `j`'s accumulator.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn tail<L: Lanes, const TRACK: bool>(
+    l: L,
+    cx: &mut Cx,
+    meta: Block,
+    blk: usize,
+    bit0: usize,
+    i0: usize,
+    me: &Me<L::V>,
+    s: &mut (L::V, L::V, L::V),
+    geo: &Geom<L::V>,
+    k: &Consts<L::V>,
+) {
+    let w = L::W;
+    let wmask = (1u32 << w) - 1;
+    let zero = k.zero;
+    let present_bits = (meta.present as u32 >> bit0) & wmask;
+    let lane0 = blk * CHUNK + bit0;
+    // SAFETY (every unchecked access below): as in `geometry`.
+    let idx = unsafe { cx.j.get_unchecked(lane0..lane0 + w) };
+    let contiguous = meta.flags & CONTIGUOUS != 0;
+    let jb = meta.j0 as usize + bit0;
+    let Geom { d, nx, ny, gap, ds, rj } = *geo;
+    let (tx, ty) = (l.neg(ny), nx);
+    let (kn, ks, mu, tens, shear) = if meta.flags & UNIFORM != 0 {
+        let q = meta.law as usize;
+        let t = cx.laws;
+        // SAFETY: every law index is below the number of laws (checked when the layout is built,
+        // and `Cx::new` checks that the table has them all).
+        unsafe {
+            (
+                l.splat(*t.kn.get_unchecked(q)),
+                l.splat(*t.ks.get_unchecked(q)),
+                l.splat(*t.mu.get_unchecked(q)),
+                l.splat(*t.tensile.get_unchecked(q)),
+                l.splat(*t.shear.get_unchecked(q)),
+            )
+        }
+    } else {
+        let q = unsafe { cx.law.get_unchecked(lane0..lane0 + w) };
+        let t = cx.laws;
+        // SAFETY: law indices are < the number of laws (the model's invariant; pads hold 0 or
+        // the block's law).
+        unsafe {
+            (l.gather(&t.kn, q), l.gather(&t.ks, q), l.gather(&t.mu, q), l.gather(&t.tensile, q), l.gather(&t.shear, q))
+        }
+    };
+    // trial forces, then the masks
+    let fs0 = unsafe { l.load_at(cx.fs_n, lane0) };
+    let fn_t = l.mul(kn, gap);
+    let fs_t = l.add(fs0, l.mul(ks, ds));
+    let present = l.mask(present_bits);
+    let bonded = l.mask((meta.bonded as u32 >> bit0) & wmask);
+    let separated = l.andnot(bonded, l.gt(gap, zero));
+    let active = l.andnot(separated, present);
+    let cap = l.mul(mu, l.neg(fn_t));
+    let slip = l.andnot(bonded, l.and(active, l.gt(l.abs(fs_t), cap)));
+    let breaks = l.and(l.and(bonded, present), l.or(l.gt(fn_t, tens), l.gt(l.abs(fs_t), shear)));
+    let bad = l.andnot(l.gt(d, zero), active);
+    let mut f_n = l.select(active, fn_t, zero);
+    let mut f_s = l.select(active, l.select(slip, l.copysign(cap, fs_t), fs_t), zero);
+    cx.ev.bad |= l.bits(bad) != 0;
+    let break_bits = l.bits(breaks);
+    if break_bits != 0 {
+        // a bond that breaks (update_linear_bond's outcome, lane by lane the same operations):
+        // in tension first, both forces zero; else in shear, the forces kept in compression with
+        // |F_s| capped at μ·|F_n|, both zero otherwise
+        let tensile = l.and(breaks, l.gt(fn_t, tens));
+        let sheared = l.andnot(tensile, breaks);
+        let compressed = l.lt(fn_t, zero);
+        let dropped = l.or(tensile, l.andnot(compressed, sheared));
+        let capped = l.select(l.gt(l.abs(fs_t), cap), l.copysign(cap, fs_t), fs_t);
+        f_n = l.select(dropped, zero, f_n);
+        f_s = l.select(dropped, zero, l.select(l.and(sheared, compressed), capped, f_s));
+        cx.metas[blk].bonded &= !((break_bits << bit0) as u8);
+        let lanes = [l.unpack(fn_t), l.unpack(fs_t), l.unpack(f_n), l.unpack(f_s)];
+        record_breaks::<TRACK>(cx, lane0, i0, w, break_bits, l.bits(tensile), &lanes);
+    }
+    if TRACK {
+        let slip_bits = l.bits(slip);
+        if slip_bits != 0 {
+            let (fst_a, fs_a) = (l.unpack(fs_t), l.unpack(f_s));
+            slip_work(&fst_a, &fs_a, slip_bits, &cx.law[lane0..lane0 + w], cx.full, cx.ev);
+        }
+    }
+    unsafe { l.store_at(cx.fs_n, lane0, f_s) };
+    // force on i: F_n·n + F_s·t; on j the opposite; moments R_i·F_s and R_j·F_s
+    let gx = l.select(active, l.add(l.mul(f_n, nx), l.mul(f_s, tx)), zero);
+    let gy = l.select(active, l.add(l.mul(f_n, ny), l.mul(f_s, ty)), zero);
+    s.0 = l.add(s.0, gx);
+    s.1 = l.add(s.1, gy);
+    s.2 = l.add(s.2, l.mul(me.r, f_s));
+    let mj = l.mul(rj, f_s);
+    if contiguous {
+        unsafe {
+            let (ox, oy, om) = (l.load_at(cx.fx, jb), l.load_at(cx.fy, jb), l.load_at(cx.mz, jb));
+            l.store_at(cx.fx, jb, l.sub(ox, gx));
+            l.store_at(cx.fy, jb, l.sub(oy, gy));
+            l.store_at(cx.mz, jb, l.add(om, mj));
+        }
+    } else {
+        let distinct = meta.flags & DISTINCT != 0;
+        // SAFETY: as for the gathers above. `a − g` is `a + (−g)` exactly in IEEE.
+        unsafe {
+            l.scatter_add(cx.fx, idx, present_bits, l.neg(gx), distinct);
+            l.scatter_add(cx.fy, idx, present_bits, l.neg(gy), distinct);
+            l.scatter_add(cx.mz, idx, present_bits, mj, distinct);
+        }
+    }
+}
+
+/// The records of the bonds that broke in a group (lanes in `break_bits`, in tension those in
+/// `tensile_bits`; `lanes` = trial `F_n`, trial `F_s`, and the forces after the break), in lane
+/// order; the released energy when tracked. Out of line: the vector path has resolved the forces
+/// already.
+#[cold]
+#[inline(never)]
+fn record_breaks<const TRACK: bool>(
+    cx: &mut Cx,
+    lane0: usize,
+    i0: usize,
+    w: usize,
+    break_bits: u32,
+    tensile_bits: u32,
+    lanes: &[[f64; CHUNK]; 4],
+) {
+    let [fn_t, fs_t, fn_n, fs_n] = lanes;
+    for q in (0..w).filter(|q| break_bits >> q & 1 != 0) {
+        let lane = lane0 + q;
+        let mode = if tensile_bits >> q & 1 != 0 {
+            cx.ev.tensile += 1;
+            BondCheck::TensileBreak
+        } else {
+            cx.ev.shear += 1;
+            BondCheck::ShearBreak
+        };
+        if TRACK {
+            cx.ev.break_j += released_j(&cx.full[cx.law[lane] as usize], fn_t[q], fs_t[q], fn_n[q], fs_n[q]);
+        }
+        cx.ev.breaks.push(RawBreak {
+            i: (i0 + q) as u32,
+            j: cx.j[lane],
+            origin: cx.origin[lane],
+            mode,
+            fn_n: fn_t[q],
+            fs_n: fs_t[q],
+        });
+    }
+}
+
+/// The balls of chunk `c` (the first `live`), complete: net force = accumulator (wall forces,
+/// then the contacts where the ball is `j`) + the running sums of its own contacts; local damping
+/// and the staggered update; the accumulators zeroed for the next step.
+#[inline(always)]
+fn integrate<L: Lanes, const TRACK: bool>(l: L, cx: &mut Cx, c: usize, live: usize, own: &Sums<L>, k: &Consts<L::V>) {
+    let w = L::W;
+    let groups = live.div_ceil(w);
+    let b0 = c * CHUNK;
+    assert!(b0 + groups * w <= cx.x.len());
+    for g in 0..groups {
+        let at = g * w;
+        let i = b0 + at;
+        // SAFETY (every `_at` access): `i + W ≤ b0 + groups·W ≤ n`, asserted above; every ball
+        // array has length n.
+        unsafe {
+            let f_x = l.add(l.load_at(cx.fx, i), own.x[g]);
+            let f_y = l.add(l.load_at(cx.fy, i), own.y[g]);
+            let f_m = l.add(l.load_at(cx.mz, i), own.m[g]);
+            l.store_at(cx.fx, i, k.zero);
+            l.store_at(cx.fy, i, k.zero);
+            l.store_at(cx.mz, i, k.zero);
+            let (v_x, v_y, v_w) = (l.load_at(cx.vx, i), l.load_at(cx.vy, i), l.load_at(cx.w, i));
+            let (i_m, i_i) = (l.load_at(cx.im, i), l.load_at(cx.ii, i));
+            let (gx, gy, gm) = (damped(l, f_x, v_x, k), damped(l, f_y, v_y, k), damped(l, f_m, v_w, k));
+            let ux = l.add(v_x, l.mul(l.mul(gx, i_m), k.dt));
+            let uy = l.add(v_y, l.mul(l.mul(gy, i_m), k.dt));
+            let uw = l.add(v_w, l.mul(l.mul(gm, i_i), k.dt));
+            let sums = &mut *cx.sums;
+            if TRACK {
+                let (m, inertia) = (l.div(k.one, i_m), l.div(k.one, i_i));
+                let e = l.mul(
+                    k.half,
+                    l.add(l.mul(m, l.add(l.mul(v_x, ux), l.mul(v_y, uy))), l.mul(l.mul(inertia, v_w), uw)),
+                );
+                let old = l.load(&sums.kin[at..]);
+                l.store(&mut sums.kin[at..], l.add(old, e));
+                let dd = l.mul(
+                    k.half_dt,
+                    l.add(
+                        l.add(l.mul(l.sub(gx, f_x), l.add(v_x, ux)), l.mul(l.sub(gy, f_y), l.add(v_y, uy))),
+                        l.mul(l.sub(gm, f_m), l.add(v_w, uw)),
+                    ),
+                );
+                let old = l.load(&sums.damp[at..]);
+                l.store(&mut sums.damp[at..], l.sub(old, dd));
+            }
+            l.store_at(cx.vx, i, ux);
+            l.store_at(cx.vy, i, uy);
+            l.store_at(cx.w, i, uw);
+            l.store_at(cx.x_new, i, l.add(l.load_at(cx.x, i), l.mul(ux, k.dt)));
+            l.store_at(cx.y_new, i, l.add(l.load_at(cx.y, i), l.mul(uy, k.dt)));
+            let old = l.load_at(cx.th, i);
+            l.store_at(cx.th, i, l.add(old, l.mul(uw, k.dt)));
+            let v2 = l.add(l.mul(ux, ux), l.mul(uy, uy));
+            let old = l.load(&sums.vmax2[at..]);
+            l.store(&mut sums.vmax2[at..], l.max(old, v2));
+            let old = l.load(&sums.vsum2[at..]);
+            l.store(&mut sums.vsum2[at..], l.add(old, l.add(v2, l.mul(uw, uw))));
+            let unb = l.sqrt(l.add(l.mul(f_x, f_x), l.mul(f_y, f_y)));
+            let old = l.load(&sums.unbalanced[at..]);
+            l.store(&mut sums.unbalanced[at..], l.add(old, unb));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::simd::{Lanes, Scalar};
+    use super::*;
+
+    /// The lane damping of every available path against [`crate::dynamics::local_damping`] on
+    /// forces and velocities of every sign (zeros of both signs, a NaN, an infinity): the same
+    /// bits, for a few damping coefficients.
+    fn damping_as_local_damping<L: Lanes>(l: L) {
+        let vals = [0.0, -0.0, 2.5, -2.5, 1e-300, -7.0, f64::INFINITY, f64::NAN];
+        for alpha in [0.0, 0.25, 0.7, 0.8] {
+            let k = Consts {
+                zero: l.splat(0.0),
+                one: l.splat(1.0),
+                half: l.splat(0.5),
+                dt: l.splat(1.0),
+                half_dt: l.splat(0.5),
+                damp_pos: l.splat(1.0 - alpha),
+                damp_neg: l.splat(1.0 + alpha),
+            };
+            for (a, &fv) in vals.iter().enumerate() {
+                let (mut f, mut v) = ([0.0; 8], [0.0; 8]);
+                for q in 0..L::W {
+                    f[q] = fv;
+                    v[q] = vals[(a + q) % vals.len()];
+                }
+                let got = l.unpack(damped(l, l.pack(&f), l.pack(&v), &k));
+                for q in 0..L::W {
+                    let want = crate::dynamics::local_damping(f[q], v[q], alpha);
+                    assert_eq!(got[q].to_bits(), want.to_bits(), "F = {}, v = {}, α = {alpha}", f[q], v[q]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn lane_damping_is_local_damping() {
+        damping_as_local_damping(Scalar);
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v3) = pulp::x86::V3::try_new() {
+            v3.vectorize(|| damping_as_local_damping(super::super::simd::Avx2(v3)));
+        }
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v4) = pulp::x86::V4::try_new() {
+            v4.vectorize(|| damping_as_local_damping(super::super::simd::Avx512(v4)));
+        }
+    }
+}
