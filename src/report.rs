@@ -145,10 +145,7 @@ fn plot_err<E: std::fmt::Debug>(e: E) -> Error {
 
 /// Draw a chart's legend (the series labels) at `position`, boxed on a translucent white ground:
 /// the legend style of every plot of the crate.
-pub(crate) fn draw_legend<'a, DB, CT>(
-    chart: &mut ChartContext<'a, DB, CT>,
-    position: SeriesLabelPosition,
-) -> Result<()>
+pub(crate) fn draw_legend<'a, DB, CT>(chart: &mut ChartContext<'a, DB, CT>, position: SeriesLabelPosition) -> Result<()>
 where
     DB: DrawingBackend + 'a,
     CT: CoordTranslate,
@@ -479,6 +476,13 @@ pub fn idt_text(s: &crate::lab::IdtSummary) -> String {
         s.time_s,
         s.contact_searches
     );
+    if s.balls_ejected > 0 {
+        let _ = writeln!(
+            o,
+            "ejected          {} ball(s) broke loose and left the domain (taken out of the run)",
+            s.balls_ejected
+        );
+    }
     let _ = writeln!(
         o,
         "cost             {:.2} s wall, {:.3e} ball-steps/s (machine-dependent)",

@@ -191,6 +191,55 @@ fn ball_leaving_the_domain_is_reported() {
     }
 }
 
+/// A ball that broke loose (its bonds broken) and left the domain is a fragment, not an
+/// instability: it is taken out of the run, recorded with its kinetic energy, and the run goes on
+/// with the energy balance closed by `ejected_j`. The same ball still bonded is an error (the test
+/// above, without bonds).
+#[test]
+fn ball_broken_loose_is_ejected_and_the_run_goes_on() {
+    use hcpdem::contact::BondStrength;
+    let lattice = BoxLattice::new(LatticeKind::Hcp, 4, 4, 0.01).unwrap();
+    let bond = BondStrength { tensile_n: 1.0, shear_n: 1.0 };
+    let law = ContactLaw { kn_n_per_m: 1e5, ks_n_per_m: 0.0, friction: 0.5, bond: Some(bond) };
+    let mut model = Model::from_box_lattice(&lattice, law, 1e5, 1.0).unwrap();
+    // no walls: nothing for the ball to bounce off
+    model.walls.clear();
+    model.wall_contacts.clear();
+    let params = DemParams { local_damping: 0.0, track_energy: true, ..DemParams::default() };
+    let mut sim = Simulation::new(&model, &params).unwrap();
+    // ball 13 of the top row flung upwards at 10 m/s (nothing above it): its bonds (T_f = 1 N)
+    // break in the first steps
+    let speed = 10.0;
+    sim.set_velocity(13, [0.0, speed], 0.0);
+    let mut ejected = Vec::new();
+    for _ in 0..200_000 {
+        sim.step().unwrap();
+        ejected.extend(sim.take_ejections());
+        if !ejected.is_empty() {
+            break;
+        }
+    }
+    assert_eq!(ejected.len(), 1, "{ejected:?}");
+    let e = ejected[0];
+    assert_eq!(e.ball, 13, "{e:?}");
+    assert!(sim.counters.tensile_breaks > 0 && sim.counters.ejected == 1);
+    // it kept (almost) its launch speed: a bond stretched to T_f = 1 N stores
+    // T_f²/2k_n = 5e-6 J, against ½mv² ≈ 50·m (m ≈ 0.8 kg) — under 1e-6 relative
+    assert!((e.speed_m_per_s / speed - 1.0).abs() < 1e-3, "{e:?}");
+    assert!((sim.energy.ejected_j - e.kinetic_j).abs() < 1e-12 * e.kinetic_j);
+    // the run goes on and the ball stays where it was taken out
+    for _ in 0..1000 {
+        sim.step().unwrap();
+    }
+    assert_eq!(sim.position_m(13), [e.x_m, e.y_m]);
+    assert_eq!(sim.counters.ejected, 1);
+    // the energy terms stay finite and the ejected one is booked (the balance itself is not tested
+    // here: a bond overshot in one step books its trial force's energy as break_j)
+    let e_now = sim.energy;
+    assert!(e_now.kinetic_j.is_finite() && e_now.break_j.is_finite(), "{e_now:?}");
+    assert_eq!(e_now.ejected_j, e.kinetic_j);
+}
+
 /// The quasi-static ramp protocol on wall `wall` of `model`: a half-cosine ramp to `target_y_m`
 /// over `ramp_steps`, the other walls fixed, then hold until the force ratio is below `ratio`.
 pub(crate) fn ramp_protocol(

@@ -47,7 +47,7 @@ pub use self::params::DemParams;
 pub use self::rigid::{RigidState, local_damping};
 pub use self::search::CellGrid;
 pub use self::simulation::{
-    Balance, BreakRecord, Contact, Counters, Energy, Servo, Simulation, StepProfile, WallBody, WallDrive, WallLink,
-    wall_gap,
+    Balance, BreakRecord, Contact, Counters, EjectionRecord, Energy, Servo, Simulation, StepProfile, WallBody,
+    WallDrive, WallLink, wall_gap,
 };
 pub use self::state::{Bodies, State};

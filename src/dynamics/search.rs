@@ -13,16 +13,27 @@ pub(crate) struct Grid {
 
 impl Grid {
     /// Every pair `(i, j)`, `i < j`, whose gap is below `skin_m`, sorted by `(i, j)`, into `out`.
-    pub(crate) fn pairs_within(&mut self, x: &[f64], y: &[f64], r: &[f64], skin_m: f64, out: &mut Vec<(u32, u32)>) {
+    /// Balls with `skip[k]` (an empty `skip`: none) take no part: they are in no pair and do not
+    /// widen the grid.
+    pub(crate) fn pairs_within(
+        &mut self,
+        x: &[f64],
+        y: &[f64],
+        r: &[f64],
+        skin_m: f64,
+        skip: &[bool],
+        out: &mut Vec<(u32, u32)>,
+    ) {
         out.clear();
         let n = x.len();
-        if n < 2 {
+        let skipped = |k: usize| skip.get(k).copied().unwrap_or(false);
+        if (0..n).filter(|&k| !skipped(k)).nth(1).is_none() {
             return;
         }
         let rmax = r.iter().fold(0.0f64, |a, &b| a.max(b));
         let cell = 2.0 * rmax + skin_m;
         let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
-        for k in 0..n {
+        for k in (0..n).filter(|&k| !skipped(k)) {
             x0 = x0.min(x[k]);
             x1 = x1.max(x[k]);
             y0 = y0.min(y[k]);
@@ -39,26 +50,32 @@ impl Grid {
         let ncell = nx * ny;
         self.cell_of.resize(n, 0);
         self.cell_start.clear();
-        self.cell_start.resize(ncell + 1, 0);
+        // one more bucket after the grid's cells for the skipped balls (no stencil reaches it)
+        self.cell_start.resize(ncell + 2, 0);
         for k in 0..n {
+            if skipped(k) {
+                self.cell_of[k] = ncell as u32;
+                self.cell_start[ncell + 1] += 1;
+                continue;
+            }
             let cx = (((x[k] - x0) / cell_m) as usize).min(nx - 1);
             let cy = (((y[k] - y0) / cell_m) as usize).min(ny - 1);
             let c = (cy * nx + cx) as u32;
             self.cell_of[k] = c;
             self.cell_start[c as usize + 1] += 1;
         }
-        for c in 0..ncell {
+        for c in 0..=ncell {
             self.cell_start[c + 1] += self.cell_start[c];
         }
         self.sorted.resize(n, 0);
         self.fill.clear();
-        self.fill.extend_from_slice(&self.cell_start[..ncell]);
+        self.fill.extend_from_slice(&self.cell_start[..=ncell]);
         for k in 0..n {
             let c = self.cell_of[k] as usize;
             self.sorted[self.fill[c] as usize] = k as u32;
             self.fill[c] += 1;
         }
-        for i in 0..n {
+        for i in (0..n).filter(|&k| !skipped(k)) {
             let first = out.len();
             let c = self.cell_of[i] as usize;
             let (cx, cy) = (c % nx, c / nx);
@@ -211,8 +228,41 @@ mod tests {
             }
         }
         let mut out = Vec::new();
-        Grid::default().pairs_within(&x, &y, &r, skin, &mut out);
+        Grid::default().pairs_within(&x, &y, &r, skin, &[], &mut out);
         assert!(!brute.is_empty());
         assert_eq!(out, brute);
+    }
+
+    /// Skipped balls are in no pair, and the others' pairs are the brute-force ones, wherever the
+    /// skipped balls are (here one is 1e3 m away: it does not widen the grid).
+    #[test]
+    fn skipped_balls_take_no_part() {
+        let mut rng = Pcg64::seed_from_u64(8);
+        let n = 300;
+        let mut x: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..1.0)).collect();
+        let y: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..0.5)).collect();
+        let r: Vec<f64> = (0..n).map(|_| rng.random_range(0.005..0.03)).collect();
+        let skip: Vec<bool> = (0..n).map(|k| k % 7 == 3).collect();
+        x[3] = 1e3;
+        let skin = 0.004;
+        let mut brute = Vec::new();
+        for i in (0..n).filter(|&k| !skip[k]) {
+            for j in (i + 1..n).filter(|&k| !skip[k]) {
+                let reach = r[i] + r[j] + skin;
+                if (x[j] - x[i]).powi(2) + (y[j] - y[i]).powi(2) < reach * reach {
+                    brute.push((i as u32, j as u32));
+                }
+            }
+        }
+        let mut grid = Grid::default();
+        let mut out = Vec::new();
+        grid.pairs_within(&x, &y, &r, skin, &skip, &mut out);
+        assert!(!brute.is_empty());
+        assert_eq!(out, brute);
+        let cells_far = grid.cell_start.len();
+        x[3] = 0.5;
+        grid.pairs_within(&x, &y, &r, skin, &skip, &mut out);
+        assert_eq!(out, brute);
+        assert_eq!(grid.cell_start.len(), cells_far, "the far skipped ball widened the grid");
     }
 }

@@ -187,12 +187,15 @@ pub struct Energy {
     pub break_j: f64,
     /// Work done by the walls on the balls.
     pub wall_work_j: f64,
+    /// Kinetic energy carried off by ejected balls ([`Simulation::take_ejections`]).
+    pub ejected_j: f64,
 }
 
 impl Energy {
-    /// `wall_work − (strain + kinetic + damping + slip + break)`.
+    /// `wall_work − (strain + kinetic + damping + slip + break + ejected)`.
     pub fn imbalance_j(&self) -> f64 {
-        self.wall_work_j - (self.strain_j + self.kinetic_j + self.damping_j + self.slip_j + self.break_j)
+        self.wall_work_j
+            - (self.strain_j + self.kinetic_j + self.damping_j + self.slip_j + self.break_j + self.ejected_j)
     }
 }
 
@@ -209,6 +212,28 @@ pub struct Counters {
     pub shear_breaks: u64,
     /// Step of the first bond break.
     pub first_break_step: Option<u64>,
+    /// Balls ejected (see [`Simulation::take_ejections`]).
+    pub ejected: u64,
+}
+
+/// A ball that broke loose and left the domain: taken out of the simulation (see
+/// [`Simulation::take_ejections`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EjectionRecord {
+    /// Step at which it was found outside the domain.
+    pub step: u64,
+    /// Simulated time then, s.
+    pub time_s: f64,
+    /// Ball id (the model's).
+    pub ball: u32,
+    /// Where it was, m.
+    pub x_m: f64,
+    /// Where it was, m.
+    pub y_m: f64,
+    /// Its speed, m/s.
+    pub speed_m_per_s: f64,
+    /// Its kinetic energy (translation and rotation), J.
+    pub kinetic_j: f64,
 }
 
 /// A bond that broke during a step (drained by the caller with [`Simulation::take_breaks`]).
@@ -281,6 +306,10 @@ pub struct Simulation {
     pub track_energy: bool,
     /// Bond breaks not yet taken by the caller.
     pub breaks: Vec<BreakRecord>,
+    /// Ejections not yet taken by the caller.
+    pub ejections: Vec<EjectionRecord>,
+    /// Balls taken out of the simulation (solver order).
+    ejected: Vec<bool>,
     /// Where the step's time goes, when `Some` (set it to `Some(Default::default())` to measure;
     /// four clock reads per step).
     pub profile: Option<StepProfile>,
@@ -418,6 +447,8 @@ impl Simulation {
             counters: Counters::default(),
             track_energy: params.track_energy,
             breaks: Vec::new(),
+            ejections: Vec::new(),
+            ejected: vec![false; n],
             profile: params.profile.then(StepProfile::default),
             fixed,
             laws: model.laws.clone(),
@@ -464,6 +495,13 @@ impl Simulation {
     /// The bond breaks since the last call, in the order they happened.
     pub fn take_breaks(&mut self) -> Vec<BreakRecord> {
         std::mem::take(&mut self.breaks)
+    }
+
+    /// The balls ejected since the last call: each broke loose from the specimen (none of its
+    /// bonds left) and left the domain (the model's extent plus its size on every side), and was
+    /// taken out of the simulation there — held where it was, in no contact.
+    pub fn take_ejections(&mut self) -> Vec<EjectionRecord> {
+        std::mem::take(&mut self.ejections)
     }
 
     /// Simulated time, s.
@@ -634,7 +672,7 @@ impl Simulation {
         self.check_domain()?;
         let s = &self.state;
         let b = &self.bodies;
-        self.grid.pairs_within(&s.x_m, &s.y_m, &b.radius_m, self.skin_m, &mut self.pairs);
+        self.grid.pairs_within(&s.x_m, &s.y_m, &b.radius_m, self.skin_m, &self.ejected, &mut self.pairs);
         // the current contacts in canonical order: the layout's, or before the first search the
         // model's (left in `scratch` by `new`)
         let mut old = std::mem::take(&mut self.scratch);
@@ -689,11 +727,12 @@ impl Simulation {
         self.scratch = old;
         self.merged = merged;
         // wall candidates: glued links stay; other balls within the skin of a wall become candidates
-        self.wall_links.retain(|l| l.glued || l.fn_n != 0.0);
+        let ejected = &self.ejected;
+        self.wall_links.retain(|l| (l.glued || l.fn_n != 0.0) && !ejected[l.ball as usize]);
         let mut links = std::mem::take(&mut self.wall_links);
         let have: Vec<(u32, u32)> = links.iter().map(|l| (l.wall, l.ball)).collect();
         for (w, wall) in self.walls.iter().enumerate() {
-            for k in 0..b.len() {
+            for k in (0..b.len()).filter(|&k| !self.ejected[k]) {
                 let gap = wall.gap([s.x_m[k], s.y_m[k]], b.radius_m[k]).0;
                 if gap < self.skin_m && have.binary_search(&(w as u32, k as u32)).is_err() {
                     links.push(WallLink { wall: w as u32, ball: k as u32, glued: false, fn_n: 0.0, fs_n: 0.0 });
@@ -725,9 +764,17 @@ impl Simulation {
         Ok(())
     }
 
-    fn check_domain(&self) -> Result<()> {
+    /// A ball outside the domain is an error — unless it broke loose (none of its bonds left, bonds
+    /// have broken): then it is a fragment ejected from the specimen, and it is taken out of the
+    /// simulation (held where it is, in no contact, its kinetic energy booked as
+    /// [`Energy::ejected_j`]) and recorded ([`Simulation::take_ejections`]), as PFC deletes a ball
+    /// that leaves its domain.
+    fn check_domain(&mut self) -> Result<()> {
         let [x0, y0, x1, y1] = self.domain;
         for k in 0..self.bodies.len() {
+            if self.ejected[k] {
+                continue;
+            }
             let (x, y) = (self.state.x_m[k], self.state.y_m[k]);
             if !((x0..=x1).contains(&x) && (y0..=y1).contains(&y)) {
                 let (kk, id) = (k as u32, self.order[k]);
@@ -735,19 +782,13 @@ impl Simulation {
                 let lay = &self.kernel.layout;
                 lay.for_each(|i, j, lane| held |= (i == kk || j == kk) && lay.bonded(lane));
                 let broke = self.counters.tensile_breaks + self.counters.shear_breaks > 0;
-                let (vx, vy) = (self.state.vx_m_per_s[k], self.state.vy_m_per_s[k]);
-                let cause = if !held && broke {
-                    format!(
-                        "ball {id} broke loose (none of its bonds is left) and flew off at {:.3e} m/s: the material is \
-                         crushed and ejected, e.g. at the edge of a loading strip — stop the test earlier (a smaller \
-                         displacement limit or a higher post-peak fraction)",
-                        (vx * vx + vy * vy).sqrt()
-                    )
-                } else {
-                    "the motion is unbounded: time step too large for the stiffness, or a ball is not held by any \
-                     contact or wall"
-                        .to_string()
-                };
+                if !held && broke {
+                    self.eject(k);
+                    continue;
+                }
+                let cause = "the motion is unbounded: time step too large for the stiffness, or a ball is not held \
+                             by any contact or wall"
+                    .to_string();
                 return Err(Error::Unstable {
                     step: self.counters.steps,
                     quantity: format!("ball {id} at ({x:.4e}, {y:.4e}) m left the domain"),
@@ -756,6 +797,28 @@ impl Simulation {
             }
         }
         Ok(())
+    }
+
+    /// Take ball `k` (solver order) out of the simulation: see [`Simulation::check_domain`].
+    fn eject(&mut self, k: usize) {
+        let (s, b) = (&mut self.state, &self.bodies);
+        let (vx, vy, w) = (s.vx_m_per_s[k], s.vy_m_per_s[k], s.omega_rad_per_s[k]);
+        let kinetic_j = 0.5 * b.mass_kg[k] * (vx * vx + vy * vy) + 0.5 * b.inertia_kg_m2[k] * w * w;
+        self.ejections.push(EjectionRecord {
+            step: self.counters.steps,
+            time_s: self.time_s,
+            ball: self.order[k],
+            x_m: s.x_m[k],
+            y_m: s.y_m[k],
+            speed_m_per_s: (vx * vx + vy * vy).sqrt(),
+            kinetic_j,
+        });
+        (s.vx_m_per_s[k], s.vy_m_per_s[k], s.omega_rad_per_s[k]) = (0.0, 0.0, 0.0);
+        // held where it is, as a support is (in no contact, it feels no force either)
+        self.fixed.push((k, true, true, true, s.x_m[k], s.y_m[k]));
+        self.ejected[k] = true;
+        self.energy.ejected_j += kinetic_j;
+        self.counters.ejected += 1;
     }
 
     /// One step: forces at `x_n` (walls, then contacts), damped velocities `v_{n+½}` and positions

@@ -123,6 +123,7 @@ pub fn run_dem(
     let mut ratio = f64::INFINITY;
     let mut reached: Option<u64> = None;
     let mut breaks: Vec<BondBreak> = Vec::new();
+    let mut ejections = Vec::new();
     let mut history: Vec<Sample> = Vec::new();
     let mut stop = StopReason::MaxSteps;
     let started = Instant::now();
@@ -137,6 +138,9 @@ pub fn run_dem(
         let disp = disp_of(&sim);
         if load > peak {
             (peak, peak_step, peak_disp) = (load, sim.counters.steps, disp);
+        }
+        if !sim.ejections.is_empty() {
+            ejections.append(&mut sim.take_ejections());
         }
         if !sim.breaks.is_empty() {
             for b in sim.take_breaks() {
@@ -231,6 +235,7 @@ pub fn run_dem(
         final_ratio: ratio,
         history,
         breaks,
+        ejections,
         contacts: dem_contacts(&sim),
         energy: sim.track_energy.then_some(sim.energy),
         dem: Some(DemRun {
@@ -364,6 +369,7 @@ pub fn run_static(
         final_ratio: 0.0,
         history: vec![s],
         breaks: Vec::new(),
+        ejections: Vec::new(),
         contacts,
         energy: None,
         dem: None,

@@ -474,6 +474,9 @@ pub struct IdtSummary {
     pub time_s: f64,
     /// Contact searches.
     pub contact_searches: u64,
+    /// Balls that broke loose and left the domain (fragments thrown off the specimen), taken out
+    /// of the run ([`crate::dynamics::Simulation::take_ejections`]).
+    pub balls_ejected: usize,
     /// How far the strips were moved to seat them `[top, bottom]`, m.
     pub seating_m: [f64; 2],
     /// FNV-1a digest of the DEM's final state ([`Simulation::digest`](crate::dynamics::Simulation::digest)),
@@ -664,6 +667,7 @@ fn summarise(test: &IdtTest, setup: &IdtSetup, m: &Measurements, curve: &[CurveP
         dt_crit_s: d.dt_crit_s,
         time_s: m.time_s,
         contact_searches: d.contact_searches,
+        balls_ejected: m.ejections.len(),
         final_state_digest: String::new(),
         seating_m: setup.seating_m,
         timing: IdtTiming { wall_s: d.wall_s, ball_steps_per_s: d.ball_steps_per_s, profile: d.profile },

@@ -191,6 +191,9 @@ pub struct Measurements {
     pub history: Vec<Sample>,
     /// Bond breaks in the order they happened.
     pub breaks: Vec<BondBreak>,
+    /// Balls that broke loose and left the domain, taken out of the run (DEM only; see
+    /// [`crate::dynamics::Simulation::take_ejections`]).
+    pub ejections: Vec<crate::dynamics::EjectionRecord>,
     /// Contact forces at the end.
     pub contacts: ContactForces,
     /// Energies at the end, J (when tracked).
