@@ -3,12 +3,14 @@
 mod accept;
 mod budget;
 mod cases;
+mod conformance;
 mod dem;
 mod fuzz;
 mod golden;
 mod golden_review;
 mod idt;
 mod kernel;
+mod paper;
 mod rate;
 mod specimen;
 mod statics;

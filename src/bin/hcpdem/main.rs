@@ -16,6 +16,7 @@ mod dem;
 mod export;
 mod golden;
 mod idt;
+mod paper;
 mod specimen;
 
 #[derive(Parser)]
