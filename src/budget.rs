@@ -11,13 +11,13 @@
 //!
 //! | balls | lattice | model | static solve, ks = 0 | static solve, ks > 0 | `Simulation` (new + 200 steps) |
 //! |---|---|---|---|---|---|
-//! | 3,200 | 41 (0.98) | 76 (0.99) | 1,926 (0.56) | 5,080 (0.72) | 682 (0.61) |
-//! | 80,000 | 40 (1.00) | 76 (1.00) | 2,361 (0.55) | 5,673 (0.60) | 596 (0.73) |
-//! | 320,000 | 40 (1.00) | 76 (1.00) | 2,878 (0.60) | 6,852 (0.65) | 596 (0.74) |
+//! | 3,200 | 41 (0.98) | 76 (0.99) | 1,926 (0.56) | 5,080 (0.72) | 829 (0.74) |
+//! | 80,000 | 40 (1.00) | 76 (1.00) | 2,361 (0.55) | 5,673 (0.60) | 703 (0.87) |
+//! | 320,000 | 40 (1.00) | 76 (1.00) | 2,878 (0.60) | 6,852 (0.65) | 703 (0.88) |
 //! | 980,000 | 40 (1.00) | 76 (1.00) | 3,211 (0.64) | 7,673 (0.69) | |
 //!
 //! (The lattice and model estimates of that run were exact counts; they now carry a 20–25 %
-//! margin.) The sparse Cholesky factor grows like `n·log n` on these planar contact graphs (nested
+//! margin. The `Simulation` column is the SIMD kernel of issue 10, re-measured.) The sparse Cholesky factor grows like `n·log n` on these planar contact graphs (nested
 //! dissection fill), so the static solve is estimated as the larger of the assembly (56 bytes per
 //! triplet slot) and the factor (`per_ball² · 60 · ⌈log₂ balls⌉` bytes per ball). [`check_memory`]
 //! compares an estimate with [`available_memory`]: the smallest of `MemAvailable` in
@@ -93,7 +93,7 @@ pub fn static_solve_bytes(balls: u64, contacts: u64, wall_contacts: u64, per_bal
 }
 
 /// Bytes of the explicit DEM [`crate::dynamics::Simulation`] of `balls` balls and `contacts`
-/// contacts while it runs: 596–682 bytes per HCP ball measured at construction, estimated
+/// contacts while it runs: 703–829 bytes per HCP ball measured at construction, estimated
 /// `320 + 160·contacts/balls` (≈ 800) per ball to leave room for contacts that form later.
 pub fn simulation_bytes(balls: u64, contacts: u64) -> u64 {
     mul(balls, 320).saturating_add(mul(contacts, 160)).saturating_add(1 << 20)
