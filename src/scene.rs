@@ -499,7 +499,8 @@ strain = 1.0e-4
 /// strip_friction = 0.0         # Coulomb friction of the strip contacts (0: frictionless)
 /// # strip_kn_n_per_m = 7.23e8  # default: the stiffest contact law's kn
 /// rate_mm_per_s = 50.0         # top strip speed; the bottom strip is fixed
-/// stop_fraction_of_peak = 0.4  # stop post-peak when the load falls below this fraction of the peak
+/// stop_fraction_of_peak = 0.4  # stop post-peak when the load falls below this fraction of the peak,
+/// stop_hold_m = 1.0e-4         # averaged over this much strip travel (0: the load of the step)
 /// # max_displacement_m = 0.003 # or when the strip has moved this far (default: 10% of D)
 /// allow_dynamic = false        # accept a rate above the quasi-static limit (v/c > 1e-3)
 /// # max_steps = 10000000       # step budget (default: from the displacement limit)
@@ -644,6 +645,10 @@ pub struct IdtSpec {
     pub rate_mm_per_s: f64,
     /// Post-peak stop: the load below this fraction of the peak (default 0.4).
     pub stop_fraction_of_peak: f64,
+    /// … the load averaged over this much strip travel, m (default 1e-4: 0.1 mm, much longer than
+    /// the few-µm load dips of a local failure under a strip, much shorter than the travel to the
+    /// peak; 0: the load of each step).
+    pub stop_hold_m: f64,
     /// Stop when the strip has moved this far, m (default 10% of the diameter).
     pub max_displacement_m: Option<f64>,
     /// Accept a rate above the quasi-static limit (default false).
@@ -664,6 +669,7 @@ impl Default for IdtSpec {
             strip_kn_n_per_m: None,
             rate_mm_per_s: 50.0,
             stop_fraction_of_peak: 0.4,
+            stop_hold_m: 1e-4,
             max_displacement_m: None,
             allow_dynamic: false,
             max_steps: None,
@@ -758,6 +764,7 @@ impl IdtScene {
                 allowed: "0 < fraction < 1".into(),
             });
         }
+        check_range("idt.stop_hold_m", i.stop_hold_m, 0.0, self.specimen.diameter_m)?;
         if let Some(x) = i.max_displacement_m {
             check_range("idt.max_displacement_m", x, 1e-12, self.specimen.diameter_m)?;
         }

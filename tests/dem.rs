@@ -265,6 +265,7 @@ pub(crate) fn ramp_protocol(
             servo_tolerance: None,
             displacement_limit_m: None,
             post_peak_fraction: None,
+            post_peak_hold_m: 0.0,
             first_break: false,
             max_steps,
         },

@@ -9,7 +9,7 @@ use crate::lab::{CurvePoint, IdtSummary};
 
 /// The summary entries of an IDT golden, from `summary.json` as JSON (the same function reads a
 /// run in memory and a run's output directory): the configuration (`balls`, `contacts`,
-/// `ball_radius_m`, `local_damping`, `rate_m_per_s`), the results (`peak_force_n`,
+/// `ball_radius_m`, `local_damping`, `rate_m_per_s`, `stop_fraction_of_peak`, `stop_hold_m`), the results (`peak_force_n`,
 /// `displacement_at_peak_m`, `indirect_tensile_strength_pa`, `first_break_*`, `bonds_broken_*` in
 /// total and by phase pair, `steps`, `stop`) and `final_state_digest` when the JSON has it. Timings
 /// are left out (machine-dependent). Absent fields are skipped.
@@ -24,6 +24,9 @@ pub fn idt_summary_entries(summary: &Json) -> Vec<(String, Value)> {
         put(key.into(), summary.get(key));
     }
     put("rate_m_per_s".into(), summary.pointer("/rate/rate_m_per_s"));
+    for key in ["stop_fraction_of_peak", "stop_hold_m"] {
+        put(key.into(), summary.get(key));
+    }
     for key in ["peak_force_n", "displacement_at_peak_m", "indirect_tensile_strength_pa"] {
         put(key.into(), summary.get(key));
     }

@@ -93,6 +93,7 @@ impl BoxTest {
                 servo_tolerance: None,
                 displacement_limit_m: None,
                 post_peak_fraction: None,
+                post_peak_hold_m: 0.0,
                 first_break: false,
                 max_steps: 1,
             },
@@ -124,6 +125,7 @@ impl BoxTest {
             servo_tolerance: None,
             displacement_limit_m: None,
             post_peak_fraction: None,
+            post_peak_hold_m: 0.0,
             first_break: false,
             max_steps: p.max_steps,
         };

@@ -124,6 +124,9 @@ pub fn run_dem(
     let mut reached: Option<u64> = None;
     let mut breaks: Vec<BondBreak> = Vec::new();
     let mut ejections = Vec::new();
+    // the post-peak stop's window of (gauge displacement, load), per step
+    let mut window: std::collections::VecDeque<(f64, f64)> = std::collections::VecDeque::new();
+    let (mut window_sum, mut window_full) = (0.0, false);
     let mut history: Vec<Sample> = Vec::new();
     let mut stop = StopReason::MaxSteps;
     let started = Instant::now();
@@ -188,12 +191,30 @@ pub fn run_dem(
         if !stopping && term.first_break && !breaks.is_empty() {
             (stop, stopping) = (StopReason::FirstBreak, true);
         }
-        if !stopping
-            && let Some(f) = term.post_peak_fraction
-            && !breaks.is_empty()
-            && load < f * peak
-        {
-            (stop, stopping) = (StopReason::PostPeak, true);
+        if let Some(f) = term.post_peak_fraction {
+            // the load averaged over the last `post_peak_hold_m` of gauge travel (the current
+            // step's load when the hold is 0)
+            let mean = if term.post_peak_hold_m > 0.0 {
+                window.push_back((disp, load));
+                window_sum += load;
+                while let Some(&(d0, l0)) = window.front()
+                    && disp - d0 > term.post_peak_hold_m
+                {
+                    window.pop_front();
+                    window_sum -= l0;
+                    window_full = true;
+                }
+                window_full.then(|| window_sum / window.len() as f64)
+            } else {
+                Some(load)
+            };
+            if !stopping
+                && !breaks.is_empty()
+                && let Some(mean) = mean
+                && mean < f * peak
+            {
+                (stop, stopping) = (StopReason::PostPeak, true);
+            }
         }
         if !stopping
             && let Some(limit) = term.displacement_limit_m

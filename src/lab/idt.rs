@@ -21,9 +21,12 @@
 //!   `c` the strip travels 1e-3·D per wave transit, about the IDT's strain at peak, so the peak
 //!   would be reached within about one transit (an impact, not a strength test) — unless
 //!   `allow_dynamic` is set.
-//! - **Stop.** Post-peak, once a bond has broken and the load has fallen below
-//!   `stop_fraction_of_peak` (0.4) of its peak, or when the strip has moved `max_displacement_m`
-//!   (10% of D); the report says which.
+//! - **Stop.** Post-peak, once a bond has broken and the load averaged over the last `stop_hold_m`
+//!   (0.1 mm) of strip travel has fallen below `stop_fraction_of_peak` (0.4) of its peak, or when
+//!   the strip has moved `max_displacement_m` (10% of D); the report says which. (The average: a
+//!   local failure under a strip can drop the load below 0.4 of its peak for a few µm before it
+//!   rises to the real peak — at the paper's size, with the exact calibration, such dips ended
+//!   runs at 2.6 and 3.8 kN whose peaks are 9.4 and 7.6 kN.)
 //!
 //! Indirect tensile strength `S_t = 2P/(πDt)` (ASTM D6931), `P` the peak load of the top strip.
 
@@ -209,6 +212,7 @@ impl IdtTest {
                 servo_tolerance: None,
                 displacement_limit_m: Some(limit),
                 post_peak_fraction: Some(self.idt.stop_fraction_of_peak),
+                post_peak_hold_m: self.idt.stop_hold_m,
                 first_break: false,
                 max_steps,
             },
@@ -441,6 +445,11 @@ pub struct IdtSummary {
     pub densities_kg_per_m3: Vec<(String, f64)>,
     /// Local damping.
     pub local_damping: f64,
+    /// The post-peak stop: the load averaged over this much strip travel, m, below
+    /// `stop_fraction_of_peak` of the peak.
+    pub stop_hold_m: f64,
+    /// The post-peak stop's fraction of the peak.
+    pub stop_fraction_of_peak: f64,
     /// The rate against the wave speed.
     pub rate: RateCheck,
     /// Peak load of the top strip over the curve's samples, N (what `curve.csv` shows).
@@ -645,6 +654,8 @@ fn summarise(test: &IdtTest, setup: &IdtSetup, m: &Measurements, curve: &[CurveP
             })
             .collect(),
         local_damping: setup.dem.local_damping,
+        stop_hold_m: test.idt.stop_hold_m,
+        stop_fraction_of_peak: test.idt.stop_fraction_of_peak,
         rate: setup.rate,
         peak_force_n: peak,
         displacement_at_peak_m: at_peak.displacement_m,

@@ -98,6 +98,11 @@ pub struct Termination {
     /// Stop once a bond has broken and the load has fallen below this fraction of its peak
     /// (0 < fraction < 1): the post-peak stop of a strength test.
     pub post_peak_fraction: Option<f64>,
+    /// … with the load averaged over this much gauge travel, m (≥ 0; 0: the load of the step).
+    /// A local failure at a loading platen can drop the load for a few µm of travel before it
+    /// rises again to the real peak; averaged over a window much longer than such a dip, the
+    /// load falls below the fraction only once the specimen has failed.
+    pub post_peak_hold_m: f64,
     /// Stop at the step of the first bond break (the elastic limit of a twin check).
     pub first_break: bool,
     /// Give up after this many steps (reported as not converged).
@@ -184,6 +189,13 @@ impl Protocol {
                 field: "stop_fraction_of_peak".into(),
                 value: f,
                 allowed: "0 < fraction < 1".into(),
+            });
+        }
+        if !(t.post_peak_hold_m.is_finite() && t.post_peak_hold_m >= 0.0) {
+            return Err(Error::OutOfRange {
+                field: "stop_hold_m".into(),
+                value: t.post_peak_hold_m,
+                allowed: "a finite value ≥ 0".into(),
             });
         }
         if let Some(x) = t.displacement_limit_m

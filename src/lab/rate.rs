@@ -126,6 +126,7 @@ pub fn constant_rate_run(scene: &Scene, strain_rate_per_s: f64, final_strain: f6
             servo_tolerance: None,
             displacement_limit_m: Some(final_strain * height),
             post_peak_fraction: None,
+            post_peak_hold_m: 0.0,
             first_break: false,
             max_steps: p.max_steps,
         },

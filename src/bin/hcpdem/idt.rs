@@ -49,6 +49,10 @@ pub struct IdtArgs {
     /// Stop post-peak when the load falls below this fraction of the peak.
     #[arg(long, default_value_t = 0.4)]
     pub stop_fraction_of_peak: f64,
+    /// The post-peak stop reads the load averaged over this much strip travel, m (0: the load of
+    /// each step).
+    #[arg(long, default_value_t = 1e-4)]
+    pub stop_hold_m: f64,
     /// Stop when the strip has moved this far, m (default: 10% of the diameter).
     #[arg(long)]
     pub max_displacement_m: Option<f64>,
@@ -124,6 +128,7 @@ impl IdtArgs {
                 strip_friction: self.strip_friction,
                 rate_mm_per_s: self.rate_mm_per_s,
                 stop_fraction_of_peak: self.stop_fraction_of_peak,
+                stop_hold_m: self.stop_hold_m,
                 max_displacement_m: self.max_displacement_m,
                 allow_dynamic: self.allow_dynamic,
                 ..Default::default()
