@@ -10,6 +10,7 @@ mod golden;
 mod golden_review;
 mod idt;
 mod kernel;
+mod lammps_idt;
 mod paper;
 mod rate;
 mod specimen;

@@ -53,6 +53,9 @@ use crate::lab;
 use crate::model::Model;
 use crate::scene::Scene;
 
+mod idt;
+pub use self::idt::{IDT_CHECK_SAMPLES, IdtLoad, StripExport, idt_run};
+
 /// Which LAMMPS bond style carries the bonded contacts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -118,6 +121,9 @@ pub struct LammpsRun {
     pub bonds_break: bool,
     /// The bond style (resolved: never [`BondStyle::Auto`]).
     pub bond_style: BondStyle,
+    /// An IDT test's strips and stop rule ([`idt_run`]); `None` for box scenes and specimens.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub idt: Option<IdtLoad>,
 }
 
 /// When a loaded run has reached equilibrium.
@@ -256,6 +262,7 @@ pub fn scene_run(scene: &Scene, case_id: &str, style: BondStyle) -> Result<(Mode
         max_steps: p.max_steps.min(ramp_steps * (1 + MAX_HOLD_RAMPS)),
         bonds_break: false,
         bond_style,
+        idt: None,
     };
     Ok((model, run))
 }
@@ -277,6 +284,7 @@ pub fn unloaded_run(model: &Model, case_id: &str, title: &str) -> Result<LammpsR
         max_steps: p.max_steps,
         bonds_break: true,
         bond_style: resolve_style(model, true, BondStyle::Auto)?,
+        idt: None,
     })
 }
 
@@ -358,6 +366,9 @@ fn bond_types(model: &Model, style: BondStyle) -> (Vec<BondType>, Vec<Option<u32
 /// Build the deck of `model` under `run`.
 pub fn deck(model: &Model, run: &LammpsRun) -> Result<LammpsDeck> {
     let style = resolve_style(model, run.bonds_break, run.bond_style)?;
+    if let Some(load) = &run.idt {
+        return idt_deck(model, run, load, style);
+    }
     for w in 0..model.walls.len() {
         wall_axis(model, w)?;
     }
@@ -392,6 +403,34 @@ pub fn deck(model: &Model, run: &LammpsRun) -> Result<LammpsDeck> {
         bond_types: types,
         balls: model.balls.len(),
         bonds: of_contact.iter().flatten().count(),
+        run: run.clone(),
+    };
+    Ok(LammpsDeck { data, input, info })
+}
+
+/// The deck of an IDT run ([`idt_run`]): bonds breaking by LAMMPS's rule (or not), granular
+/// contacts, the strips.
+fn idt_deck(model: &Model, run: &LammpsRun, load: &IdtLoad, style: BondStyle) -> Result<LammpsDeck> {
+    if style != BondStyle::BpmRotational {
+        return Err(Error::Invalid("export-lammps --idt: the specimen's bonds need bpm/rotational".into()));
+    }
+    let (types, of_contact) = bond_types(model, style);
+    idt::check_load(model, load, &types)?;
+    let bonds = of_contact.iter().flatten().count();
+    let data = data_file(model, run, &types, &of_contact, Particles::Spheres, None);
+    let mut input = String::new();
+    script_head(&mut input, model, run, "f f p", false);
+    bond_section(&mut input, model, run, &types, style, true);
+    idt::idt_script(&mut input, model, run, load, bonds);
+    let info = DeckInfo {
+        schema: "hcpdem-lammps-case/1".into(),
+        case: run.case_id.clone(),
+        title: run.title.clone(),
+        bond_style: style.lammps_name().into(),
+        pair_granular: true,
+        bond_types: types,
+        balls: model.balls.len(),
+        bonds,
         run: run.clone(),
     };
     Ok(LammpsDeck { data, input, info })
@@ -502,22 +541,8 @@ fn input_script(model: &Model, run: &LammpsRun, types: &[BondType], kind: Script
     let (style, pair_granular, point_masses) =
         (kind.style, kind.pair_granular, kind.particles == Particles::PointMasses);
     let b = &model.balls;
-    let r_max = b.radius_m.iter().fold(0.0f64, |m, &r| m.max(r));
-    let r_min = b.radius_m.iter().fold(f64::INFINITY, |m, &r| m.min(r));
     let mut s = String::new();
-    let w = |s: &mut String, line: &str| {
-        s.push_str(line);
-        s.push('\n');
-    };
-    let _ = writeln!(s, "# hcpdem export-lammps: case {} ({})", run.case_id, run.title);
-    w(&mut s, "# Parameter mapping and semantic differences: hcpdem docs, module export::lammps. SI units.");
-    w(&mut s, "units           si\ndimension       2\nboundary        f f p");
-    w(&mut s, if point_masses { "atom_style      bond" } else { "atom_style      bpm/sphere" });
-    // bonds are computed with newton off (required by breaking BPM bonds); ghosts carry velocities
-    w(&mut s, "newton          on off");
-    let _ = writeln!(s, "comm_modify     vel yes cutoff {:e}", 4.0 * r_max);
-    let _ = writeln!(s, "neighbor        {:e} bin\nneigh_modify    every 1 delay 0 check yes", 0.1 * r_min);
-    w(&mut s, "processors      * * 1\nread_data       data.lammps");
+    script_head(&mut s, model, run, "f f p", point_masses);
     if point_masses {
         w(&mut s, "# point masses: the disc mass rho*pi*R^2*t of each type is in the data file");
     } else {
@@ -528,60 +553,7 @@ fn input_script(model: &Model, run: &LammpsRun, types: &[BondType], kind: Script
             run.density_kg_per_m3, model.thickness_m
         );
     }
-    w(&mut s, "\n# bonded contacts");
-    match style {
-        BondStyle::Harmonic => {
-            w(&mut s, "bond_style      harmonic");
-            for t in types {
-                let _ = writeln!(
-                    s,
-                    "bond_coeff      {} {:e} {:e}   # law {}: K = kn/2",
-                    t.bond_type,
-                    0.5 * t.kn_n_per_m,
-                    t.r0_m.unwrap_or(0.0),
-                    t.law
-                );
-            }
-        }
-        _ => {
-            let brk = if run.bonds_break { "yes" } else { "no" };
-            let _ = writeln!(s, "bond_style      bpm/rotational break {brk} smooth no normalize no");
-            w(&mut s, "#               type Kr Ks Kt Kb Fcr Fcs Tct Tcb gamma_n gamma_s gamma_r gamma_t");
-            for t in types {
-                let (fcr, fcs) = if run.bonds_break {
-                    (t.tensile_strength_n.unwrap_or(NEVER), t.shear_strength_n.unwrap_or(NEVER))
-                } else {
-                    (NEVER, NEVER)
-                };
-                let _ = writeln!(
-                    s,
-                    "bond_coeff      {} {:e} {:e} 0 0 {fcr:e} {fcs:e} {NEVER:e} {NEVER:e} 0 0 0 0   # law {}",
-                    t.bond_type, t.kn_n_per_m, t.ks_n_per_m, t.law
-                );
-            }
-        }
-    }
-    if pair_granular {
-        w(&mut s, "\n# unbonded and newly formed contacts: linear spring, Coulomb friction (no bond)");
-        w(&mut s, "pair_style      granular\nspecial_bonds   lj 0 1 1 coul 1 1 1");
-        let groups = model.group_names.len();
-        for g1 in 0..groups {
-            for g2 in g1..groups {
-                let law = &model.laws[model.law_between(g1 as u32, g2 as u32) as usize];
-                let _ = writeln!(
-                    s,
-                    "pair_coeff      {} {} hooke {:e} 0 tangential linear_history {:e} 0 {:e}",
-                    g1 + 1,
-                    g2 + 1,
-                    law.kn_n_per_m,
-                    law.ks_n_per_m,
-                    law.friction
-                );
-            }
-        }
-    } else {
-        w(&mut s, "pair_style      none   # every contact is a bond that does not break");
-    }
+    bond_section(&mut s, model, run, types, style, pair_granular);
     w(
         &mut s,
         if point_masses {
@@ -619,6 +591,93 @@ fn input_script(model: &Model, run: &LammpsRun, types: &[BondType], kind: Script
         }
     }
     s
+}
+
+/// Append `line` and a newline.
+fn w(s: &mut String, line: &str) {
+    s.push_str(line);
+    s.push('\n');
+}
+
+/// The script's prologue: units, dimension, atom style, communication, neighbours, `read_data`.
+fn script_head(s: &mut String, model: &Model, run: &LammpsRun, boundary: &str, point_masses: bool) {
+    let b = &model.balls;
+    let r_max = b.radius_m.iter().fold(0.0f64, |m, &r| m.max(r));
+    let r_min = b.radius_m.iter().fold(f64::INFINITY, |m, &r| m.min(r));
+    let _ = writeln!(s, "# hcpdem export-lammps: case {} ({})", run.case_id, run.title);
+    w(s, "# Parameter mapping and semantic differences: hcpdem docs, module export::lammps. SI units.");
+    let _ = writeln!(s, "units           si\ndimension       2\nboundary        {boundary}");
+    w(s, if point_masses { "atom_style      bond" } else { "atom_style      bpm/sphere" });
+    // bonds are computed with newton off (required by breaking BPM bonds); ghosts carry velocities
+    w(s, "newton          on off");
+    let _ = writeln!(s, "comm_modify     vel yes cutoff {:e}", 4.0 * r_max);
+    let _ = writeln!(s, "neighbor        {:e} bin\nneigh_modify    every 1 delay 0 check yes", 0.1 * r_min);
+    w(s, "processors      * * 1\nread_data       data.lammps");
+}
+
+/// The bond style and coefficients, and the pair style of unbonded contacts.
+fn bond_section(
+    s: &mut String,
+    model: &Model,
+    run: &LammpsRun,
+    types: &[BondType],
+    style: BondStyle,
+    pair_granular: bool,
+) {
+    w(s, "\n# bonded contacts");
+    match style {
+        BondStyle::Harmonic => {
+            w(s, "bond_style      harmonic");
+            for t in types {
+                let _ = writeln!(
+                    s,
+                    "bond_coeff      {} {:e} {:e}   # law {}: K = kn/2",
+                    t.bond_type,
+                    0.5 * t.kn_n_per_m,
+                    t.r0_m.unwrap_or(0.0),
+                    t.law
+                );
+            }
+        }
+        _ => {
+            let brk = if run.bonds_break { "yes" } else { "no" };
+            let _ = writeln!(s, "bond_style      bpm/rotational break {brk} smooth no normalize no");
+            w(s, "#               type Kr Ks Kt Kb Fcr Fcs Tct Tcb gamma_n gamma_s gamma_r gamma_t");
+            for t in types {
+                let (fcr, fcs) = if run.bonds_break {
+                    (t.tensile_strength_n.unwrap_or(NEVER), t.shear_strength_n.unwrap_or(NEVER))
+                } else {
+                    (NEVER, NEVER)
+                };
+                let _ = writeln!(
+                    s,
+                    "bond_coeff      {} {:e} {:e} 0 0 {fcr:e} {fcs:e} {NEVER:e} {NEVER:e} 0 0 0 0   # law {}",
+                    t.bond_type, t.kn_n_per_m, t.ks_n_per_m, t.law
+                );
+            }
+        }
+    }
+    if pair_granular {
+        w(s, "\n# unbonded and newly formed contacts: linear spring, Coulomb friction (no bond)");
+        w(s, "pair_style      granular\nspecial_bonds   lj 0 1 1 coul 1 1 1");
+        let groups = model.group_names.len();
+        for g1 in 0..groups {
+            for g2 in g1..groups {
+                let law = &model.laws[model.law_between(g1 as u32, g2 as u32) as usize];
+                let _ = writeln!(
+                    s,
+                    "pair_coeff      {} {} hooke {:e} 0 tangential linear_history {:e} 0 {:e}",
+                    g1 + 1,
+                    g2 + 1,
+                    law.kn_n_per_m,
+                    law.ks_n_per_m,
+                    law.friction
+                );
+            }
+        }
+    } else {
+        w(s, "pair_style      none   # every contact is a bond that does not break");
+    }
 }
 
 /// The measured wall's variables, for the results.

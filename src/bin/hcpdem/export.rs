@@ -8,7 +8,8 @@ use clap::{Subcommand, ValueEnum};
 
 use hcpdem::cases::scene_case_id;
 use hcpdem::export::lammps::{self, BondStyle};
-use hcpdem::scene::Scene;
+use hcpdem::lab::IdtTest;
+use hcpdem::scene::{AnyScene, Scene};
 use hcpdem::specimen::{self, SpecimenParams};
 
 /// Bond style of the export.
@@ -27,8 +28,8 @@ pub enum BondsArg {
 pub enum ExportCommand {
     /// Write a LAMMPS data file, input script and case-info.json for a scene (or a specimen).
     ExportLammps {
-        /// Scene file (TOML); omit with --specimen or --bench-balls.
-        #[arg(required_unless_present_any = ["specimen", "bench_balls"])]
+        /// Scene file (TOML); omit with --specimen, --idt or --bench-balls.
+        #[arg(required_unless_present_any = ["specimen", "bench_balls", "idt"])]
         scene: Option<PathBuf>,
         /// Output directory.
         #[arg(long)]
@@ -56,6 +57,17 @@ pub enum ExportCommand {
         /// Timing deck: steps.
         #[arg(long, default_value_t = 200)]
         bench_steps: u64,
+        /// An IDT scene file (an `[idt]` table, e.g. spec/scenes/idt/*.toml): the specimen, the two
+        /// seated loading strips (moving `fix wall/gran/region` walls), hcpdem's rate, time step,
+        /// damping and stop rule, and the curve (`curve.lammps.txt`) every sample.
+        #[arg(long, conflicts_with_all = ["scene", "specimen", "bench_balls"])]
+        idt: Option<PathBuf>,
+        /// IDT: bonds never break (`break no`): the elastic mapping alone.
+        #[arg(long, requires = "idt")]
+        unbreakable: bool,
+        /// IDT: override the scene's displacement limit, m.
+        #[arg(long, requires = "idt")]
+        max_displacement_m: Option<f64>,
     },
 }
 
@@ -71,6 +83,9 @@ pub fn run(cmd: ExportCommand) -> Result<()> {
         seed,
         bench_balls,
         bench_steps,
+        idt,
+        unbreakable,
+        max_displacement_m,
     } = cmd;
     let style = match bonds {
         BondsArg::Auto => BondStyle::Auto,
@@ -79,6 +94,27 @@ pub fn run(cmd: ExportCommand) -> Result<()> {
     };
     if let Some(balls) = bench_balls {
         let deck = lammps::bench_deck(balls, bench_steps, style)?;
+        return report(&deck, &lammps::write(&deck, &out)?);
+    }
+    if let Some(path) = idt {
+        if style == BondStyle::Harmonic {
+            bail!("--bonds harmonic: an IDT specimen's bonds break and carry shear; use bpm/rotational");
+        }
+        let mut scene = match AnyScene::from_file(&path)? {
+            AnyScene::Idt(s) => s,
+            AnyScene::Box(_) => bail!("--idt {}: not an IDT scene (it has no [idt] table)", path.display()),
+        };
+        if let Some(x) = max_displacement_m {
+            scene.idt.max_displacement_m = Some(x);
+            scene.idt.max_steps = None;
+        }
+        let test = IdtTest::from_scene(&scene)?;
+        let setup = test.setup(|_| {})?;
+        let stem = path.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+        let id = case_id.unwrap_or_else(|| format!("idt.{stem}"));
+        let title = if unbreakable { format!("{}, bonds unbreakable", test.name) } else { test.name.clone() };
+        let (model, run) = lammps::idt_run(&setup, &id, &title, !unbreakable)?;
+        let deck = lammps::deck(&model, &run)?;
         return report(&deck, &lammps::write(&deck, &out)?);
     }
     let (model, run) = match (scene, is_specimen) {
