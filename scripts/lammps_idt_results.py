@@ -13,9 +13,10 @@ break: the first sample with a broken bond, steps, why it stopped).
 
 `compare` prints, for hcpdem's run against LAMMPS's: the secant stiffness before the first break
 (P(d)/d at d = 0.8 of the smaller first-break displacement, and the least-squares slope of P over
-[0.2, 0.8] of it), the first-break load and displacement (hcpdem: at its exact step and at its
-first sample with a broken bond, as LAMMPS's is), the peak, and with --elastic the unbreakable
-LAMMPS run against hcpdem before hcpdem's first break.
+[0.2, 0.8] of it), the first-break load and displacement (the last sample before the first
+break in both; hcpdem's at its exact step too), the peak, and with --elastic the unbreakable
+LAMMPS run against hcpdem before hcpdem's first break and, from its dumped bond forces, where
+PFC's rule and LAMMPS's combined rule would first break a bond.
 """
 
 import argparse
@@ -23,6 +24,10 @@ import csv
 import json
 import math
 import os
+
+
+# run.json's stop code (the deck's `variable stop`)
+STOPS = {0: "max_steps", 1: "post_peak", 2: "displacement_limit"}
 
 
 def read_lammps_curve(path):
@@ -52,6 +57,16 @@ def first_break(rows):
     for r in rows:
         if r["bonds_broken"] > 0:
             return r["top_force_n"], r["strip_displacement_m"]
+    return None
+
+
+def last_before_break(rows):
+    """The last sample before the first broken bond: (load, displacement), or None."""
+    prev = None
+    for r in rows:
+        if r["bonds_broken"] > 0:
+            return (prev["top_force_n"], prev["strip_displacement_m"]) if prev else None
+        prev = r
     return None
 
 
@@ -85,7 +100,7 @@ def convert(run_dir):
         "first_break": {"load_n": fb[0], "displacement_m": fb[1]} if fb else None,
         "bonds_broken_total": run["bonds_broken"],
         "steps": run["steps"],
-        "stop": run["stop"],
+        "stop": STOPS.get(run["stop"], str(run["stop"])),
         "atoms_left": run["atoms"],
     }
     json.dump(summary, open(os.path.join(run_dir, "summary.json"), "w"), indent=2)
@@ -99,6 +114,67 @@ def info_thickness(run_dir):
             if line.startswith("variable        mass_1 atom"):
                 return float(line.split("*")[-1].split()[0])
     raise ValueError(f"{run_dir}/in.lammps: no mass_1 variable")
+
+
+def snapshots(path):
+    """{timestep: rows} of a LAMMPS text dump with several snapshots."""
+    out, step, rows, it = {}, None, None, iter(open(path))
+    for line in it:
+        if line.startswith("ITEM: TIMESTEP"):
+            step = int(next(it))
+        elif line.startswith("ITEM: ATOMS") or line.startswith("ITEM: ENTRIES"):
+            rows = out.setdefault(step, [])
+        elif line.startswith("ITEM:"):
+            rows = None
+        elif rows is not None and line.strip():
+            rows.append(line.split())
+    return out
+
+
+def break_rules(run_dir):
+    """From an unbreakable run's bond dumps: at each dumped step the largest ratio of each rule,
+    PFC's max(F_n/T_f for F_n > 0, |F_s|/S_f) and LAMMPS's F_n⁺/T_f + |F_s|/S_f, with F_n, F_s
+    in hcpdem's convention (tension positive). Returns [(step, pfc, lammps, pfc_mode)]."""
+    info = json.load(open(os.path.join(run_dir, "case-info.json")))
+    types = {t["type"]: t for t in info["bond_types"]}
+    atoms = snapshots(os.path.join(run_dir, "atoms.dump"))
+    out = []
+    for step, bonds in sorted(snapshots(os.path.join(run_dir, "bonds.dump")).items()):
+        if step == 0:
+            continue
+        pos = {int(r[0]): (float(r[1]), float(r[2])) for r in atoms[step]}
+        pfc, lmp, mode = 0.0, 0.0, None
+        for a1, a2, btype, fx, fy in bonds:
+            a1, a2, fx, fy = int(a1), int(a2), float(fx), float(fy)
+            i, j = min(a1, a2), max(a1, a2)
+            if a1 != i:  # the dumped force acts on a1; hcpdem's is the force on the lower id
+                fx, fy = -fx, -fy
+            (xi, yi), (xj, yj) = pos[i], pos[j]
+            d = math.hypot(xj - xi, yj - yi)
+            n = ((xj - xi) / d, (yj - yi) / d)
+            f_n = fx * n[0] + fy * n[1]
+            f_s = -fx * n[1] + fy * n[0]
+            t = types[int(btype)]
+            tensile = max(f_n, 0.0) / t["tensile_strength_n"]
+            shear = abs(f_s) / t["shear_strength_n"]
+            if max(tensile, shear) > pfc:
+                pfc, mode = max(tensile, shear), "tensile" if tensile >= shear else "shear"
+            lmp = max(lmp, tensile + shear)
+        out.append((step, pfc, lmp, mode))
+    return out
+
+
+def crossing(series, k, dt_disp):
+    """Displacement where column k of `series` first reaches 1 (linear between dumps), or None."""
+    prev = None
+    for row in series:
+        if row[k] >= 1.0:
+            if prev is None:
+                return row[0] * dt_disp, row
+            f = (1.0 - prev[k]) / (row[k] - prev[k])
+            return (prev[0] + f * (row[0] - prev[0])) * dt_disp, row
+        prev = row
+    return None
 
 
 def interp(rows, d):
@@ -144,8 +220,9 @@ def compare(hc_dir, lmp_dir, elastic_dir):
     row(f"slope of P over d = {0.2 * d_min * 1e3:.4g}…{ds * 1e3:.4g} mm (N/m)",
         slope(hrows, 0.2 * d_min, ds), slope(lrows, 0.2 * d_min, ds))
     if l_fb:
-        row("first-break load, first sample with a break (N)", h_fb[0], l_fb[0])
-        row("first-break displacement, same sample (mm)", h_fb[1] * 1e3, l_fb[1] * 1e3)
+        h_lb, l_lb = last_before_break(hrows), last_before_break(lrows)
+        row("first-break load: the last sample before it (N)", h_lb[0], l_lb[0])
+        row("first-break displacement: the same sample (mm)", h_lb[1] * 1e3, l_lb[1] * 1e3)
     else:
         print("| first break | – | no bond broke | – |")
     fbx = hs.get("first_break") or {}
@@ -173,6 +250,29 @@ def compare(hc_dir, lmp_dir, elastic_dir):
             slope(hrows, 0.2 * h_fb[1], d_e), slope(erows, 0.2 * h_fb[1], d_e))
         row(f"load at hcpdem's first break ({fbx['displacement_m'] * 1e3:.4g} mm), N", fbx["load_n"],
             interp(erows, fbx["displacement_m"]))
+        if os.path.exists(os.path.join(elastic_dir, "bonds.dump")):
+            series = break_rules(elastic_dir)
+            info = json.load(open(os.path.join(elastic_dir, "case-info.json")))
+            v = math.hypot(*info["run"]["idt"]["strips"][0]["velocity_m_per_s"])
+            per_step = v * info["run"]["dt_s"]
+            every = info["run"]["idt"]["check_every"]
+            print()
+            print(f"break rules applied to the unbreakable LAMMPS run's bond forces (dumped every {every} steps ="
+                  f" {every * per_step * 1e6:.3g} µm; linear between dumps):")
+            print()
+            print("| first break | hcpdem | from LAMMPS's bond forces | (LAMMPS − hcpdem)/hcpdem |")
+            print("|---|---|---|---|")
+            pfc = crossing(series, 1, per_step)
+            comb = crossing(series, 2, per_step)
+            if pfc:
+                row(f"PFC's rule ({pfc[1][3]}): displacement (mm)", fbx["displacement_m"] * 1e3, pfc[0] * 1e3)
+                row("PFC's rule: load there (N)", fbx["load_n"], interp(erows, pfc[0]))
+            if comb:
+                lb = last_before_break(lrows)
+                row("LAMMPS's combined rule: displacement (mm), against LAMMPS's breaking run", lb[1] * 1e3,
+                    comb[0] * 1e3)
+                row("LAMMPS's combined rule: load there (N), against LAMMPS's breaking run", lb[0],
+                    interp(erows, comb[0]))
 
 
 def main():

@@ -41,6 +41,47 @@
 //!   in LAMMPS restarts its shear history at zero, where PFC keeps the (capped) shear force.
 //! - LAMMPS warns that `bpm/rotational` is "not intended for 2d use": in 2D it is exact for the
 //!   in-plane terms used here (normal, shear, rotation about z), as the cross-run shows.
+//!
+//! # IDT test ([`idt_run`], `hcpdem export-lammps --idt SCENE.toml`)
+//! The specimen's balls and bonds as above (`break yes` with the model's strengths, or
+//! `break no` with `--unbreakable`), plus:
+//!
+//! | hcpdem ([`crate::lab::IdtTest::setup`]) | LAMMPS |
+//! |---|---|
+//! | density per phase `ρ_g` (aggregate, mastic, rubber) | `set type g+1 mass v_mass_g`, `ρ_g·π·radius²·t` |
+//! | a strip: a polyline of segment walls `[a, b]`, seated (touching the outermost ball) | one `region block` per segment: `[m_x ± L/2] × [m_y, m_y ± 2R_max]` about the midpoint `m`, `rotate` by the segment's angle about `m`, `side out`: its face towards the specimen is the segment, the face's corners its end points |
+//! | compression-only strip contact `F = k_n·max(−gap, 0)` along the ball–segment normal (end caps as points) | `fix wall/gran/region granular hooke k_n 0` per segment (no damping); the region's surface distance is the ball–segment distance on the specimen's side |
+//! | frictionless strip (`strip_friction = 0`) | `tangential linear_nohistory 0 0`: no tangential force |
+//! | strip friction μ, shear spring `k_s` | `tangential linear_history k_s 0 μ` |
+//! | top strip at constant velocity `v` (position at step n: `−v·n·dt`), bottom fixed | the top strip's regions `move NULL v_strip_dy NULL`, `strip_dy = −v·step·dt` |
+//! | the load `P = −Σ F_wall·d` of each strip (d: its gauge direction) | `fix … contacts` (per-atom force on each ball), `compute reduce sum`, `Σ F_ball·d` |
+//! | curve samples every `n` steps (1 µm of travel) | `fix print n` → `curve.lammps.txt`: time, displacement, top and bottom load, bonds broken |
+//! | stop post-peak (a bond broken, load < 0.4 peak) or at the displacement limit | the same tests every [`IDT_CHECK_SAMPLES`] samples between `run` chunks |
+//! | ejected balls taken out of the run | `thermo_modify lost ignore` (balls leaving the data file's box are dropped) |
+//!
+//! Why regions and not rigid strip particles moved by `fix move`: a segment wall is a contact
+//! with a line (the ball–segment distance), and a `wall/gran/region` block reproduces that
+//! distance exactly, where a row of rigid particles would make the strip bumpy at the scale of
+//! the contact overlaps (µm against mm particles). Why one block per segment and not a cylinder
+//! of the specimen's radius: the strips are chords of that circle, inside it by up to the sagitta
+//! `R(1 − cos(β/n))` (6.3 µm for the default 8 segments of a 12.7 mm strip on D = 100 mm), as much
+//! as the contact overlaps before the first break. What differs:
+//! - Breakage: LAMMPS's combined rule `F_r/T_f + |F_s|/S_f ≥ 1` (tension only in `F_r`) breaks a
+//!   bond that is loaded in both tension and shear before PFC's separate tests `F_n ≥ T_f`,
+//!   `|F_s| ≥ S_f` do, so the first break comes earlier and the peak is lower; LAMMPS does not
+//!   report tensile and shear breaks apart.
+//! - A broken bond restarts as a `pair granular` contact with zero shear history (PFC keeps its
+//!   shear force, capped by Coulomb); newly formed contacts are the same in both.
+//! - A block region has thickness `2R_max` behind its face: a ball that went around a strip's
+//!   end is pushed off the block's end face, where hcpdem's segment is a two-sided plate of zero
+//!   thickness. No ball goes around a strip before the peak.
+//! - Integration: velocity Verlet against hcpdem's staggered central difference; the Cundall
+//!   damping force uses the sign of a velocity half a step apart, which changes the strip's
+//!   start-up rattle (the first 0.1 mm of the curve) by tens of percent, as damping 0.69 against
+//!   0.7 does in hcpdem alone (README "Reviewing golden-curve diffs").
+//! - The stop rule is checked between chunks: LAMMPS runs up to [`IDT_CHECK_SAMPLES`] samples
+//!   past hcpdem's stop, and its peak for the stop is that of the checks (the reported peak is the
+//!   curve's).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

@@ -279,6 +279,21 @@ pub(super) fn idt_script(s: &mut String, model: &Model, run: &LammpsRun, load: &
         &top[2..],
         &bottom[2..]
     );
+    if !run.bonds_break {
+        let _ = writeln!(
+            s,
+            "\n# bonds unbreakable: every bond force (on the first atom) and every position at each check, so\n# that a break rule can be applied afterwards (scripts/lammps_idt_results.py)"
+        );
+        let _ = writeln!(
+            s,
+            "compute         bforce all bond/local b5 b6\ncompute         bpair all property/local batom1 batom2 btype"
+        );
+        let _ = writeln!(
+            s,
+            "dump            bonds all local {0} bonds.dump c_bpair[1] c_bpair[2] c_bpair[3] c_bforce[1] c_bforce[2]\ndump_modify     bonds format float %.10g\ndump            atoms all custom {0} atoms.dump id x y\ndump_modify     atoms format float %.17g sort id",
+            load.check_every
+        );
+    }
     let _ = writeln!(
         s,
         "thermo          {}\nthermo_style    custom step v_strip_disp {top} {bottom} v_bonds_broken cpu\nthermo_modify   norm no lost ignore",
@@ -290,27 +305,29 @@ pub(super) fn idt_script(s: &mut String, model: &Model, run: &LammpsRun, load: &
         "\n# run in chunks of {} steps; stop post-peak (a bond broken and the load below {} of the peak at the\n# checks), at the displacement limit {:e} m, or after {} steps",
         load.check_every, load.post_peak_fraction, load.displacement_limit_m, run.max_steps
     );
-    let _ =
-        writeln!(s, "variable        peak equal 0\nvariable        stop string max_steps\nrun             0 post no");
+    let _ = writeln!(
+        s,
+        "variable        peak equal 0\nvariable        stop equal 0   # 0 max_steps, 1 post_peak, 2 displacement_limit\nrun             0 post no"
+    );
     let _ = writeln!(s, "variable        chunk loop {windows}\nlabel           chunk");
     let _ = writeln!(s, "run             {} pre no post no", load.check_every);
     let _ = writeln!(s, "variable        peak equal $(ternary({top}>v_peak,{top},v_peak))");
     if load.post_peak_fraction > 0.0 {
         let _ = writeln!(
             s,
-            "if              \"$(v_bonds_broken) > 0 && $({top}) < $({:e}*v_peak)\" then &\n                \"variable stop string post_peak\" \"jump SELF done\"",
+            "if              \"$(v_bonds_broken) > 0 && $({top}) < $({:e}*v_peak)\" then &\n                \"variable stop equal 1\" \"jump SELF done\"",
             load.post_peak_fraction
         );
     }
     let _ = writeln!(
         s,
-        "if              \"$(v_strip_disp) >= {:e}\" then &\n                \"variable stop string displacement_limit\" \"jump SELF done\"",
+        "if              \"$(v_strip_disp) >= {:e}\" then &\n                \"variable stop equal 2\" \"jump SELF done\"",
         load.displacement_limit_m
     );
     w(s, "next            chunk\njump            SELF chunk\nlabel           done\nvariable        chunk delete");
     let _ = writeln!(
         s,
-        "print           \"\"\"{{\"steps\": $(step), \"stop\": \"${{stop}}\", \"strip_displacement_m\": $(v_strip_disp:%.17g), \"bonds_broken\": $(v_bonds_broken), \"atoms\": $(atoms)}}\"\"\" file run.json screen no"
+        "print           \"\"\"{{\"steps\": $(step), \"stop\": $(v_stop), \"strip_displacement_m\": $(v_strip_disp:%.17g), \"bonds_broken\": $(v_bonds_broken), \"atoms\": $(atoms)}}\"\"\" file run.json screen no"
     );
 }
 
