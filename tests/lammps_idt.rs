@@ -112,11 +112,12 @@ fn lammps_idt_deck_holds_the_models_balls_bonds_strips_and_rate() {
         test.rate_m_per_s(),
         setup.dt_s
     )));
-    // unbreakable: break no, the rest the same
+    // unbreakable: break no, and the bond forces dumped at each check for the break rules
     let (m2, r2) = lammps::idt_run(&setup, "idt.ci", &test.name, false).expect("run");
     let elastic = lammps::deck(&m2, &r2).expect("deck").input;
     assert!(elastic.contains("bpm/rotational break no "));
-    assert_eq!(elastic.lines().count(), input.lines().count());
+    let dump = format!("dump            bonds all local {} bonds.dump", every * lammps::IDT_CHECK_SAMPLES);
+    assert!(elastic.contains(&dump) && !input.contains("dump "), "dumps only when bonds do not break");
 }
 
 #[test]
