@@ -62,11 +62,12 @@ pub enum ExportCommand {
         /// damping and stop rule, and the curve (`curve.lammps.txt`) every sample.
         #[arg(long, conflicts_with_all = ["scene", "specimen", "bench_balls"])]
         idt: Option<PathBuf>,
-        /// IDT: bonds never break (`break no`): the elastic mapping alone.
-        #[arg(long, requires = "idt")]
+        /// IDT: bonds never break (`break no`): the elastic mapping alone; the bond forces and
+        /// positions are dumped at each stop check (bonds.dump, atoms.dump) for the break rules.
+        #[arg(long)]
         unbreakable: bool,
         /// IDT: override the scene's displacement limit, m.
-        #[arg(long, requires = "idt")]
+        #[arg(long)]
         max_displacement_m: Option<f64>,
     },
 }
@@ -95,6 +96,9 @@ pub fn run(cmd: ExportCommand) -> Result<()> {
     if let Some(balls) = bench_balls {
         let deck = lammps::bench_deck(balls, bench_steps, style)?;
         return report(&deck, &lammps::write(&deck, &out)?);
+    }
+    if idt.is_none() && (unbreakable || max_displacement_m.is_some()) {
+        bail!("--unbreakable and --max-displacement-m apply to an IDT export (--idt SCENE.toml)");
     }
     if let Some(path) = idt {
         if style == BondStyle::Harmonic {
