@@ -9,7 +9,8 @@ curve.lammps.txt and run.json LAMMPS wrote) into what `hcpdem idt --out` writes,
 `hcpdem golden diff` reads both: curve.csv (time_s, strip_displacement_m, top_force_n,
 bottom_force_n, bonds_broken: LAMMPS does not say which bonds broke in tension or shear) and
 summary.json (the peak over the samples, the displacement there, S_t = 2P/(pi D t), the first
-break: the first sample with a broken bond, steps, why it stopped).
+break: the load and displacement of the last sample before the first broken bond — the load
+drops within the sample interval of a break near a strip —, steps, why it stopped).
 
 `compare` prints, for hcpdem's run against LAMMPS's: the secant stiffness before the first break
 (P(d)/d at d = 0.8 of the smaller first-break displacement, and the least-squares slope of P over
@@ -86,7 +87,7 @@ def convert(run_dir):
             f.write(f"{r['time_s']:.8e},{r['strip_displacement_m']:.8e},{r['top_force_n']:.8e},"
                     f"{r['bottom_force_n']:.8e},{r['bonds_broken']}\n")
     p, dp = peak(rows)
-    fb = first_break(rows)
+    fb = last_before_break(rows)
     thickness = info_thickness(run_dir)
     summary = {
         "name": f"LAMMPS: {info['title']}",
