@@ -238,6 +238,29 @@ pub struct DeckInfo {
     pub run: LammpsRun,
 }
 
+impl DeckInfo {
+    fn new(
+        model: &Model,
+        run: LammpsRun,
+        style: BondStyle,
+        pair_granular: bool,
+        types: Vec<BondType>,
+        bonds: usize,
+    ) -> Self {
+        DeckInfo {
+            schema: "hcpdem-lammps-case/1".into(),
+            case: run.case_id.clone(),
+            title: run.title.clone(),
+            bond_style: style.lammps_name().into(),
+            pair_granular,
+            bond_types: types,
+            balls: model.balls.len(),
+            bonds,
+            run,
+        }
+    }
+}
+
 /// A data file, an input script and the post-processor's info.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LammpsDeck {
@@ -435,17 +458,8 @@ pub fn deck(model: &Model, run: &LammpsRun) -> Result<LammpsDeck> {
     let data = data_file(model, run, &types, &of_contact, Particles::Spheres, None);
     let kind = ScriptKind { style, pair_granular, particles: Particles::Spheres, timed_steps: None };
     let input = input_script(model, run, &types, kind);
-    let info = DeckInfo {
-        schema: "hcpdem-lammps-case/1".into(),
-        case: run.case_id.clone(),
-        title: run.title.clone(),
-        bond_style: style.lammps_name().into(),
-        pair_granular,
-        bond_types: types,
-        balls: model.balls.len(),
-        bonds: of_contact.iter().flatten().count(),
-        run: run.clone(),
-    };
+    let bonds = of_contact.iter().flatten().count();
+    let info = DeckInfo::new(model, run.clone(), style, pair_granular, types, bonds);
     Ok(LammpsDeck { data, input, info })
 }
 
@@ -463,17 +477,7 @@ fn idt_deck(model: &Model, run: &LammpsRun, load: &IdtLoad, style: BondStyle) ->
     script_head(&mut input, model, run, "f f p", false);
     bond_section(&mut input, model, run, &types, style, true);
     idt::idt_script(&mut input, model, run, load, bonds);
-    let info = DeckInfo {
-        schema: "hcpdem-lammps-case/1".into(),
-        case: run.case_id.clone(),
-        title: run.title.clone(),
-        bond_style: style.lammps_name().into(),
-        pair_granular: true,
-        bond_types: types,
-        balls: model.balls.len(),
-        bonds,
-        run: run.clone(),
-    };
+    let info = DeckInfo::new(model, run.clone(), style, true, types, bonds);
     Ok(LammpsDeck { data, input, info })
 }
 
@@ -905,17 +909,8 @@ pub fn bench_deck(balls: u32, steps: u64, style: BondStyle) -> Result<LammpsDeck
     let data = data_file(&model, &run, &types, &of_contact, particles, velocities);
     let kind = ScriptKind { style, pair_granular: false, particles, timed_steps: Some(steps) };
     let input = input_script(&model, &run, &types, kind);
-    let info = DeckInfo {
-        schema: "hcpdem-lammps-case/1".into(),
-        case: run.case_id.clone(),
-        title: run.title.clone(),
-        bond_style: style.lammps_name().into(),
-        pair_granular: false,
-        bond_types: types,
-        balls: model.balls.len(),
-        bonds: of_contact.iter().flatten().count(),
-        run,
-    };
+    let bonds = of_contact.iter().flatten().count();
+    let info = DeckInfo::new(&model, run, style, false, types, bonds);
     Ok(LammpsDeck { data, input, info })
 }
 
