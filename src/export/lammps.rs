@@ -34,8 +34,8 @@
 //!   force settling instead ([`BPM_SETTLED`]).
 //! - Walls are the model's initial bilateral wall contacts (springs on the balls); a LAMMPS wall
 //!   cannot be reached by a ball that did not touch it at the start (none does in a box scene).
-//!   Compression-only platens and finite wall segments are refused until the IDT protocol brings
-//!   its loading strips.
+//!   Compression-only platens and finite wall segments are refused in a box scene; an IDT's
+//!   loading strips are exported by [`idt_run`] as moving granular walls (section "IDT test").
 //! - A specimen ([`unloaded_run`]) is exported with LAMMPS's own breakage (`break yes`, the
 //!   combined rule above) and `pair_style granular` for unbonded and broken contacts; a bond broken
 //!   in LAMMPS restarts its shear history at zero, where PFC keeps the (capped) shear force.
@@ -439,7 +439,7 @@ pub fn deck(model: &Model, run: &LammpsRun) -> Result<LammpsDeck> {
     if let Some(wc) = model.wall_contacts.iter().find(|w| !w.bilateral) {
         return Err(Error::Invalid(format!(
             "export-lammps: the contact of ball {} with wall {} is compression-only; only bilateral wall springs \
-             are exported (loading platens come with the IDT protocol)",
+             are exported (an IDT scene's loading strips: export-lammps --idt)",
             wc.ball, wc.wall
         )));
     }

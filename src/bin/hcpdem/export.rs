@@ -40,8 +40,8 @@ pub enum ExportCommand {
         /// Case id in the results (default: scene.<file stem>, the id of `cases export`).
         #[arg(long)]
         case_id: Option<String>,
-        /// Export a Table 1 specimen model instead of a scene (no walls yet: the IDT strips come
-        /// with the IDT protocol).
+        /// Export a Table 1 specimen model instead of a scene (no walls: for the IDT test with its
+        /// strips, --idt).
         #[arg(long, conflicts_with = "scene")]
         specimen: bool,
         /// Specimen: Table 1 mix.
