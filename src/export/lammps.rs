@@ -34,13 +34,54 @@
 //!   force settling instead ([`BPM_SETTLED`]).
 //! - Walls are the model's initial bilateral wall contacts (springs on the balls); a LAMMPS wall
 //!   cannot be reached by a ball that did not touch it at the start (none does in a box scene).
-//!   Compression-only platens and finite wall segments are refused until the IDT protocol brings
-//!   its loading strips.
+//!   Compression-only platens and finite wall segments are refused in a box scene; an IDT's
+//!   loading strips are exported by [`idt_run`] as moving granular walls (section "IDT test").
 //! - A specimen ([`unloaded_run`]) is exported with LAMMPS's own breakage (`break yes`, the
 //!   combined rule above) and `pair_style granular` for unbonded and broken contacts; a bond broken
 //!   in LAMMPS restarts its shear history at zero, where PFC keeps the (capped) shear force.
 //! - LAMMPS warns that `bpm/rotational` is "not intended for 2d use": in 2D it is exact for the
 //!   in-plane terms used here (normal, shear, rotation about z), as the cross-run shows.
+//!
+//! # IDT test ([`idt_run`], `hcpdem export-lammps --idt SCENE.toml`)
+//! The specimen's balls and bonds as above (`break yes` with the model's strengths, or
+//! `break no` with `--unbreakable`), plus:
+//!
+//! | hcpdem ([`crate::lab::IdtTest::setup`]) | LAMMPS |
+//! |---|---|
+//! | density per phase `ρ_g` (aggregate, mastic, rubber) | `set type g+1 mass v_mass_g`, `ρ_g·π·radius²·t` |
+//! | a strip: a polyline of segment walls `[a, b]`, seated (touching the outermost ball) | one `region block` per segment: `[m_x ± L/2] × [m_y, m_y ± 2R_max]` about the midpoint `m`, `rotate` by the segment's angle about `m`, `side out`: its face towards the specimen is the segment, the face's corners its end points |
+//! | compression-only strip contact `F = k_n·max(−gap, 0)` along the ball–segment normal (end caps as points) | `fix wall/gran/region granular hooke k_n 0` per segment (no damping); the region's surface distance is the ball–segment distance on the specimen's side |
+//! | frictionless strip (`strip_friction = 0`) | `tangential linear_nohistory 0 0`: no tangential force |
+//! | strip friction μ, shear spring `k_s` | `tangential linear_history k_s 0 μ` |
+//! | top strip at constant velocity `v` (position at step n: `−v·n·dt`), bottom fixed | the top strip's regions `move NULL v_strip_dy NULL`, `strip_dy = −v·step·dt` |
+//! | the load `P = −Σ F_wall·d` of each strip (d: its gauge direction) | `fix … contacts` (per-atom force on each ball), `compute reduce sum`, `Σ F_ball·d` |
+//! | curve samples every `n` steps (1 µm of travel) | `fix print n` → `curve.lammps.txt`: time, displacement, top and bottom load, bonds broken |
+//! | stop post-peak (a bond broken, load < 0.4 peak) or at the displacement limit | the same tests every [`IDT_CHECK_SAMPLES`] samples between `run` chunks |
+//! | ejected balls taken out of the run | `thermo_modify lost ignore` (balls leaving the data file's box are dropped) |
+//!
+//! Why regions and not rigid strip particles moved by `fix move`: a segment wall is a contact
+//! with a line (the ball–segment distance), and a `wall/gran/region` block reproduces that
+//! distance exactly, where a row of rigid particles would make the strip bumpy at the scale of
+//! the contact overlaps (µm against mm particles). Why one block per segment and not a cylinder
+//! of the specimen's radius: the strips are chords of that circle, inside it by up to the sagitta
+//! `R(1 − cos(β/n))` (6.3 µm for the default 8 segments of a 12.7 mm strip on D = 100 mm), as much
+//! as the contact overlaps before the first break. What differs:
+//! - Breakage: LAMMPS's combined rule `F_r/T_f + |F_s|/S_f ≥ 1` (tension only in `F_r`) breaks a
+//!   bond that is loaded in both tension and shear before PFC's separate tests `F_n ≥ T_f`,
+//!   `|F_s| ≥ S_f` do, so the first break comes earlier and the peak is lower; LAMMPS does not
+//!   report tensile and shear breaks apart.
+//! - A broken bond restarts as a `pair granular` contact with zero shear history (PFC keeps its
+//!   shear force, capped by Coulomb); newly formed contacts are the same in both.
+//! - A block region has thickness `2R_max` behind its face: a ball that went around a strip's
+//!   end is pushed off the block's end face, where hcpdem's segment is a two-sided plate of zero
+//!   thickness. No ball goes around a strip before the peak.
+//! - Integration: velocity Verlet against hcpdem's staggered central difference; the Cundall
+//!   damping force uses the sign of a velocity half a step apart, which changes the strip's
+//!   start-up rattle (the first 0.1 mm of the curve) by tens of percent, as damping 0.69 against
+//!   0.7 does in hcpdem alone (README "Reviewing golden-curve diffs").
+//! - The stop rule is checked between chunks: LAMMPS runs up to [`IDT_CHECK_SAMPLES`] samples
+//!   past hcpdem's stop, and its peak for the stop is that of the checks (the reported peak is the
+//!   curve's).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -52,6 +93,9 @@ use crate::error::{Error, Result};
 use crate::lab;
 use crate::model::Model;
 use crate::scene::Scene;
+
+mod idt;
+pub use self::idt::{IDT_CHECK_SAMPLES, IdtLoad, StripExport, idt_run};
 
 /// Which LAMMPS bond style carries the bonded contacts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -118,6 +162,9 @@ pub struct LammpsRun {
     pub bonds_break: bool,
     /// The bond style (resolved: never [`BondStyle::Auto`]).
     pub bond_style: BondStyle,
+    /// An IDT test's strips and stop rule ([`idt_run`]); `None` for box scenes and specimens.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub idt: Option<IdtLoad>,
 }
 
 /// When a loaded run has reached equilibrium.
@@ -191,6 +238,29 @@ pub struct DeckInfo {
     pub run: LammpsRun,
 }
 
+impl DeckInfo {
+    fn new(
+        model: &Model,
+        run: LammpsRun,
+        style: BondStyle,
+        pair_granular: bool,
+        types: Vec<BondType>,
+        bonds: usize,
+    ) -> Self {
+        DeckInfo {
+            schema: "hcpdem-lammps-case/1".into(),
+            case: run.case_id.clone(),
+            title: run.title.clone(),
+            bond_style: style.lammps_name().into(),
+            pair_granular,
+            bond_types: types,
+            balls: model.balls.len(),
+            bonds,
+            run,
+        }
+    }
+}
+
 /// A data file, an input script and the post-processor's info.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LammpsDeck {
@@ -256,6 +326,7 @@ pub fn scene_run(scene: &Scene, case_id: &str, style: BondStyle) -> Result<(Mode
         max_steps: p.max_steps.min(ramp_steps * (1 + MAX_HOLD_RAMPS)),
         bonds_break: false,
         bond_style,
+        idt: None,
     };
     Ok((model, run))
 }
@@ -277,6 +348,7 @@ pub fn unloaded_run(model: &Model, case_id: &str, title: &str) -> Result<LammpsR
         max_steps: p.max_steps,
         bonds_break: true,
         bond_style: resolve_style(model, true, BondStyle::Auto)?,
+        idt: None,
     })
 }
 
@@ -358,13 +430,16 @@ fn bond_types(model: &Model, style: BondStyle) -> (Vec<BondType>, Vec<Option<u32
 /// Build the deck of `model` under `run`.
 pub fn deck(model: &Model, run: &LammpsRun) -> Result<LammpsDeck> {
     let style = resolve_style(model, run.bonds_break, run.bond_style)?;
+    if let Some(load) = &run.idt {
+        return idt_deck(model, run, load, style);
+    }
     for w in 0..model.walls.len() {
         wall_axis(model, w)?;
     }
     if let Some(wc) = model.wall_contacts.iter().find(|w| !w.bilateral) {
         return Err(Error::Invalid(format!(
             "export-lammps: the contact of ball {} with wall {} is compression-only; only bilateral wall springs \
-             are exported (loading platens come with the IDT protocol)",
+             are exported (an IDT scene's loading strips: export-lammps --idt)",
             wc.ball, wc.wall
         )));
     }
@@ -383,17 +458,26 @@ pub fn deck(model: &Model, run: &LammpsRun) -> Result<LammpsDeck> {
     let data = data_file(model, run, &types, &of_contact, Particles::Spheres, None);
     let kind = ScriptKind { style, pair_granular, particles: Particles::Spheres, timed_steps: None };
     let input = input_script(model, run, &types, kind);
-    let info = DeckInfo {
-        schema: "hcpdem-lammps-case/1".into(),
-        case: run.case_id.clone(),
-        title: run.title.clone(),
-        bond_style: style.lammps_name().into(),
-        pair_granular,
-        bond_types: types,
-        balls: model.balls.len(),
-        bonds: of_contact.iter().flatten().count(),
-        run: run.clone(),
-    };
+    let bonds = of_contact.iter().flatten().count();
+    let info = DeckInfo::new(model, run.clone(), style, pair_granular, types, bonds);
+    Ok(LammpsDeck { data, input, info })
+}
+
+/// The deck of an IDT run ([`idt_run`]): bonds breaking by LAMMPS's rule (or not), granular
+/// contacts, the strips.
+fn idt_deck(model: &Model, run: &LammpsRun, load: &IdtLoad, style: BondStyle) -> Result<LammpsDeck> {
+    if style != BondStyle::BpmRotational {
+        return Err(Error::Invalid("export-lammps --idt: the specimen's bonds need bpm/rotational".into()));
+    }
+    let (types, of_contact) = bond_types(model, style);
+    idt::check_load(model, load, &types)?;
+    let bonds = of_contact.iter().flatten().count();
+    let data = data_file(model, run, &types, &of_contact, Particles::Spheres, None);
+    let mut input = String::new();
+    script_head(&mut input, model, run, "f f p", false);
+    bond_section(&mut input, model, run, &types, style, true);
+    idt::idt_script(&mut input, model, run, load, bonds);
+    let info = DeckInfo::new(model, run.clone(), style, true, types, bonds);
     Ok(LammpsDeck { data, input, info })
 }
 
@@ -502,22 +586,8 @@ fn input_script(model: &Model, run: &LammpsRun, types: &[BondType], kind: Script
     let (style, pair_granular, point_masses) =
         (kind.style, kind.pair_granular, kind.particles == Particles::PointMasses);
     let b = &model.balls;
-    let r_max = b.radius_m.iter().fold(0.0f64, |m, &r| m.max(r));
-    let r_min = b.radius_m.iter().fold(f64::INFINITY, |m, &r| m.min(r));
     let mut s = String::new();
-    let w = |s: &mut String, line: &str| {
-        s.push_str(line);
-        s.push('\n');
-    };
-    let _ = writeln!(s, "# hcpdem export-lammps: case {} ({})", run.case_id, run.title);
-    w(&mut s, "# Parameter mapping and semantic differences: hcpdem docs, module export::lammps. SI units.");
-    w(&mut s, "units           si\ndimension       2\nboundary        f f p");
-    w(&mut s, if point_masses { "atom_style      bond" } else { "atom_style      bpm/sphere" });
-    // bonds are computed with newton off (required by breaking BPM bonds); ghosts carry velocities
-    w(&mut s, "newton          on off");
-    let _ = writeln!(s, "comm_modify     vel yes cutoff {:e}", 4.0 * r_max);
-    let _ = writeln!(s, "neighbor        {:e} bin\nneigh_modify    every 1 delay 0 check yes", 0.1 * r_min);
-    w(&mut s, "processors      * * 1\nread_data       data.lammps");
+    script_head(&mut s, model, run, "f f p", point_masses);
     if point_masses {
         w(&mut s, "# point masses: the disc mass rho*pi*R^2*t of each type is in the data file");
     } else {
@@ -528,60 +598,7 @@ fn input_script(model: &Model, run: &LammpsRun, types: &[BondType], kind: Script
             run.density_kg_per_m3, model.thickness_m
         );
     }
-    w(&mut s, "\n# bonded contacts");
-    match style {
-        BondStyle::Harmonic => {
-            w(&mut s, "bond_style      harmonic");
-            for t in types {
-                let _ = writeln!(
-                    s,
-                    "bond_coeff      {} {:e} {:e}   # law {}: K = kn/2",
-                    t.bond_type,
-                    0.5 * t.kn_n_per_m,
-                    t.r0_m.unwrap_or(0.0),
-                    t.law
-                );
-            }
-        }
-        _ => {
-            let brk = if run.bonds_break { "yes" } else { "no" };
-            let _ = writeln!(s, "bond_style      bpm/rotational break {brk} smooth no normalize no");
-            w(&mut s, "#               type Kr Ks Kt Kb Fcr Fcs Tct Tcb gamma_n gamma_s gamma_r gamma_t");
-            for t in types {
-                let (fcr, fcs) = if run.bonds_break {
-                    (t.tensile_strength_n.unwrap_or(NEVER), t.shear_strength_n.unwrap_or(NEVER))
-                } else {
-                    (NEVER, NEVER)
-                };
-                let _ = writeln!(
-                    s,
-                    "bond_coeff      {} {:e} {:e} 0 0 {fcr:e} {fcs:e} {NEVER:e} {NEVER:e} 0 0 0 0   # law {}",
-                    t.bond_type, t.kn_n_per_m, t.ks_n_per_m, t.law
-                );
-            }
-        }
-    }
-    if pair_granular {
-        w(&mut s, "\n# unbonded and newly formed contacts: linear spring, Coulomb friction (no bond)");
-        w(&mut s, "pair_style      granular\nspecial_bonds   lj 0 1 1 coul 1 1 1");
-        let groups = model.group_names.len();
-        for g1 in 0..groups {
-            for g2 in g1..groups {
-                let law = &model.laws[model.law_between(g1 as u32, g2 as u32) as usize];
-                let _ = writeln!(
-                    s,
-                    "pair_coeff      {} {} hooke {:e} 0 tangential linear_history {:e} 0 {:e}",
-                    g1 + 1,
-                    g2 + 1,
-                    law.kn_n_per_m,
-                    law.ks_n_per_m,
-                    law.friction
-                );
-            }
-        }
-    } else {
-        w(&mut s, "pair_style      none   # every contact is a bond that does not break");
-    }
+    bond_section(&mut s, model, run, types, style, pair_granular);
     w(
         &mut s,
         if point_masses {
@@ -619,6 +636,93 @@ fn input_script(model: &Model, run: &LammpsRun, types: &[BondType], kind: Script
         }
     }
     s
+}
+
+/// Append `line` and a newline.
+fn w(s: &mut String, line: &str) {
+    s.push_str(line);
+    s.push('\n');
+}
+
+/// The script's prologue: units, dimension, atom style, communication, neighbours, `read_data`.
+fn script_head(s: &mut String, model: &Model, run: &LammpsRun, boundary: &str, point_masses: bool) {
+    let b = &model.balls;
+    let r_max = b.radius_m.iter().fold(0.0f64, |m, &r| m.max(r));
+    let r_min = b.radius_m.iter().fold(f64::INFINITY, |m, &r| m.min(r));
+    let _ = writeln!(s, "# hcpdem export-lammps: case {} ({})", run.case_id, run.title);
+    w(s, "# Parameter mapping and semantic differences: hcpdem docs, module export::lammps. SI units.");
+    let _ = writeln!(s, "units           si\ndimension       2\nboundary        {boundary}");
+    w(s, if point_masses { "atom_style      bond" } else { "atom_style      bpm/sphere" });
+    // bonds are computed with newton off (required by breaking BPM bonds); ghosts carry velocities
+    w(s, "newton          on off");
+    let _ = writeln!(s, "comm_modify     vel yes cutoff {:e}", 4.0 * r_max);
+    let _ = writeln!(s, "neighbor        {:e} bin\nneigh_modify    every 1 delay 0 check yes", 0.1 * r_min);
+    w(s, "processors      * * 1\nread_data       data.lammps");
+}
+
+/// The bond style and coefficients, and the pair style of unbonded contacts.
+fn bond_section(
+    s: &mut String,
+    model: &Model,
+    run: &LammpsRun,
+    types: &[BondType],
+    style: BondStyle,
+    pair_granular: bool,
+) {
+    w(s, "\n# bonded contacts");
+    match style {
+        BondStyle::Harmonic => {
+            w(s, "bond_style      harmonic");
+            for t in types {
+                let _ = writeln!(
+                    s,
+                    "bond_coeff      {} {:e} {:e}   # law {}: K = kn/2",
+                    t.bond_type,
+                    0.5 * t.kn_n_per_m,
+                    t.r0_m.unwrap_or(0.0),
+                    t.law
+                );
+            }
+        }
+        _ => {
+            let brk = if run.bonds_break { "yes" } else { "no" };
+            let _ = writeln!(s, "bond_style      bpm/rotational break {brk} smooth no normalize no");
+            w(s, "#               type Kr Ks Kt Kb Fcr Fcs Tct Tcb gamma_n gamma_s gamma_r gamma_t");
+            for t in types {
+                let (fcr, fcs) = if run.bonds_break {
+                    (t.tensile_strength_n.unwrap_or(NEVER), t.shear_strength_n.unwrap_or(NEVER))
+                } else {
+                    (NEVER, NEVER)
+                };
+                let _ = writeln!(
+                    s,
+                    "bond_coeff      {} {:e} {:e} 0 0 {fcr:e} {fcs:e} {NEVER:e} {NEVER:e} 0 0 0 0   # law {}",
+                    t.bond_type, t.kn_n_per_m, t.ks_n_per_m, t.law
+                );
+            }
+        }
+    }
+    if pair_granular {
+        w(s, "\n# unbonded and newly formed contacts: linear spring, Coulomb friction (no bond)");
+        w(s, "pair_style      granular\nspecial_bonds   lj 0 1 1 coul 1 1 1");
+        let groups = model.group_names.len();
+        for g1 in 0..groups {
+            for g2 in g1..groups {
+                let law = &model.laws[model.law_between(g1 as u32, g2 as u32) as usize];
+                let _ = writeln!(
+                    s,
+                    "pair_coeff      {} {} hooke {:e} 0 tangential linear_history {:e} 0 {:e}",
+                    g1 + 1,
+                    g2 + 1,
+                    law.kn_n_per_m,
+                    law.ks_n_per_m,
+                    law.friction
+                );
+            }
+        }
+    } else {
+        w(s, "pair_style      none   # every contact is a bond that does not break");
+    }
 }
 
 /// The measured wall's variables, for the results.
@@ -805,17 +909,8 @@ pub fn bench_deck(balls: u32, steps: u64, style: BondStyle) -> Result<LammpsDeck
     let data = data_file(&model, &run, &types, &of_contact, particles, velocities);
     let kind = ScriptKind { style, pair_granular: false, particles, timed_steps: Some(steps) };
     let input = input_script(&model, &run, &types, kind);
-    let info = DeckInfo {
-        schema: "hcpdem-lammps-case/1".into(),
-        case: run.case_id.clone(),
-        title: run.title.clone(),
-        bond_style: style.lammps_name().into(),
-        pair_granular: false,
-        bond_types: types,
-        balls: model.balls.len(),
-        bonds: of_contact.iter().flatten().count(),
-        run,
-    };
+    let bonds = of_contact.iter().flatten().count();
+    let info = DeckInfo::new(&model, run, style, false, types, bonds);
     Ok(LammpsDeck { data, input, info })
 }
 
