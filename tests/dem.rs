@@ -393,14 +393,20 @@ fn twin_check_spec_scenes_60x120() {
     assert_twins(&spec_scenes(&|s| s.lattice.rows > 80));
 }
 
-/// One ball of radius 0.01 m and one wall along y = 0 (inward normal +y), `segment` its finite
-/// extent; steps once (from rest, so the force is that of the initial position) and returns the
-/// wall link's normal force (tension positive) and the balls' force on the wall.
-fn one_ball_against_wall(x: [f64; 2], segment: Option<[[f64; 2]; 2]>) -> (f64, [f64; 2]) {
+/// One ball of radius `r_m` at `x` (law k_n = 1e5 N/m, μ = 0.5, no bond) above the wall "floor"
+/// through the origin with normal +y (k_n = 1e5 N/m, shear stiffness `wall_ks_n_per_m`, friction
+/// `wall_friction`; a segment when `segment` is given), no contacts yet.
+fn ball_on_floor(
+    x: [f64; 2],
+    r_m: f64,
+    segment: Option<[[f64; 2]; 2]>,
+    wall_ks_n_per_m: f64,
+    wall_friction: f64,
+) -> Model {
     let law = ContactLaw { kn_n_per_m: 1.0e5, ks_n_per_m: 0.0, friction: 0.5, bond: None };
-    let model = Model {
+    Model {
         thickness_m: 1.0,
-        balls: hcpdem::model::Balls { x_m: vec![x[0]], y_m: vec![x[1]], radius_m: vec![0.01], group: vec![0] },
+        balls: hcpdem::model::Balls { x_m: vec![x[0]], y_m: vec![x[1]], radius_m: vec![r_m], group: vec![0] },
         group_names: vec!["ball".into()],
         laws: vec![law],
         group_laws: vec![0],
@@ -411,12 +417,19 @@ fn one_ball_against_wall(x: [f64; 2], segment: Option<[[f64; 2]; 2]>) -> (f64, [
             normal: [0.0, 1.0],
             kn_n_per_m: 1.0e5,
             segment_m: segment,
-            ks_n_per_m: 0.0,
-            friction: 0.0,
+            ks_n_per_m: wall_ks_n_per_m,
+            friction: wall_friction,
         }],
         wall_contacts: vec![],
         fixed: vec![],
-    };
+    }
+}
+
+/// One ball of radius 0.01 m and one wall along y = 0 (inward normal +y), `segment` its finite
+/// extent; steps once (from rest, so the force is that of the initial position) and returns the
+/// wall link's normal force (tension positive) and the balls' force on the wall.
+fn one_ball_against_wall(x: [f64; 2], segment: Option<[[f64; 2]; 2]>) -> (f64, [f64; 2]) {
+    let model = ball_on_floor(x, 0.01, segment, 0.0, 0.0);
     // a fixed step: the ball clear of every wall has no spring to take a critical step from
     let params = DemParams { dt_s: Some(1e-7), ..DemParams::default() };
     let mut sim = Simulation::new(&model, &params).unwrap();
@@ -761,27 +774,9 @@ fn servo_matches_the_static_oracle_on_40x80() {
 /// of at most `k_s·Δ²/2`.
 #[test]
 fn frictional_wall_slides_at_mu_n_and_balances_energy() {
-    let law = ContactLaw { kn_n_per_m: 1.0e5, ks_n_per_m: 0.0, friction: 0.5, bond: None };
     let (r, overlap, mu) = (0.01, 1e-4, 0.4);
-    let model = Model {
-        thickness_m: 1.0,
-        balls: hcpdem::model::Balls { x_m: vec![0.0], y_m: vec![r - overlap], radius_m: vec![r], group: vec![0] },
-        group_names: vec!["ball".into()],
-        laws: vec![law],
-        group_laws: vec![0],
-        contacts: vec![],
-        walls: vec![hcpdem::model::Wall {
-            name: "floor".into(),
-            point_m: [0.0, 0.0],
-            normal: [0.0, 1.0],
-            kn_n_per_m: 1.0e5,
-            segment_m: None,
-            ks_n_per_m: 5.0e4,
-            friction: mu,
-        }],
-        wall_contacts: vec![],
-        fixed: vec![hcpdem::model::BallFix { ball: 0, x: true, y: true, rotation: true }],
-    };
+    let mut model = ball_on_floor([0.0, r - overlap], r, None, 5.0e4, mu);
+    model.fixed = vec![hcpdem::model::BallFix { ball: 0, x: true, y: true, rotation: true }];
     let mut sim = Simulation::new(&model, &DemParams::default()).unwrap();
     let v = 1e-3;
     sim.set_wall_velocity(0, [v, 0.0]).unwrap();
