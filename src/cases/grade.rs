@@ -2,11 +2,10 @@
 //! tolerance of each quantity and why, and a per-case table in which unknown cases, unknown
 //! quantities, duplicates and missing required quantities are failures, never skipped.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
-use serde_json::Value;
 
 use super::neutral::NeutralCase;
 use super::suite::{SuiteCase, suite};
@@ -181,92 +180,6 @@ pub struct Results {
     pub rows: Vec<ResultRow>,
 }
 
-/// Parse a results file: JSON when the first non-blank character is `{`, else CSV.
-///
-/// JSON: `{"method": "static"|"dynamic", "results": [{"case": …, "quantity": …, "value": …}]}`
-/// (other top-level keys are ignored). CSV: a header `case,quantity,value`, one row per value;
-/// lines starting with `#` are comments, and `# method: dynamic` sets the method.
-pub fn parse_results(text: &str) -> Result<Results> {
-    if text.trim_start().starts_with('{') { parse_json(text) } else { parse_csv(text) }
-}
-
-fn parse_method(s: &str) -> Result<Method> {
-    match s.trim() {
-        "static" => Ok(Method::Static),
-        "dynamic" => Ok(Method::Dynamic),
-        other => Err(Error::Invalid(format!("results: method `{other}`: allowed `static` or `dynamic`"))),
-    }
-}
-
-fn parse_json(text: &str) -> Result<Results> {
-    let doc: Value = serde_json::from_str(text).map_err(|e| Error::Invalid(format!("results: not JSON: {e}")))?;
-    let method = match doc.get("method") {
-        None => Method::Static,
-        Some(Value::String(s)) => parse_method(s)?,
-        Some(other) => return Err(Error::Invalid(format!("results: `method` must be a string, got {other}"))),
-    };
-    let list = doc
-        .get("results")
-        .and_then(Value::as_array)
-        .ok_or_else(|| Error::Invalid("results: no `results` array at the top level".into()))?;
-    let rows = list
-        .iter()
-        .enumerate()
-        .map(|(k, r)| {
-            let text = |key: &str| {
-                r.get(key)
-                    .and_then(Value::as_str)
-                    .map(str::to_string)
-                    .ok_or_else(|| Error::Invalid(format!("results[{k}]: `{key}` must be a string (row: {r})")))
-            };
-            let value = match r.get("value") {
-                Some(Value::Number(n)) => n.as_f64().unwrap_or(f64::NAN),
-                Some(_) => f64::NAN,
-                None => return Err(Error::Invalid(format!("results[{k}]: no `value` (row: {r})"))),
-            };
-            Ok(ResultRow { case: text("case")?, quantity: text("quantity")?, value })
-        })
-        .collect::<Result<Vec<_>>>()?;
-    Ok(Results { method, rows })
-}
-
-fn parse_csv(text: &str) -> Result<Results> {
-    let mut method = Method::Static;
-    let mut header = false;
-    let mut rows = Vec::new();
-    for (k, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() {
-            continue;
-        }
-        if let Some(comment) = line.strip_prefix('#') {
-            if let Some(m) = comment.trim().strip_prefix("method:") {
-                method = parse_method(m)?;
-            }
-            continue;
-        }
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if !header {
-            if fields != ["case", "quantity", "value"] {
-                return Err(Error::Invalid(format!(
-                    "results: line {}: expected the CSV header `case,quantity,value`, got `{line}`",
-                    k + 1
-                )));
-            }
-            header = true;
-            continue;
-        }
-        let [case, quantity, value] = fields[..] else {
-            return Err(Error::Invalid(format!("results: line {}: expected 3 fields, got `{line}`", k + 1)));
-        };
-        rows.push(ResultRow { case: case.into(), quantity: quantity.into(), value: value.parse().unwrap_or(f64::NAN) });
-    }
-    if !header {
-        return Err(Error::Invalid("results: empty (no `case,quantity,value` header)".into()));
-    }
-    Ok(Results { method, rows })
-}
-
 /// How one graded row came out.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -331,23 +244,138 @@ pub struct Grade {
     pub rows: Vec<GradedRow>,
     /// Contact forces per case.
     pub contacts: Vec<ContactSummary>,
-    /// Cases of the suite that the file does not report (not graded; not a failure).
+    /// Cases of the suite that the file does not report (not graded).
     pub not_run: Vec<String>,
-    /// Whether every row passed (and there was at least one).
+    /// Whether every row passed (and there was at least one). Says nothing about the cases the
+    /// file leaves out: see [`Grade::complete`] and [`Grade::verdict`].
     pub pass: bool,
+    /// The cases the file was required to report: every case of the suite, or the selection of
+    /// [`GradeOptions::cases`].
+    pub required_cases: Vec<String>,
+    /// Required cases the file does not report.
+    pub missing_cases: Vec<String>,
+    /// Whether every required case is reported.
+    pub complete: bool,
+    /// [`GradeOptions::allow_incomplete`]: an incomplete file may still pass.
+    pub allow_incomplete: bool,
+    /// The overall verdict.
+    pub verdict: Overall,
+}
+
+/// The overall verdict of a grading (`hcpdem check --results` exits with [`Overall::exit_status`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Overall {
+    /// Every row passed and every required case is reported (or `allow_incomplete`).
+    Pass,
+    /// A row failed, is missing, unknown or duplicated (or the file has no row at all).
+    Fail,
+    /// Every row passed, but required cases are absent.
+    Incomplete,
+}
+
+impl Overall {
+    /// The exit status of `hcpdem check --results`: 0, 1 (a failure) or 4 (incomplete).
+    pub fn exit_status(self) -> u8 {
+        match self {
+            Overall::Pass => 0,
+            Overall::Fail => 1,
+            Overall::Incomplete => 4,
+        }
+    }
+}
+
+/// What a grading requires.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct GradeOptions {
+    /// The cases the file must report: ids or patterns with `*` (any run of characters), e.g.
+    /// `scene.*` or `static.*_5x10*`; `None`: every case of the suite. A pattern that matches no
+    /// case is an error. Cases outside the selection that the file reports are graded all the same
+    /// (a selection never hides a failure).
+    pub cases: Option<Vec<String>>,
+    /// An incomplete file passes when every row it gives passes (a subset on purpose).
+    pub allow_incomplete: bool,
 }
 
 /// Failing contact-force rows listed per case (the rest are counted).
 pub const MAX_CONTACT_ROWS: usize = 10;
 
 /// Grade `results` against the oracle: every case of the suite the file names is solved by the
-/// static oracle and every row compared.
+/// static oracle and every row compared; every case of the suite is required.
 pub fn grade(results: &Results) -> Result<Grade> {
-    grade_against(results, &suite()?)
+    grade_with(results, &GradeOptions::default())
+}
+
+/// [`grade`] with a selection of required cases.
+pub fn grade_with(results: &Results, options: &GradeOptions) -> Result<Grade> {
+    grade_against_with(results, &suite()?, options)
 }
 
 /// [`grade`] against a given list of cases.
 pub fn grade_against(results: &Results, cases: &[SuiteCase]) -> Result<Grade> {
+    grade_against_with(results, cases, &GradeOptions::default())
+}
+
+/// [`grade_with`] against a given list of cases.
+pub fn grade_against_with(results: &Results, cases: &[SuiteCase], options: &GradeOptions) -> Result<Grade> {
+    let ids: Vec<&str> = cases.iter().map(|c| c.id.as_str()).collect();
+    let reported: BTreeSet<&str> = results.rows.iter().map(|r| r.case.as_str()).collect();
+    let mut neutral = BTreeMap::new();
+    for c in cases.iter().filter(|c| reported.contains(c.id.as_str())) {
+        neutral.insert(c.id.as_str(), NeutralCase::of(c)?.0);
+    }
+    grade_prepared(results, &ids, &|id| neutral.get(id), options)
+}
+
+/// Grade against neutral cases already built (e.g. read from an export, or built once for many
+/// gradings): the suite is exactly `cases`.
+pub fn grade_neutral(results: &Results, cases: &[NeutralCase], options: &GradeOptions) -> Result<Grade> {
+    let ids: Vec<&str> = cases.iter().map(|c| c.id.as_str()).collect();
+    grade_prepared(results, &ids, &|id| cases.iter().find(|c| c.id == id), options)
+}
+
+/// Whether `id` matches `pattern` (`*` matches any run of characters, everything else itself).
+pub fn matches_pattern(pattern: &str, id: &str) -> bool {
+    let parts: Vec<&str> = pattern.split('*').collect();
+    let (first, last) = (parts[0], parts[parts.len() - 1]);
+    if parts.len() == 1 {
+        return id == pattern;
+    }
+    if !id.starts_with(first) || id.len() < first.len() + last.len() || !id.ends_with(last) {
+        return false;
+    }
+    let mut rest = &id[first.len()..id.len() - last.len()];
+    for middle in &parts[1..parts.len() - 1] {
+        match rest.find(middle) {
+            Some(at) => rest = &rest[at + middle.len()..],
+            None => return false,
+        }
+    }
+    true
+}
+
+fn selected<'a>(ids: &[&'a str], options: &GradeOptions) -> Result<Vec<&'a str>> {
+    let Some(patterns) = &options.cases else { return Ok(ids.to_vec()) };
+    if patterns.is_empty() {
+        return Err(Error::Invalid("--cases: give at least one case id or pattern".into()));
+    }
+    for p in patterns {
+        if !ids.iter().any(|id| matches_pattern(p, id)) {
+            return Err(Error::Invalid(format!(
+                "--cases: `{p}` matches no case of the suite (`hcpdem cases export` writes index.json with every id)"
+            )));
+        }
+    }
+    Ok(ids.iter().copied().filter(|id| patterns.iter().any(|p| matches_pattern(p, id))).collect())
+}
+
+fn grade_prepared<'c>(
+    results: &Results,
+    ids: &[&str],
+    neutral: &dyn Fn(&str) -> Option<&'c NeutralCase>,
+    options: &GradeOptions,
+) -> Result<Grade> {
+    let required = selected(ids, options)?;
     let mut by_case: BTreeMap<&str, Vec<&ResultRow>> = BTreeMap::new();
     let mut order: Vec<&str> = Vec::new();
     for r in &results.rows {
@@ -361,22 +389,55 @@ pub fn grade_against(results: &Results, cases: &[SuiteCase]) -> Result<Grade> {
     let mut contacts = Vec::new();
     for id in &order {
         let given = &by_case[id];
-        let Some(case) = cases.iter().find(|c| c.id == *id) else {
+        let Some(case) = neutral(id) else {
             for r in given {
                 rows.push(unknown(r, format!("no case `{id}` in the suite (see index.json of `hcpdem cases export`)")));
             }
             continue;
         };
-        let (neutral, _) = NeutralCase::of(case)?;
-        let (case_rows, summary) = grade_case(&neutral, given, results.method);
+        let (case_rows, summary) = grade_case(case, given, results.method);
         rows.extend(case_rows);
         contacts.extend(summary);
     }
-    let not_run = cases.iter().filter(|c| !by_case.contains_key(c.id.as_str())).map(|c| c.id.clone()).collect();
+    let not_run: Vec<String> = ids.iter().filter(|id| !by_case.contains_key(*id)).map(|id| id.to_string()).collect();
+    let missing_cases: Vec<String> =
+        required.iter().filter(|id| !by_case.contains_key(*id)).map(|id| id.to_string()).collect();
     let pass = !results.rows.is_empty()
         && rows.iter().all(|r| r.verdict == Verdict::Pass)
         && contacts.iter().all(|c| c.failed == 0);
-    Ok(Grade { method: results.method, rows, contacts, not_run, pass })
+    let complete = missing_cases.is_empty();
+    let verdict = match (pass, complete || options.allow_incomplete) {
+        (false, _) => Overall::Fail,
+        (true, true) => Overall::Pass,
+        (true, false) => Overall::Incomplete,
+    };
+    Ok(Grade {
+        method: results.method,
+        rows,
+        contacts,
+        not_run,
+        pass,
+        required_cases: required.iter().map(|s| s.to_string()).collect(),
+        missing_cases,
+        complete,
+        allow_incomplete: options.allow_incomplete,
+        verdict,
+    })
+}
+
+/// When `|error|` is within a factor of 2 of `tolerance` (either side), the numbers that decide
+/// the verdict in full: shortest round-trip decimals of `expected` and `got`, and `|error|` and the
+/// tolerance to 17 significant digits — with fewer a value just outside can print as equal to the
+/// bound.
+pub(crate) fn boundary_digits(expected: f64, got: f64, error: f64, tolerance: f64) -> Option<String> {
+    let e = error.abs();
+    (e.is_finite() && e >= 0.5 * tolerance && e <= 2.0 * tolerance).then(|| {
+        format!(
+            "at the tolerance boundary: |error| = {e:.16e} {} tolerance {tolerance:.16e}; expected {expected:e}, \
+             got {got:e}",
+            if e <= tolerance { "≤" } else { ">" }
+        )
+    })
 }
 
 fn unknown(r: &ResultRow, note: String) -> GradedRow {
@@ -444,12 +505,18 @@ fn grade_case(case: &NeutralCase, given: &[&ResultRow], method: Method) -> (Vec<
         };
         let error = (r.value - expected) / scale;
         let ok = r.value.is_finite() && (r.value - expected).abs() <= tol.rel * scale;
+        let boundary = boundary_digits(expected, r.value, error, tol.rel);
         let note = if !r.value.is_finite() {
             "not a finite number".to_string()
         } else if ok {
-            String::new()
+            boundary.unwrap_or_default()
         } else {
-            format!("|error| {:.3e} > tolerance {:.1e} (relative to {})", error.abs(), tol.rel, scale_name(tol.scale))
+            let head =
+                format!("|error| {:.3e} > tolerance {:.1e} (relative to {})", error.abs(), tol.rel, scale_name(tol.scale));
+            match boundary {
+                Some(b) => format!("{head}; {b}"),
+                None => head,
+            }
         };
         let row = GradedRow {
             case: case.id.clone(),
@@ -553,12 +620,38 @@ impl fmt::Display for Grade {
         let failed = self.rows.iter().filter(|r| r.verdict != Verdict::Pass).count()
             + self.contacts.iter().map(|c| c.failed.saturating_sub(MAX_CONTACT_ROWS)).sum::<usize>();
         let passed = self.rows.iter().filter(|r| r.verdict == Verdict::Pass).count();
-        writeln!(
-            out,
-            "{}: {passed} scalar rows passed, {failed} rows failed, missing or unknown; {} cases of the suite not in \
-             the results (not graded)",
-            if self.pass { "PASS" } else { "FAIL" },
-            self.not_run.len()
-        )
+        let outside = self.not_run.len() - self.missing_cases.len();
+        if !self.missing_cases.is_empty() {
+            writeln!(
+                out,
+                "{} of the {} required cases are not in the results{}:",
+                self.missing_cases.len(),
+                self.required_cases.len(),
+                if outside == 0 { "" } else { " (the selection of --cases)" }
+            )?;
+            for id in &self.missing_cases {
+                writeln!(out, "  not in the results: {id}")?;
+            }
+        }
+        let verdict = match self.verdict {
+            Overall::Pass => "PASS",
+            Overall::Fail => "FAIL",
+            Overall::Incomplete => "INCOMPLETE",
+        };
+        write!(out, "{verdict}: {passed} scalar rows passed, {failed} rows failed, missing or unknown")?;
+        let reported = self.required_cases.len() - self.missing_cases.len();
+        write!(out, "; {reported} of {} required cases reported", self.required_cases.len())?;
+        if outside > 0 {
+            write!(out, " ({outside} cases outside the selection not reported)")?;
+        }
+        match self.verdict {
+            Overall::Incomplete => writeln!(
+                out,
+                " — exit status 4: an incomplete file fails unless --allow-incomplete (or --cases naming the subset) \
+                 says the subset is intended"
+            ),
+            Overall::Pass if !self.complete => writeln!(out, " — incomplete, accepted by --allow-incomplete"),
+            _ => writeln!(out),
+        }
     }
 }

@@ -1,29 +1,34 @@
-//! The oracle's cases for implementations in any language: every spec scene and every model-based
-//! vector of `spec/cases.json` exported as neutral JSON/CSV files (balls, contacts with their
-//! springs, strengths and bond state, walls, the load, the expected values and their tolerances),
-//! and a grader for another code's results. Formats: `spec/cases-export.md`.
+//! The oracle's cases for implementations in any language: every spec scene, every model-based
+//! vector of `spec/cases.json` and the generated static cases that catch common implementation
+//! errors, exported as neutral JSON/CSV files (balls, contacts with their springs, strengths and
+//! bond state, walls, the load, the expected values and their tolerances), and a grader for
+//! another code's results. Formats: `spec/cases-export.md`.
 //!
 //! ```no_run
 //! # fn main() -> hcpdem::Result<()> {
 //! use hcpdem::cases;
 //! cases::export(std::path::Path::new("cases"), &cases::suite()?)?;
-//! let results = cases::parse_results(&std::fs::read_to_string("results.json").unwrap())?;
+//! let results = cases::read_results(&[std::path::Path::new("results.json")])?;
 //! let grade = cases::grade(&results)?;
 //! print!("{grade}");
-//! assert!(grade.pass);
+//! assert_eq!(grade.verdict, cases::Overall::Pass);
 //! # Ok(()) }
 //! ```
 
 mod grade;
 mod neutral;
+mod results;
 mod suite;
 
 pub use self::grade::{
-    ContactSummary, DYNAMIC_CONTACT_REL, Grade, GradedRow, MAX_CONTACT_ROWS, Method, Quantity, ResultRow, Results,
-    STATIC_CONTACT_REL, STATIC_REL, Scale, Tolerance, Verdict, grade, grade_against, parse_results, tolerance,
+    ContactSummary, DYNAMIC_CONTACT_REL, Grade, GradeOptions, GradedRow, MAX_CONTACT_ROWS, Method, Overall, Quantity,
+    ResultRow, Results, STATIC_CONTACT_REL, STATIC_REL, Scale, Tolerance, Verdict, grade, grade_against,
+    grade_against_with, grade_neutral, grade_with, matches_pattern, tolerance,
 };
+pub(crate) use self::grade::boundary_digits;
 pub use self::neutral::{
     CASE_SCHEMA, INDEX_SCHEMA, Index, IndexEntry, NeutralBalls, NeutralCase, NeutralContact, NeutralExpected,
     NeutralFirstBreak, NeutralLoad, NeutralTolerance, NeutralWall, NeutralWallContact, export, first_break_graded,
 };
+pub use self::results::{CONTACT_CSV_HEADER, CSV_HEADER, RESULTS_MAX_BYTES, parse_results, read_capped, read_results};
 pub use self::suite::{MODEL_SOURCES, Origin, SPEC_CASES_JSON, SPEC_SCENES, SuiteCase, find, scene_case_id, suite};

@@ -2,7 +2,6 @@
 //! code in any language reads without TOML or Rust, with the oracle's expected values.
 
 use std::collections::BTreeMap;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -11,6 +10,7 @@ use super::grade::{Method, Quantity, Scale, tolerance};
 use super::suite::{Origin, SuiteCase};
 use crate::contact::{BondCheck, BondStrength, ContactLaw};
 use crate::error::{Error, Result, check_positive};
+use crate::fsio;
 use crate::lab;
 use crate::model::{BallContact, Balls, Model, Wall, WallContact, check_law};
 use crate::scene::{LoadKind, Scene};
@@ -436,8 +436,9 @@ impl NeutralCase {
 
     /// Read a case file (`case.json`).
     pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::Invalid(format!("cannot read {}: {e}", path.display())))?;
+        let bytes = super::results::read_capped(path, super::results::RESULTS_MAX_BYTES)?;
+        let text = String::from_utf8(bytes)
+            .map_err(|e| Error::Invalid(format!("{}: not UTF-8 text: {e}", path.display())))?;
         let case: NeutralCase = serde_json::from_str(&text)
             .map_err(|e| Error::Invalid(format!("{}: not a neutral case: {e}", path.display())))?;
         if case.schema != CASE_SCHEMA {
@@ -515,23 +516,22 @@ fn io_error(path: &Path, e: &std::io::Error) -> Error {
     Error::Invalid(format!("{}: {e}", path.display()))
 }
 
+/// Write a file, checked and synced (inside an export's staging directory: the set is swapped in
+/// whole by [`fsio::OutputSet::commit`]).
 fn write_file(path: &Path, bytes: &[u8]) -> Result<PathBuf> {
-    std::fs::write(path, bytes).map_err(|e| io_error(path, &e))?;
+    fsio::write_file(path, bytes)?;
     Ok(path.to_path_buf())
 }
 
 fn write_csv(path: &Path, header: &str, rows: usize, row: impl Fn(usize) -> String) -> Result<PathBuf> {
-    let file = std::fs::File::create(path).map_err(|e| io_error(path, &e))?;
-    let mut f = std::io::BufWriter::new(file);
-    let mut go = || -> std::io::Result<()> {
-        writeln!(f, "{header}")?;
-        for k in 0..rows {
-            writeln!(f, "{}", row(k))?;
-        }
-        f.flush()
-    };
-    go().map_err(|e| io_error(path, &e))?;
-    Ok(path.to_path_buf())
+    let mut text = String::with_capacity(64 * (rows + 1));
+    text.push_str(header);
+    text.push('\n');
+    for k in 0..rows {
+        text.push_str(&row(k));
+        text.push('\n');
+    }
+    write_file(path, text.as_bytes())
 }
 
 /// One entry of `index.json`.
@@ -566,14 +566,20 @@ pub struct Index {
     pub cases: Vec<IndexEntry>,
 }
 
-/// Export every case of the suite into `dir`: `index.json` and one directory per case. Returns
-/// the index.
+/// Export every case of `cases` into `dir`: `index.json` and one directory per case, written as
+/// one [`fsio::OutputSet`]: everything goes to a staging directory beside `dir`, which is swapped
+/// in only when every case is written, so an interrupted or failed export leaves the old `dir`
+/// whole (never some cases without `index.json`). An existing `dir` that holds files hcpdem did
+/// not write (neither an earlier export nor files of this one) is refused before anything is
+/// written. Returns the index.
 pub fn export(dir: &Path, cases: &[SuiteCase]) -> Result<Index> {
-    std::fs::create_dir_all(dir).map_err(|e| io_error(dir, &e))?;
+    let mut names: Vec<&str> = vec!["index.json"];
+    names.extend(cases.iter().map(|c| c.id.as_str()));
+    let mut set = fsio::OutputSet::create(dir, &names)?;
     let mut entries = Vec::with_capacity(cases.len());
     for case in cases {
         let (neutral, _) = NeutralCase::of(case)?;
-        neutral.write(&dir.join(&case.id))?;
+        neutral.write(&set.path(&case.id))?;
         entries.push(IndexEntry {
             id: case.id.clone(),
             title: case.title.clone(),
@@ -591,6 +597,7 @@ pub fn export(dir: &Path, cases: &[SuiteCase]) -> Result<Index> {
         cases: entries,
     };
     let json = serde_json::to_string_pretty(&index).map_err(|e| Error::Invalid(format!("index: {e}")))?;
-    write_file(&dir.join("index.json"), json.as_bytes())?;
+    set.write("index.json", json.as_bytes())?;
+    set.commit()?;
     Ok(index)
 }

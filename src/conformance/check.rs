@@ -344,6 +344,11 @@ impl fmt::Display for Check {
         if !self.detail.is_empty() {
             write!(f, "\n{:<28}{}", "", self.detail)?;
         }
+        if let (Some(got), Some(error)) = (self.got, self.error)
+            && let Some(digits) = crate::cases::boundary_digits(self.expected, got, error, self.tolerance.rel)
+        {
+            write!(f, "\n{:<28}{digits}", "")?;
+        }
         Ok(())
     }
 }

@@ -4,10 +4,10 @@
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::Subcommand;
 
-use hcpdem::cases;
+use hcpdem::cases::{self, GradeOptions, Overall};
 
 /// Neutral-case subcommands.
 #[derive(Subcommand)]
@@ -23,7 +23,8 @@ pub enum CasesCommand {
 #[derive(Subcommand)]
 pub enum CasesAction {
     /// Write index.json and one directory per case (case.json, balls/contacts/walls CSV and the
-    /// oracle's expected contact forces).
+    /// oracle's expected contact forces), as one atomic set: an interrupted or failed export leaves
+    /// the old directory whole. A directory holding files hcpdem did not write is refused.
     Export {
         /// Output directory.
         #[arg(long)]
@@ -50,20 +51,45 @@ pub fn run(cmd: CasesCommand) -> Result<()> {
     Ok(())
 }
 
-/// `check --results FILE [--json]`: grade another code's results against the oracle; an error
-/// (exit status 1) when anything fails, is missing or is unknown.
-pub fn check_results(path: &Path, json: bool) -> Result<()> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let results = cases::parse_results(&text).with_context(|| path.display().to_string())?;
-    let grade = cases::grade(&results)?;
+/// `check --results` on a file that passed every graded row but leaves required cases out:
+/// exit status [`EXIT_INCOMPLETE`].
+#[derive(Debug)]
+pub struct Incomplete(pub String);
+
+impl std::fmt::Display for Incomplete {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} (exit status 4; --allow-incomplete or --cases accepts a subset)", self.0)
+    }
+}
+
+impl std::error::Error for Incomplete {}
+
+/// Exit status of `check --results` on an incomplete file (every row given passed).
+pub const EXIT_INCOMPLETE: u8 = 4;
+
+/// `check --results FILE… [--json] [--allow-incomplete | --cases …]`: grade another code's results
+/// against the oracle; exit status 1 when anything fails, is missing or unknown, 4 when every row
+/// passes but required cases are absent.
+pub fn check_results(paths: &[PathBuf], json: bool, options: &GradeOptions) -> Result<()> {
+    let refs: Vec<&Path> = paths.iter().map(PathBuf::as_path).collect();
+    let results = cases::read_results(&refs)?;
+    let grade = cases::grade_with(&results, options)?;
     let mut out = std::io::stdout().lock();
     if json {
         writeln!(out, "{}", serde_json::to_string_pretty(&grade)?)?;
     } else {
         write!(out, "{grade}")?;
     }
-    if !grade.pass {
-        bail!("{}: the results do not agree with the oracle (see the table)", path.display());
+    out.flush()?;
+    let names = paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ");
+    match grade.verdict {
+        Overall::Pass => Ok(()),
+        Overall::Fail => bail!("{names}: the results do not agree with the oracle (see the table)"),
+        Overall::Incomplete => Err(Incomplete(format!(
+            "{names}: every row given passed, but {} of the {} required cases are not in the results (listed above)",
+            grade.missing_cases.len(),
+            grade.required_cases.len()
+        ))
+        .into()),
     }
-    Ok(())
 }

@@ -23,9 +23,23 @@ pub enum DemCommand {
         /// Print JSON.
         #[arg(long)]
         json: bool,
-        /// Grade this results file (JSON or CSV, spec/cases-export.md) against the oracle instead.
+        /// Grade this results file (JSON, CSV or the compact contact-force CSV, plain or gzip;
+        /// spec/cases-export.md) against the oracle instead. Repeat to grade several files as one.
+        /// Exit status: 0 pass, 1 a failure, 4 incomplete (required cases absent).
         #[arg(long, conflicts_with = "scenes")]
-        results: Option<PathBuf>,
+        results: Vec<PathBuf>,
+        /// With --results: every case of the suite is required (the default; an incomplete file
+        /// exits with status 4).
+        #[arg(long, requires = "results", conflicts_with_all = ["allow_incomplete", "cases"])]
+        require_all: bool,
+        /// With --results: accept a file that reports only some cases (every row given must
+        /// still pass).
+        #[arg(long, requires = "results")]
+        allow_incomplete: bool,
+        /// With --results: the cases required, as ids or patterns with `*`, comma-separated
+        /// (e.g. `scene.*,static.*`); cases outside them are still graded when reported.
+        #[arg(long, requires = "results", value_delimiter = ',')]
+        cases: Option<Vec<String>>,
     },
     /// Step a bonded HCP lattice (normal + shear springs, rotation) and print ball-steps per second.
     BenchDem {
@@ -181,7 +195,10 @@ fn progress(quiet: bool) -> Option<ProgressBar> {
 /// Dispatch a DEM subcommand.
 pub fn run(cmd: DemCommand) -> Result<()> {
     match cmd {
-        DemCommand::Check { results: Some(path), json, .. } => crate::cases::check_results(&path, json),
+        DemCommand::Check { results, json, allow_incomplete, cases, .. } if !results.is_empty() => {
+            let options = hcpdem::cases::GradeOptions { cases, allow_incomplete };
+            crate::cases::check_results(&results, json, &options)
+        }
         DemCommand::Check { scenes, json, .. } => check(&scenes, json),
         DemCommand::BenchDem { balls, steps, path, events: true, json } => {
             let path = path.map(|p| hcpdem::dynamics::SimdPath::parse(&p)).transpose()?;

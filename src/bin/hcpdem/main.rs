@@ -182,6 +182,8 @@ fn main() -> std::process::ExitCode {
             note!("error: {e:#}");
             if e.downcast_ref::<Unconverged>().is_some() {
                 std::process::ExitCode::from(EXIT_UNCONVERGED)
+            } else if e.downcast_ref::<cases::Incomplete>().is_some() {
+                std::process::ExitCode::from(cases::EXIT_INCOMPLETE)
             } else {
                 std::process::ExitCode::FAILURE
             }
