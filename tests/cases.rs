@@ -400,3 +400,14 @@ fn lammps_specimen_deck_has_breaking_bonds_and_granular_contacts() {
     let groups = spec.model.group_names.len();
     assert_eq!(deck.input.matches("pair_coeff").count(), groups * (groups + 1) / 2);
 }
+
+#[test]
+fn zz_scratch_generated() {
+    for c in cases::generated_cases().unwrap() {
+        let r = NeutralCase::of(&c);
+        match r {
+            Ok((n, _)) => eprintln!("{} E={:e} F={:e} fb={:?} balls={}", c.id, n.expected.apparent_modulus_pa, n.expected.top_wall_force_n, n.expected.first_break_stress_pa, n.balls.x_m.len()),
+            Err(e) => eprintln!("{} ERROR {e}", c.id),
+        }
+    }
+}

@@ -15,6 +15,7 @@
 //! # Ok(()) }
 //! ```
 
+mod generated;
 mod grade;
 mod neutral;
 mod results;
@@ -26,9 +27,11 @@ pub use self::grade::{
     grade_against_with, grade_neutral, grade_with, matches_pattern, tolerance,
 };
 pub(crate) use self::grade::boundary_digits;
+pub use self::generated::{BoxSetup, Generated, UnbondedPattern, generated_cases, scene_setup};
 pub use self::neutral::{
     CASE_SCHEMA, INDEX_SCHEMA, Index, IndexEntry, NeutralBalls, NeutralCase, NeutralContact, NeutralExpected,
     NeutralFirstBreak, NeutralLoad, NeutralTolerance, NeutralWall, NeutralWallContact, export, first_break_graded,
+    oracle_solve,
 };
 pub use self::results::{CONTACT_CSV_HEADER, CSV_HEADER, RESULTS_MAX_BYTES, parse_results, read_capped, read_results};
 pub use self::suite::{MODEL_SOURCES, Origin, SPEC_CASES_JSON, SPEC_SCENES, SuiteCase, find, scene_case_id, suite};

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::grade::{Method, Quantity, Scale, tolerance};
+use super::generated::BoxSetup;
 use super::suite::{Origin, SuiteCase};
 use crate::contact::{BondCheck, BondStrength, ContactLaw};
 use crate::error::{Error, Result, check_positive};
@@ -14,7 +15,7 @@ use crate::fsio;
 use crate::lab;
 use crate::model::{BallContact, Balls, Model, Wall, WallContact, check_law};
 use crate::scene::{LoadKind, Scene};
-use crate::statics::StaticSolution;
+use crate::statics::{StaticSolution, has_unilateral, solve_unilateral};
 
 /// Schema tag of a case file.
 pub const CASE_SCHEMA: &str = "hcpdem-neutral-case/1";
@@ -185,52 +186,83 @@ pub fn first_break_graded(scene: &Scene) -> bool {
 }
 
 const ORACLE: &str = "hcpdem static oracle (lab::run_static: linear small-strain stiffness solve, sparse Cholesky)";
+const ORACLE_UNILATERAL: &str = "hcpdem static oracle (statics::solve_unilateral: the unbonded contacts compression-only \
+    and frictionless, an active-set iteration of linear small-strain solves)";
+
+/// The static oracle's answer for a box setup: the solution (every contact's forces, the wall
+/// forces) and the gauge load, N. A model with compression-only contacts (unbonded ball–ball
+/// contacts, unilateral wall contacts) is solved by [`crate::statics::solve_unilateral`], any
+/// other by [`lab::run_static_protocol`].
+pub fn oracle_solve(setup: &BoxSetup) -> Result<(StaticSolution, f64)> {
+    let model = &setup.model;
+    let protocol = &setup.static_protocol;
+    if !has_unilateral(model) {
+        let (m, sol) = lab::run_static_protocol(model, protocol, setup.rotation, &mut lab::Quiet)?;
+        return Ok((sol, m.load_n));
+    }
+    protocol.check(model)?;
+    let disp = lab::static_displacements(model, protocol)?;
+    let sol = solve_unilateral(model, &disp, setup.rotation)?.solution;
+    let d = protocol.gauge.direction;
+    let mut sum = 0.0;
+    for &w in &protocol.gauge.walls {
+        let f = sol.wall_force_n[w as usize];
+        sum += f[0] * d[0] + f[1] * d[1];
+    }
+    Ok((sol, -sum))
+}
 
 impl NeutralCase {
     /// Build the neutral case of a suite case: runs the static oracle.
     pub fn of(case: &SuiteCase) -> Result<(Self, StaticSolution)> {
-        let (report, model, sol) = lab::run_static(&case.scene)?;
-        let disp = {
-            let t = lab::BoxTest::from_scene(&case.scene);
-            let (l, m) = t.build()?;
-            lab::static_displacements(&m, &t.static_protocol(&l, &m))?
-        };
+        let setup = case.setup()?;
+        let (sol, load_n) = oracle_solve(&setup)?;
+        let model = &setup.model;
+        let disp = lab::static_displacements(model, &setup.static_protocol)?;
         let measured_wall = model.wall_index("top").unwrap_or(1) as u32;
+        let stress_pa = load_n / (setup.width_m * model.thickness_m);
+        let oracle_first_break = lab::first_break(model, &sol.contact_fn_n, &sol.contact_fs_n);
+        let oracle_label = if has_unilateral(model) { ORACLE_UNILATERAL } else { ORACLE };
         let mut source = BTreeMap::new();
         let mut pick = |name: &str, oracle: f64| match case.stated.get(name) {
             Some(&v) => {
-                let Origin::SpecCase { id, source: src } = &case.origin else { return v };
-                let how = if src == "static:regression" {
-                    "regression value of hcpdem's static oracle, not an independent closed form"
-                } else {
-                    "closed form computed independently of hcpdem"
+                let label = match &case.origin {
+                    Origin::SpecCase { id, source: src } => {
+                        let how = if src == "static:regression" {
+                            "regression value of hcpdem's static oracle, not an independent closed form"
+                        } else {
+                            "closed form computed independently of hcpdem"
+                        };
+                        format!("spec/cases.json {id} ({how})")
+                    }
+                    _ => case.stated_source.get(name).cloned().unwrap_or_else(|| "stated by the case".into()),
                 };
-                source.insert(name.to_string(), format!("spec/cases.json {id} ({how})"));
+                source.insert(name.to_string(), label);
                 v
             }
             None => {
-                source.insert(name.to_string(), ORACLE.to_string());
+                source.insert(name.to_string(), oracle_label.to_string());
                 oracle
             }
         };
-        let apparent_modulus_pa = pick("apparent_modulus_pa", report.apparent_modulus_pa);
-        let top_wall_force_n = pick("top_wall_force_n", report.top_wall_force_n);
+        let apparent_modulus_pa = pick("apparent_modulus_pa", stress_pa / setup.strain);
+        let top_wall_force_n = pick("top_wall_force_n", load_n);
         let first_break_stress_pa = if first_break_graded(&case.scene) {
-            report.first_break_stress_pa.map(|s| pick("first_break_stress_pa", s))
+            oracle_first_break.as_ref().map(|(factor, _)| pick("first_break_stress_pa", factor * stress_pa))
         } else {
             None
         };
-        let first_break = first_break_stress_pa.and(report.first_break.as_ref()).map(|b| NeutralFirstBreak {
+        let first_break = first_break_stress_pa.and(oracle_first_break.as_ref()).map(|(_, b)| NeutralFirstBreak {
             i: b.i,
             j: b.j,
             mode: b.mode,
         });
-        source.insert("contact_fn_n, contact_fs_n".into(), ORACLE.into());
+        source.insert("contact_fn_n, contact_fs_n".into(), oracle_label.into());
         let mut required: Vec<Quantity> = vec![Quantity::ApparentModulus, Quantity::TopWallForce];
         if first_break_stress_pa.is_some() {
             required.push(Quantity::FirstBreakStress);
         }
-        let strain = case.scene.load.strain;
+        let strain = setup.strain;
         let tolerances = required
             .iter()
             .chain(&[Quantity::ContactNormal { i: 0, j: 0 }])
@@ -293,12 +325,12 @@ impl NeutralCase {
                 .map(|w| NeutralWallContact { wall: w.wall, ball: w.ball, bilateral: w.bilateral })
                 .collect(),
             load: NeutralLoad {
-                kind: case.scene.load.kind,
+                kind: setup.load,
                 strain,
                 wall_displacement_m: disp,
                 measured_wall,
-                width_m: report.width_m,
-                height_m: report.height_m,
+                width_m: setup.width_m,
+                height_m: setup.height_m,
             },
             required: required.iter().map(Quantity::name).collect(),
             expected: NeutralExpected {

@@ -168,12 +168,13 @@ impl<'de> Visitor<'de> for Strict<'_> {
         let mut seen = BTreeSet::new();
         while let Some(key) = map.next_key::<String>()? {
             if !seen.insert(key.clone()) {
+                let place = if self.0.is_empty() { "the top-level object" } else { self.0 };
                 return Err(de::Error::custom(format!(
-                    "duplicate key `{key}` in {}: a key may appear once in an object",
-                    self.0
+                    "duplicate key `{key}` in {place}: a key may appear once in an object"
                 )));
             }
-            let value = map.next_value_seed(Strict(&format!("{}.{key}", self.0)))?;
+            let path = if self.0.is_empty() { key.clone() } else { format!("{}.{key}", self.0) };
+            let value = map.next_value_seed(Strict(&path))?;
             out.insert(key, value);
         }
         Ok(Value::Object(out))
@@ -185,7 +186,7 @@ const ROW_KEYS: [&str; 3] = ["case", "quantity", "value"];
 
 fn parse_json(text: &str) -> Result<Parsed> {
     let mut de = serde_json::Deserializer::from_str(text);
-    let doc = Strict("the top-level object")
+    let doc = Strict("")
         .deserialize(&mut de)
         .and_then(|v| de.end().map(|()| v))
         .map_err(|e| Error::Invalid(format!("results: not valid JSON: {e}")))?;

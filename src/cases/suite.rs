@@ -1,12 +1,14 @@
-//! The suite: every spec scene (`spec/scenes/*.toml`) and every model-based vector of
-//! `spec/cases.json` (`static:scc_box`, `static:regression`), embedded in the crate so that the
-//! export and the checker need no repository checkout.
+//! The suite: every spec scene (`spec/scenes/*.toml`), every model-based vector of
+//! `spec/cases.json` (`static:scc_box`, `static:regression`) and the generated static cases
+//! (`static.*`, [`super::generated`]), embedded in the crate so that the export and the checker
+//! need no repository checkout.
 
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use super::generated::{BoxSetup, Generated, generated_cases, scene_setup};
 use crate::error::{Error, Result};
 use crate::lattice::LatticeKind;
 use crate::scene::{BondsSpec, ContactsSpec, LatticeSpec, LoadKind, LoadSpec, Scene, StaticSpec, WallsSpec};
@@ -57,6 +59,11 @@ pub enum Origin {
         /// Its `source` there.
         source: String,
     },
+    /// A generated static case (`src/cases/generated.rs`).
+    Generated {
+        /// What it varies (the mistake it is there to catch).
+        what: String,
+    },
 }
 
 /// One case of the suite: a confined box scene and the expected values stated outside the oracle.
@@ -70,9 +77,25 @@ pub struct SuiteCase {
     pub origin: Origin,
     /// The experiment.
     pub scene: Scene,
-    /// Expected values given by `spec/cases.json` (closed forms, or labelled regression values),
-    /// by quantity name; empty for a spec scene (its expected values are the static oracle's).
+    /// Expected values given by `spec/cases.json` (closed forms, or labelled regression values)
+    /// or by a generated case's closed form, by quantity name; empty for a spec scene (its
+    /// expected values are the static oracle's).
     pub stated: BTreeMap<String, f64>,
+    /// Where each stated value comes from (generated cases; a `spec/cases.json` vector's source
+    /// is its id and `source`).
+    pub stated_source: BTreeMap<String, String>,
+    /// How a generated case's model differs from `scene`'s box (`None`: the box itself).
+    pub generated: Option<Generated>,
+}
+
+impl SuiteCase {
+    /// The model, the protocols and the box dimensions of the case.
+    pub fn setup(&self) -> Result<BoxSetup> {
+        match &self.generated {
+            None => scene_setup(&self.scene),
+            Some(g) => g.setup(&self.scene),
+        }
+    }
 }
 
 /// The case id of a spec scene file stem.
@@ -80,7 +103,8 @@ pub fn scene_case_id(stem: &str) -> String {
     format!("scene.{stem}")
 }
 
-/// Every case of the suite, spec scenes first, then the `spec/cases.json` vectors in file order.
+/// Every case of the suite: spec scenes first, then the `spec/cases.json` vectors in file order,
+/// then the generated static cases.
 pub fn suite() -> Result<Vec<SuiteCase>> {
     let mut out = Vec::with_capacity(SPEC_SCENES.len() + 16);
     for (stem, text) in SPEC_SCENES {
@@ -91,6 +115,8 @@ pub fn suite() -> Result<Vec<SuiteCase>> {
             origin: Origin::SpecScene { file: format!("spec/scenes/{stem}.toml") },
             scene,
             stated: BTreeMap::new(),
+            stated_source: BTreeMap::new(),
+            generated: None,
         });
     }
     let doc: Value = serde_json::from_str(SPEC_CASES_JSON)
@@ -103,6 +129,7 @@ pub fn suite() -> Result<Vec<SuiteCase>> {
         }
         out.push(spec_case(case, source)?);
     }
+    out.extend(generated_cases()?);
     Ok(out)
 }
 
@@ -166,5 +193,7 @@ fn spec_case(case: &Value, source: &str) -> Result<SuiteCase> {
         origin: Origin::SpecCase { id: id.to_string(), source: source.to_string() },
         scene,
         stated,
+        stated_source: BTreeMap::new(),
+        generated: None,
     })
 }

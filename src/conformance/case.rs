@@ -5,7 +5,7 @@ use std::sync::OnceLock;
 
 use super::check::read;
 use super::solver::{Problem, Solver, StaticOracle};
-use crate::cases::{self, Method, NeutralCase, SuiteCase, Tolerance};
+use crate::cases::{self, Method, NeutralCase, Origin, SuiteCase, Tolerance};
 use crate::contact::{BondStrength, ContactLaw};
 use crate::dynamics::DemParams;
 use crate::error::{Error, Result};
@@ -99,6 +99,9 @@ pub enum Family {
     SpecVector,
     /// A generated extreme (stiffness contrast, tiny and huge balls).
     Extreme,
+    /// A generated static case of [`cases::suite`] (`static.*`: thickness, strain, radii,
+    /// compression-only contacts, inclined walls).
+    Generated,
     /// An indirect tensile test on a specimen.
     Idt,
 }
@@ -268,8 +271,7 @@ fn box_geometry(test: &BoxTest, width_m: f64, height_m: f64) -> Geometry {
 /// A case of [`cases::suite`]: expected values from its neutral export (the `spec/cases.json`
 /// value where that file states one, else the static oracle).
 fn box_case(sc: &SuiteCase) -> Result<Case> {
-    let test = BoxTest::from_scene(&sc.scene);
-    let (lattice, model) = test.build()?;
+    let setup = sc.setup()?;
     let (neutral, _) = NeutralCase::of(sc)?;
     let e = &neutral.expected;
     let source = |name: &str| e.source.get(name).cloned().unwrap_or_default();
@@ -288,27 +290,44 @@ fn box_case(sc: &SuiteCase) -> Result<Case> {
             source: source("first_break_stress_pa"),
         });
     }
-    let family = if sc.id.starts_with("scene.") { Family::SpecScene } else { Family::SpecVector };
-    let notes = match family {
-        Family::SpecScene => "a spec scene (spec/scenes/): confined box, bilateral wall springs, bonded contacts",
-        _ => "a model vector of spec/cases.json: confined box, bilateral wall springs, bonded contacts",
+    let (family, notes) = match &sc.origin {
+        Origin::SpecScene { .. } => (
+            Family::SpecScene,
+            "a spec scene (spec/scenes/): confined box, bilateral wall springs, bonded contacts".to_string(),
+        ),
+        Origin::SpecCase { .. } => (
+            Family::SpecVector,
+            "a model vector of spec/cases.json: confined box, bilateral wall springs, bonded contacts".to_string(),
+        ),
+        Origin::Generated { what } => (
+            Family::Generated,
+            format!(
+                "a generated static case ({what}); unbonded contacts are compression-only and frictionless \
+                 (spec/cases-export.md)"
+            ),
+        ),
     };
     Ok(Case {
         id: sc.id.clone(),
         title: sc.title.clone(),
         family,
-        static_protocol: test.static_protocol(&lattice, &model),
-        dynamic_protocol: test.dem_protocol(&lattice, &model)?,
-        dem: test.dem.solver(),
-        geometry: box_geometry(&test, lattice.width_m, lattice.height_m),
+        static_protocol: setup.static_protocol,
+        dynamic_protocol: setup.dynamic_protocol,
+        dem: setup.dem,
+        geometry: Geometry::Box {
+            width_m: setup.width_m,
+            height_m: setup.height_m,
+            strain: setup.strain,
+            load: setup.load,
+        },
         expected,
         contacts: Some(ExpectedContacts {
             fn_n: e.contact_fn_n.clone(),
             fs_n: e.contact_fs_n.clone(),
             source: source("contact_fn_n, contact_fs_n"),
         }),
-        model,
-        notes: notes.into(),
+        model: setup.model,
+        notes,
     })
 }
 

@@ -143,6 +143,14 @@ macro_rules! __conformance_cases {
                 spec_static_regression_hcp_20x40_ks100000_confined_compression => "spec.static.regression.hcp.20x40.ks100000.confined_compression",
                 extreme_hcp_ks_eq_kn_radius_1e_6_5x10_tension => "extreme.hcp_ks_eq_kn_radius_1e-6_5x10_tension",
                 extreme_hcp_ks_eq_kn_radius_1e3_5x10_tension => "extreme.hcp_ks_eq_kn_radius_1e3_5x10_tension",
+                static_scc_ks0_10x20_thickness_0_063_tension => "static.scc_ks0_10x20_thickness_0.063_tension",
+                static_scc_ks0_10x20_strain_1e_6_compression => "static.scc_ks0_10x20_strain_1e-6_compression",
+                static_scc_ks0_10x20_strain_1e_2_tension => "static.scc_ks0_10x20_strain_1e-2_tension",
+                static_hcp_ks_eq_kn_5x10_rotated_27deg => "static.hcp_ks_eq_kn_5x10_rotated_27deg",
+                static_hcp_ks_eq_kn_parallelogram_6x8 => "static.hcp_ks_eq_kn_parallelogram_6x8",
+                static_three_radii_7x9_per_pair_laws => "static.three_radii_7x9_per_pair_laws",
+                static_unilateral_scc_ks0_10x10_tension => "static.unilateral_scc_ks0_10x10_tension",
+                static_unilateral_hcp_ks_eq_kn_8x8_compression => "static.unilateral_hcp_ks_eq_kn_8x8_compression",
             ]
             heavy: [
                 scene_sec2_1_3_hcp_ks0_40x80 => "scene.sec2.1.3_hcp_ks0_40x80",

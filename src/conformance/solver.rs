@@ -144,6 +144,9 @@ impl Solver for StaticOracle {
         if problem.protocol.termination.first_break {
             return Ok(static_path(problem.model, problem.protocol)?);
         }
+        if statics::has_unilateral(problem.model) {
+            return Ok(unilateral(problem.model, problem.protocol)?);
+        }
         let (m, _) = lab::run_static_protocol(problem.model, problem.protocol, RotationDofs::Auto, &mut Quiet)?;
         Ok(Response::from(&m))
     }
@@ -164,6 +167,21 @@ impl Solver for DemOracle {
         let (m, _) = lab::run_dem_protocol(problem.model, problem.protocol, problem.dem, &mut Quiet)?;
         Ok(Response::from(&m))
     }
+}
+
+/// The static reading of a box protocol on a model with compression-only contacts
+/// ([`statics::solve_unilateral`]): the wall forces and every initial contact's forces.
+fn unilateral(model: &Model, protocol: &Protocol) -> Result<Response, Error> {
+    protocol.check(model)?;
+    let disp = lab::static_displacements(model, protocol)?;
+    let sol = statics::solve_unilateral(model, &disp, RotationDofs::Auto)?.solution;
+    let contacts = model
+        .contacts
+        .iter()
+        .enumerate()
+        .map(|(k, c)| ContactForce { i: c.i, j: c.j, fn_n: sol.contact_fn_n[k], fs_n: sol.contact_fs_n[k] })
+        .collect();
+    Ok(Response { wall_force_n: sol.wall_force_n, contacts, curve: Vec::new(), first_break: None })
 }
 
 /// The static reading of a protocol that stops at the first break: the drives' displacements per

@@ -186,8 +186,10 @@ pub fn assemble(
     let per_ball = if rotation_modelled { 3 } else { 2 };
     check_budget(model, wall_displacement_m, per_ball)?;
     let mut dof_index: Vec<usize> = vec![0; nb * per_ball];
-    let gear_pins =
-        if rotation_modelled { gear_mode_pins(nb, model.contacts.iter().map(|c| (c.i, c.j))) } else { Vec::new() };
+    // rotations are coupled only through shear springs: the mechanisms live on the graph of the
+    // contacts with k_s > 0 (a ball with none is a lone component, its rotation pinned)
+    let sheared = model.contacts.iter().filter(|c| model.laws[c.law as usize].ks_n_per_m != 0.0);
+    let gear_pins = if rotation_modelled { gear_mode_pins(nb, sheared.map(|c| (c.i, c.j))) } else { Vec::new() };
     if rotation_modelled {
         for &b in pinned_rotations.iter().chain(&gear_pins) {
             if let Some(slot) = dof_index.get_mut(b as usize * 3 + 2) {

@@ -39,11 +39,21 @@
 //! unknown also gets a spring to ground of `1e-12·k_n,min`, so that a fragment whose bonds have all
 //! broken stays put instead of making the stiffness singular (its effect on the loaded structure is
 //! of that relative size).
+//!
+//! # Compression-only contacts
+//! [`solve`] reads every contact of the model as a linear spring pair about the initial geometry.
+//! A model with unbonded ball–ball contacts or unilateral wall contacts has its small-strain
+//! static answer from [`solve_unilateral`]: those contacts touch at the start and are
+//! compression-only and frictionless (a normal spring `k_n·min(δ_n, 0)`, no shear), found by an
+//! active-set iteration over [`solve`] (the energy is convex, so the answer does not depend on the
+//! loading path).
 
 mod assemble;
 mod homogenise;
 mod path;
+mod unilateral;
 
 pub use self::assemble::{Assembly, RotationDofs, StaticSolution, assemble, factor, gear_mode_pins, solve};
 pub use self::homogenise::{Homogenised, homogenise};
+pub use self::unilateral::{UnilateralSolution, has_unilateral, solve_unilateral};
 pub use self::path::{PathBreak, PathEnd, PathEvent, PathPoint, PathResult, PathSpec, PathStop, sequentially_linear};
