@@ -1,18 +1,21 @@
-//! hcpdem as the oracle in another implementation's `cargo test`.
+//! hcpdem as the oracle in another implementation's `cargo test`, and the zoo of wrong
+//! implementations the suite must kill.
 //!
 //! [`BandSolver`] is a small static solver written for the purpose from the model's equations —
-//! it calls nothing of hcpdem's statics, only reads its `Model` and `Protocol` — : the linear
-//! stiffness of the ball lattice and its wall springs, factored by a banded Cholesky of its own,
+//! it calls nothing of hcpdem's statics, only reads its `Model` and `Protocol` (or a neutral case
+//! file's contents) — : the linear stiffness of the ball lattice and its wall springs, factored by
+//! a banded Cholesky of its own, the compression-only unbonded contacts by an active-set iteration,
 //! and, for a protocol that stops at the first bond break (the IDT case), the sequentially linear
 //! path with unilateral wall contacts. It implements [`conformance::Solver`] and passes the whole
-//! suite; two deliberately wrong variants fail with a readable report:
-//! - [`Variant::WrongShearSign`]: ball `j`'s rotation enters the shear displacement with the wrong
-//!   sign, `δ_s = (u_j − u_i)·t − (R_i ω_i − R_j ω_j)`;
-//! - [`Variant::MissingWall`]: the springs of one wall are left out.
+//! suite; [`Variant::Wrong`] makes it wrong on purpose, one [`Mutant`] (a mistake a real code can
+//! make) at a time, and the test `zoo_kill_table` runs every mutant through the neutral cases,
+//! grades its results with `hcpdem::cases` (the grader of `hcpdem check --results`) and asserts
+//! that each is killed, printing the kill table:
 //!
 //! ```sh
-//! cargo test --release --example oracle_in_a_test   # the suite as #[test]s, and the wrong variants failing
-//! cargo run --release --example oracle_in_a_test    # the reports of the three solvers
+//! cargo test --release --example oracle_in_a_test   # the suite as #[test]s, the wrong variants failing
+//! cargo test --release --example oracle_in_a_test zoo_kill_table -- --nocapture   # the kill table
+//! cargo run --release --example oracle_in_a_test    # the reports of the solver and two wrong variants
 //! ```
 //!
 //! In another crate the same needs `hcpdem` as a dev-dependency and
@@ -20,20 +23,63 @@
 // the band, the contact rows and the wall springs are parallel arrays indexed together
 #![allow(clippy::needless_range_loop)]
 
-use hcpdem::cases::Method;
+use hcpdem::cases::{self, Method, NeutralCase, ResultRow, Results};
 use hcpdem::conformance::{self, ContactForce, FirstBreak, GaugePoint, Problem, Response, SolveError, Solver};
 use hcpdem::lab::{Drive, Protocol};
 use hcpdem::model::{Model, Wall};
+
+/// A deliberate mistake of a static DEM-like solver (the static half of the zoo).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Mutant {
+    /// Stresses computed with `t = 1 m` whatever the case's thickness.
+    IgnoreThickness,
+    /// `δ_s = (u_j − u_i)·t − (R_j ω_i + R_i ω_j)`: the radii swapped in the rotation term.
+    SwapRadii,
+    /// `δ_s = (u_j − u_i)·t − (R_i ω_i − R_j ω_j)`: ball `j`'s rotation mis-signed.
+    OneSidedRotationSign,
+    /// Wall springs of half their stiffness.
+    HalfWallStiffness,
+    /// The springs of the wall of this name are missing.
+    MissingWall(&'static str),
+    /// Unbonded contacts treated as bonded (they carry tension and shear).
+    UnbondedCarriesTension,
+    /// First break by the combined rule `F_n/T + |F_s|/S = 1` instead of PFC's separate tests.
+    CombinedBreakRule,
+    /// Contact forces reported compression positive.
+    ContactForceSignFlipped,
+    /// Each wall normal replaced by the nearest coordinate axis.
+    AxisAlignedWalls,
+    /// The modulus computed with the nominal strain 1e-4 whatever the case's strain.
+    FixedStrain,
+}
+
+/// Every static mutant, with its name and what it gets wrong (the rows of the kill table).
+pub const STATIC_ZOO: [(&str, &str, Mutant); 10] = [
+    ("ignore_thickness", "stresses with t = 1 m", Mutant::IgnoreThickness),
+    ("swap_radii", "R_j·ω_i + R_i·ω_j in the shear term", Mutant::SwapRadii),
+    ("one_sided_rotation_sign", "R_i·ω_i − R_j·ω_j in the shear term", Mutant::OneSidedRotationSign),
+    ("half_wall_stiffness", "wall springs k_w/2", Mutant::HalfWallStiffness),
+    ("missing_left_wall", "no springs on the left wall", Mutant::MissingWall("left")),
+    ("unbonded_carries_tension", "unbonded contacts as linear springs", Mutant::UnbondedCarriesTension),
+    ("combined_break_rule", "first break at F_n/T + |F_s|/S = 1", Mutant::CombinedBreakRule),
+    ("contact_sign_flipped", "contact forces compression positive", Mutant::ContactForceSignFlipped),
+    ("axis_aligned_walls", "wall normals rounded to an axis", Mutant::AxisAlignedWalls),
+    ("fixed_strain", "modulus with strain 1e-4", Mutant::FixedStrain),
+];
 
 /// Which solver: the correct one or a deliberately wrong one.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Variant {
     /// The model's equations.
     Correct,
-    /// Ball `j`'s rotation enters the shear displacement with the wrong sign.
-    WrongShearSign,
-    /// The springs of the wall of this name are missing.
-    MissingWall(&'static str),
+    /// One mistake.
+    Wrong(Mutant),
+}
+
+impl Variant {
+    fn is(self, m: Mutant) -> bool {
+        self == Variant::Wrong(m)
+    }
 }
 
 /// A static lattice solver: banded Cholesky, rotations as `a = R·ω` (m) when any contact has a
@@ -147,8 +193,11 @@ struct Lattice<'a> {
     /// Per contact: unknowns `[ix, iy, ia, jx, jy, ja]` (rotations absent when `per = 2`), the
     /// normal and shear rows.
     rows: Vec<([usize; 6], [f64; 6], [f64; 6])>,
+    /// Per contact: compression-only and frictionless (an unbonded contact), with a status.
+    unilateral: Vec<bool>,
     springs: Vec<Spring>,
     bw: usize,
+    variant: Variant,
 }
 
 /// One linear solve: everything affine in `δ` (`x(δ) = x0 + δ·x1`).
@@ -157,6 +206,9 @@ struct Affine {
     fn1: Vec<f64>,
     fs0: Vec<f64>,
     fs1: Vec<f64>,
+    /// Normal displacement `δ_n` of every contact (open ones too).
+    dn0: Vec<f64>,
+    dn1: Vec<f64>,
     w0: Vec<f64>,
     w1: Vec<f64>,
 }
@@ -216,17 +268,19 @@ impl<'a> Lattice<'a> {
                 held[k + 2] = f.rotation;
             }
         }
-        let j_rotation = if variant == Variant::WrongShearSign { 1.0 } else { -1.0 };
+        let j_rotation = if variant.is(Mutant::OneSidedRotationSign) { 1.0 } else { -1.0 };
         let mut bw = per - 1;
         let mut rows = Vec::with_capacity(model.contacts.len());
+        let mut unilateral = Vec::with_capacity(model.contacts.len());
         for c in &model.contacts {
-            if !c.bonded {
+            if !c.bonded && candidate_gap_m.is_some() {
                 return Err(format!(
-                    "contact ({}, {}) is unbonded: this small solver models bonded contacts",
+                    "contact ({}, {}) is unbonded: this small solver's first-break path models bonded contacts",
                     c.i, c.j
                 )
                 .into());
             }
+            unilateral.push(!c.bonded && !variant.is(Mutant::UnbondedCarriesTension));
             let (i, j) = (c.i as usize, c.j as usize);
             let d = [b.x_m[j] - b.x_m[i], b.y_m[j] - b.y_m[i]];
             let len = dot(d, d).sqrt();
@@ -234,14 +288,18 @@ impl<'a> Lattice<'a> {
             let t = [-n[1], n[0]];
             let rot = |ball: usize| if per == 3 { ball * 3 + 2 } else { usize::MAX };
             let dofs = [i * per, i * per + 1, rot(i), j * per, j * per + 1, rot(j)];
-            // δ_n = (u_j − u_i)·n ; δ_s = (u_j − u_i)·t − (a_i + a_j), a = R·ω
+            // δ_n = (u_j − u_i)·n ; δ_s = (u_j − u_i)·t − (a_i + a_j), a = R·ω; the radii-swapped
+            // mutant has R_j·ω_i + R_i·ω_j = (R_j/R_i)·a_i + (R_i/R_j)·a_j
+            let (ri, rj) = (b.radius_m[i], b.radius_m[j]);
+            let (li, lj) = if variant.is(Mutant::SwapRadii) { (rj / ri, ri / rj) } else { (1.0, 1.0) };
             let bn = [-n[0], -n[1], 0.0, n[0], n[1], 0.0];
-            let bs = [-t[0], -t[1], -1.0, t[0], t[1], j_rotation];
+            let bs = [-t[0], -t[1], -li, t[0], t[1], j_rotation * lj];
             bw = bw.max(j * per + per - 1 - i * per);
             rows.push((dofs, bn, bs));
         }
         let mut springs = Vec::new();
-        let skipped = |w: usize| matches!(variant, Variant::MissingWall(name) if model.walls[w].name == name);
+        let skipped = |w: usize| matches!(variant, Variant::Wrong(Mutant::MissingWall(name)) if model.walls[w].name == name);
+        let stiffness = if variant.is(Mutant::HalfWallStiffness) { 0.5 } else { 1.0 };
         for (w, wall) in model.walls.iter().enumerate() {
             if skipped(w) {
                 continue;
@@ -254,40 +312,44 @@ impl<'a> Lattice<'a> {
                     .map(|c| c.bilateral)
             };
             for k in 0..b.len() {
-                let (gap0, m) = wall_gap([b.x_m[k], b.y_m[k]], b.radius_m[k], wall);
+                let (gap0, mut m) = wall_gap([b.x_m[k], b.y_m[k]], b.radius_m[k], wall);
                 let listed = listed(k);
                 if listed.is_none() && candidate_gap_m.is_none_or(|g| gap0 >= g) {
                     continue;
                 }
+                if variant.is(Mutant::AxisAlignedWalls) {
+                    m = if m[0].abs() >= m[1].abs() { [m[0].signum(), 0.0] } else { [0.0, m[1].signum()] };
+                }
                 let bilateral = listed == Some(true);
+                // a listed contact touches at the start: a spring about the initial geometry
+                let gap0_m = if listed.is_some() { 0.0 } else { gap0 };
                 springs.push(Spring {
                     wall: w,
                     ball: k,
                     m,
-                    k: wall.kn_n_per_m,
-                    // a bilateral contact is a spring about the initial geometry
-                    gap0_m: if bilateral { 0.0 } else { gap0 },
+                    k: stiffness * wall.kn_n_per_m,
+                    gap0_m,
                     rate: -dot(direction[w], m),
                     bilateral,
                 });
             }
         }
-        Ok(Lattice { model, per, held, rows, springs, bw })
+        Ok(Lattice { model, per, held, rows, unilateral, springs, bw, variant })
     }
 
     /// Assemble and solve with the wall springs `closed`, both right-hand sides (at δ = 0 and per
     /// unit δ).
-    fn solve(&self, closed: &[bool]) -> Affine {
+    fn solve(&self, closed: &[bool], touching: &[bool]) -> Affine {
         let n = self.held.len();
         let mut k = Band::new(n, self.bw);
         let (mut r0, mut r1) = (vec![0.0; n], vec![0.0; n]);
         let free = |d: usize| d != usize::MAX && !self.held[d];
-        for (c, (dofs, bn, bs)) in self.model.contacts.iter().zip(&self.rows) {
-            let law = &self.model.laws[c.law as usize];
+        for (k_c, (c, (dofs, bn, bs))) in self.model.contacts.iter().zip(&self.rows).enumerate() {
+            let (kn, ks) = self.springs_of(c.law, k_c, touching);
             for a in 0..6 {
                 for e in 0..=a {
                     if free(dofs[a]) && free(dofs[e]) {
-                        let v = law.kn_n_per_m * bn[a] * bn[e] + law.ks_n_per_m * bs[a] * bs[e];
+                        let v = kn * bn[a] * bn[e] + ks * bs[a] * bs[e];
                         k.add(dofs[a], dofs[e], v);
                     }
                 }
@@ -317,13 +379,16 @@ impl<'a> Lattice<'a> {
         let at = |u: &[f64], d: usize| if free(d) { u[d] } else { 0.0 };
         let project =
             |u: &[f64], row: &[f64; 6], dofs: &[usize; 6]| (0..6).map(|a| row[a] * at(u, dofs[a])).sum::<f64>();
-        let mut af = Affine { fn0: vec![], fn1: vec![], fs0: vec![], fs1: vec![], w0: vec![], w1: vec![] };
-        for (c, (dofs, bn, bs)) in self.model.contacts.iter().zip(&self.rows) {
-            let law = &self.model.laws[c.law as usize];
-            af.fn0.push(law.kn_n_per_m * project(&u0, bn, dofs));
-            af.fn1.push(law.kn_n_per_m * project(&u1, bn, dofs));
-            af.fs0.push(law.ks_n_per_m * project(&u0, bs, dofs));
-            af.fs1.push(law.ks_n_per_m * project(&u1, bs, dofs));
+        let mut af =
+            Affine { fn0: vec![], fn1: vec![], fs0: vec![], fs1: vec![], dn0: vec![], dn1: vec![], w0: vec![], w1: vec![] };
+        for (k_c, (c, (dofs, bn, bs))) in self.model.contacts.iter().zip(&self.rows).enumerate() {
+            let (kn, ks) = self.springs_of(c.law, k_c, touching);
+            af.dn0.push(project(&u0, bn, dofs));
+            af.dn1.push(project(&u1, bn, dofs));
+            af.fn0.push(kn * project(&u0, bn, dofs));
+            af.fn1.push(kn * project(&u1, bn, dofs));
+            af.fs0.push(ks * project(&u0, bs, dofs));
+            af.fs1.push(ks * project(&u1, bs, dofs));
         }
         for s in &self.springs {
             let d = [s.ball * self.per, s.ball * self.per + 1];
@@ -332,6 +397,51 @@ impl<'a> Lattice<'a> {
             af.w1.push(s.rate + um(&u1));
         }
         af
+    }
+
+    /// The springs of contact `k`: its law's, a normal spring only when it is compression-only and
+    /// touching, none when it is open.
+    fn springs_of(&self, law: u32, k: usize, touching: &[bool]) -> (f64, f64) {
+        let law = &self.model.laws[law as usize];
+        match (self.unilateral[k], touching[k]) {
+            (false, _) => (law.kn_n_per_m, law.ks_n_per_m),
+            (true, true) => (law.kn_n_per_m, 0.0),
+            (true, false) => (0.0, 0.0),
+        }
+    }
+
+    /// The linear problem at `δ = 1` with the compression-only contacts settled by an active set:
+    /// solve, then flip the unbonded contact or unilateral wall spring on the wrong side of zero
+    /// the most (pulling while closed, penetrating while open), one at a time, until none is.
+    fn settled(&self) -> Result<(Affine, Vec<bool>, Vec<bool>), SolveError> {
+        let mut closed = vec![true; self.springs.len()];
+        let mut touching = vec![true; self.model.contacts.len()];
+        let scale = self.springs.iter().map(|s| s.rate.abs()).fold(0.0, f64::max);
+        let tol = 1e-12 * scale;
+        for _ in 0..4 * (self.springs.len() + touching.len()) + 16 {
+            let af = self.solve(&closed, &touching);
+            let mut worst: Option<(f64, bool, usize)> = None;
+            for k in (0..touching.len()).filter(|&k| self.unilateral[k]) {
+                let g = af.dn0[k] + af.dn1[k];
+                let v = if touching[k] { g } else { -g };
+                if v > tol && worst.is_none_or(|w| v > w.0) {
+                    worst = Some((v, true, k));
+                }
+            }
+            for m in (0..closed.len()).filter(|&m| !self.springs[m].bilateral) {
+                let g = af.w0[m] + af.w1[m];
+                let v = if closed[m] { g } else { -g };
+                if v > tol && worst.is_none_or(|w| v > w.0) {
+                    worst = Some((v, false, m));
+                }
+            }
+            match worst {
+                None => return Ok((af, closed, touching)),
+                Some((_, true, k)) => touching[k] = !touching[k],
+                Some((_, false, m)) => closed[m] = !closed[m],
+            }
+        }
+        Err("the compression-only contacts did not settle".into())
     }
 
     /// Forces on the walls at `δ` (`k·g·m` of each closed spring), N.
@@ -347,7 +457,9 @@ impl<'a> Lattice<'a> {
         f
     }
 
+    /// Every contact's forces at `δ` (the sign-flipped mutant reports compression positive).
     fn contacts(&self, af: &Affine, delta: f64) -> Vec<ContactForce> {
+        let sign = if self.variant.is(Mutant::ContactForceSignFlipped) { -1.0 } else { 1.0 };
         self.model
             .contacts
             .iter()
@@ -355,8 +467,8 @@ impl<'a> Lattice<'a> {
             .map(|(k, c)| ContactForce {
                 i: c.i,
                 j: c.j,
-                fn_n: af.fn0[k] + delta * af.fn1[k],
-                fs_n: af.fs0[k] + delta * af.fs1[k],
+                fn_n: sign * (af.fn0[k] + delta * af.fn1[k]),
+                fs_n: sign * (af.fs0[k] + delta * af.fs1[k]),
             })
             .collect()
     }
@@ -371,8 +483,10 @@ impl Solver for BandSolver {
     fn name(&self) -> String {
         match self.variant {
             Variant::Correct => "band solver (examples/oracle_in_a_test.rs)".into(),
-            Variant::WrongShearSign => "band solver, ball j's rotation mis-signed in the shear term".into(),
-            Variant::MissingWall(w) => format!("band solver, without the {w} wall's springs"),
+            Variant::Wrong(m) => {
+                let (name, defect, _) = STATIC_ZOO.iter().find(|z| z.2 == m).copied().unwrap_or(("?", "?", m));
+                format!("band solver, mutant {name} ({defect})")
+            }
         }
     }
     fn method(&self) -> Method {
@@ -385,8 +499,7 @@ impl Solver for BandSolver {
         }
         // the linear problem: the prescribed displacements are δ = 1
         let lattice = Lattice::new(p.model, self.variant, &disp, None)?;
-        let closed = vec![true; lattice.springs.len()];
-        let af = lattice.solve(&closed);
+        let (af, closed, _) = lattice.settled()?;
         let wall_force_n = lattice.wall_forces(&af, &closed, 1.0);
         let g = &p.protocol.gauge;
         let gauge_m = g.walls.iter().map(|&w| dot(disp[w as usize], g.direction)).sum::<f64>() / g.walls.len() as f64;
@@ -428,7 +541,8 @@ impl BandSolver {
             .collect();
         let load =
             |af: &Affine, closed: &[bool], delta: f64| gauge_load(protocol, &lattice.wall_forces(af, closed, delta));
-        let mut af = lattice.solve(&closed);
+        let bonded = vec![true; model.contacts.len()];
+        let mut af = lattice.solve(&closed, &bonded);
         let mut delta = 0.0f64;
         let mut curve = vec![GaugePoint { displacement_m: 0.0, load_n: load(&af, &closed, 0.0) }];
         let respond = |af: &Affine, closed: &[bool], delta: f64, curve: Vec<GaugePoint>, first_break| Response {
@@ -460,7 +574,7 @@ impl BandSolver {
                 .max_by(|a, b| a.1.total_cmp(&b.1));
             if let Some((m, _)) = wrong {
                 closed[m] = !closed[m];
-                af = lattice.solve(&closed);
+                af = lattice.solve(&closed, &bonded);
                 curve.push(GaugePoint { displacement_m: delta, load_n: load(&af, &closed, delta) });
                 continue;
             }
@@ -504,7 +618,7 @@ impl BandSolver {
                 }
                 Event::Wall(m) => {
                     closed[m] = !closed[m];
-                    af = lattice.solve(&closed);
+                    af = lattice.solve(&closed, &bonded);
                     curve.push(GaugePoint { displacement_m: delta, load_n: load(&af, &closed, delta) });
                 }
             }
@@ -521,11 +635,79 @@ enum Event {
     Wall(usize),
 }
 
-fn main() -> hcpdem::Result<()> {
-    for variant in [Variant::Correct, Variant::WrongShearSign, Variant::MissingWall("left")] {
+/// The results rows of a neutral case (what a code writes for `hcpdem check --results`): the
+/// band solve of the case's model with its wall displacements, the force on the measured wall
+/// against its motion, the modulus, the first-break stress (PFC's separate tests, or the combined
+/// rule of the mutant) and every contact force.
+pub fn neutral_rows(case: &NeutralCase, variant: Variant) -> Result<Vec<ResultRow>, SolveError> {
+    let model = case.to_model()?;
+    let load = &case.load;
+    let lattice = Lattice::new(&model, variant, &load.wall_displacement_m, None)?;
+    let (af, closed, _) = lattice.settled()?;
+    let walls = lattice.wall_forces(&af, &closed, 1.0);
+    let w = load.measured_wall as usize;
+    let d = load.wall_displacement_m[w];
+    let top_n = -dot(walls[w], d) / dot(d, d).sqrt();
+    let thickness = if variant.is(Mutant::IgnoreThickness) { 1.0 } else { case.thickness_m };
+    let strain = if variant.is(Mutant::FixedStrain) { 1e-4 } else { load.strain };
+    let stress = top_n / (load.width_m * thickness);
+    let row = |quantity: String, value: f64| ResultRow { case: case.id.clone(), quantity, value };
+    let mut rows = vec![row("top_wall_force_n".into(), top_n), row("apparent_modulus_pa".into(), stress / strain)];
+    let forces = lattice.contacts(&af, 1.0);
+    if case.required.iter().any(|q| q == "first_break_stress_pa") {
+        let largest = forces.iter().fold(0.0f64, |m, c| m.max(c.fn_n.abs()).max(c.fs_n.abs()));
+        let floor = 1e-12 * largest;
+        let mut factor = f64::INFINITY;
+        for (c, f) in case.contacts.iter().zip(&forces) {
+            let (Some(t), Some(s), true) = (c.tensile_strength_n, c.shear_strength_n, c.bonded) else { continue };
+            let (fnn, fs) = (if f.fn_n.abs() > floor { f.fn_n } else { 0.0 }, if f.fs_n.abs() > floor { f.fs_n } else { 0.0 });
+            let tension = if fnn > 0.0 { fnn / t } else { 0.0 };
+            let shear = fs.abs() / s;
+            let load = if variant.is(Mutant::CombinedBreakRule) { tension + shear } else { tension.max(shear) };
+            if load > 0.0 {
+                factor = factor.min(1.0 / load);
+            }
+        }
+        rows.push(row("first_break_stress_pa".into(), if factor.is_finite() { factor * stress } else { f64::NAN }));
+    }
+    for f in &forces {
+        rows.push(row(format!("contact.{}.{}.fn_n", f.i, f.j), f.fn_n));
+        rows.push(row(format!("contact.{}.{}.fs_n", f.i, f.j), f.fs_n));
+    }
+    Ok(rows)
+}
+
+/// The neutral cases the zoo runs on: every case of the suite with at most `max_balls` balls.
+pub fn zoo_cases(max_balls: usize) -> hcpdem::Result<Vec<NeutralCase>> {
+    let mut out = Vec::new();
+    for c in cases::suite()? {
+        let (n, _) = NeutralCase::of(&c)?;
+        if n.balls.x_m.len() <= max_balls {
+            out.push(n);
+        }
+    }
+    Ok(out)
+}
+
+/// Run `variant` on `cases` through the results-file grader; the cases that fail.
+pub fn killed_by(cases: &[NeutralCase], variant: Variant) -> Result<conformance::zoo::Killed, SolveError> {
+    let mut rows = Vec::new();
+    for c in cases {
+        rows.extend(neutral_rows(c, variant)?);
+    }
+    let results = Results { method: Method::Static, rows };
+    let grade = cases::grade_neutral(&results, cases, &cases::GradeOptions::default())?;
+    Ok(conformance::zoo::Killed::of_grade(&grade))
+}
+
+fn main() -> Result<(), SolveError> {
+    for variant in [Variant::Correct, Variant::Wrong(Mutant::OneSidedRotationSign), Variant::Wrong(Mutant::MissingWall("left"))] {
         let report = conformance::run(&mut BandSolver::new(variant), |_| true)?;
         println!("{report}");
     }
+    let cases = zoo_cases(usize::MAX)?;
+    let table = conformance::zoo::KillTable::run(cases.len(), &STATIC_ZOO, |m| killed_by(&cases, Variant::Wrong(m)))?;
+    println!("{table}");
     Ok(())
 }
 
@@ -554,7 +736,7 @@ mod tests {
     #[test]
     fn wrong_shear_sign_fails_readably() {
         let id = "scene.sec2.2.3_hcp_ks_eq_kn_5x10";
-        assert_fails_readably(Variant::WrongShearSign, id, conformance::Quantity::ApparentModulus, 1e-1);
+        assert_fails_readably(Variant::Wrong(Mutant::OneSidedRotationSign), id, conformance::Quantity::ApparentModulus, 1e-1);
     }
 
     /// Without the left wall's springs an HCP box spreads sideways: its modulus is off by −6.7 %
@@ -562,7 +744,7 @@ mod tests {
     #[test]
     fn missing_wall_fails_readably() {
         let id = "scene.sec2.1.3_hcp_ks0_5x10";
-        assert_fails_readably(Variant::MissingWall("left"), id, conformance::Quantity::ApparentModulus, 5e-2);
+        assert_fails_readably(Variant::Wrong(Mutant::MissingWall("left")), id, conformance::Quantity::ApparentModulus, 5e-2);
     }
 
     /// Each defect fails only where it acts: with ks = 0 there is no shear term, and a square
@@ -571,9 +753,45 @@ mod tests {
     #[test]
     fn the_wrong_variants_pass_where_their_defect_does_not_act() {
         let case = conformance::case("scene.sec2.1.3_scc_ks0_5x10").unwrap();
-        for variant in [Variant::WrongShearSign, Variant::MissingWall("left")] {
+        for variant in [Variant::Wrong(Mutant::OneSidedRotationSign), Variant::Wrong(Mutant::MissingWall("left"))] {
             let report = conformance::run_case(&mut BandSolver::new(variant), &case);
             assert!(report.pass(), "{report}");
         }
+    }
+
+    /// The zoo: every static mutant is killed by the neutral suite (the cases of at most 800 balls,
+    /// graded by the grader of `hcpdem check --results`), and the correct solver passes them all.
+    /// `--nocapture` prints the kill table of spec/cases-export.md.
+    #[test]
+    fn zoo_kill_table() {
+        let cases = zoo_cases(800).unwrap();
+        let correct = killed_by(&cases, Variant::Correct).unwrap();
+        assert!(correct.by.is_empty(), "the correct solver fails {:?}: {:?}", correct.by, correct.worst);
+        let table =
+            conformance::zoo::KillTable::run(cases.len(), &STATIC_ZOO, |m| killed_by(&cases, Variant::Wrong(m))).unwrap();
+        println!("{table}");
+        assert!(table.survivors().is_empty(), "mutants the suite does not kill: {:?}\n{table}", table.survivors());
+    }
+}
+
+#[cfg(test)]
+mod radii {
+    use super::*;
+
+    /// The swap R_i ↔ R_j in the rotation term changes the required scalars themselves, not only
+    /// the (optional) contact forces, on the three-radii case: the modulus by more than the static
+    /// tolerance (measured below).
+    #[test]
+    fn swapping_the_radii_moves_the_modulus_beyond_tolerance() {
+        let sc = cases::find("static.three_radii_hcp_6x8_per_pair_laws").unwrap().unwrap();
+        let (case, _) = NeutralCase::of(&sc).unwrap();
+        let modulus = |v: Variant| {
+            neutral_rows(&case, v).unwrap().into_iter().find(|r| r.quantity == "apparent_modulus_pa").unwrap().value
+        };
+        let (right, swapped) = (modulus(Variant::Correct), modulus(Variant::Wrong(Mutant::SwapRadii)));
+        let error = (swapped - right) / right;
+        eprintln!("three radii: modulus {right:e} Pa, radii swapped {swapped:e} Pa, relative error {error:+.3e}");
+        assert!((right / case.expected.apparent_modulus_pa - 1.0).abs() < 1e-10);
+        assert!(error.abs() > 100.0 * cases::STATIC_REL, "{error}");
     }
 }

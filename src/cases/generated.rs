@@ -32,11 +32,11 @@ pub enum Generated {
     /// An HCP parallelogram: each row shifted by `R` against the one below, so the left and right
     /// walls lie along the lattice's 60° lines (inward normals `(±√3/2, ∓1/2)`).
     Parallelogram,
-    /// Three radii on a square grid of spacing `A + B`: a checkerboard of balls of radius `A` (the
-    /// scene's radius) and `B = 0.8·A` that touch along rows and columns, and in some squares (a
-    /// fixed irregular pattern) a ball of radius `(A + B)/√2 − A` touching the two `A` balls of
-    /// its diagonal. Three groups and three laws: A–B is the scene's law, A–hole has `2·k_n` and
-    /// `0.5·k_s`; walls touch the `A` balls of the edges.
+    /// Three radii: the scene's HCP box (radius `R`) with small balls in a fixed irregular pattern
+    /// of its triangular holes — of radius `(2/√3 − 1)·R` touching the hole's three balls, or
+    /// `0.1·R` touching two of them — three groups with a law per pair (see `three_radii`). A
+    /// big ball's neighbours have different radii, so the swap `R_i ↔ R_j` in the rotation term
+    /// changes the answer.
     ThreeRadii,
     /// The scene's box with some contacts unbonded (compression-only, frictionless) and the side
     /// walls moved by `side_strain·W/2` each (positive: outward).
@@ -255,60 +255,79 @@ impl Generated {
     }
 }
 
-/// Whether the square of the three-radii grid with lower-left corner `(row, col)` holds a small
-/// ball: a fixed irregular pattern (about 3 squares in 5), so that no mirror symmetry makes the
-/// rotations vanish.
-fn hole_filled(row: usize, col: usize) -> bool {
-    (row * 7 + col * 13 + row * col * 3) % 5 < 3
+/// Whether triangle `k` (in the order of [`triangles`]) of the three-radii box holds a small ball,
+/// and which: a fixed irregular pattern, so that no mirror symmetry makes the rotations vanish.
+fn hole_kind(k: usize) -> Option<u32> {
+    match (k * 7 + (k / 5) * 3) % 5 {
+        0 | 3 => Some(1),
+        1 => Some(2),
+        _ => None,
+    }
 }
 
-fn three_radii(setup: &mut BoxSetup, scene: &Scene) -> Result<()> {
-    let l = &scene.lattice;
-    let (a, cols, rows) = (l.radius_m, l.columns as usize, l.rows as usize);
-    let b = 0.8 * a;
-    let spacing = a + b;
-    let small = spacing / std::f64::consts::SQRT_2 - a;
-    let mut balls = Balls::default();
-    let mut push = |x: f64, y: f64, r: f64, g: u32| {
-        balls.x_m.push(x);
-        balls.y_m.push(y);
-        balls.radius_m.push(r);
-        balls.group.push(g);
-    };
-    for row in 0..rows {
-        for c in 0..cols {
-            let big = (row + c) % 2 == 0;
-            push(a + c as f64 * spacing, a + row as f64 * spacing, if big { a } else { b }, u32::from(!big));
-        }
-    }
-    for row in 0..rows - 1 {
-        for c in 0..cols - 1 {
-            if hole_filled(row, c) {
-                push(a + (c as f64 + 0.5) * spacing, a + (row as f64 + 0.5) * spacing, small, 2);
+/// Every triangle `(i, j, k)`, `i < j < k`, of mutually touching balls, sorted.
+fn triangles(contacts: &[BallContact]) -> Vec<[u32; 3]> {
+    let touch = |a: u32, b: u32| contacts.binary_search_by(|c| (c.i, c.j).cmp(&(a.min(b), a.max(b)))).is_ok();
+    let mut out = Vec::new();
+    for (x, c) in contacts.iter().enumerate() {
+        for d in &contacts[x + 1..] {
+            if d.i != c.i || d.j <= c.j {
+                continue;
+            }
+            if touch(c.j, d.j) {
+                out.push([c.i, c.j, d.j]);
             }
         }
     }
-    let (width, height) = (2.0 * a + (cols - 1) as f64 * spacing, 2.0 * a + (rows - 1) as f64 * spacing);
-    let kw = setup.model.walls[0].kn_n_per_m;
-    let walls = named_walls(0.0, height, ([0.0, 0.0], [1.0, 0.0]), ([width, 0.0], [-1.0, 0.0]), kw);
-    let (pairs, wall_contacts) = touching(&balls, &walls);
-    let base = setup.model.laws[0];
-    let hole = ContactLaw { kn_n_per_m: 2.0 * base.kn_n_per_m, ks_n_per_m: 0.5 * base.ks_n_per_m, ..base };
+    out.sort_unstable();
+    out
+}
+
+/// The HCP box of the scene (radius `R`) with small balls in some of its triangular holes: of
+/// radius `(2/√3 − 1)·R` at the centroid (touching the three balls), or of radius `0.1·R`
+/// touching the triangle's first two balls (on the third's side). Laws per pair of groups:
+/// big–big the scene's, big–three-contact hole `2·k_n`, `0.5·k_s`, big–two-contact hole
+/// `0.5·k_n`, `2·k_s`.
+fn three_radii(setup: &mut BoxSetup, scene: &Scene) -> Result<()> {
+    let r = scene.lattice.radius_m;
+    let (r1, r2) = ((2.0 / 3f64.sqrt() - 1.0) * r, 0.1 * r);
     let m = &mut setup.model;
-    m.laws = vec![base, hole];
-    m.group_names = vec!["A".into(), "B".into(), "hole".into()];
-    // A–A and B–B never touch at the start; a contact that forms later takes the A–B law
-    m.group_laws = vec![0, 0, 1, 0, 0, 1, 1, 1, 1];
+    let big = m.balls.len();
+    for (k, [i, j, l]) in triangles(&m.contacts).into_iter().enumerate() {
+        let p = |b: u32| [m.balls.x_m[b as usize], m.balls.y_m[b as usize]];
+        let (pi, pj, pl) = (p(i), p(j), p(l));
+        let (centre, radius, group) = match hole_kind(k) {
+            None => continue,
+            Some(1) => ([(pi[0] + pj[0] + pl[0]) / 3.0, (pi[1] + pj[1] + pl[1]) / 3.0], r1, 1),
+            Some(_) => {
+                let mid = [0.5 * (pi[0] + pj[0]), 0.5 * (pi[1] + pj[1])];
+                let to = [pl[0] - mid[0], pl[1] - mid[1]];
+                let len = to[0].hypot(to[1]);
+                let h = ((r + r2) * (r + r2) - r * r).sqrt();
+                ([mid[0] + h * to[0] / len, mid[1] + h * to[1] / len], r2, 2)
+            }
+        };
+        m.balls.x_m.push(centre[0]);
+        m.balls.y_m.push(centre[1]);
+        m.balls.radius_m.push(radius);
+        m.balls.group.push(group);
+    }
+    let (pairs, _) = touching(&m.balls, &m.walls);
+    let base = m.laws[0];
+    let hole3 = ContactLaw { kn_n_per_m: 2.0 * base.kn_n_per_m, ks_n_per_m: 0.5 * base.ks_n_per_m, ..base };
+    let hole2 = ContactLaw { kn_n_per_m: 0.5 * base.kn_n_per_m, ks_n_per_m: 2.0 * base.ks_n_per_m, ..base };
+    m.laws = vec![base, hole3, hole2];
+    m.group_names = vec!["big".into(), "hole3".into(), "hole2".into()];
+    // small balls never touch each other at the start; a contact that forms later takes the
+    // big–big law
+    m.group_laws = vec![0, 1, 2, 1, 0, 0, 2, 0, 0];
+    let group = |b: u32| m.balls.group[b as usize];
     m.contacts = pairs
         .iter()
-        .map(|&(i, j)| {
-            let law = u32::from(balls.group[i as usize] == 2 || balls.group[j as usize] == 2);
-            BallContact { i, j, law, bonded: true }
-        })
+        .map(|&(i, j)| BallContact { i, j, law: group(i).max(group(j)), bonded: true })
         .collect();
-    (m.balls, m.walls, m.wall_contacts) = (balls, walls, wall_contacts);
-    (setup.width_m, setup.height_m) = (width, height);
-    set_motion(setup, 0.0)
+    debug_assert!(m.balls.len() > big);
+    Ok(())
 }
 
 /// A base scene for a generated case.
@@ -422,10 +441,10 @@ pub fn generated_cases() -> Result<Vec<SuiteCase>> {
         out.push(c);
     }
     // walls that are not axis-aligned
-    let s = scene("HCP 5 × 10 rotated", Hcp, (5, 10), 1.0, (1e5, 1e5), Compression, 1e-4, None);
+    let s = scene("HCP 5 × 10 rotated", Hcp, (5, 10), 1.0, (1e5, 1e5), Tension, 1e-4, Some(0.5));
     out.push(generated(
-        "static.hcp_ks_eq_kn_5x10_rotated_27deg",
-        "HCP 5 × 10, ks = kn, box and walls rotated by 27°, confined compression",
+        "static.hcp_ks_eq_kn_5x10_rotated_27deg_tension",
+        "HCP 5 × 10, ks = kn, bonded, box and walls rotated by 27°, confined tension",
         s,
         Some(Generated::Rotated { angle_deg: 27.0 }),
         "every wall normal and motion rotated by 27°",
@@ -439,10 +458,11 @@ pub fn generated_cases() -> Result<Vec<SuiteCase>> {
         "inclined side walls (inward normals (±√3/2, ∓1/2))",
     ));
     // three radii, per-pair laws, rotations that the swap R_i ↔ R_j changes
-    let s = scene("three radii 7 × 9", Scc, (7, 9), 1.0, (1e5, 1e5), Compression, 1e-4, None);
+    let s = scene("three radii, HCP 6 × 8 with holes", Hcp, (6, 8), 1.0, (1e5, 1e5), Compression, 1e-4, None);
     out.push(generated(
-        "static.three_radii_7x9_per_pair_laws",
-        "three radii (A, 0.8·A, hole balls) on a square grid, three groups, two laws, confined compression",
+        "static.three_radii_hcp_6x8_per_pair_laws",
+        "three radii (R, 0.1547·R and 0.1·R in the triangular holes of an HCP 6 × 8 box), three groups, a law \
+         per pair, confined compression",
         s,
         Some(Generated::ThreeRadii),
         "balls of three radii with per-pair laws",

@@ -86,6 +86,7 @@
 mod case;
 mod check;
 mod solver;
+pub mod zoo;
 
 pub use self::case::{
     Case, EXTREMES, Expected, ExpectedContacts, Family, Geometry, HEAVY_BALLS, HEAVY_CONTRAST, IDT_CASE,
@@ -146,9 +147,9 @@ macro_rules! __conformance_cases {
                 static_scc_ks0_10x20_thickness_0_063_tension => "static.scc_ks0_10x20_thickness_0.063_tension",
                 static_scc_ks0_10x20_strain_1e_6_compression => "static.scc_ks0_10x20_strain_1e-6_compression",
                 static_scc_ks0_10x20_strain_1e_2_tension => "static.scc_ks0_10x20_strain_1e-2_tension",
-                static_hcp_ks_eq_kn_5x10_rotated_27deg => "static.hcp_ks_eq_kn_5x10_rotated_27deg",
+                static_hcp_ks_eq_kn_5x10_rotated_27deg_tension => "static.hcp_ks_eq_kn_5x10_rotated_27deg_tension",
                 static_hcp_ks_eq_kn_parallelogram_6x8 => "static.hcp_ks_eq_kn_parallelogram_6x8",
-                static_three_radii_7x9_per_pair_laws => "static.three_radii_7x9_per_pair_laws",
+                static_three_radii_hcp_6x8_per_pair_laws => "static.three_radii_hcp_6x8_per_pair_laws",
                 static_unilateral_scc_ks0_10x10_tension => "static.unilateral_scc_ks0_10x10_tension",
                 static_unilateral_hcp_ks_eq_kn_8x8_compression => "static.unilateral_hcp_ks_eq_kn_8x8_compression",
             ]
