@@ -298,7 +298,8 @@ impl<'a> Lattice<'a> {
             rows.push((dofs, bn, bs));
         }
         let mut springs = Vec::new();
-        let skipped = |w: usize| matches!(variant, Variant::Wrong(Mutant::MissingWall(name)) if model.walls[w].name == name);
+        let skipped =
+            |w: usize| matches!(variant, Variant::Wrong(Mutant::MissingWall(name)) if model.walls[w].name == name);
         let stiffness = if variant.is(Mutant::HalfWallStiffness) { 0.5 } else { 1.0 };
         for (w, wall) in model.walls.iter().enumerate() {
             if skipped(w) {
@@ -379,8 +380,16 @@ impl<'a> Lattice<'a> {
         let at = |u: &[f64], d: usize| if free(d) { u[d] } else { 0.0 };
         let project =
             |u: &[f64], row: &[f64; 6], dofs: &[usize; 6]| (0..6).map(|a| row[a] * at(u, dofs[a])).sum::<f64>();
-        let mut af =
-            Affine { fn0: vec![], fn1: vec![], fs0: vec![], fs1: vec![], dn0: vec![], dn1: vec![], w0: vec![], w1: vec![] };
+        let mut af = Affine {
+            fn0: vec![],
+            fn1: vec![],
+            fs0: vec![],
+            fs1: vec![],
+            dn0: vec![],
+            dn1: vec![],
+            w0: vec![],
+            w1: vec![],
+        };
         for (k_c, (c, (dofs, bn, bs))) in self.model.contacts.iter().zip(&self.rows).enumerate() {
             let (kn, ks) = self.springs_of(c.law, k_c, touching);
             af.dn0.push(project(&u0, bn, dofs));
@@ -660,7 +669,8 @@ pub fn neutral_rows(case: &NeutralCase, variant: Variant) -> Result<Vec<ResultRo
         let mut factor = f64::INFINITY;
         for (c, f) in case.contacts.iter().zip(&forces) {
             let (Some(t), Some(s), true) = (c.tensile_strength_n, c.shear_strength_n, c.bonded) else { continue };
-            let (fnn, fs) = (if f.fn_n.abs() > floor { f.fn_n } else { 0.0 }, if f.fs_n.abs() > floor { f.fs_n } else { 0.0 });
+            let (fnn, fs) =
+                (if f.fn_n.abs() > floor { f.fn_n } else { 0.0 }, if f.fs_n.abs() > floor { f.fs_n } else { 0.0 });
             let tension = if fnn > 0.0 { fnn / t } else { 0.0 };
             let shear = fs.abs() / s;
             let load = if variant.is(Mutant::CombinedBreakRule) { tension + shear } else { tension.max(shear) };
@@ -701,7 +711,9 @@ pub fn killed_by(cases: &[NeutralCase], variant: Variant) -> Result<conformance:
 }
 
 fn main() -> Result<(), SolveError> {
-    for variant in [Variant::Correct, Variant::Wrong(Mutant::OneSidedRotationSign), Variant::Wrong(Mutant::MissingWall("left"))] {
+    for variant in
+        [Variant::Correct, Variant::Wrong(Mutant::OneSidedRotationSign), Variant::Wrong(Mutant::MissingWall("left"))]
+    {
         let report = conformance::run(&mut BandSolver::new(variant), |_| true)?;
         println!("{report}");
     }
@@ -736,7 +748,12 @@ mod tests {
     #[test]
     fn wrong_shear_sign_fails_readably() {
         let id = "scene.sec2.2.3_hcp_ks_eq_kn_5x10";
-        assert_fails_readably(Variant::Wrong(Mutant::OneSidedRotationSign), id, conformance::Quantity::ApparentModulus, 1e-1);
+        assert_fails_readably(
+            Variant::Wrong(Mutant::OneSidedRotationSign),
+            id,
+            conformance::Quantity::ApparentModulus,
+            1e-1,
+        );
     }
 
     /// Without the left wall's springs an HCP box spreads sideways: its modulus is off by −6.7 %
@@ -744,7 +761,12 @@ mod tests {
     #[test]
     fn missing_wall_fails_readably() {
         let id = "scene.sec2.1.3_hcp_ks0_5x10";
-        assert_fails_readably(Variant::Wrong(Mutant::MissingWall("left")), id, conformance::Quantity::ApparentModulus, 5e-2);
+        assert_fails_readably(
+            Variant::Wrong(Mutant::MissingWall("left")),
+            id,
+            conformance::Quantity::ApparentModulus,
+            5e-2,
+        );
     }
 
     /// Each defect fails only where it acts: with ks = 0 there is no shear term, and a square
@@ -768,7 +790,8 @@ mod tests {
         let correct = killed_by(&cases, Variant::Correct).unwrap();
         assert!(correct.by.is_empty(), "the correct solver fails {:?}: {:?}", correct.by, correct.worst);
         let table =
-            conformance::zoo::KillTable::run(cases.len(), &STATIC_ZOO, |m| killed_by(&cases, Variant::Wrong(m))).unwrap();
+            conformance::zoo::KillTable::run(cases.len(), &STATIC_ZOO, |m| killed_by(&cases, Variant::Wrong(m)))
+                .unwrap();
         println!("{table}");
         assert!(table.survivors().is_empty(), "mutants the suite does not kill: {:?}\n{table}", table.survivors());
     }

@@ -7,7 +7,7 @@ import math
 
 
 def read_case(path):
-    """A case.json as a dict (schema hcpdem-neutral-case/1)."""
+    """A case.json (plain or gzip) as a dict (schema hcpdem-neutral-case/1)."""
     with open(path) as f:
         case = json.load(f)
     if case.get("schema") != "hcpdem-neutral-case/1":
@@ -23,7 +23,7 @@ def contact_frame(xi, yi, xj, yj):
     return n, (-n[1], n[0])
 
 
-def first_break_factor(contacts, fn, fs):
+def first_break_factor(contacts, fn, fs, combined=False):
     """PFC contact-bond rule under proportional loading: the smallest factor by which the forces
     can be scaled before a bonded contact reaches its tensile strength (F_n > 0) or its shear
     strength (|F_s|). Forces below 1e-12 of the largest force are round-off of an exact zero.
@@ -40,21 +40,27 @@ def first_break_factor(contacts, fn, fs):
         tensile = tf / f_n if f_n > 0.0 else math.inf
         shear = sf / abs(f_s) if f_s != 0.0 else math.inf
         factor, mode = (tensile, "tensile_break") if tensile <= shear else (shear, "shear_break")
+        if combined:  # wrong on purpose: F_n/T + |F_s|/S = 1
+            used = max(f_n, 0.0) / tf + abs(f_s) / sf
+            factor = 1.0 / used if used > 0.0 else math.inf
         if math.isfinite(factor) and (best is None or factor < best[0]):
             best = (factor, k, mode)
     return best
 
 
-def scalar_rows(case, top_wall_force_n, fn, fs):
-    """The graded scalar rows of a case from the force on the measured wall and the contact forces."""
+def scalar_rows(case, top_wall_force_n, fn, fs, ignore_thickness=False, combined_break=False, fixed_strain=False):
+    """The graded scalar rows of a case from the force on the measured wall and the contact forces
+    (the keyword flags make them wrong on purpose)."""
     load = case["load"]
-    stress = top_wall_force_n / (load["width_m"] * case["thickness_m"])
+    thickness = 1.0 if ignore_thickness else case["thickness_m"]
+    strain = 1e-4 if fixed_strain else load["strain"]
+    stress = top_wall_force_n / (load["width_m"] * thickness)
     rows = [
         {"case": case["id"], "quantity": "top_wall_force_n", "value": top_wall_force_n},
-        {"case": case["id"], "quantity": "apparent_modulus_pa", "value": stress / load["strain"]},
+        {"case": case["id"], "quantity": "apparent_modulus_pa", "value": stress / strain},
     ]
     if "first_break_stress_pa" in case["required"]:
-        brk = first_break_factor(case["contacts"], fn, fs)
+        brk = first_break_factor(case["contacts"], fn, fs, combined_break)
         rows.append({"case": case["id"], "quantity": "first_break_stress_pa",
                      "value": brk[0] * stress if brk else float("nan")})
     return rows

@@ -6,12 +6,20 @@ file for `hcpdem check --results`.
 
     python3 scripts/neutral_solve.py --out results.json CASES_DIR/<id>/case.json [...]
 
---wrong-shear-sign assembles the shear term with ball j's rotation entering with the wrong sign,
-delta_s = (u_j - u_i).t - (R_i w_i - R_j w_j) (a deliberately wrong implementation, to see the
-checker fail; flipping both rotation signs would only flip the solved rotations and change no
-force). --missing-wall NAME drops that wall's springs (wrong on purpose too). Rotation DOFs are modelled when any contact has
-ks > 0; a zero pivot (the force-free counter-rotation of a square lattice with ks > 0) pins that
-unknown, which changes no force.
+Unbonded contacts (`bonded: false`) and unilateral wall contacts (`bilateral: false`) are
+compression-only and frictionless: an active-set iteration opens the closed one that pulls hardest
+or closes the open one that penetrates deepest, one at a time, until none is on the wrong side.
+Rotation DOFs are modelled when any contact has ks > 0, as a = R w (m); a zero pivot (the
+force-free counter-rotation of a square lattice with ks > 0) pins that unknown, which changes no
+force.
+
+Wrong on purpose (to see the checker fail; spec/cases-export.md, "What the suite catches"):
+--wrong-shear-sign (ball j's rotation mis-signed, delta_s = (u_j - u_i).t - (R_i w_i - R_j w_j);
+flipping both signs would change no force), --swap-radii (R_j w_i + R_i w_j), --missing-wall NAME,
+--half-wall-stiffness, --unbonded-tension (unbonded contacts as linear springs), --ignore-thickness
+(stresses with t = 1 m), --combined-break (first break at F_n/T + |F_s|/S = 1),
+--flip-contact-sign (contact forces compression positive), --axis-walls (wall normals rounded to
+an axis), --fixed-strain (modulus with strain 1e-4).
 """
 
 import argparse
@@ -23,8 +31,13 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hcpdem_neutral as hn  # noqa: E402
 
 
-def assemble(case, wrong_shear_sign=False):
-    """Lower band of K (dict of dicts), right-hand side f, dofs per ball and contact rows."""
+def axis(m):
+    return [math.copysign(1.0, m[0]), 0.0] if abs(m[0]) >= abs(m[1]) else [0.0, math.copysign(1.0, m[1])]
+
+
+def assemble(case, wrong, touching, closed):
+    """Lower band of K (dict of dicts), right-hand side f, dofs per ball and contact rows, with the
+    unbonded contacts `touching[k]` and the wall contacts `closed[w]` in."""
     balls = case["balls"]
     nb = len(balls["x_m"])
     rot = any(c["ks_n_per_m"] != 0.0 for c in case["contacts"])
@@ -39,7 +52,7 @@ def assemble(case, wrong_shear_sign=False):
         k[i][j] = k[i].get(j, 0.0) + v
 
     rows = []
-    for c in case["contacts"]:
+    for ci, c in enumerate(case["contacts"]):
         i, j = c["i"], c["j"]
         nrm, tan = hn.contact_frame(balls["x_m"][i], balls["y_m"][i], balls["x_m"][j], balls["y_m"][j])
         dofs = [i * per, i * per + 1, j * per, j * per + 1]
@@ -47,19 +60,26 @@ def assemble(case, wrong_shear_sign=False):
         bn = [-nrm[0], -nrm[1], nrm[0], nrm[1]]
         bs = [-tan[0], -tan[1], tan[0], tan[1]]
         if rot:
+            ri, rj = balls["radius_m"][i], balls["radius_m"][j]
+            li, lj = (rj / ri, ri / rj) if "swap_radii" in wrong else (1.0, 1.0)
             dofs += [i * per + 2, j * per + 2]
             bn += [0.0, 0.0]
-            bs += [-1.0, 1.0 if wrong_shear_sign else -1.0]
+            bs += [-li, lj if "wrong_shear_sign" in wrong else -lj]
+        kn, ks = c["kn_n_per_m"], c["ks_n_per_m"]
+        if unilateral_contact(c, wrong):
+            kn, ks = (kn, 0.0) if touching[ci] else (0.0, 0.0)
         for a in range(len(dofs)):
             for b in range(a + 1):
-                v = c["kn_n_per_m"] * bn[a] * bn[b] + c["ks_n_per_m"] * bs[a] * bs[b]
+                v = kn * bn[a] * bn[b] + ks * bs[a] * bs[b]
                 if v != 0.0:
                     add(dofs[a], dofs[b], v)
-        rows.append((dofs, bn, bs))
+        rows.append((dofs, bn, bs, kn, ks))
     disp = case["load"]["wall_displacement_m"]
-    for wc in case["wall_contacts"]:
+    for wi, wc in enumerate(case["wall_contacts"]):
+        if not closed[wi]:
+            continue
         wall = case["walls"][wc["wall"]]
-        m, kw = wall["normal"], wall["kn_n_per_m"]
+        m, kw = wall_normal(wall, wrong), wall_stiffness(wall, wrong)
         b = wc["ball"] * per
         # energy kw/2 ((u - d).m)^2
         add(b, b, kw * m[0] * m[0])
@@ -69,6 +89,18 @@ def assemble(case, wrong_shear_sign=False):
         f[b] += kw * dm * m[0]
         f[b + 1] += kw * dm * m[1]
     return k, f, per, rows
+
+
+def unilateral_contact(c, wrong):
+    return not c["bonded"] and "unbonded_tension" not in wrong
+
+
+def wall_normal(wall, wrong):
+    return axis(wall["normal"]) if "axis_walls" in wrong else wall["normal"]
+
+
+def wall_stiffness(wall, wrong):
+    return wall["kn_n_per_m"] * (0.5 if "half_wall_stiffness" in wrong else 1.0)
 
 
 def band_cholesky_solve(k, f):
@@ -125,33 +157,64 @@ def band_cholesky_solve(k, f):
     return x, sum(pinned)
 
 
-def solve(case, wrong_shear_sign=False, missing_wall=None):
+def solve(case, wrong=(), missing_wall=None):
+    """Forces on the measured wall against its motion, every contact's (F_n, F_s), pinned unknowns."""
     if missing_wall is not None:
         case = dict(case)
         case["wall_contacts"] = [w for w in case["wall_contacts"] if case["walls"][w["wall"]]["name"] != missing_wall]
-    k, f, per, rows = assemble(case, wrong_shear_sign)
-    x, pinned = band_cholesky_solve(k, f)
+    disp = case["load"]["wall_displacement_m"]
+    touching = [True] * len(case["contacts"])
+    closed = [True] * len(case["wall_contacts"])
+    tol = 1e-12 * max(math.hypot(d[0], d[1]) for d in disp)
+    for _ in range(4 * (len(touching) + len(closed)) + 16):
+        k, f, per, rows = assemble(case, wrong, touching, closed)
+        x, pinned = band_cholesky_solve(k, f)
+        worst = None  # (violation, kind, index)
+        for ci, (c, (dofs, bn, bs, kn, ks)) in enumerate(zip(case["contacts"], rows)):
+            if unilateral_contact(c, wrong):
+                g = sum(b * x[d] for b, d in zip(bn, dofs))
+                v = g if touching[ci] else -g
+                if v > tol and (worst is None or v > worst[0]):
+                    worst = (v, "contact", ci)
+        for wi, wc in enumerate(case["wall_contacts"]):
+            if wc["bilateral"]:
+                continue
+            m = wall_normal(case["walls"][wc["wall"]], wrong)
+            d = disp[wc["wall"]]
+            b = wc["ball"] * per
+            g = (x[b] - d[0]) * m[0] + (x[b + 1] - d[1]) * m[1]
+            v = g if closed[wi] else -g
+            if v > tol and (worst is None or v > worst[0]):
+                worst = (v, "wall", wi)
+        if worst is None:
+            break
+        if worst[1] == "contact":
+            touching[worst[2]] = not touching[worst[2]]
+        else:
+            closed[worst[2]] = not closed[worst[2]]
+    else:
+        raise SystemExit(f"{case['id']}: the compression-only contacts did not settle")
     fn, fs = [], []
-    for (dofs, bn, bs), c in zip(rows, case["contacts"]):
-        dn = sum(b * x[d] for b, d in zip(bn, dofs))
-        ds = sum(b * x[d] for b, d in zip(bs, dofs))
-        fn.append(c["kn_n_per_m"] * dn)
-        fs.append(c["ks_n_per_m"] * ds)
+    for dofs, bn, bs, kn, ks in rows:
+        fn.append(kn * sum(b * x[d] for b, d in zip(bn, dofs)))
+        fs.append(ks * sum(b * x[d] for b, d in zip(bs, dofs)))
     load = case["load"]
     w = load["measured_wall"]
-    wall = case["walls"][w]
-    m, kw = wall["normal"], wall["kn_n_per_m"]
     d = load["wall_displacement_m"][w]
-    dm = d[0] * m[0] + d[1] * m[1]
-    # spring force on each ball along m: kw (d.m - u.m); the balls push back on the wall; "against its
-    # motion" is along -sign(d.m) m
-    against = 1.0 if dm >= 0.0 else -1.0
+    dlen = math.hypot(d[0], d[1])
+    # the force the balls exert on the wall is sum kw ((u - d).m) m over its closed contacts; against
+    # the wall's motion: minus its component along d/|d|
     top = 0.0
-    for wc in case["wall_contacts"]:
-        if wc["wall"] != w:
+    for wi, wc in enumerate(case["wall_contacts"]):
+        if wc["wall"] != w or not closed[wi]:
             continue
+        wall = case["walls"][w]
+        m, kw = wall_normal(wall, wrong), wall_stiffness(wall, wrong)
         b = wc["ball"] * per
-        top += against * kw * (dm - (x[b] * m[0] + x[b + 1] * m[1]))
+        g = (x[b] - d[0]) * m[0] + (x[b + 1] - d[1]) * m[1]
+        top -= kw * g * (m[0] * d[0] + m[1] * d[1]) / dlen
+    if "flip_contact_sign" in wrong:
+        fn, fs = [-v for v in fn], [-v for v in fs]
     return top, fn, fs, pinned
 
 
@@ -160,14 +223,25 @@ def main():
     p.add_argument("cases", nargs="+", help="case.json files of `hcpdem cases export`")
     p.add_argument("--out", required=True, help="results file to write (JSON)")
     p.add_argument("--contacts", action="store_true", help="also write every contact force")
-    p.add_argument("--wrong-shear-sign", action="store_true", help="flip the sign of ball j's rotation in the shear (wrong on purpose)")
+    for flag, what in [("--wrong-shear-sign", "ball j's rotation mis-signed in the shear term"),
+                       ("--swap-radii", "R_j w_i + R_i w_j in the shear term"),
+                       ("--half-wall-stiffness", "wall springs kw/2"),
+                       ("--unbonded-tension", "unbonded contacts as linear springs"),
+                       ("--ignore-thickness", "stresses with t = 1 m"),
+                       ("--combined-break", "first break at F_n/T + |F_s|/S = 1"),
+                       ("--flip-contact-sign", "contact forces compression positive"),
+                       ("--axis-walls", "wall normals rounded to an axis"),
+                       ("--fixed-strain", "modulus with strain 1e-4")]:
+        p.add_argument(flag, action="store_true", help=f"{what} (wrong on purpose)")
     p.add_argument("--missing-wall", metavar="NAME", help="drop the springs of this wall (wrong on purpose)")
     args = p.parse_args()
+    wrong = {k for k, v in vars(args).items() if v is True and k not in ("contacts",)}
     rows = []
     for path in args.cases:
         case = hn.read_case(path)
-        top, fn, fs, pinned = solve(case, args.wrong_shear_sign, args.missing_wall)
-        rows += hn.scalar_rows(case, top, fn, fs)
+        top, fn, fs, pinned = solve(case, wrong, args.missing_wall)
+        rows += hn.scalar_rows(case, top, fn, fs, ignore_thickness="ignore_thickness" in wrong,
+                               combined_break="combined_break" in wrong, fixed_strain="fixed_strain" in wrong)
         if args.contacts:
             rows += hn.contact_rows(case["id"], case["contacts"], fn, fs)
         print(f"{case['id']}: top wall force {top:.12e} N, {pinned} unknowns pinned", file=sys.stderr)

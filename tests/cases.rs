@@ -23,7 +23,9 @@ fn small_cases() -> Vec<SuiteCase> {
         .expect("suite")
         .into_iter()
         .filter(|c| {
-            c.scene.lattice.columns * c.scene.lattice.rows <= 800 || c.id == "scene.sec2.3.3_bond_hcp_ks0_40x80"
+            (c.scene.lattice.columns * c.scene.lattice.rows <= 800
+                && c.id != "spec.static.scc_box.7x3.ks50000.kw1e+09.confined_tension")
+                || c.id == "scene.sec2.3.3_bond_hcp_ks0_40x80"
         })
         .collect()
 }
@@ -48,33 +50,89 @@ fn suite_is_every_spec_scene_and_every_model_vector() {
         .filter(|c| cases::MODEL_SOURCES.contains(&c["source"].as_str().unwrap_or_default()))
         .count();
     let suite = cases::suite().expect("suite");
-    assert_eq!(suite.len(), on_disk.len() + vectors);
+    assert_eq!(suite.len(), on_disk.len() + vectors + cases::generated_cases().expect("generated").len());
     let ids: BTreeSet<&str> = suite.iter().map(|c| c.id.as_str()).collect();
     assert_eq!(ids.len(), suite.len(), "case ids are unique");
 }
 
 #[test]
 fn stated_values_are_the_expected_values_and_the_oracle_agrees() {
-    // the spec/cases.json value is what a results file is graded against; the oracle meets it
-    // within that file's own tolerance (1e-9 for the regression values, looser for contrast)
+    // the stated value (spec/cases.json, or a generated case's closed form) is what a results file
+    // is graded against; the oracle meets it within 1e-8 (spec/cases.json's regression values are
+    // stated to 1e-9; the closed forms agree to rounding)
     for case in cases::suite().expect("suite").iter().filter(|c| !c.stated.is_empty()) {
         let (neutral, _) = NeutralCase::of(case).expect("neutral case");
-        let (report, _, _) = hcpdem::lab::run_static(&case.scene).expect("oracle");
+        let setup = case.setup().expect("setup");
+        let (_, load_n) = cases::oracle_solve(&setup).expect("oracle");
+        let modulus = load_n / (setup.width_m * setup.model.thickness_m) / setup.strain;
         let stated = case.stated["apparent_modulus_pa"];
         assert_eq!(neutral.expected.apparent_modulus_pa, stated, "{}", case.id);
-        assert!(
-            (report.apparent_modulus_pa / stated - 1.0).abs() < 1e-8,
-            "{}: oracle {}",
-            case.id,
-            report.apparent_modulus_pa
-        );
+        assert!((modulus / stated - 1.0).abs() < 1e-8, "{}: oracle {modulus} vs stated {stated}", case.id);
         assert_eq!(
             neutral.expected.first_break_stress_pa,
             case.stated.get("first_break_stress_pa").copied(),
             "{}",
             case.id
         );
+        if let Some(fb) = case.stated.get("first_break_stress_pa") {
+            // the oracle's own first break (proportional scaling) meets the closed form
+            let (sol, _) = cases::oracle_solve(&setup).expect("oracle");
+            let (factor, _) = hcpdem::lab::first_break(&setup.model, &sol.contact_fn_n, &sol.contact_fs_n).expect("fb");
+            let stress = load_n / (setup.width_m * setup.model.thickness_m);
+            // 1e-10: the 7 × 3 SCC vector has a wall/ball contrast of 1e4 (measured 1.3e-12)
+            assert!((factor * stress / fb - 1.0).abs() < 1e-10, "{}: {} vs {fb}", case.id, factor * stress);
+        }
     }
+}
+
+/// The generated cases do what their ids say: the rotated box answers exactly as the unrotated one
+/// (the forces are frame-invariant), the unilateral SCC box opens the columns with an unbonded
+/// contact (zero force in every contact of them) and keeps the unbonded row contacts closed in
+/// compression (the closed form of a row: 2·e/(9/kn + 2/kw)), the thickness case is 1/t × the
+/// same box at t = 1, and the three-radii case has three radii.
+#[test]
+fn generated_cases_are_what_they_say() {
+    let get = |id: &str| cases::find(id).expect("suite").unwrap_or_else(|| panic!("no case {id}"));
+    // rotation
+    let rotated = get("static.hcp_ks_eq_kn_5x10_rotated_27deg_tension");
+    let (r, _) = NeutralCase::of(&rotated).expect("rotated");
+    let plain = cases::scene_setup(&rotated.scene).expect("plain");
+    let (sol, load) = cases::oracle_solve(&plain).expect("oracle");
+    assert!((r.expected.top_wall_force_n / load - 1.0).abs() < 1e-12, "{} vs {load}", r.expected.top_wall_force_n);
+    let largest = sol.contact_fn_n.iter().chain(&sol.contact_fs_n).fold(0.0f64, |m, f| m.max(f.abs()));
+    for k in 0..sol.contact_fn_n.len() {
+        assert!((r.expected.contact_fn_n[k] - sol.contact_fn_n[k]).abs() < 1e-12 * largest, "contact {k}");
+        assert!((r.expected.contact_fs_n[k] - sol.contact_fs_n[k]).abs() < 1e-12 * largest, "contact {k}");
+    }
+    assert!(r.walls.iter().all(|w| w.normal[0].abs() > 0.4), "no wall is axis-aligned");
+    // compression-only contacts, against the closed form of each column and row
+    let uni = get("static.unilateral_scc_ks0_10x10_tension");
+    let (u, _) = NeutralCase::of(&uni).expect("unilateral");
+    let (kn, kw, e) = (1e5, 1e5, 0.5 * 1e-4 * u.load.width_m);
+    let column = 1e-4 * u.load.height_m / (9.0 / kn + 2.0 / kw);
+    let row = -2.0 * e / (9.0 / kn + 2.0 / kw);
+    for (k, c) in u.contacts.iter().enumerate() {
+        let (ri, ci, cj) = (c.i / 10, c.i % 10, c.j % 10);
+        let f = u.expected.contact_fn_n[k];
+        let want = if ci == cj { if [2, 5, 7].contains(&ci) { 0.0 } else { column } } else { row };
+        assert!((f - want).abs() < 1e-12 * column, "contact ({}, {}) row {ri}: {f} vs {want}", c.i, c.j);
+    }
+    assert_eq!(u.contacts.iter().filter(|c| !c.bonded).count(), 5);
+    // thickness: the same box at t = 1 has 0.063 × the modulus
+    let thick = get("static.scc_ks0_10x20_thickness_0.063_tension");
+    let mut unit = thick.scene.clone();
+    unit.lattice.thickness_m = 1.0;
+    let (_, load1) = cases::oracle_solve(&cases::scene_setup(&unit).expect("t = 1")).expect("oracle");
+    let (t, _) = NeutralCase::of(&thick).expect("thickness");
+    assert!((t.expected.top_wall_force_n / load1 - 1.0).abs() < 1e-12);
+    // three radii
+    let (three, _) = NeutralCase::of(&get("static.three_radii_hcp_6x8_per_pair_laws")).expect("three radii");
+    let mut radii = three.balls.radius_m.clone();
+    radii.sort_by(f64::total_cmp);
+    radii.dedup_by(|a, b| (*a - *b).abs() < 1e-15);
+    assert_eq!(radii.len(), 3, "{radii:?}");
+    let laws: BTreeSet<u64> = three.contacts.iter().map(|c| c.kn_n_per_m.to_bits()).collect();
+    assert_eq!(laws.len(), 3);
 }
 
 #[test]
@@ -86,7 +144,7 @@ fn export_round_trips_through_the_oracle() {
     for (entry, original) in index.cases.iter().zip(&small) {
         let case = NeutralCase::read(&dir.join(&entry.dir).join("case.json")).expect("read back");
         let model = case.to_model().expect("model");
-        let built = original.scene.build().expect("build").1;
+        let built = original.setup().expect("setup").model;
         // the files hold shortest round-trip decimals: the CSV, read with Rust's exact parser, gives
         // back every bit; serde_json's default float parser may be one ulp off, so the JSON model is
         // compared to within 2 ulps (Python's json module and strtod are exact)
@@ -102,7 +160,13 @@ fn export_round_trips_through_the_oracle() {
         );
         // and the oracle's solver gives the oracle's answer: 1e-12 covers the ulp of input
         // (amplified by the conditioning, ≤ 1e4 wall/ball contrast among these cases)
-        let sol = statics::solve(&model, &case.load.wall_displacement_m, RotationDofs::Auto, &[]).expect("solve");
+        let sol = if statics::has_unilateral(&model) {
+            statics::solve_unilateral(&model, &case.load.wall_displacement_m, RotationDofs::Auto)
+                .expect("solve")
+                .solution
+        } else {
+            statics::solve(&model, &case.load.wall_displacement_m, RotationDofs::Auto, &[]).expect("solve")
+        };
         // the balls' force on the measured wall, against its displacement d
         let w = case.load.measured_wall as usize;
         let (d, f) = (case.load.wall_displacement_m[w], sol.wall_force_n[w]);
@@ -180,12 +244,16 @@ fn python_results(dir: &Path, ids: &[&str], flags: &[&str]) -> Option<Results> {
     Some(cases::parse_results(&std::fs::read_to_string(out).expect("results")).expect("parse"))
 }
 
-const PY_CASES: [&str; 4] = [
+const PY_CASES: [&str; 8] = [
     "scene.sec2.1.3_hcp_ks0_5x10",
     "scene.sec2.2.3_hcp_ks_eq_kn_5x10",
     // SCC with ks > 0: a force-free gear mode the other solver must deal with; first break in tension
     "spec.static.scc_box.7x3.ks50000.kw1e+09.confined_tension",
     "scene.sec2.1.3_scc_ks0_5x10",
+    "static.hcp_ks_eq_kn_5x10_rotated_27deg_tension",
+    "static.three_radii_hcp_6x8_per_pair_laws",
+    "static.unilateral_scc_ks0_10x10_tension",
+    "static.unilateral_hcp_ks_eq_kn_8x8_compression",
 ];
 
 #[test]
@@ -201,18 +269,26 @@ fn results_of_an_independent_python_solver_pass() {
     assert_eq!(results.method, Method::Static);
     let grade = cases::grade(&results).expect("grade");
     assert!(grade.pass, "{grade}");
-    // 2 scalars per case, first break for the tension case, and every contact force graded
-    assert_eq!(grade.rows.len(), 2 * PY_CASES.len() + 1, "{grade}");
+    assert_eq!(grade.verdict, cases::Overall::Incomplete, "a subset of the suite is incomplete");
+    // 2 scalars per case, first break for the two bonded tension cases, and every contact force
+    assert_eq!(grade.rows.len(), 2 * PY_CASES.len() + 2, "{grade}");
     assert_eq!(grade.contacts.len(), PY_CASES.len());
     assert_eq!(grade.not_run.len(), suite.len() - PY_CASES.len());
     // the two solvers agree far inside the static tolerance (measured ≤ 2e-12)
     assert!(grade.rows.iter().all(|r| r.error.is_some_and(|e| e.abs() < 1e-10)), "{grade}");
-    for wrong in ["--wrong-shear-sign", "--missing-wall=left"] {
-        let results = python_results(&dir, &PY_CASES[1..2], &[wrong]).expect("python3 ran above");
+    for (wrong, id) in [
+        ("--wrong-shear-sign", PY_CASES[1]),
+        ("--missing-wall=left", PY_CASES[1]),
+        ("--swap-radii", PY_CASES[5]),
+        ("--unbonded-tension", PY_CASES[6]),
+        ("--axis-walls", PY_CASES[4]),
+        ("--combined-break", PY_CASES[4]),
+    ] {
+        let results = python_results(&dir, &[id], &[wrong]).expect("python3 ran above");
         let grade = cases::grade(&results).expect("grade");
         assert!(!grade.pass, "{wrong} must fail:\n{grade}");
         let text = grade.to_string();
-        assert!(text.contains("FAIL — |error|") && text.contains(PY_CASES[1]), "{wrong}: unreadable:\n{text}");
+        assert!(text.contains("FAIL — |error|") && text.contains(id), "{wrong}: unreadable:\n{text}");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -399,15 +475,4 @@ fn lammps_specimen_deck_has_breaking_bonds_and_granular_contacts() {
     assert_eq!(deck.info.bonds, spec.model.contacts.iter().filter(|c| c.bonded).count());
     let groups = spec.model.group_names.len();
     assert_eq!(deck.input.matches("pair_coeff").count(), groups * (groups + 1) / 2);
-}
-
-#[test]
-fn zz_scratch_generated() {
-    for c in cases::generated_cases().unwrap() {
-        let r = NeutralCase::of(&c);
-        match r {
-            Ok((n, _)) => eprintln!("{} E={:e} F={:e} fb={:?} balls={}", c.id, n.expected.apparent_modulus_pa, n.expected.top_wall_force_n, n.expected.first_break_stress_pa, n.balls.x_m.len()),
-            Err(e) => eprintln!("{} ERROR {e}", c.id),
-        }
-    }
 }

@@ -3,6 +3,7 @@
 mod accept;
 mod budget;
 mod cases;
+mod cases_fuzz;
 mod conformance;
 mod dem;
 mod fuzz;

@@ -171,7 +171,8 @@ fn touching(balls: &Balls, walls: &[Wall]) -> (Vec<(u32, u32)>, Vec<WallContact>
     let mut wall_contacts = Vec::new();
     for (w, wall) in walls.iter().enumerate() {
         for k in 0..n {
-            let g = (balls.x_m[k] - wall.point_m[0]) * wall.normal[0] + (balls.y_m[k] - wall.point_m[1]) * wall.normal[1]
+            let g = (balls.x_m[k] - wall.point_m[0]) * wall.normal[0]
+                + (balls.y_m[k] - wall.point_m[1]) * wall.normal[1]
                 - balls.radius_m[k];
             if g.abs() <= 1e-9 * balls.radius_m[k] {
                 wall_contacts.push(WallContact { wall: w as u32, ball: k as u32, bilateral: true });
@@ -322,10 +323,7 @@ fn three_radii(setup: &mut BoxSetup, scene: &Scene) -> Result<()> {
     // big–big law
     m.group_laws = vec![0, 1, 2, 1, 0, 0, 2, 0, 0];
     let group = |b: u32| m.balls.group[b as usize];
-    m.contacts = pairs
-        .iter()
-        .map(|&(i, j)| BallContact { i, j, law: group(i).max(group(j)), bonded: true })
-        .collect();
+    m.contacts = pairs.iter().map(|&(i, j)| BallContact { i, j, law: group(i).max(group(j)), bonded: true }).collect();
     debug_assert!(m.balls.len() > big);
     Ok(())
 }
@@ -406,7 +404,8 @@ pub fn generated_cases() -> Result<Vec<SuiteCase>> {
     use LoadKind::{ConfinedCompression as Compression, ConfinedTension as Tension};
     let mut out = Vec::new();
     // thickness ≠ 1: a code that ignores t is off by the factor 1/t in every stress
-    let s = scene("SCC 10 × 20, t = 0.063 m, bonded, tension", Scc, (10, 20), 0.063, (1e5, 0.0), Tension, 1e-4, Some(1.0));
+    let s =
+        scene("SCC 10 × 20, t = 0.063 m, bonded, tension", Scc, (10, 20), 0.063, (1e5, 0.0), Tension, 1e-4, Some(1.0));
     let closed = scc_columns(&s, 10);
     let mut c = generated(
         "static.scc_ks0_10x20_thickness_0.063_tension",

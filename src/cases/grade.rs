@@ -426,15 +426,14 @@ fn grade_prepared<'c>(
 }
 
 /// When `|error|` is within a factor of 2 of `tolerance` (either side), the numbers that decide
-/// the verdict in full: shortest round-trip decimals of `expected` and `got`, and `|error|` and the
-/// tolerance to 17 significant digits — with fewer a value just outside can print as equal to the
-/// bound.
+/// the verdict in full: `expected`, `got`, `|error|` and the tolerance as shortest round-trip
+/// decimals (each names its double exactly: with the 3 digits of the table a value just outside
+/// can print as equal to the bound).
 pub(crate) fn boundary_digits(expected: f64, got: f64, error: f64, tolerance: f64) -> Option<String> {
     let e = error.abs();
     (e.is_finite() && e >= 0.5 * tolerance && e <= 2.0 * tolerance).then(|| {
         format!(
-            "at the tolerance boundary: |error| = {e:.16e} {} tolerance {tolerance:.16e}; expected {expected:e}, \
-             got {got:e}",
+            "at the tolerance boundary: |error| = {e:e} {} tolerance {tolerance:e}; expected {expected:e}, got {got:e}",
             if e <= tolerance { "≤" } else { ">" }
         )
     })
@@ -511,8 +510,12 @@ fn grade_case(case: &NeutralCase, given: &[&ResultRow], method: Method) -> (Vec<
         } else if ok {
             boundary.unwrap_or_default()
         } else {
-            let head =
-                format!("|error| {:.3e} > tolerance {:.1e} (relative to {})", error.abs(), tol.rel, scale_name(tol.scale));
+            let head = format!(
+                "|error| {:.3e} > tolerance {:.1e} (relative to {})",
+                error.abs(),
+                tol.rel,
+                scale_name(tol.scale)
+            );
             match boundary {
                 Some(b) => format!("{head}; {b}"),
                 None => head,

@@ -21,13 +21,13 @@ mod neutral;
 mod results;
 mod suite;
 
+pub use self::generated::{BoxSetup, Generated, UnbondedPattern, generated_cases, scene_setup};
+pub(crate) use self::grade::boundary_digits;
 pub use self::grade::{
     ContactSummary, DYNAMIC_CONTACT_REL, Grade, GradeOptions, GradedRow, MAX_CONTACT_ROWS, Method, Overall, Quantity,
     ResultRow, Results, STATIC_CONTACT_REL, STATIC_REL, Scale, Tolerance, Verdict, grade, grade_against,
     grade_against_with, grade_neutral, grade_with, matches_pattern, tolerance,
 };
-pub(crate) use self::grade::boundary_digits;
-pub use self::generated::{BoxSetup, Generated, UnbondedPattern, generated_cases, scene_setup};
 pub use self::neutral::{
     CASE_SCHEMA, INDEX_SCHEMA, Index, IndexEntry, NeutralBalls, NeutralCase, NeutralContact, NeutralExpected,
     NeutralFirstBreak, NeutralLoad, NeutralTolerance, NeutralWall, NeutralWallContact, export, first_break_graded,

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::grade::{Method, Quantity, Scale, tolerance};
 use super::generated::BoxSetup;
+use super::grade::{Method, Quantity, Scale, tolerance};
 use super::suite::{Origin, SuiteCase};
 use crate::contact::{BondCheck, BondStrength, ContactLaw};
 use crate::error::{Error, Result, check_positive};
@@ -469,8 +469,8 @@ impl NeutralCase {
     /// Read a case file (`case.json`).
     pub fn read(path: &Path) -> Result<Self> {
         let bytes = super::results::read_capped(path, super::results::RESULTS_MAX_BYTES)?;
-        let text = String::from_utf8(bytes)
-            .map_err(|e| Error::Invalid(format!("{}: not UTF-8 text: {e}", path.display())))?;
+        let text =
+            String::from_utf8(bytes).map_err(|e| Error::Invalid(format!("{}: not UTF-8 text: {e}", path.display())))?;
         let case: NeutralCase = serde_json::from_str(&text)
             .map_err(|e| Error::Invalid(format!("{}: not a neutral case: {e}", path.display())))?;
         if case.schema != CASE_SCHEMA {

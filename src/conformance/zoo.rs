@@ -49,8 +49,7 @@ impl Killed {
             if let (Some(e), Some(t)) = (error, tolerance) {
                 let e = if e.is_finite() { e.abs() } else { f64::INFINITY };
                 if out.worst.as_ref().is_none_or(|w| e / t > w.error / w.tolerance) {
-                    out.worst =
-                        Some(Worst { case: case.into(), quantity: quantity.into(), error: e, tolerance: t });
+                    out.worst = Some(Worst { case: case.into(), quantity: quantity.into(), error: e, tolerance: t });
                 }
             }
         };

@@ -55,5 +55,5 @@ mod unilateral;
 
 pub use self::assemble::{Assembly, RotationDofs, StaticSolution, assemble, factor, gear_mode_pins, solve};
 pub use self::homogenise::{Homogenised, homogenise};
-pub use self::unilateral::{UnilateralSolution, has_unilateral, solve_unilateral};
 pub use self::path::{PathBreak, PathEnd, PathEvent, PathPoint, PathResult, PathSpec, PathStop, sequentially_linear};
+pub use self::unilateral::{UnilateralSolution, has_unilateral, solve_unilateral};
