@@ -104,7 +104,6 @@ fn compact_gzip_and_long_forms_grade_alike() {
     }
     // one wrong contact in the compact form fails exactly like the long form
     let worse = compact
-        .replacen(",", ",", 1)
         .lines()
         .enumerate()
         .map(|(k, l)| {
@@ -194,7 +193,7 @@ fn mutated_results_files_never_panic_nor_change() {
             2 => {
                 let lines: Vec<&[u8]> = bytes.split(|&b| b == b'\n').collect();
                 let k = (next() as usize) % lines.len();
-                m = [&bytes[..], b"\n", lines[k]].concat();
+                m = [bytes, b"\n", lines[k]].concat();
             }
             _ => m = m.iter().copied().filter(|_| next() % 50 != 0).collect(),
         }
