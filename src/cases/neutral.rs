@@ -2,19 +2,20 @@
 //! code in any language reads without TOML or Rust, with the oracle's expected values.
 
 use std::collections::BTreeMap;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::generated::BoxSetup;
 use super::grade::{Method, Quantity, Scale, tolerance};
 use super::suite::{Origin, SuiteCase};
 use crate::contact::{BondCheck, BondStrength, ContactLaw};
 use crate::error::{Error, Result, check_positive};
+use crate::fsio;
 use crate::lab;
 use crate::model::{BallContact, Balls, Model, Wall, WallContact, check_law};
 use crate::scene::{LoadKind, Scene};
-use crate::statics::StaticSolution;
+use crate::statics::{StaticSolution, has_unilateral, solve_unilateral};
 
 /// Schema tag of a case file.
 pub const CASE_SCHEMA: &str = "hcpdem-neutral-case/1";
@@ -185,52 +186,83 @@ pub fn first_break_graded(scene: &Scene) -> bool {
 }
 
 const ORACLE: &str = "hcpdem static oracle (lab::run_static: linear small-strain stiffness solve, sparse Cholesky)";
+const ORACLE_UNILATERAL: &str = "hcpdem static oracle (statics::solve_unilateral: the unbonded contacts compression-only \
+    and frictionless, an active-set iteration of linear small-strain solves)";
+
+/// The static oracle's answer for a box setup: the solution (every contact's forces, the wall
+/// forces) and the gauge load, N. A model with compression-only contacts (unbonded ball–ball
+/// contacts, unilateral wall contacts) is solved by [`crate::statics::solve_unilateral`], any
+/// other by [`lab::run_static_protocol`].
+pub fn oracle_solve(setup: &BoxSetup) -> Result<(StaticSolution, f64)> {
+    let model = &setup.model;
+    let protocol = &setup.static_protocol;
+    if !has_unilateral(model) {
+        let (m, sol) = lab::run_static_protocol(model, protocol, setup.rotation, &mut lab::Quiet)?;
+        return Ok((sol, m.load_n));
+    }
+    protocol.check(model)?;
+    let disp = lab::static_displacements(model, protocol)?;
+    let sol = solve_unilateral(model, &disp, setup.rotation)?.solution;
+    let d = protocol.gauge.direction;
+    let mut sum = 0.0;
+    for &w in &protocol.gauge.walls {
+        let f = sol.wall_force_n[w as usize];
+        sum += f[0] * d[0] + f[1] * d[1];
+    }
+    Ok((sol, -sum))
+}
 
 impl NeutralCase {
     /// Build the neutral case of a suite case: runs the static oracle.
     pub fn of(case: &SuiteCase) -> Result<(Self, StaticSolution)> {
-        let (report, model, sol) = lab::run_static(&case.scene)?;
-        let disp = {
-            let t = lab::BoxTest::from_scene(&case.scene);
-            let (l, m) = t.build()?;
-            lab::static_displacements(&m, &t.static_protocol(&l, &m))?
-        };
+        let setup = case.setup()?;
+        let (sol, load_n) = oracle_solve(&setup)?;
+        let model = &setup.model;
+        let disp = lab::static_displacements(model, &setup.static_protocol)?;
         let measured_wall = model.wall_index("top").unwrap_or(1) as u32;
+        let stress_pa = load_n / (setup.width_m * model.thickness_m);
+        let oracle_first_break = lab::first_break(model, &sol.contact_fn_n, &sol.contact_fs_n);
+        let oracle_label = if has_unilateral(model) { ORACLE_UNILATERAL } else { ORACLE };
         let mut source = BTreeMap::new();
         let mut pick = |name: &str, oracle: f64| match case.stated.get(name) {
             Some(&v) => {
-                let Origin::SpecCase { id, source: src } = &case.origin else { return v };
-                let how = if src == "static:regression" {
-                    "regression value of hcpdem's static oracle, not an independent closed form"
-                } else {
-                    "closed form computed independently of hcpdem"
+                let label = match &case.origin {
+                    Origin::SpecCase { id, source: src } => {
+                        let how = if src == "static:regression" {
+                            "regression value of hcpdem's static oracle, not an independent closed form"
+                        } else {
+                            "closed form computed independently of hcpdem"
+                        };
+                        format!("spec/cases.json {id} ({how})")
+                    }
+                    _ => case.stated_source.get(name).cloned().unwrap_or_else(|| "stated by the case".into()),
                 };
-                source.insert(name.to_string(), format!("spec/cases.json {id} ({how})"));
+                source.insert(name.to_string(), label);
                 v
             }
             None => {
-                source.insert(name.to_string(), ORACLE.to_string());
+                source.insert(name.to_string(), oracle_label.to_string());
                 oracle
             }
         };
-        let apparent_modulus_pa = pick("apparent_modulus_pa", report.apparent_modulus_pa);
-        let top_wall_force_n = pick("top_wall_force_n", report.top_wall_force_n);
+        let apparent_modulus_pa = pick("apparent_modulus_pa", stress_pa / setup.strain);
+        let top_wall_force_n = pick("top_wall_force_n", load_n);
         let first_break_stress_pa = if first_break_graded(&case.scene) {
-            report.first_break_stress_pa.map(|s| pick("first_break_stress_pa", s))
+            oracle_first_break.as_ref().map(|(factor, _)| pick("first_break_stress_pa", factor * stress_pa))
         } else {
             None
         };
-        let first_break = first_break_stress_pa.and(report.first_break.as_ref()).map(|b| NeutralFirstBreak {
+        let first_break = first_break_stress_pa.and(oracle_first_break.as_ref()).map(|(_, b)| NeutralFirstBreak {
             i: b.i,
             j: b.j,
             mode: b.mode,
         });
-        source.insert("contact_fn_n, contact_fs_n".into(), ORACLE.into());
+        source.insert("contact_fn_n, contact_fs_n".into(), oracle_label.into());
         let mut required: Vec<Quantity> = vec![Quantity::ApparentModulus, Quantity::TopWallForce];
         if first_break_stress_pa.is_some() {
             required.push(Quantity::FirstBreakStress);
         }
-        let strain = case.scene.load.strain;
+        let strain = setup.strain;
         let tolerances = required
             .iter()
             .chain(&[Quantity::ContactNormal { i: 0, j: 0 }])
@@ -293,12 +325,12 @@ impl NeutralCase {
                 .map(|w| NeutralWallContact { wall: w.wall, ball: w.ball, bilateral: w.bilateral })
                 .collect(),
             load: NeutralLoad {
-                kind: case.scene.load.kind,
+                kind: setup.load,
                 strain,
                 wall_displacement_m: disp,
                 measured_wall,
-                width_m: report.width_m,
-                height_m: report.height_m,
+                width_m: setup.width_m,
+                height_m: setup.height_m,
             },
             required: required.iter().map(Quantity::name).collect(),
             expected: NeutralExpected {
@@ -436,8 +468,9 @@ impl NeutralCase {
 
     /// Read a case file (`case.json`).
     pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::Invalid(format!("cannot read {}: {e}", path.display())))?;
+        let bytes = super::results::read_capped(path, super::results::RESULTS_MAX_BYTES)?;
+        let text =
+            String::from_utf8(bytes).map_err(|e| Error::Invalid(format!("{}: not UTF-8 text: {e}", path.display())))?;
         let case: NeutralCase = serde_json::from_str(&text)
             .map_err(|e| Error::Invalid(format!("{}: not a neutral case: {e}", path.display())))?;
         if case.schema != CASE_SCHEMA {
@@ -515,23 +548,22 @@ fn io_error(path: &Path, e: &std::io::Error) -> Error {
     Error::Invalid(format!("{}: {e}", path.display()))
 }
 
+/// Write a file, checked and synced (inside an export's staging directory: the set is swapped in
+/// whole by [`fsio::OutputSet::commit`]).
 fn write_file(path: &Path, bytes: &[u8]) -> Result<PathBuf> {
-    std::fs::write(path, bytes).map_err(|e| io_error(path, &e))?;
+    fsio::write_file(path, bytes)?;
     Ok(path.to_path_buf())
 }
 
 fn write_csv(path: &Path, header: &str, rows: usize, row: impl Fn(usize) -> String) -> Result<PathBuf> {
-    let file = std::fs::File::create(path).map_err(|e| io_error(path, &e))?;
-    let mut f = std::io::BufWriter::new(file);
-    let mut go = || -> std::io::Result<()> {
-        writeln!(f, "{header}")?;
-        for k in 0..rows {
-            writeln!(f, "{}", row(k))?;
-        }
-        f.flush()
-    };
-    go().map_err(|e| io_error(path, &e))?;
-    Ok(path.to_path_buf())
+    let mut text = String::with_capacity(64 * (rows + 1));
+    text.push_str(header);
+    text.push('\n');
+    for k in 0..rows {
+        text.push_str(&row(k));
+        text.push('\n');
+    }
+    write_file(path, text.as_bytes())
 }
 
 /// One entry of `index.json`.
@@ -566,14 +598,20 @@ pub struct Index {
     pub cases: Vec<IndexEntry>,
 }
 
-/// Export every case of the suite into `dir`: `index.json` and one directory per case. Returns
-/// the index.
+/// Export every case of `cases` into `dir`: `index.json` and one directory per case, written as
+/// one [`fsio::OutputSet`]: everything goes to a staging directory beside `dir`, which is swapped
+/// in only when every case is written, so an interrupted or failed export leaves the old `dir`
+/// whole (never some cases without `index.json`). An existing `dir` that holds files hcpdem did
+/// not write (neither an earlier export nor files of this one) is refused before anything is
+/// written. Returns the index.
 pub fn export(dir: &Path, cases: &[SuiteCase]) -> Result<Index> {
-    std::fs::create_dir_all(dir).map_err(|e| io_error(dir, &e))?;
+    let mut names: Vec<&str> = vec!["index.json"];
+    names.extend(cases.iter().map(|c| c.id.as_str()));
+    let mut set = fsio::OutputSet::create(dir, &names)?;
     let mut entries = Vec::with_capacity(cases.len());
     for case in cases {
         let (neutral, _) = NeutralCase::of(case)?;
-        neutral.write(&dir.join(&case.id))?;
+        neutral.write(&set.path(&case.id))?;
         entries.push(IndexEntry {
             id: case.id.clone(),
             title: case.title.clone(),
@@ -591,6 +629,7 @@ pub fn export(dir: &Path, cases: &[SuiteCase]) -> Result<Index> {
         cases: entries,
     };
     let json = serde_json::to_string_pretty(&index).map_err(|e| Error::Invalid(format!("index: {e}")))?;
-    write_file(&dir.join("index.json"), json.as_bytes())?;
+    set.write("index.json", json.as_bytes())?;
+    set.commit()?;
     Ok(index)
 }
