@@ -5,6 +5,7 @@ mod budget;
 mod cases;
 mod conformance;
 mod dem;
+mod dynamic_cases;
 mod fuzz;
 mod golden;
 mod golden_review;

@@ -14,10 +14,20 @@
 //! # Ok(()) }
 //! ```
 
+mod dynamic;
+mod dynamic_suite;
 mod grade;
 mod neutral;
 mod suite;
 
+pub use self::dynamic::{
+    DYNAMIC_CASE_SCHEMA, DynamicBalls, DynamicBreak, DynamicCase, DynamicExpected, DynamicIndexEntry, DynamicProblem,
+    DynamicRun, DynamicTolerance, DynamicWall, Estimator, InitialVelocity, Motion, MotionKind, ReadOff, Record,
+    Recorded, WallMotion, export_dynamic, grade_dynamic,
+};
+pub use self::dynamic_suite::{
+    DYNAMIC_CASES, SERIES_REL, damped_wall_oscillator, disc_mass_kg, dynamic_case, dynamic_suite, leapfrog_angle,
+};
 pub use self::grade::{
     ContactSummary, DYNAMIC_CONTACT_REL, Grade, GradedRow, MAX_CONTACT_ROWS, Method, Quantity, ResultRow, Results,
     STATIC_CONTACT_REL, STATIC_REL, Scale, Tolerance, Verdict, grade, grade_against, parse_results, tolerance,

@@ -85,6 +85,7 @@
 
 mod case;
 mod check;
+mod dynamic;
 mod solver;
 
 pub use self::case::{
@@ -92,6 +93,10 @@ pub use self::case::{
     IDT_STATIC_REL, Quantity, case, ids, suite,
 };
 pub use self::check::{CaseReport, Check, Report, assert_case, grade, run, run_case};
+pub use self::dynamic::{
+    DYNAMIC_CASES, DynamicReport, assert_dynamic_case, dynamic_case, dynamic_suite, grade_run, model_of,
+    run_dynamic_case, run_hcpdem,
+};
 pub use self::solver::{
     ContactForce, DemOracle, FirstBreak, GaugePoint, Problem, Response, SolveError, Solver, StaticOracle,
 };

@@ -113,6 +113,12 @@ pub trait Solver {
     fn method(&self) -> Method;
     /// Solve one problem.
     fn solve(&mut self, problem: &Problem<'_>) -> Result<Response, SolveError>;
+    /// Run one dynamic case (`spec/cases-dynamic.md`, [`super::dynamic_case`]): every recorded
+    /// series and the bond breaks. The default says the solver does not run dynamic cases.
+    fn run_dynamic(&mut self, problem: &crate::cases::DynamicProblem) -> Result<crate::cases::DynamicRun, SolveError> {
+        let _ = problem;
+        Err(super::dynamic::not_dynamic(&self.name()).into())
+    }
 }
 
 impl<S: Solver + ?Sized> Solver for &mut S {
@@ -124,6 +130,9 @@ impl<S: Solver + ?Sized> Solver for &mut S {
     }
     fn solve(&mut self, problem: &Problem<'_>) -> Result<Response, SolveError> {
         (**self).solve(problem)
+    }
+    fn run_dynamic(&mut self, problem: &crate::cases::DynamicProblem) -> Result<crate::cases::DynamicRun, SolveError> {
+        (**self).run_dynamic(problem)
     }
 }
 
@@ -163,6 +172,9 @@ impl Solver for DemOracle {
     fn solve(&mut self, problem: &Problem<'_>) -> Result<Response, SolveError> {
         let (m, _) = lab::run_dem_protocol(problem.model, problem.protocol, problem.dem, &mut Quiet)?;
         Ok(Response::from(&m))
+    }
+    fn run_dynamic(&mut self, problem: &crate::cases::DynamicProblem) -> Result<crate::cases::DynamicRun, SolveError> {
+        Ok(super::dynamic::run_hcpdem(problem)?)
     }
 }
 

@@ -318,6 +318,8 @@ pub struct Simulation {
     /// Supports: `(ball (solver index), x, y, rotation, x₀, y₀)` — held degrees of freedom and the
     /// position they are held at.
     fixed: Vec<(usize, bool, bool, bool, f64, f64)>,
+    /// Balls with a prescribed motion ([`Simulation::prescribe_motion`]), in the order prescribed.
+    kinematic: Vec<Kinematic>,
     laws: Vec<ContactLaw>,
     group_laws: Vec<u32>,
     n_groups: usize,
@@ -346,6 +348,16 @@ pub struct Balance {
     pub mean_contact_n: f64,
     /// Their ratio (PFC's mean force ratio).
     pub ratio: f64,
+}
+
+/// A ball whose motion is prescribed: its velocity for the coming steps and its position and
+/// rotation at the start of the current step (solver index).
+#[derive(Debug, Clone, Copy)]
+struct Kinematic {
+    ball: usize,
+    velocity_m_per_s: [f64; 2],
+    omega_rad_per_s: f64,
+    at_step_start: [f64; 3],
 }
 
 impl Simulation {
@@ -453,6 +465,7 @@ impl Simulation {
             ejected: vec![false; n],
             profile: params.profile.then(StepProfile::default),
             fixed,
+            kinematic: Vec::new(),
             laws: model.laws.clone(),
             group_laws: model.group_laws.clone(),
             n_groups: model.group_names.len(),
@@ -839,6 +852,10 @@ impl Simulation {
         }
         let t_walls = clock.map(|c| c.elapsed().as_secs_f64());
         let (dt, alpha) = (self.dt_s, self.damping);
+        for m in &mut self.kinematic {
+            let s = &self.state;
+            m.at_step_start = [s.x_m[m.ball], s.y_m[m.ball], s.rotation_rad[m.ball]];
+        }
         let out = if self.track_energy {
             self.kernel.sweep::<true>(&mut self.state, &self.bodies, &self.laws, dt, alpha)
         } else {
@@ -881,6 +898,18 @@ impl Simulation {
             self.energy.damping_j += out.damping_j;
         }
         self.travel_m += out.vmax2.sqrt() * dt;
+        if !self.kinematic.is_empty() {
+            // prescribed motion replaces the integrated one (positions from x_n, not x_{n+1})
+            let s = &mut self.state;
+            let mut fastest = 0.0f64;
+            for m in &self.kinematic {
+                let (k, [vx, vy], w, [x, y, th]) = (m.ball, m.velocity_m_per_s, m.omega_rad_per_s, m.at_step_start);
+                (s.vx_m_per_s[k], s.vy_m_per_s[k], s.omega_rad_per_s[k]) = (vx, vy, w);
+                (s.x_m[k], s.y_m[k], s.rotation_rad[k]) = (x + vx * dt, y + vy * dt, th + w * dt);
+                fastest = fastest.max((vx * vx + vy * vy).sqrt());
+            }
+            self.travel_m += fastest * dt;
+        }
         if !self.fixed.is_empty() {
             // supports: the held velocities are zero at every half step, so they contribute no
             // kinetic energy or damping to the bookkeeping of `integrate`
@@ -1215,6 +1244,37 @@ impl Simulation {
         let (s, q) = (&mut self.state, self.rank[k] as usize);
         (s.vx_m_per_s[q], s.vy_m_per_s[q], s.omega_rad_per_s[q]) =
             (velocity_m_per_s[0], velocity_m_per_s[1], omega_rad_per_s);
+    }
+
+    /// Prescribe the motion of model ball `k` from the next step on: after each step's force pass
+    /// its velocity `v_{n+½}` is `velocity_m_per_s` and its angular velocity `omega_rad_per_s`
+    /// (instead of being integrated from its forces and local damping), and it moves by
+    /// `dt·v_{n+½}` and turns by `dt·ω_{n+½}` — PFC's `ball fix velocity spin` with the velocities
+    /// set. The forces on it are still computed (its contacts act on their other balls with them)
+    /// but do not move it. Call it again to change the velocities (a rigid rotation changes them
+    /// every step); `None` makes the ball free again (it keeps its last velocity `v_{n−½}`).
+    /// Supports ([`Model::fixed`]) still hold their degrees of freedom. The energy terms of
+    /// [`Simulation::energy`] count the integrated, not the prescribed, velocity of such a ball: do
+    /// not read the energy balance of a run with prescribed balls.
+    pub fn prescribe_motion(&mut self, k: usize, motion: Option<([f64; 2], f64)>) -> Result<()> {
+        let n = self.bodies.len();
+        if k >= n {
+            return Err(Error::Invalid(format!("prescribe_motion: ball {k} does not exist (the model has {n} balls)")));
+        }
+        let q = self.rank[k] as usize;
+        self.kinematic.retain(|m| m.ball != q);
+        if let Some((v, w)) = motion {
+            if !(v[0].is_finite() && v[1].is_finite() && w.is_finite()) {
+                return Err(Error::Invalid(format!("prescribe_motion: ball {k}: the velocities must be finite")));
+            }
+            self.kinematic.push(Kinematic {
+                ball: q,
+                velocity_m_per_s: v,
+                omega_rad_per_s: w,
+                at_step_start: [0.0; 3],
+            });
+        }
+        Ok(())
     }
 
     /// Mass of model ball `k`, kg.
