@@ -22,3 +22,18 @@ fn hcpdem_errors_on_every_dynamic_case() {
         }
     }
 }
+
+/// The stored expected series of the box case are hcpdem's DEM output, bit for bit (the accept
+/// flow: `HCPDEM_BLESS=1 cargo test --release --test lib dynamic_cases::box_regression`).
+#[test]
+fn box_regression_file_is_hcpdem_output() {
+    let problem = hcpdem::cases::box_problem().expect("box problem");
+    let run = conformance::run_hcpdem(&problem).expect("hcpdem DEM");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(hcpdem::cases::BOX_REGRESSION_FILE);
+    let text = hcpdem::cases::regression_csv(&run);
+    if let crate::accept::Outcome::Differs(message) =
+        crate::accept::compare_text_at(&path, &text, crate::accept::accepting())
+    {
+        panic!("{message}");
+    }
+}

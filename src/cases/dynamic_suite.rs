@@ -15,7 +15,7 @@ use crate::error::{Error, Result};
 use crate::model::BallFix;
 
 /// The dynamic cases' ids, in suite order.
-pub const DYNAMIC_CASES: [&str; 8] = [
+pub const DYNAMIC_CASES: [&str; 9] = [
     "dyn.normal_period_pair",
     "dyn.normal_period_wall",
     "dyn.rotation_period",
@@ -24,7 +24,21 @@ pub const DYNAMIC_CASES: [&str; 8] = [
     "dyn.shear_break_in_compression_then_slip",
     "dyn.objectivity_rigid_rotation",
     "dyn.local_damping_2d",
+    BOX_CASE,
 ];
+
+/// The regression case: the CI-size box of a spec scene run in time by hcpdem's DEM.
+pub const BOX_CASE: &str = "dyn.box_hcp_ks_eq_kn_5x10_regression";
+
+/// The spec scene of [`BOX_CASE`].
+pub const BOX_SCENE: &str = "sec2.2.3_hcp_ks_eq_kn_5x10";
+
+/// Where [`BOX_CASE`]'s expected series are stored (`series,step,value`, shortest round-trip
+/// decimals), written by hcpdem's DEM: `HCPDEM_BLESS=1 cargo test --release --test lib
+/// dynamic_cases::box_regression` rewrites it (review it like a golden file).
+pub const BOX_REGRESSION_FILE: &str = "spec/dynamic/box_hcp_ks_eq_kn_5x10.csv";
+
+const BOX_REGRESSION_CSV: &str = include_str!("../../spec/dynamic/box_hcp_ks_eq_kn_5x10.csv");
 
 /// Series samples (closed forms evaluated in f64): `|got − expected| ≤ SERIES_REL · scale`.
 pub const SERIES_REL: f64 = 1e-6;
@@ -62,6 +76,7 @@ pub fn dynamic_case(id: &str) -> Result<DynamicCase> {
         "dyn.shear_break_in_compression_then_slip" => Ok(shear_break_in_compression_then_slip()),
         "dyn.objectivity_rigid_rotation" => Ok(objectivity_rigid_rotation()),
         "dyn.local_damping_2d" => Ok(local_damping_2d()),
+        BOX_CASE => box_regression(),
         _ => Err(Error::Invalid(format!("no dynamic case `{id}` (the dynamic cases: {})", DYNAMIC_CASES.join(", ")))),
     }
 }
@@ -789,6 +804,161 @@ fn local_damping_2d() -> DynamicCase {
         );
     }
     d.finish()
+}
+
+/// The problem of [`BOX_CASE`]: the model of the spec scene [`BOX_SCENE`] (HCP 5 × 10, R = 1 cm,
+/// t = 1 m, k_n = k_s = 1e5 N/m, bilateral wall springs 1e5 N/m), ρ = 2650 kg/m³, no damping
+/// (α = 0: with local damping two conforming codes that sum forces in another order drift apart by
+/// ~2e-4 of the load within 2000 steps — the sign of `F·v` at near-zero velocities amplifies
+/// rounding — so a damped transient cannot be graded sharply; measured, spec/cases-dynamic.md
+/// Sec. 8), dt = 0.5 ms (0.76 of hcpdem's guaranteed-stable step), the top wall ramped down by
+/// `strain·H` over 400 steps (half-cosine) and held for 1600.
+pub fn box_problem() -> Result<DynamicProblem> {
+    let text = super::SPEC_SCENES
+        .iter()
+        .find(|(stem, _)| *stem == BOX_SCENE)
+        .map(|(_, t)| *t)
+        .ok_or_else(|| Error::Invalid(format!("no spec scene {BOX_SCENE}")))?;
+    let scene = crate::scene::Scene::from_toml(text)?;
+    let test = crate::lab::BoxTest::from_scene(&scene);
+    let (lattice, model) = test.build()?;
+    let (rho, ramp, steps, dt) = (2650.0, 400u64, 2000u64, 5e-4);
+    let n = model.balls.len();
+    let b = &model.balls;
+    let list: Vec<([f64; 2], f64, f64)> = (0..n).map(|k| ([b.x_m[k], b.y_m[k]], b.radius_m[k], rho)).collect();
+    let contacts = model
+        .contacts
+        .iter()
+        .map(|c| {
+            let law = &model.laws[c.law as usize];
+            contact(
+                c.i,
+                c.j,
+                law.kn_n_per_m,
+                law.ks_n_per_m,
+                law.friction,
+                c.bonded,
+                law.bond.map(|b| (b.tensile_n, b.shear_n)),
+            )
+        })
+        .collect();
+    let mut p = problem(model.thickness_m, balls(&list, model.thickness_m), contacts, dt, steps);
+    let top = model.wall_index("top").unwrap_or(1);
+    p.walls = model
+        .walls
+        .iter()
+        .enumerate()
+        .map(|(k, w)| DynamicWall {
+            name: w.name.clone(),
+            point_m: w.point_m,
+            normal: w.normal,
+            kn_n_per_m: w.kn_n_per_m,
+            motion: (k == top).then_some(super::dynamic::WallMotion::Ramp {
+                displacement_m: [0.0, -scene.load.strain * lattice.height_m],
+                ramp_steps: ramp,
+            }),
+        })
+        .collect();
+    p.wall_contacts = model
+        .wall_contacts
+        .iter()
+        .map(|w| NeutralWallContact { wall: w.wall, ball: w.ball, bilateral: w.bilateral })
+        .collect();
+    let rec = every(steps, 10, &[steps - 1]);
+    let c = model.contacts[40];
+    p.records = vec![
+        Record {
+            name: "top_load_n".into(),
+            what: Recorded::WallLoad { wall: top as u32, direction: [0.0, -1.0] },
+            steps: rec.clone(),
+        },
+        Record { name: "fn_n".into(), what: Recorded::ContactFn { i: c.i, j: c.j }, steps: rec.clone() },
+        Record { name: "fs_n".into(), what: Recorded::ContactFs { i: c.i, j: c.j }, steps: rec },
+    ];
+    Ok(p)
+}
+
+/// [`BOX_CASE`]'s expected series as the text of [`BOX_REGRESSION_FILE`].
+pub fn regression_csv(run: &super::DynamicRun) -> String {
+    let mut out = String::from("series,step,value\n");
+    if let Ok(p) = box_problem() {
+        for r in &p.records {
+            for (n, v) in r.steps.iter().zip(run.series.get(&r.name).into_iter().flatten()) {
+                out.push_str(&format!("{},{n},{v:e}\n", r.name));
+            }
+        }
+    }
+    out
+}
+
+/// [`BOX_CASE`]'s tolerance, relative to each series' largest value.
+pub const BOX_REL: f64 = 1e-4;
+
+const WHY_REGRESSION: &str = "a regression of hcpdem's DEM, not an independent answer. The problem is fully \
+    specified: the independent DEM of examples/dem_zoo.rs reproduces hcpdem's series to 4e-10 of the scale \
+    (measured, rounding amplified by 2000 undamped steps); 1e-4 admits PFC's lever arms to the contact point \
+    R + g/2 in place of the radii (a legitimate convention whose effect is of the order of the strain, 1e-4: \
+    9.3e-6 measured here) and still fails a sphere's inertia (8e-3), a wall spring k_w/2 (0.27) or Coulomb slip \
+    on bonds (0.14)";
+
+fn box_regression() -> Result<DynamicCase> {
+    let p = box_problem()?;
+    let mut series: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    for (k, line) in BOX_REGRESSION_CSV.lines().enumerate().skip(1) {
+        let bad = || Error::Invalid(format!("{BOX_REGRESSION_FILE}: line {}: `{line}`", k + 1));
+        let mut f = line.split(',');
+        let (Some(name), Some(_), Some(v), None) = (f.next(), f.next(), f.next(), f.next()) else { return Err(bad()) };
+        series.entry(name.to_string()).or_default().push(v.parse().map_err(|_| bad())?);
+    }
+    for r in &p.records {
+        if series.get(&r.name).map(Vec::len) != Some(r.steps.len()) {
+            return Err(Error::Invalid(format!(
+                "{BOX_REGRESSION_FILE}: series `{}` does not have one value per recorded step ({}); regenerate it with \
+                 HCPDEM_BLESS=1 cargo test --release --test lib dynamic_cases::box_regression",
+                r.name,
+                r.steps.len()
+            )));
+        }
+    }
+    let peak = |name: &str| series[name].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let (top_peak, contact_peak) = (peak("top_load_n"), peak("fn_n"));
+    let mut d = Draft::new(
+        BOX_CASE,
+        "the spec scene HCP 5 × 10 (k_s = k_n) loaded in time: the top-wall load and one contact's forces",
+        "everything at once on a real lattice — walls and their ramp, 121 bonds with shear and rotation, local          damping — against hcpdem's own DEM (a regression, Sec. 8)",
+        p,
+    );
+    let src = format!("regression: hcpdem's DEM ({BOX_REGRESSION_FILE})");
+    for (name, scale, scale_is) in [
+        ("top_load_n", top_peak, "the largest top-wall load"),
+        ("fn_n", contact_peak, "the contact's largest |F_n|"),
+        ("fs_n", contact_peak, "the contact's largest |F_n|"),
+    ] {
+        d.problem.records.iter().find(|r| r.name == name).ok_or_else(|| Error::Invalid(name.into()))?;
+        d.series.insert(name.into(), series[name].clone());
+        d.source.insert(name.into(), src.clone());
+        d.tolerances.push(DynamicTolerance {
+            quantity: name.into(),
+            tolerance: BOX_REL,
+            scale,
+            scale_is: scale_is.into(),
+            why: WHY_REGRESSION.into(),
+        });
+    }
+    d.read_offs.push(ReadOff {
+        quantity: "peak_top_load_n".into(),
+        estimator: Estimator::MaxAbs { series: "top_load_n".into(), from_step: 0 },
+    });
+    d.values.insert("peak_top_load_n".into(), top_peak);
+    d.source.insert("peak_top_load_n".into(), src);
+    d.tolerances.push(DynamicTolerance {
+        quantity: "peak_top_load_n".into(),
+        tolerance: BOX_REL,
+        scale: top_peak,
+        scale_is: "the expected value".into(),
+        why: WHY_REGRESSION.into(),
+    });
+    Ok(d.finish())
 }
 
 #[cfg(test)]

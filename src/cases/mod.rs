@@ -26,7 +26,8 @@ pub use self::dynamic::{
     Recorded, WallMotion, export_dynamic, grade_dynamic,
 };
 pub use self::dynamic_suite::{
-    DYNAMIC_CASES, SERIES_REL, damped_wall_oscillator, disc_mass_kg, dynamic_case, dynamic_suite, leapfrog_angle,
+    BOX_CASE, BOX_REGRESSION_FILE, BOX_REL, BOX_SCENE, DYNAMIC_CASES, SERIES_REL, box_problem, damped_wall_oscillator,
+    disc_mass_kg, dynamic_case, dynamic_suite, leapfrog_angle, regression_csv,
 };
 pub use self::grade::{
     ContactSummary, DYNAMIC_CONTACT_REL, Grade, GradedRow, MAX_CONTACT_ROWS, Method, Quantity, ResultRow, Results,

@@ -342,6 +342,7 @@ macro_rules! __dynamic_conformance_cases {
                 dyn_shear_break_in_compression_then_slip => "dyn.shear_break_in_compression_then_slip",
                 dyn_objectivity_rigid_rotation => "dyn.objectivity_rigid_rotation",
                 dyn_local_damping_2d => "dyn.local_damping_2d",
+                dyn_box_hcp_ks_eq_kn_5x10_regression => "dyn.box_hcp_ks_eq_kn_5x10_regression",
             ]
         }
     };
