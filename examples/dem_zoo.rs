@@ -537,14 +537,21 @@ pub fn format_table(rows: &[KillRow]) -> String {
             Variant::Convention(c) => format!("(convention) {c:?}"),
             Variant::Correct => "correct".into(),
         };
-        let list: Vec<String> =
-            r.killed_by.iter().map(|(c, e)| format!("{}: {e:.1e}", c.trim_start_matches("dyn."))).collect();
+        let list: Vec<String> = r
+            .killed_by
+            .iter()
+            .map(|(c, e)| {
+                let c = c.trim_start_matches("dyn.");
+                if e.is_finite() { format!("{c}: {e:.1e}") } else { format!("{c}: unreadable") }
+            })
+            .collect();
         let verdict = if r.killed_by.is_empty() { "no" } else { "yes" };
         s.push_str(&format!(
             "{name:<32} {verdict:>6}  {}\n",
             if list.is_empty() { format!("— (passes all; closest {:.1e})", r.closest_pass) } else { list.join(", ") }
         ));
     }
+    s.push_str("unreadable: a value of the run is not finite, or a read-off cannot be computed from it (e.g. no oscillation to time)\n");
     s
 }
 
@@ -589,5 +596,53 @@ mod tests {
                 _ => assert!(r.killed_by.is_empty(), "{:?} must pass every case:\n{table}", r.variant),
             }
         }
+    }
+}
+
+/// Why the box case is undamped: with local damping two conforming codes (hcpdem and this one,
+/// which sum forces in another order) drift apart on the box far beyond rounding — from rest, and
+/// even when every degree of freedom starts with a non-zero velocity — while undamped they agree to
+/// rounding. Returns the largest relative difference of the top-wall load, `(from rest, with a
+/// velocity field)`, for `alpha`.
+pub fn box_drift(alpha: f64) -> (f64, f64) {
+    let mut out = [0.0; 2];
+    for (k, field) in [false, true].into_iter().enumerate() {
+        let mut p = hcpdem::cases::box_problem().expect("box");
+        p.local_damping = alpha;
+        if field {
+            p.initial_velocities = (0..p.balls.x_m.len())
+                .map(|b| {
+                    let q = b as f64;
+                    hcpdem::cases::InitialVelocity {
+                        ball: b as u32,
+                        velocity_m_per_s: [1e-4 * (1.3 * q + 0.4).cos(), 1e-4 * (2.1 * q + 0.7).sin()],
+                        omega_rad_per_s: 1e-2 * (0.7 * q + 1.1).cos(),
+                    }
+                })
+                .collect();
+        }
+        let a = conformance::run_hcpdem(&p).expect("hcpdem");
+        let b = ZooDem::new(Variant::Correct).run(&p);
+        let (x, y) = (&a.series["top_load_n"], &b.series["top_load_n"]);
+        let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        out[k] = x.iter().zip(y).map(|(u, v)| (u - v).abs() / scale).fold(0.0, f64::max);
+    }
+    (out[0], out[1])
+}
+
+#[cfg(test)]
+mod box_damping {
+    use super::*;
+
+    #[test]
+    fn damped_box_drifts_undamped_box_does_not() {
+        let (rest, field) = box_drift(0.7);
+        let (rest0, field0) = box_drift(0.0);
+        eprintln!(
+            "box top-wall load, hcpdem vs zoo, largest difference / peak: α = 0.7: {rest:.2e} from rest, {field:.2e} \
+             with a velocity field; α = 0: {rest0:.2e}, {field0:.2e}"
+        );
+        assert!(rest > 1e-5 && field > 1e-5, "damped: {rest:e} {field:e}");
+        assert!(rest0 < 1e-8 && field0 < 1e-8, "undamped: {rest0:e} {field0:e}");
     }
 }

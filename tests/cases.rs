@@ -204,7 +204,7 @@ fn results_of_an_independent_python_solver_pass() {
     // 2 scalars per case, first break for the tension case, and every contact force graded
     assert_eq!(grade.rows.len(), 2 * PY_CASES.len() + 1, "{grade}");
     assert_eq!(grade.contacts.len(), PY_CASES.len());
-    assert_eq!(grade.not_run.len(), suite.len() - PY_CASES.len());
+    assert_eq!(grade.not_run.len(), suite.len() + cases::DYNAMIC_CASES.len() - PY_CASES.len());
     // the two solvers agree far inside the static tolerance (measured ≤ 2e-12)
     assert!(grade.rows.iter().all(|r| r.error.is_some_and(|e| e.abs() < 1e-10)), "{grade}");
     for wrong in ["--wrong-shear-sign", "--missing-wall=left"] {

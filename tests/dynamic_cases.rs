@@ -1,25 +1,39 @@
-//! The dynamic cases (spec/cases-dynamic.md) on hcpdem's own DEM.
+//! The dynamic cases (spec/cases-dynamic.md, issue 15 §3) on hcpdem's own DEM, their results
+//! files through `check --results`'s grader, their export, and what they show about hcpdem's law.
+//! The independent DEM and its wrong variants (the kill table) are `examples/dem_zoo.rs`.
 
-use hcpdem::conformance::{self, DemOracle};
+use std::collections::BTreeMap;
+
+use hcpdem::cases::{self, DynamicCase, Method, ResultRow, Results, Verdict};
+use hcpdem::conformance::{self, DemOracle, StaticOracle};
+use proptest::prelude::*;
 
 mod dem {
     hcpdem::dynamic_conformance_tests!(hcpdem::conformance::DemOracle);
 }
 
-/// hcpdem's DEM on every dynamic case: the worst |error|/tolerance of each (printed with --nocapture).
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("hcpdem-dyn-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// hcpdem's DEM on every dynamic case: the error of every graded row, relative to its scale
+/// (printed with --nocapture; these are the figures of spec/cases-dynamic.md).
 #[test]
 fn hcpdem_errors_on_every_dynamic_case() {
     for case in conformance::dynamic_suite().expect("suite") {
         let report = conformance::run_dynamic_case(&mut DemOracle, &case);
-        let worst = report
-            .rows
-            .iter()
-            .filter_map(|r| r.error.map(|e| (r.quantity.clone(), e)))
-            .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()));
-        eprintln!("{:<45} pass {} worst {:?}", case.id, report.pass(), worst);
-        if !report.pass() {
-            eprintln!("{report}");
+        for r in &report.rows {
+            eprintln!(
+                "{:<45} {:<24} error {:>10} tolerance {:.0e}",
+                case.id,
+                r.quantity,
+                r.error.map_or("-".into(), |e| format!("{e:+.2e}")),
+                r.tolerance.unwrap_or(f64::NAN)
+            );
         }
+        assert!(report.pass(), "{report}");
     }
 }
 
@@ -27,13 +41,270 @@ fn hcpdem_errors_on_every_dynamic_case() {
 /// flow: `HCPDEM_BLESS=1 cargo test --release --test lib dynamic_cases::box_regression`).
 #[test]
 fn box_regression_file_is_hcpdem_output() {
-    let problem = hcpdem::cases::box_problem().expect("box problem");
+    let problem = cases::box_problem().expect("box problem");
     let run = conformance::run_hcpdem(&problem).expect("hcpdem DEM");
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(hcpdem::cases::BOX_REGRESSION_FILE);
-    let text = hcpdem::cases::regression_csv(&run);
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(cases::BOX_REGRESSION_FILE);
+    let text = cases::regression_csv(&run);
     if let crate::accept::Outcome::Differs(message) =
         crate::accept::compare_text_at(&path, &text, crate::accept::accepting())
     {
         panic!("{message}");
     }
+}
+
+/// The expected answer of `case` as results rows: every series sample and every read-off.
+fn expected_rows(case: &DynamicCase) -> Vec<ResultRow> {
+    let mut rows = Vec::new();
+    for r in &case.problem.records {
+        for (n, v) in r.steps.iter().zip(&case.expected.series[&r.name]) {
+            rows.push(ResultRow { case: case.id.clone(), quantity: format!("{}@{n}", r.name), value: *v });
+        }
+    }
+    for (q, v) in &case.expected.read_offs {
+        rows.push(ResultRow { case: case.id.clone(), quantity: q.clone(), value: *v });
+    }
+    rows
+}
+
+fn json_of(rows: &[ResultRow]) -> String {
+    serde_json::json!({"method": "dynamic", "results": rows}).to_string()
+}
+
+/// hcpdem's runs written as a JSON results file (and one case as CSV) pass `check --results`'s
+/// grader; every dynamic case is graded and the static cases are listed as not in the results.
+#[test]
+fn results_files_of_hcpdem_runs_pass_the_grader() {
+    let suite = conformance::dynamic_suite().expect("suite");
+    let mut rows = Vec::new();
+    for case in &suite {
+        let run = conformance::run_hcpdem(&case.problem).expect("run");
+        rows.extend(case.rows_of(&run));
+    }
+    let results = cases::parse_results(&json_of(&rows)).expect("parse");
+    assert_eq!(results.method, Method::Dynamic);
+    let grade = cases::grade(&results).expect("grade");
+    assert!(grade.pass, "{grade}");
+    assert_eq!(grade.not_run.len(), cases::suite().expect("suite").len(), "{:?}", grade.not_run);
+    assert!(grade.not_run.iter().all(|id| !id.starts_with("dyn.")));
+    // one summary row per series and one row per read-off, nothing else
+    let want: usize = suite.iter().map(|c| c.problem.records.len() + c.read_offs.len()).sum();
+    assert_eq!(grade.rows.len(), want, "{grade}");
+    // CSV of one case
+    let case = &suite[3];
+    let mut csv = String::from("# method: dynamic\ncase,quantity,value\n");
+    for r in rows.iter().filter(|r| r.case == case.id) {
+        csv.push_str(&format!("{},{},{:e}\n", r.case, r.quantity, r.value));
+    }
+    let grade = cases::grade(&cases::parse_results(&csv).expect("csv")).expect("grade");
+    assert!(grade.pass, "{grade}");
+    assert_eq!(grade.not_run.len(), cases::suite().unwrap().len() + suite.len() - 1);
+}
+
+fn grade_rows(rows: Vec<ResultRow>) -> cases::Grade {
+    cases::grade(&Results { method: Method::Dynamic, rows }).expect("grade")
+}
+
+/// Wrong results fail, each with its own row: a sample off by twice its tolerance, a break one
+/// step late, a missing sample, an unknown quantity, a duplicate.
+#[test]
+fn wrong_results_fail_with_a_readable_row() {
+    let case = cases::dynamic_case("dyn.tension_break").unwrap();
+    let exact = expected_rows(&case);
+    assert!(grade_rows(exact.clone()).pass);
+    let tol = case.tolerance("fn_n").unwrap();
+    let mut rows = exact.clone();
+    let k = rows.iter().position(|r| r.quantity == "fn_n@40").unwrap();
+    rows[k].value += 2.0 * tol.tolerance * tol.scale;
+    let g = grade_rows(rows);
+    let text = g.to_string();
+    assert!(!g.pass && text.contains("fn_n@40") && text.contains("1 outside tolerance"), "{text}");
+    let mut rows = exact.clone();
+    let k = rows.iter().position(|r| r.quantity == "tensile_break_time_s").unwrap();
+    rows[k].value += case.problem.dt_s;
+    let g = grade_rows(rows);
+    assert!(g.rows.iter().any(|r| r.quantity == "tensile_break_time_s" && r.verdict == Verdict::Fail), "{g}");
+    let mut rows = exact.clone();
+    rows.retain(|r| r.quantity != "x0_m@7");
+    let g = grade_rows(rows);
+    assert!(
+        g.rows.iter().any(|r| r.quantity == "x0_m@*" && r.verdict == Verdict::Missing && r.note.contains("steps 7")),
+        "{g}"
+    );
+    for extra in ["fn_n@100000", "fn_n@3.5", "period_s"] {
+        let mut rows = exact.clone();
+        rows.push(ResultRow { case: case.id.clone(), quantity: extra.into(), value: 1.0 });
+        let g = grade_rows(rows);
+        assert!(g.rows.iter().any(|r| r.quantity == extra && r.verdict == Verdict::Unknown), "{extra}: {g}");
+        assert!(!g.pass);
+    }
+    let mut rows = exact.clone();
+    rows.push(rows[3].clone());
+    let g = grade_rows(rows);
+    assert!(g.rows.iter().any(|r| r.verdict == Verdict::Duplicate) && !g.pass, "{g}");
+    let mut rows = exact;
+    rows[5].value = f64::NAN;
+    assert!(!grade_rows(rows).pass);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Both directions of the dynamic verdict, on any case and any single value (a series sample
+    /// or a read-off): moved by less than its tolerance it passes, by more it fails.
+    #[test]
+    fn one_value_moved_passes_within_and_fails_beyond_its_tolerance(
+        which in 0usize..cases::DYNAMIC_CASES.len(),
+        pick in any::<prop::sample::Index>(),
+        within in 0.0f64..0.99,
+        beyond in 1.01f64..1e3,
+        negative in any::<bool>(),
+    ) {
+        let case = cases::dynamic_case(cases::DYNAMIC_CASES[which]).unwrap();
+        let exact = expected_rows(&case);
+        let k = pick.index(exact.len());
+        let name = exact[k].quantity.split('@').next().unwrap().to_string();
+        let tol = case.tolerance(&name).unwrap();
+        let sign = if negative { -1.0 } else { 1.0 };
+        for (factor, pass) in [(within, true), (beyond, false)] {
+            let mut rows = exact.clone();
+            rows[k].value += sign * factor * tol.tolerance * tol.scale;
+            let g = grade_rows(rows);
+            prop_assert_eq!(g.pass, pass, "{} {} moved by {} × tolerance:\n{}", case.id, exact[k].quantity, factor, g);
+        }
+    }
+}
+
+/// The export: every dynamic case's case.json reads back as the case, index.json lists them next
+/// to the static cases, and the CSV of expected series has one line per sample.
+#[test]
+fn dynamic_export_reads_back() {
+    let dir = temp_dir("export");
+    let statics: Vec<cases::SuiteCase> = cases::suite().unwrap().into_iter().take(1).collect();
+    cases::export(&dir, &statics).expect("static export");
+    let suite = cases::dynamic_suite().unwrap();
+    let entries = cases::export_dynamic(&dir, &suite).expect("export");
+    assert_eq!(entries.len(), suite.len());
+    let index: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("index.json")).unwrap()).unwrap();
+    assert_eq!(index["cases"].as_array().unwrap().len(), 1, "the static list is kept");
+    assert_eq!(index["dynamic_cases"].as_array().unwrap().len(), suite.len());
+    for (entry, case) in entries.iter().zip(&suite) {
+        let back = DynamicCase::read(&dir.join(&entry.dir).join("case.json")).expect("read back");
+        assert_eq!((&back.id, &back.required, back.problem.steps), (&case.id, &case.required, case.problem.steps));
+        assert_eq!(back.problem.records, case.problem.records);
+        for (name, values) in &case.expected.series {
+            let got = &back.expected.series[name];
+            // serde_json's float parser may be one ulp off (Python's json and strtod are exact)
+            assert!(values.iter().zip(got).all(|(a, b)| (a - b).abs() <= 2.0 * f64::EPSILON * a.abs()), "{name}");
+        }
+        let csv = std::fs::read_to_string(dir.join(&entry.dir).join("expected_series.csv")).unwrap();
+        let samples: usize = case.problem.records.iter().map(|r| r.steps.len()).sum();
+        assert_eq!(csv.lines().count(), samples + 1, "{}", case.id);
+    }
+}
+
+/// A solver that does not implement `run_dynamic` fails every dynamic case with a message that
+/// says what to implement.
+#[test]
+fn a_solver_without_run_dynamic_fails_with_a_message() {
+    let case = cases::dynamic_case("dyn.normal_period_pair").unwrap();
+    let report = conformance::run_dynamic_case(&mut StaticOracle, &case);
+    assert!(!report.pass());
+    let text = report.to_string();
+    assert!(text.contains("run_dynamic") && text.contains("spec/cases-dynamic.md"), "{text}");
+}
+
+/// What the cases pin about hcpdem's law, and what they leave alone. The shear increment uses
+/// the radii as lever arms, `(R_i ω_i + R_j ω_j)`, not the distances to the contact point in the
+/// middle of the gap, `R + g/2` (PFC): a rigid rotation of a pair with a gap `g` then loads the
+/// shear spring by `k_s·g` per radian — not objective — which the dynamic cases avoid (their gaps
+/// are zero wherever balls turn, or `|g|/R ≤ 3e-8`). Measured on a pair stretched by `g = 1e-6 m`
+/// and turned 90°: hcpdem's `F_s` is the radius-lever closed form to rounding, `≈ k_s·g·π/2`.
+#[test]
+fn hcpdem_lever_arms_are_the_radii_a_gapped_rigid_rotation_shears() {
+    let mut case = cases::dynamic_case("dyn.objectivity_rigid_rotation").unwrap();
+    let g = 1e-6;
+    let p = &mut case.problem;
+    p.balls.x_m[1] += g;
+    // no spin-up: the pair is only turned (about its new middle) and held
+    let n1 = 100u64;
+    let n2 = 10_000u64;
+    let omega = 0.5 * std::f64::consts::PI / (n2 as f64 * p.dt_s);
+    for m in &mut p.motions {
+        match &mut m.kind {
+            cases::MotionKind::Translate { omega_rad_per_s, .. } => *omega_rad_per_s = 0.0,
+            cases::MotionKind::RotateAbout { centre_m, .. } => *centre_m = [0.01 + 0.5 * g, 0.0],
+        }
+    }
+    let run = conformance::run_hcpdem(p).expect("run");
+    let fs_end = *run.series["fs_n"].last().unwrap();
+    let fn_end = *run.series["fn_n"].last().unwrap();
+    let (ks, kn, r) = (5e5, 1e6, 0.01);
+    let phi = omega * p.dt_s;
+    let d = 2.0 * r + g;
+    // radii as lever arms: each step of the rotation adds k_s·(d·sin φ − 2R·φ)
+    let radii = n2 as f64 * ks * (d * phi.sin() - 2.0 * r * phi);
+    // the contact point's distances R + g/2: k_s·(d·sin φ − d·φ), the chord error only
+    let contact_point = n2 as f64 * ks * d * (phi.sin() - phi);
+    eprintln!(
+        "gapped pair turned 90°: F_n = {fn_end:.6e} N (k_n·g = {:.6e}), F_s = {fs_end:.9e} N; radius levers \
+         {radii:.9e}, contact-point levers {contact_point:.3e}, k_s·g·π/2 = {:.6e}",
+        kn * g,
+        ks * g * 0.5 * std::f64::consts::PI
+    );
+    assert!((fs_end - radii).abs() < 1e-9 * radii.abs(), "{fs_end} vs {radii}");
+    assert!((fn_end - kn * g).abs() < 1e-6 * kn * g);
+    assert!(contact_point.abs() < 1e-3 * radii.abs());
+    let _ = n1;
+}
+
+/// `Simulation::prescribe_motion` moves a ball by exactly `dt·v` per step and refuses a ball that
+/// does not exist or a non-finite velocity; a free ball next to it is untouched.
+#[test]
+fn prescribed_motion_is_exact_and_checked() {
+    let case = cases::dynamic_case("dyn.tension_break").unwrap();
+    let model = conformance::model_of(&case.problem).unwrap();
+    let params = hcpdem::dynamics::DemParams { dt_s: Some(case.problem.dt_s), ..Default::default() };
+    let mut sim = hcpdem::dynamics::Simulation::new(&model, &params).unwrap();
+    let x0 = sim.position_m(1);
+    let v = [0.0095, -0.002];
+    sim.prescribe_motion(1, Some((v, 3.0))).unwrap();
+    for _ in 0..10 {
+        sim.step().unwrap();
+    }
+    let x = sim.position_m(1);
+    let want = [x0[0] + 10.0 * v[0] * sim.dt_s, x0[1] + 10.0 * v[1] * sim.dt_s];
+    assert!((x[0] - want[0]).abs() < 1e-15 && (x[1] - want[1]).abs() < 1e-15, "{x:?} vs {want:?}");
+    assert!((sim.rotation_rad(1) - 30.0 * sim.dt_s).abs() < 1e-15);
+    assert_eq!(sim.velocity(1), (v, 3.0));
+    assert!(sim.position_m(0)[0] > 0.0, "the free ball is pulled along");
+    assert!(sim.prescribe_motion(2, None).unwrap_err().to_string().contains("ball 2 does not exist"));
+    assert!(sim.prescribe_motion(1, Some(([f64::NAN, 0.0], 0.0))).is_err());
+    sim.prescribe_motion(1, None).unwrap();
+    let before = sim.velocity(1).0;
+    sim.step().unwrap();
+    assert_ne!(sim.velocity(1).0, before, "free again: its velocity follows its force");
+}
+
+/// `hcpdem check --results` grades a dynamic results file and exits 1 when a value is wrong.
+#[test]
+fn check_results_cli_grades_dynamic_cases() {
+    let dir = temp_dir("cli");
+    std::fs::create_dir_all(&dir).unwrap();
+    let case = cases::dynamic_case("dyn.shear_break_under_tension").unwrap();
+    let rows = expected_rows(&case);
+    let good = dir.join("good.json");
+    std::fs::write(&good, json_of(&rows)).unwrap();
+    let exe = env!("CARGO_BIN_EXE_hcpdem");
+    let out = std::process::Command::new(exe).args(["check", "--results"]).arg(&good).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("shear_break_time_s") && text.contains("fs_n@*"), "{text}");
+    let mut wrong = rows;
+    let by: BTreeMap<&str, usize> = wrong.iter().enumerate().map(|(k, r)| (r.quantity.as_str(), k)).collect();
+    let k = by["shear_break_time_s"];
+    wrong[k].value = 101.0 * case.problem.dt_s; // the linear combined rule's step
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, json_of(&wrong)).unwrap();
+    let out = std::process::Command::new(exe).args(["check", "--results"]).arg(&bad).output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stdout));
 }

@@ -45,9 +45,10 @@ pub const SERIES_REL: f64 = 1e-6;
 
 const WHY_SERIES: &str = "the scheme, the law and the protocol are fully specified, so a conforming code \
     reproduces the closed form up to rounding (sums in another order, another libm's sin/cos): hcpdem's DEM and \
-    the independent DEM of examples/dem_zoo.rs stay below 1e-9 of the scale on every series (measured, \
-    spec/cases-dynamic.md); 1e-6 leaves room for that and is far below what any modelling error moves (the \
-    smallest effect of a wrong variant of the zoo is above 1e-3 of the scale)";
+    the independent DEM of examples/dem_zoo.rs stay within 3e-9 of the scale on every series (measured, \
+    spec/cases-dynamic.md; the largest is the rounding of absolute positions of 1 cm against a 1 µm motion); 1e-6 \
+    leaves room for that and is far below what a modelling error moves (every wrong variant of the zoo moves the \
+    series or read-off that kills it by at least 1e4 times its tolerance)";
 
 /// The thickness of every closed-form case, m (≠ 1 m and ≠ 4R/3, so that a code that ignores the
 /// thickness or takes a sphere's mass is off).
@@ -79,6 +80,21 @@ pub fn dynamic_case(id: &str) -> Result<DynamicCase> {
         BOX_CASE => box_regression(),
         _ => Err(Error::Invalid(format!("no dynamic case `{id}` (the dynamic cases: {})", DYNAMIC_CASES.join(", ")))),
     }
+}
+
+/// The dynamic case `id`, or `None` when `id` is not a dynamic case (the hook of
+/// [`super::grade_against`]).
+pub fn find_dynamic(id: &str) -> Result<Option<DynamicCase>> {
+    if DYNAMIC_CASES.contains(&id) { dynamic_case(id).map(Some) } else { Ok(None) }
+}
+
+/// The dynamic cases that `results` does not report (the hook of [`super::grade`]).
+pub fn not_reported(results: &super::Results) -> Vec<String> {
+    DYNAMIC_CASES
+        .iter()
+        .filter(|id| !results.rows.iter().any(|r| r.case == **id))
+        .map(|id| id.to_string())
+        .collect()
 }
 
 /// A disc's mass `ρ·π·R²·t`, kg.
@@ -263,7 +279,7 @@ fn problem(
 }
 
 const WHY_PERIOD: &str = "the estimator (linear interpolation of zero crossings) applied to the exact discrete \
-    solution differs from 2π·dt/θ by less than 1e-6 of it (measured by a unit test); 1e-4 is far below the \
+    solution differs from 2π·dt/θ by at most 4e-6 of it (measured by a unit test on every period case); 1e-4 is far below the \
     difference to the continuous period 2π/ω, (ω·dt)²/24 ≈ 1.7e-3 here, so a code with another integrator \
     (one that reproduces the continuous period) fails, as does a wrong mass (a sphere's, or ignoring the \
     thickness: factors of 2 and more)";
@@ -366,7 +382,7 @@ fn rotation_period() -> DynamicCase {
     let mut d = Draft::new(
         "dyn.rotation_period",
         "a disc bonded by a shear spring to a fixed disc, spun up and released: the rotational period",
-        "the disc's rotational inertia ½mR² (a sphere's 0.4mR² changes the period by 12 %), the moment R·F_s, \
+        "the disc's rotational inertia ½mR² (a sphere's 0.4mR² shortens the period by 10.6 %), the moment R·F_s, \
          the incremental shear with the velocities of the step before (Sec. 2)",
         p,
     );
@@ -712,7 +728,7 @@ fn objectivity_rigid_rotation() -> DynamicCase {
         1.0,
         "1 (the change is relative to the pre-stress)",
         "objectivity: a frame rotation of 90° changes the pre-stress by the incremental scheme's chord error \
-         only (the expected value, 1.3e-5); 1e-4 also admits an objective code with another update (a total-form \
+         only (the expected value, 3.2e-5); 1e-4 also admits an objective code with another update (a total-form \
          shear), while a shear spring not rotated with the contact changes it by −1",
         "closed form: N₂·k_s·(d·sin φ − 2R·φ)/F_s(100)",
     );
@@ -809,9 +825,9 @@ fn local_damping_2d() -> DynamicCase {
 /// The problem of [`BOX_CASE`]: the model of the spec scene [`BOX_SCENE`] (HCP 5 × 10, R = 1 cm,
 /// t = 1 m, k_n = k_s = 1e5 N/m, bilateral wall springs 1e5 N/m), ρ = 2650 kg/m³, no damping
 /// (α = 0: with local damping two conforming codes that sum forces in another order drift apart by
-/// ~2e-4 of the load within 2000 steps — the sign of `F·v` at near-zero velocities amplifies
-/// rounding — so a damped transient cannot be graded sharply; measured, spec/cases-dynamic.md
-/// Sec. 8), dt = 0.5 ms (0.76 of hcpdem's guaranteed-stable step), the top wall ramped down by
+/// 4.6e-4 of the top-wall load within 2000 steps — the sign of `F·v` at near-zero velocities
+/// amplifies rounding — so a damped transient cannot be graded sharply; measured,
+/// spec/cases-dynamic.md Sec. 8), dt = 0.5 ms (0.76 of hcpdem's guaranteed-stable step), the top wall ramped down by
 /// `strain·H` over 400 steps (half-cosine) and held for 1600.
 pub fn box_problem() -> Result<DynamicProblem> {
     let text = super::SPEC_SCENES

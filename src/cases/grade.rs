@@ -343,7 +343,10 @@ pub const MAX_CONTACT_ROWS: usize = 10;
 /// Grade `results` against the oracle: every case of the suite the file names is solved by the
 /// static oracle and every row compared.
 pub fn grade(results: &Results) -> Result<Grade> {
-    grade_against(results, &suite()?)
+    let mut grade = grade_against(results, &suite()?)?;
+    // the dynamic cases (spec/cases-dynamic.md) not in the file are "not in the results" too
+    grade.not_run.extend(super::dynamic_suite::not_reported(results));
+    Ok(grade)
 }
 
 /// [`grade`] against a given list of cases.
@@ -361,6 +364,10 @@ pub fn grade_against(results: &Results, cases: &[SuiteCase]) -> Result<Grade> {
     let mut contacts = Vec::new();
     for id in &order {
         let given = &by_case[id];
+        if let Some(dynamic) = super::dynamic_suite::find_dynamic(id)? {
+            rows.extend(super::dynamic::grade_dynamic(&dynamic, given));
+            continue;
+        }
         let Some(case) = cases.iter().find(|c| c.id == *id) else {
             for r in given {
                 rows.push(unknown(r, format!("no case `{id}` in the suite (see index.json of `hcpdem cases export`)")));

@@ -35,6 +35,7 @@ pub enum CasesAction {
 pub fn run(cmd: CasesCommand) -> Result<()> {
     let CasesCommand::Cases { action: CasesAction::Export { out } } = cmd;
     let index = cases::export(&out, &cases::suite()?)?;
+    let dynamic = cases::export_dynamic(&out, &cases::dynamic_suite()?)?;
     let mut stdout = std::io::stdout().lock();
     for c in &index.cases {
         writeln!(
@@ -46,7 +47,16 @@ pub fn run(cmd: CasesCommand) -> Result<()> {
             c.required.join(", ")
         )?;
     }
-    writeln!(stdout, "wrote {} cases and {}", index.cases.len(), out.join("index.json").display())?;
+    for c in &dynamic {
+        writeln!(stdout, "{:<52} {:>6} balls {:>6} steps     requires {}", c.id, c.balls, c.steps, c.required.join(", "))?;
+    }
+    writeln!(
+        stdout,
+        "wrote {} cases, {} dynamic cases (spec/cases-dynamic.md) and {}",
+        index.cases.len(),
+        dynamic.len(),
+        out.join("index.json").display()
+    )?;
     Ok(())
 }
 
