@@ -285,7 +285,9 @@ impl ZooDem {
                     Recorded::BallRotation { ball } => th[ball as usize],
                     _ => continue,
                 };
-                run.series.get_mut(&r.name).map(|s| s.push(v));
+                if let Some(s) = run.series.get_mut(&r.name) {
+                    s.push(v);
+                }
             }
             let (mut fx, mut fy, mut mz) = (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]);
             // walls: bilateral springs k_w·gap along the inward normal
@@ -470,7 +472,9 @@ impl ZooDem {
                     Recorded::WallLoad { wall, direction: d } => -dot(wall_force[wall as usize], d),
                     _ => continue,
                 };
-                run.series.get_mut(&r.name).map(|s| s.push(v));
+                if let Some(s) = run.series.get_mut(&r.name) {
+                    s.push(v);
+                }
             }
             run.breaks.extend(breaks);
         }

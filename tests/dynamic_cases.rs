@@ -184,7 +184,8 @@ fn dynamic_export_reads_back() {
     let suite = cases::dynamic_suite().unwrap();
     let entries = cases::export_dynamic(&dir, &suite).expect("export");
     assert_eq!(entries.len(), suite.len());
-    let index: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("index.json")).unwrap()).unwrap();
+    let index: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("index.json")).unwrap()).unwrap();
     assert_eq!(index["cases"].as_array().unwrap().len(), 1, "the static list is kept");
     assert_eq!(index["dynamic_cases"].as_array().unwrap().len(), suite.len());
     for (entry, case) in entries.iter().zip(&suite) {
@@ -307,4 +308,43 @@ fn check_results_cli_grades_dynamic_cases() {
     std::fs::write(&bad, json_of(&wrong)).unwrap();
     let out = std::process::Command::new(exe).args(["check", "--results"]).arg(&bad).output().unwrap();
     assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stdout));
+}
+
+/// An outsider's code: scripts/dyn_solve.py (pure Python, written from spec/cases-dynamic.md, reading
+/// only the exported case.json files) passes every dynamic case through the results-file grader.
+/// Skipped (with a message) when python3 is absent.
+#[test]
+fn results_of_an_independent_python_dem_pass() {
+    let python = std::process::Command::new("python3").arg("--version").output().ok().filter(|o| o.status.success());
+    if python.is_none() {
+        eprintln!("SKIPPED results_of_an_independent_python_dem_pass: no python3 on PATH");
+        return;
+    }
+    let dir = temp_dir("python");
+    let suite = cases::dynamic_suite().unwrap();
+    cases::export_dynamic(&dir, &suite).expect("export");
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/dyn_solve.py");
+    let out = dir.join("results.json");
+    let run = std::process::Command::new("python3")
+        .arg(&script)
+        .arg("--out")
+        .arg(&out)
+        .args(suite.iter().map(|c| dir.join(&c.id).join("case.json")))
+        .output()
+        .expect("run dyn_solve.py");
+    assert!(run.status.success(), "dyn_solve.py failed: {}", String::from_utf8_lossy(&run.stderr));
+    let results = cases::parse_results(&std::fs::read_to_string(out).unwrap()).expect("parse");
+    let grade = cases::grade(&results).expect("grade");
+    assert!(grade.pass, "{grade}");
+    let graded: std::collections::BTreeSet<&str> = grade.rows.iter().map(|r| r.case.as_str()).collect();
+    assert_eq!(graded.len(), suite.len());
+    // rounding only: the largest error of a series is 2.9e-9 of its scale (the damped disc's y)
+    let worst = grade
+        .rows
+        .iter()
+        .filter(|r| r.quantity.ends_with("@*"))
+        .filter_map(|r| r.error)
+        .fold(0.0f64, |m, e| m.max(e.abs()));
+    eprintln!("dyn_solve.py: worst series error {worst:.2e} of the scale");
+    assert!(worst < 1e-8, "{grade}");
 }

@@ -90,11 +90,7 @@ pub fn find_dynamic(id: &str) -> Result<Option<DynamicCase>> {
 
 /// The dynamic cases that `results` does not report (the hook of [`super::grade`]).
 pub fn not_reported(results: &super::Results) -> Vec<String> {
-    DYNAMIC_CASES
-        .iter()
-        .filter(|id| !results.rows.iter().any(|r| r.case == **id))
-        .map(|id| id.to_string())
-        .collect()
+    DYNAMIC_CASES.iter().filter(|id| !results.rows.iter().any(|r| r.case == **id)).map(|id| id.to_string()).collect()
 }
 
 /// A disc's mass `ρ·π·R²·t`, kg.
@@ -184,6 +180,7 @@ impl Draft {
     }
 
     /// A series: its record, its expected values `value(step)` and its tolerance (scale `scale`).
+    #[allow(clippy::too_many_arguments)]
     fn series(
         &mut self,
         name: &str,

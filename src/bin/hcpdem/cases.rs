@@ -48,7 +48,14 @@ pub fn run(cmd: CasesCommand) -> Result<()> {
         )?;
     }
     for c in &dynamic {
-        writeln!(stdout, "{:<52} {:>6} balls {:>6} steps     requires {}", c.id, c.balls, c.steps, c.required.join(", "))?;
+        writeln!(
+            stdout,
+            "{:<52} {:>6} balls {:>6} steps     requires {}",
+            c.id,
+            c.balls,
+            c.steps,
+            c.required.join(", ")
+        )?;
     }
     writeln!(
         stdout,
