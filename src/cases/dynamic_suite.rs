@@ -47,8 +47,8 @@ const WHY_SERIES: &str = "the scheme, the law and the protocol are fully specifi
     reproduces the closed form up to rounding (sums in another order, another libm's sin/cos): hcpdem's DEM and \
     the independent DEM of examples/dem_zoo.rs stay within 3e-9 of the scale on every series (measured, \
     spec/cases-dynamic.md; the largest is the rounding of absolute positions of 1 cm against a 1 µm motion); 1e-6 \
-    leaves room for that and is far below what a modelling error moves (every wrong variant of the zoo moves the \
-    series or read-off that kills it by at least 1e4 times its tolerance)";
+    leaves room for that and is far below what a modelling error moves (every wrong variant of the zoo moves what \
+    kills it by at least 1e4 times its tolerance, or leaves a read-off that cannot be computed)";
 
 /// The thickness of every closed-form case, m (≠ 1 m and ≠ 4R/3, so that a code that ignores the
 /// thickness or takes a sphere's mass is off).

@@ -51,6 +51,11 @@
 //! - an IDT ([`IDT_CASE`]): the CI-size specimen (912 balls, six phases, curved strips) loaded to
 //!   its first bond break, graded on the secant stiffness and the first-break load.
 //!
+//! - the dynamic cases ([`DYNAMIC_CASES`], `spec/cases-dynamic.md`): tiny models run in time with
+//!   closed-form answers (periods, bond breaks, slip, a rigid rotation, local damping) and the
+//!   CI-size box as a regression; an explicit code runs them through [`Solver::run_dynamic`], and
+//!   [`dynamic_conformance_tests!`](crate::dynamic_conformance_tests) writes their tests.
+//!
 //! # How a solver reads a problem
 //! - **Static** ([`Method::Static`](crate::cases::Method::Static)): the drives are prescribed wall displacements (a ramp's final
 //!   displacement; a constant velocity times one second — the problem is linear, so only its
