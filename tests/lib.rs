@@ -6,6 +6,7 @@ mod cases;
 mod cases_fuzz;
 mod conformance;
 mod dem;
+mod dynamic_cases;
 mod fuzz;
 mod golden;
 mod golden_review;

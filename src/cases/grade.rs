@@ -306,9 +306,20 @@ pub fn grade(results: &Results) -> Result<Grade> {
     grade_with(results, &GradeOptions::default())
 }
 
-/// [`grade`] with a selection of required cases.
+/// [`grade`] with a selection of required cases. The suite is every static case and every
+/// dynamic case (spec/cases-dynamic.md); by default a `static` results file is required to report
+/// every static case, a `dynamic` one every case (a static solver cannot run the dynamic cases; an
+/// explicit code runs both). `--cases` selects from all of them.
 pub fn grade_with(results: &Results, options: &GradeOptions) -> Result<Grade> {
-    grade_against_with(results, &suite()?, options)
+    let cases = suite()?;
+    let static_ids: Vec<&str> = cases.iter().map(|c| c.id.as_str()).collect();
+    let reported: BTreeSet<&str> = results.rows.iter().map(|r| r.case.as_str()).collect();
+    let mut neutral = BTreeMap::new();
+    for c in cases.iter().filter(|c| reported.contains(c.id.as_str())) {
+        neutral.insert(c.id.as_str(), NeutralCase::of(c)?.0);
+    }
+    let suite = Suite { static_ids: &static_ids, dynamic_ids: &super::dynamic_suite::DYNAMIC_CASES };
+    grade_prepared(results, &suite, &|id| neutral.get(id), options)
 }
 
 /// [`grade`] against a given list of cases.
@@ -324,14 +335,25 @@ pub fn grade_against_with(results: &Results, cases: &[SuiteCase], options: &Grad
     for c in cases.iter().filter(|c| reported.contains(c.id.as_str())) {
         neutral.insert(c.id.as_str(), NeutralCase::of(c)?.0);
     }
-    grade_prepared(results, &ids, &|id| neutral.get(id), options)
+    grade_prepared(results, &Suite { static_ids: &ids, dynamic_ids: &[] }, &|id| neutral.get(id), options)
 }
 
 /// Grade against neutral cases already built (e.g. read from an export, or built once for many
 /// gradings): the suite is exactly `cases`.
 pub fn grade_neutral(results: &Results, cases: &[NeutralCase], options: &GradeOptions) -> Result<Grade> {
     let ids: Vec<&str> = cases.iter().map(|c| c.id.as_str()).collect();
-    grade_prepared(results, &ids, &|id| cases.iter().find(|c| c.id == id), options)
+    grade_prepared(
+        results,
+        &Suite { static_ids: &ids, dynamic_ids: &[] },
+        &|id| cases.iter().find(|c| c.id == id),
+        options,
+    )
+}
+
+/// The case ids a grading knows: static (neutral) cases and dynamic cases.
+struct Suite<'a> {
+    static_ids: &'a [&'a str],
+    dynamic_ids: &'a [&'a str],
 }
 
 /// Whether `id` matches `pattern` (`*` matches any run of characters, everything else itself).
@@ -354,8 +376,16 @@ pub fn matches_pattern(pattern: &str, id: &str) -> bool {
     true
 }
 
-fn selected<'a>(ids: &[&'a str], options: &GradeOptions) -> Result<Vec<&'a str>> {
-    let Some(patterns) = &options.cases else { return Ok(ids.to_vec()) };
+/// The required cases: the selection of `--cases` among every id, or by default the static cases,
+/// and the dynamic ones too for a `dynamic` results file.
+fn selected<'a>(suite: &Suite<'a>, method: Method, options: &GradeOptions) -> Result<Vec<&'a str>> {
+    let ids: Vec<&'a str> = suite.static_ids.iter().chain(suite.dynamic_ids).copied().collect();
+    let Some(patterns) = &options.cases else {
+        return Ok(match method {
+            Method::Static => suite.static_ids.to_vec(),
+            Method::Dynamic => ids,
+        });
+    };
     if patterns.is_empty() {
         return Err(Error::Invalid("--cases: give at least one case id or pattern".into()));
     }
@@ -371,11 +401,11 @@ fn selected<'a>(ids: &[&'a str], options: &GradeOptions) -> Result<Vec<&'a str>>
 
 fn grade_prepared<'c>(
     results: &Results,
-    ids: &[&str],
+    suite: &Suite<'_>,
     neutral: &dyn Fn(&str) -> Option<&'c NeutralCase>,
     options: &GradeOptions,
 ) -> Result<Grade> {
-    let required = selected(ids, options)?;
+    let required = selected(suite, results.method, options)?;
     let mut by_case: BTreeMap<&str, Vec<&ResultRow>> = BTreeMap::new();
     let mut order: Vec<&str> = Vec::new();
     for r in &results.rows {
@@ -389,6 +419,12 @@ fn grade_prepared<'c>(
     let mut contacts = Vec::new();
     for id in &order {
         let given = &by_case[id];
+        if suite.dynamic_ids.contains(id)
+            && let Some(dynamic) = super::dynamic_suite::find_dynamic(id)?
+        {
+            rows.extend(super::dynamic::grade_dynamic(&dynamic, given));
+            continue;
+        }
         let Some(case) = neutral(id) else {
             for r in given {
                 rows.push(unknown(r, format!("no case `{id}` in the suite (see index.json of `hcpdem cases export`)")));
@@ -399,7 +435,13 @@ fn grade_prepared<'c>(
         rows.extend(case_rows);
         contacts.extend(summary);
     }
-    let not_run: Vec<String> = ids.iter().filter(|id| !by_case.contains_key(*id)).map(|id| id.to_string()).collect();
+    let not_run: Vec<String> = suite
+        .static_ids
+        .iter()
+        .chain(suite.dynamic_ids)
+        .filter(|id| !by_case.contains_key(*id))
+        .map(|id| id.to_string())
+        .collect();
     let missing_cases: Vec<String> =
         required.iter().filter(|id| !by_case.contains_key(*id)).map(|id| id.to_string()).collect();
     let pass = !results.rows.is_empty()

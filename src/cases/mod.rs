@@ -15,12 +15,23 @@
 //! # Ok(()) }
 //! ```
 
+mod dynamic;
+mod dynamic_suite;
 mod generated;
 mod grade;
 mod neutral;
 mod results;
 mod suite;
 
+pub use self::dynamic::{
+    DYNAMIC_CASE_SCHEMA, DynamicBalls, DynamicBreak, DynamicCase, DynamicExpected, DynamicIndexEntry, DynamicProblem,
+    DynamicRun, DynamicTolerance, DynamicWall, Estimator, InitialVelocity, Motion, MotionKind, ReadOff, Record,
+    Recorded, WallMotion, export_dynamic, grade_dynamic,
+};
+pub use self::dynamic_suite::{
+    BOX_CASE, BOX_REGRESSION_FILE, BOX_REL, BOX_SCENE, DYNAMIC_CASES, SERIES_REL, box_problem, damped_wall_oscillator,
+    disc_mass_kg, dynamic_case, dynamic_suite, leapfrog_angle, regression_csv,
+};
 pub use self::generated::{BoxSetup, Generated, UnbondedPattern, generated_cases, scene_setup};
 pub(crate) use self::grade::boundary_digits;
 pub use self::grade::{
