@@ -129,11 +129,16 @@ pub const DYNAMIC_CONTACT_REL: f64 = 1e-2;
 
 const WHY_STATIC: &str = "a static solve of the same linear model differs from the oracle by rounding and \
     solver tolerance only: an independent pure-Python banded Cholesky (scripts/neutral_solve.py) agrees to \
-    ≤ 6.6e-13 on 27 of the 29 cases and to 2.0e-12 and 2.8e-9 on the two with a wall/ball stiffness \
-    contrast of 1e4 and 1e6 (measured, spec/cases-export.md); 1e-6 leaves room for an iterative solve and is far below \
-    what a modelling error moves (a missing wall spring: 7e-2; ball j's rotation mis-signed in the shear \
-    term: 1.3e-1)";
-const WHY_STATIC_CONTACT: &str = "as the scalar quantities, relative to the largest contact force of the case";
+    ≤ 7.6e-15 on the generated static.* cases, and to 2.0e-12 and 2.8e-9 on the two with a wall/ball stiffness \
+    contrast of 1e4 and 1e6 (measured on all 37 static cases, spec/cases-export.md); 1e-6 leaves room for an \
+    iterative solve and is far below what a modelling error moves (a missing wall spring: 7e-2; ball j's rotation \
+    mis-signed in the shear term: 1.3e-1; R_i and R_j swapped: 8.4e-3)";
+const WHY_STATIC_CONTACT: &str = "a static solve of the same linear model differs from the oracle by rounding and \
+    solver tolerance only (the independent pure-Python solver of spec/cases-export.md: ≤ 8.9e-9 of the largest \
+    contact force on all 37 static cases, the worst at a wall/ball stiffness contrast of 1e6); graded relative to \
+    the largest contact force of the case because a force that is zero in exact arithmetic (an unstrained \
+    horizontal bond) cannot be graded relative to itself; a modelling error moves single contact forces by \
+    1.7e-1 (R_i and R_j swapped) to 1 (unbonded contacts carrying tension) of that scale";
 const WHY_DYNAMIC: &str = "an explicit code is geometrically nonlinear (O(strain) = 1e-4 at the spec strain), \
     stops at a finite unbalanced-force ratio, and LAMMPS's BPM shear angle has an acos precision floor \
     (~Ks·r·1.5e-8 spurious shear); max(1e-3, 10·strain) is the bound hcpdem's own DEM twin meets \
