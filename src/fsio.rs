@@ -25,13 +25,55 @@
 //!   never a mix. A run that fails before `commit` (an error, a panic, a kill) leaves `DIR` exactly
 //!   as it was; its staging directory is removed on error and panic (not on `SIGKILL`: a stale
 //!   `.DIR.hcpdem-staging-*` may then remain beside it, and can be deleted).
-//!   Because the whole directory is replaced, an existing `DIR` must be an earlier output set
-//!   (it holds the marker file [`MARKER`], which lists the set's files), be empty, or hold only
-//!   files of the new set; one that holds anything else (`--out .`, a directory of other results)
-//!   is refused, never emptied.
-//! - [`check_not_an_input`]: an output path that is one of the inputs — the same path, or another
-//!   name of the same file (hard link, symbolic link, `./x` against `x`; same device and inode) — is
-//!   refused before anything is written.
+//!   Because the whole directory is replaced, an existing `DIR` must be empty or an earlier output
+//!   set holding nothing but its own files: the marker file [`MARKER`] lists the files hcpdem wrote
+//!   there, and a directory that holds a file it does not list (`--out .`, a directory of other
+//!   results, a file added after the run, a directory without the marker) is refused, never
+//!   emptied. Stale staging directories of processes that no longer run (a `SIGKILL`ed run) are
+//!   removed when the next set of the same directory is created (Linux).
+//! - [`Guard`]: every path a command reads and every path it writes, compared once before anything
+//!   is written (see "The input/output guard" below). [`check_not_an_input`] and [`check_outside`]
+//!   are its two rules for a single output.
+//! - [`read_text`] / [`read_bytes`]: inputs are read only from regular files (a device such as
+//!   `/dev/zero`, a pipe or a directory is refused before a byte is read) and only up to
+//!   [`MAX_INPUT_BYTES`] (64 MiB; a larger file is refused with its size); every error names what
+//!   the file is (`the scene file`, `--mix-file`) and its path.
+//!
+//! # The input/output guard
+//! A command registers what it will read and write in a [`Guard`] and calls [`Guard::check`]
+//! before it writes anything (and, for long runs, before it computes anything):
+//! - [`Guard::input`]: a file the command reads — the files named on the command line *and* the
+//!   files named inside them (a scene's `specimen.mix_file`), each under the key the user gave
+//!   (`--mix-file`, `specimen.mix_file in scene.toml`);
+//! - [`Guard::input_dir`]: a directory the command reads files from (`golden diff A B` with IDT
+//!   output directories), with the files it reads there;
+//! - [`Guard::carried_input`]: a file inside an output set that the command reads in full before the
+//!   commit and carries into the new set (`idt --paper --resume` reusing its runs);
+//! - [`Guard::output_file`] / [`Guard::output_set`]: a file written atomically, a directory
+//!   replaced as an [`OutputSet`].
+//!
+//! Every path is resolved (made absolute, symbolic links followed, `.` and `..` removed; for a path
+//! that does not exist yet, its longest existing ancestor is resolved and the rest appended), and
+//! files are also compared by device and inode (hard links). [`Guard::check`] refuses:
+//! - an output file that is an input (same resolved path or same inode) or an input directory;
+//! - an output set whose directory is an input, holds an input, or lies inside an output set;
+//! - an output file inside an output set (the set replaces the directory; the file would be
+//!   lost, or make the directory foreign), and two outputs that are the same path;
+//! - an existing output-set directory that [`OutputSet`] would refuse (files hcpdem did not
+//!   write), so that the refusal comes before the run.
+//!
+//! Each error names both keys and both paths as given. How a command adopts it:
+//! ```no_run
+//! # use std::path::Path;
+//! # fn main() -> hcpdem::error::Result<()> {
+//! use hcpdem::fsio::{Guard, OutputSet};
+//! let (old, new, svg) = (Path::new("A"), Path::new("B"), Path::new("B/overlay.svg"));
+//! let mut guard = Guard::new();
+//! guard.input_dir("OLD", old, &["curve.csv", "summary.json"]).input_dir("NEW", new, &["curve.csv", "summary.json"]);
+//! guard.output_file("--svg", svg);
+//! guard.check()?; // before anything is written
+//! # Ok(()) }
+//! ```
 //!
 //! Elsewhere (other Unix systems) the same steps run without the exchange and the directory
 //! `fsync`; on Windows `rename` over an existing file is not guaranteed atomic.
@@ -201,8 +243,9 @@ pub struct OutputSet {
 
 impl OutputSet {
     /// Start a set that will replace the directory `dir` (created if missing, its parent too),
-    /// and that will hold the files `names` (others may be added). An existing `dir` that is not
-    /// an earlier output set and holds a file not in `names` is refused here, before any work.
+    /// and that will hold the files `names` (others may be added; the [`MARKER`] lists every file
+    /// written). An existing `dir` that is neither empty nor an earlier output set holding only its
+    /// own files is refused here, before any work.
     pub fn create(dir: &Path, names: &[&str]) -> Result<Self> {
         let target = match fs::symlink_metadata(dir) {
             Ok(m) if m.file_type().is_symlink() || m.is_dir() => {
@@ -217,10 +260,12 @@ impl OutputSet {
             Err(e) => return Err(Error::io("inspecting", dir, &e)),
         };
         if target.is_dir() {
-            check_replaceable(&target, &names.iter().map(|n| n.to_string()).collect::<Vec<_>>())?;
+            check_replaceable(&target)?;
         }
+        let _ = names; // the set's files are whatever is written; the marker lists them
         let parent = parent_of(&target);
         fs::create_dir_all(&parent).map_err(|e| Error::io("creating directory", &parent, &e))?;
+        remove_stale_siblings(&target);
         let staging = sibling(&target, "staging");
         fs::create_dir(&staging).map_err(|e| Error::io("creating directory", &staging, &e))?;
         Ok(OutputSet { target, staging, done: false })
@@ -272,7 +317,7 @@ impl OutputSet {
             }
             Err(e) => return Err(Error::io("inspecting", &self.target, &e)),
             Ok(_) => {
-                check_replaceable(&self.target, &staged)?;
+                check_replaceable(&self.target)?;
                 if !exchange(&self.staging, &self.target)? {
                     let old = sibling(&self.target, "old");
                     rename(&self.target, &old)?;
@@ -300,24 +345,77 @@ impl Drop for OutputSet {
 /// directory whatever files it holds.
 pub const MARKER: &str = ".hcpdem-output-set";
 
-/// An existing directory may be replaced by a set of files `names` when it is an earlier output
-/// set (holds the [`MARKER`]) or holds nothing but files of `names`.
-fn check_replaceable(dir: &Path, names: &[String]) -> Result<()> {
+/// The files an earlier output set in `dir` says it wrote (its [`MARKER`]'s list), `None` when
+/// `dir` holds no marker.
+fn manifest(dir: &Path) -> Result<Option<Vec<String>>> {
+    let path = dir.join(MARKER);
+    match fs::read_to_string(&path) {
+        Ok(text) => Ok(Some(text.lines().filter(|l| !l.starts_with('#') && !l.is_empty()).map(str::to_string).collect())),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(Error::io("reading", &path, &e)),
+    }
+}
+
+/// An existing directory may be replaced by an output set when it is empty or an earlier output
+/// set that holds only the files its [`MARKER`] lists: anything else is a file hcpdem did not
+/// write there, and the directory is refused (never emptied).
+fn check_replaceable(dir: &Path) -> Result<()> {
     let existing = list_names(dir)?;
-    if existing.iter().any(|n| n == MARKER) {
+    if existing.is_empty() {
         return Ok(());
     }
-    match existing.iter().find(|n| !names.contains(n)) {
+    let refuse = |why: String| Error::Io {
+        op: "replacing the output set".into(),
+        path: dir.display().to_string(),
+        message: format!(
+            "{why}; an output set replaces its directory as a whole, so give a new or empty directory (or one \
+             written before by hcpdem and left as it was)"
+        ),
+    };
+    let Some(listed) = manifest(dir)? else {
+        return Err(refuse(format!(
+            "the directory holds `{}` and no {MARKER} marker: hcpdem did not write it",
+            existing[0]
+        )));
+    };
+    match existing.iter().find(|n| n.as_str() != MARKER && !listed.contains(n)) {
         None => Ok(()),
-        Some(foreign) => Err(Error::Io {
-            op: "replacing the output set".into(),
-            path: dir.display().to_string(),
-            message: format!(
-                "the directory holds `{foreign}`, which is not a file of this set; it is replaced as a whole, so \
-                 give a new or empty directory (or one written before by the same command)"
-            ),
-        }),
+        Some(foreign) => Err(refuse(format!(
+            "the directory holds `{foreign}`, which its {MARKER} marker does not list: hcpdem did not write it"
+        ))),
     }
+}
+
+/// Remove the stale siblings `.NAME.hcpdem-staging-PID-N` / `-old-PID-N` of `target` left by
+/// processes that no longer run (a `SIGKILL`ed run; Linux: `kill(PID, 0)` fails with `ESRCH`).
+/// Errors are ignored: a stale directory is only clutter.
+fn remove_stale_siblings(target: &Path) {
+    #[cfg(target_os = "linux")]
+    {
+        let Some(name) = target.file_name().map(|n| n.to_string_lossy().into_owned()) else { return };
+        let Ok(entries) = fs::read_dir(parent_of(target)) else { return };
+        for entry in entries.flatten() {
+            let file = entry.file_name().to_string_lossy().into_owned();
+            let Some(rest) = ["staging", "old"]
+                .iter()
+                .find_map(|tag| file.strip_prefix(&format!(".{name}.hcpdem-{tag}-")))
+            else {
+                continue;
+            };
+            let Some(pid) = rest.split('-').next().and_then(|p| p.parse::<libc::pid_t>().ok()) else { continue };
+            if pid <= 0 || pid as u32 == std::process::id() {
+                continue;
+            }
+            // SAFETY: kill with signal 0 only checks whether the process exists.
+            let gone = unsafe { libc::kill(pid, 0) } != 0
+                && std::io::Error::last_os_error().raw_os_error() == Some(libc::ESRCH);
+            if gone {
+                let _ = fs::remove_dir_all(entry.path());
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = target;
 }
 
 fn not_a_directory(dir: &Path) -> Error {
@@ -377,64 +475,298 @@ fn exchange(_a: &Path, _b: &Path) -> Result<bool> {
     Ok(false)
 }
 
-/// Refuse an `output` (named by `output_key`, e.g. `--history`) that is one of `inputs`: the
-/// same path, or another name of the same file (same device and inode where the output exists;
-/// the same canonical path otherwise).
-pub fn check_not_an_input(output_key: &str, output: &Path, inputs: &[&Path]) -> Result<()> {
-    for input in inputs {
-        if same_file(output, input) {
-            return Err(Error::Invalid(format!(
-                "{output_key} {} is the input {}: writing it would destroy the input; choose another path",
-                output.display(),
-                input.display()
-            )));
+// ------------------------------------------------------------------ reading inputs
+
+/// Largest input file [`read_text`] and [`read_bytes`] accept: 64 MiB (a scene or mix file is a
+/// few KiB, an IDT curve of 10⁵ samples about 8 MiB, a results file of every neutral case about
+/// 20 MiB). A larger file is refused with its size before it is read.
+pub const MAX_INPUT_BYTES: u64 = 64 << 20;
+
+/// Read the input `path` (`what` it is, e.g. `the scene file`, `--mix-file`) as bytes: only a
+/// regular file (a device such as `/dev/zero`, a pipe or a directory is refused before a byte is
+/// read), of at most [`MAX_INPUT_BYTES`] (checked on its size and again while reading, so a file
+/// that grows is cut off, never read without end). Every error names `what` and the path.
+pub fn read_bytes(path: &Path, what: &str) -> Result<Vec<u8>> {
+    read_capped(path, what, MAX_INPUT_BYTES)
+}
+
+/// [`read_bytes`] as UTF-8 text; invalid UTF-8 is an error naming the byte offset.
+pub fn read_text(path: &Path, what: &str) -> Result<String> {
+    let bytes = read_bytes(path, what)?;
+    String::from_utf8(bytes).map_err(|e| Error::Io {
+        op: format!("reading {what}"),
+        path: path.display().to_string(),
+        message: format!("not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to()),
+    })
+}
+
+/// [`read_bytes`] with the cap `max_bytes`.
+pub fn read_capped(path: &Path, what: &str, max_bytes: u64) -> Result<Vec<u8>> {
+    use std::io::Read as _;
+    let op = format!("reading {what}");
+    let err = |message: String| Error::Io { op: op.clone(), path: path.display().to_string(), message };
+    let meta = fs::metadata(path).map_err(|e| Error::io(&op, path, &e))?;
+    if meta.is_dir() {
+        return Err(err("it is a directory; give a file".into()));
+    }
+    if !meta.is_file() {
+        return Err(err("not a regular file (a device, pipe or socket): give a file, it is read whole".into()));
+    }
+    let too_big = |size: u64| {
+        err(format!(
+            "the file has {} (at least), more than the {} an input may have (hcpdem::fsio::MAX_INPUT_BYTES)",
+            crate::budget::Bytes(size),
+            crate::budget::Bytes(max_bytes)
+        ))
+    };
+    if meta.len() > max_bytes {
+        return Err(too_big(meta.len()));
+    }
+    let file = File::open(path).map_err(|e| Error::io(&op, path, &e))?;
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(max_bytes + 1).read_to_end(&mut bytes).map_err(|e| Error::io(&op, path, &e))?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(too_big(bytes.len() as u64));
+    }
+    Ok(bytes)
+}
+
+// ------------------------------------------------------------------ the input/output guard
+
+/// `path` made absolute, with symbolic links followed and `.`/`..` removed; for a path that does
+/// not exist (yet), its longest existing ancestor resolved and the rest appended. `None` only
+/// when the working directory cannot be read.
+pub fn resolve(path: &Path) -> Option<PathBuf> {
+    use std::path::Component;
+    let absolute = if path.is_absolute() { path.to_path_buf() } else { std::env::current_dir().ok()?.join(path) };
+    if let Ok(real) = fs::canonicalize(&absolute) {
+        return Some(real);
+    }
+    // the longest existing ancestor, then the remaining components lexically (none of them
+    // exists, so none is a link)
+    let components: Vec<Component> = absolute.components().collect();
+    for split in (0..components.len()).rev() {
+        let head: PathBuf = components[..split].iter().collect();
+        let Ok(mut real) = fs::canonicalize(if head.as_os_str().is_empty() { Path::new("/") } else { &head }) else {
+            continue;
+        };
+        for c in &components[split..] {
+            match c {
+                Component::ParentDir => {
+                    real.pop();
+                }
+                Component::CurDir => {}
+                other => real.push(other.as_os_str()),
+            }
+        }
+        return Some(real);
+    }
+    Some(absolute)
+}
+
+/// A path registered with a [`Guard`].
+#[derive(Debug, Clone)]
+struct Entry {
+    /// The option or key that named it (`--out`, `specimen.mix_file in idt.toml`).
+    key: String,
+    /// As given.
+    shown: PathBuf,
+    /// Resolved ([`resolve`]).
+    real: Option<PathBuf>,
+}
+
+impl Entry {
+    fn new(key: &str, path: &Path) -> Self {
+        Entry { key: key.to_string(), shown: path.to_path_buf(), real: resolve(path) }
+    }
+    fn describe(&self) -> String {
+        match &self.real {
+            Some(r) if r.as_path() != self.shown.as_path() => {
+                format!("{} {} (= {})", self.key, self.shown.display(), r.display())
+            }
+            _ => format!("{} {}", self.key, self.shown.display()),
         }
     }
-    Ok(())
+    /// Same file: same resolved path, or same device and inode.
+    fn same_as(&self, other: &Entry) -> bool {
+        matches!((&self.real, &other.real), (Some(a), Some(b)) if a == b) || same_inode(&self.shown, &other.shown)
+    }
+    /// Inside (or equal to) the directory `dir`.
+    fn within(&self, dir: &Entry) -> bool {
+        matches!((&self.real, &dir.real), (Some(a), Some(d)) if a.starts_with(d))
+    }
+}
+
+fn same_inode(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(ma), Ok(mb)) = (fs::metadata(a), fs::metadata(b)) {
+            return ma.dev() == mb.dev() && ma.ino() == mb.ino();
+        }
+    }
+    let _ = (a, b);
+    false
+}
+
+/// Every path a command reads and writes, checked once by [`Guard::check`] before anything is
+/// written (the rules: module docs, "The input/output guard").
+#[derive(Debug, Clone, Default)]
+pub struct Guard {
+    inputs: Vec<Entry>,
+    input_dirs: Vec<Entry>,
+    carried: Vec<Entry>,
+    files: Vec<Entry>,
+    sets: Vec<Entry>,
+}
+
+impl Guard {
+    /// An empty guard.
+    pub fn new() -> Self {
+        Guard::default()
+    }
+
+    /// A file the command reads, named by `key` (`--mix-file`, `SCENE`, `specimen.mix_file in
+    /// idt.toml`).
+    pub fn input(&mut self, key: &str, path: &Path) -> &mut Self {
+        self.inputs.push(Entry::new(key, path));
+        self
+    }
+
+    /// A directory the command reads, and the files `files` it reads in it (each also an input).
+    pub fn input_dir(&mut self, key: &str, dir: &Path, files: &[&str]) -> &mut Self {
+        self.input_dirs.push(Entry::new(key, dir));
+        for f in files {
+            self.inputs.push(Entry::new(&format!("{key} ({f})"), &dir.join(f)));
+        }
+        self
+    }
+
+    /// A file inside an output set that the command reads in full before the set's commit and
+    /// carries into the new set (so the set may replace it); it must not be an output file.
+    pub fn carried_input(&mut self, key: &str, path: &Path) -> &mut Self {
+        self.carried.push(Entry::new(key, path));
+        self
+    }
+
+    /// A file the command writes (atomically), named by `key` (`--history`).
+    pub fn output_file(&mut self, key: &str, path: &Path) -> &mut Self {
+        self.files.push(Entry::new(key, path));
+        self
+    }
+
+    /// A directory the command replaces as an [`OutputSet`], named by `key` (`--out`).
+    pub fn output_set(&mut self, key: &str, dir: &Path) -> &mut Self {
+        self.sets.push(Entry::new(key, dir));
+        self
+    }
+
+    /// Check every rule (module docs); the first violation is an error naming both keys and
+    /// both paths. Call it before anything is written.
+    pub fn check(&self) -> Result<()> {
+        let refuse = |what: String| Err(Error::Invalid(what));
+        for out in &self.files {
+            for input in self.inputs.iter().chain(&self.carried) {
+                if out.same_as(input) {
+                    return refuse(format!(
+                        "{} is the input {}: writing it would destroy the input; choose another path",
+                        out.describe(),
+                        input.describe()
+                    ));
+                }
+            }
+            for dir in &self.input_dirs {
+                if out.same_as(dir) {
+                    return refuse(format!(
+                        "{} is the input directory {}; choose another path",
+                        out.describe(),
+                        dir.describe()
+                    ));
+                }
+            }
+            for set in &self.sets {
+                if out.within(set) {
+                    return refuse(format!(
+                        "{} lies inside {}, which is replaced as a whole: the file would be lost with it; choose a \
+                         path outside it",
+                        out.describe(),
+                        set.describe()
+                    ));
+                }
+            }
+        }
+        for (k, set) in self.sets.iter().enumerate() {
+            for input in self.inputs.iter().chain(&self.input_dirs) {
+                if input.within(set) || input.same_as(set) {
+                    return refuse(format!(
+                        "{} holds the input {}: the output directory is replaced as a whole, which would destroy \
+                         the input; choose another directory",
+                        set.describe(),
+                        input.describe()
+                    ));
+                }
+            }
+            for other in &self.sets[..k] {
+                if set.within(other) || other.within(set) {
+                    return refuse(format!(
+                        "{} and {} overlap: each is replaced as a whole; choose separate directories",
+                        other.describe(),
+                        set.describe()
+                    ));
+                }
+            }
+            if let Some(real) = &set.real
+                && real.is_dir()
+            {
+                check_replaceable(real).map_err(|e| match e {
+                    Error::Io { path, message, .. } => Error::Io { op: format!("{}: replacing", set.key), path, message },
+                    other => other,
+                })?;
+            }
+        }
+        for (k, out) in self.files.iter().enumerate() {
+            if let Some(other) = self.files[..k].iter().find(|o| o.same_as(out)) {
+                return refuse(format!("{} and {} are the same file", other.describe(), out.describe()));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Refuse an `output` (named by `output_key`, e.g. `--history`) that is one of `inputs`: the
+/// same path, or another name of the same file (a [`Guard`] with one output file).
+pub fn check_not_an_input(output_key: &str, output: &Path, inputs: &[&Path]) -> Result<()> {
+    let mut g = Guard::new();
+    for (k, input) in inputs.iter().enumerate() {
+        g.input(&format!("input {}", k + 1), input);
+    }
+    g.output_file(output_key, output);
+    g.check()
 }
 
 /// Refuse an output directory `dir` (named by `output_key`, e.g. `--out`) that is one of
-/// `inputs` or holds one of them: an [`OutputSet`] replaces the whole directory.
+/// `inputs` or holds one of them: an [`OutputSet`] replaces the whole directory (the path rules
+/// of a [`Guard`] with one output set; the directory's contents are checked by
+/// [`OutputSet::create`]).
 pub fn check_outside(output_key: &str, dir: &Path, inputs: &[&Path]) -> Result<()> {
-    let Some(d) = canonical_or_lexical(dir) else { return Ok(()) };
+    let d = Entry::new(output_key, dir);
     for input in inputs {
-        if let Some(i) = canonical_or_lexical(input)
-            && i.starts_with(&d)
-        {
+        let i = Entry::new("the input", input);
+        if i.within(&d) || i.same_as(&d) {
             return Err(Error::Invalid(format!(
-                "{output_key} {} holds the input {}: the output directory is replaced as a whole, which would \
-                 destroy the input; choose another directory",
-                dir.display(),
-                input.display()
+                "{} holds the input {}: the output directory is replaced as a whole, which would destroy the input; \
+                 choose another directory",
+                d.describe(),
+                i.describe()
             )));
         }
     }
     Ok(())
 }
 
-/// Whether two paths name the same file.
+/// Whether two paths name the same file (same resolved path, or same device and inode).
 pub fn same_file(a: &Path, b: &Path) -> bool {
-    if let (Ok(ma), Ok(mb)) = (fs::metadata(a), fs::metadata(b)) {
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::MetadataExt;
-            return ma.dev() == mb.dev() && ma.ino() == mb.ino();
-        }
-        #[cfg(not(unix))]
-        {
-            let _ = (ma, mb);
-        }
-    }
-    match (canonical_or_lexical(a), canonical_or_lexical(b)) {
-        (Some(x), Some(y)) => x == y,
-        _ => false,
-    }
-}
-
-/// The canonical path, or for a file that does not exist yet its canonical parent joined with
-/// its name.
-fn canonical_or_lexical(p: &Path) -> Option<PathBuf> {
-    fs::canonicalize(p).ok().or_else(|| Some(fs::canonicalize(parent_of(p)).ok()?.join(p.file_name()?)))
+    Entry::new("", a).same_as(&Entry::new("", b))
 }
 
 #[cfg(test)]
@@ -565,6 +897,151 @@ mod tests {
         let e = check_outside("--out", &d, &[&scene]).unwrap_err().to_string();
         assert!(e.contains("--out") && e.contains("scene.toml"), "{e}");
         assert!(check_outside("--out", &d.join("results"), &[&scene]).is_ok());
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_set_refuses_files_it_did_not_write() {
+        let d = scratch("manifest");
+        let out = d.join("results");
+        let mut s = OutputSet::create(&out, &["a.json"]).unwrap();
+        s.write("a.json", b"A1").unwrap();
+        s.commit().unwrap();
+        // a file added after the run is not the set's: refused, and kept
+        fs::write(out.join("notes.txt"), b"mine").unwrap();
+        let e = OutputSet::create(&out, &["a.json"]).unwrap_err().to_string();
+        assert!(e.contains("notes.txt") && e.contains("does not list"), "{e}");
+        assert_eq!(fs::read(out.join("notes.txt")).unwrap(), b"mine");
+        fs::remove_file(out.join("notes.txt")).unwrap();
+        // a directory without the marker holding a file of the same name: not written by hcpdem
+        let plain = d.join("plain");
+        fs::create_dir(&plain).unwrap();
+        fs::write(plain.join("a.json"), b"user's").unwrap();
+        let e = OutputSet::create(&plain, &["a.json"]).unwrap_err().to_string();
+        assert!(e.contains("a.json") && e.contains("no .hcpdem-output-set marker"), "{e}");
+        assert_eq!(fs::read(plain.join("a.json")).unwrap(), b"user's");
+        // the earlier set is still replaceable
+        let mut s = OutputSet::create(&out, &["a.json"]).unwrap();
+        s.write("a.json", b"A2").unwrap();
+        s.commit().unwrap();
+        assert_eq!(fs::read(out.join("a.json")).unwrap(), b"A2");
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn stale_staging_of_a_dead_process_is_removed() {
+        let d = scratch("stale");
+        let out = d.join("results");
+        // pid 2^22 + 1 is above Linux's pid_max limit (4194304): no such process
+        let stale = d.join(".results.hcpdem-staging-4194305-0");
+        fs::create_dir(&stale).unwrap();
+        fs::write(stale.join("x"), b"x").unwrap();
+        let alive = d.join(format!(".results.hcpdem-staging-{}-999", std::process::id()));
+        fs::create_dir(&alive).unwrap();
+        let s = OutputSet::create(&out, &["a"]).unwrap();
+        drop(s);
+        assert!(!stale.exists(), "the dead process's staging is removed");
+        assert!(alive.exists(), "a live process's staging is left alone");
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn inputs_are_regular_files_of_bounded_size() {
+        let e = read_text(Path::new("/dev/zero"), "the mix file").unwrap_err().to_string();
+        assert!(e.contains("the mix file") && e.contains("/dev/zero") && e.contains("not a regular file"), "{e}");
+        let d = scratch("read");
+        let e = read_text(&d, "the scene file").unwrap_err().to_string();
+        assert!(e.contains("directory"), "{e}");
+        let big = d.join("big.csv");
+        fs::write(&big, vec![b'1'; 1000]).unwrap();
+        let e = read_capped(&big, "the curve", 999).unwrap_err().to_string();
+        assert!(e.contains("1000 B") && e.contains("999 B"), "{e}");
+        assert_eq!(read_capped(&big, "the curve", 1000).unwrap().len(), 1000);
+        fs::write(&big, b"ok\xff").unwrap();
+        let e = read_text(&big, "the curve").unwrap_err().to_string();
+        assert!(e.contains("UTF-8") && e.contains("offset 2"), "{e}");
+        let e = read_text(&d.join("missing.toml"), "--mix-file").unwrap_err().to_string();
+        assert!(e.contains("--mix-file") && e.contains("missing.toml"), "{e}");
+        #[cfg(target_os = "linux")]
+        {
+            // a named pipe is refused without blocking on it
+            let fifo = d.join("fifo");
+            let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+            // SAFETY: a valid NUL-terminated path.
+            assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+            assert!(read_text(&fifo, "the scene file").unwrap_err().to_string().contains("not a regular file"));
+        }
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn the_guard_compares_every_input_with_every_output() {
+        let d = scratch("guard");
+        let run = d.join("D");
+        fs::create_dir(&run).unwrap();
+        let summary = run.join("summary.json");
+        fs::write(&summary, b"{}").unwrap();
+        let scene = d.join("scene.toml");
+        fs::write(&scene, b"x").unwrap();
+        // an input inside the output set (idt --mix-file D/summary.json --out D)
+        let mut g = Guard::new();
+        g.input("--mix-file", &summary).output_set("--out", &run);
+        let e = g.check().unwrap_err().to_string();
+        assert!(e.contains("--out") && e.contains("--mix-file") && e.contains("summary.json"), "{e}");
+        // the same through a link and through `..`
+        #[cfg(unix)]
+        {
+            let link = d.join("link");
+            std::os::unix::fs::symlink(&run, &link).unwrap();
+            let mut g = Guard::new();
+            g.input("--mix-file", &d.join("link/summary.json")).output_set("--out", &d.join("x/../D"));
+            assert!(g.check().is_err());
+            let mut g = Guard::new();
+            g.input("--mix-file", &summary).output_set("--out", &link);
+            assert!(g.check().is_err());
+        }
+        // an output file that is an input, or an input directory
+        let mut g = Guard::new();
+        g.input_dir("NEW", &run, &["summary.json"]).output_file("--svg", &summary);
+        assert!(g.check().unwrap_err().to_string().contains("--svg"));
+        let mut g = Guard::new();
+        g.input_dir("NEW", &run, &[]).output_file("--svg", &run);
+        assert!(g.check().is_err());
+        // an output file inside an output set, two outputs the same, nested sets
+        let mut g = Guard::new();
+        g.output_file("--history", &d.join("out/h.csv")).output_set("--out", &d.join("out"));
+        assert!(g.check().unwrap_err().to_string().contains("inside"));
+        let mut g = Guard::new();
+        g.output_file("--history", &d.join("h.csv")).output_file("--contact-forces", &d.join("./h.csv"));
+        assert!(g.check().unwrap_err().to_string().contains("same file"));
+        let mut g = Guard::new();
+        g.output_set("--out", &d.join("a")).output_set("--plots", &d.join("a/b"));
+        assert!(g.check().unwrap_err().to_string().contains("overlap"));
+        // a directory of other files is refused by the guard, before any run
+        let mut g = Guard::new();
+        g.input("SCENE", &scene).output_set("--out", &run);
+        assert!(g.check().unwrap_err().to_string().contains("summary.json"));
+        // a carried input may lie inside the set, but is not an output file
+        let mut g = Guard::new();
+        g.carried_input("--resume", &summary).output_set("--out", &d.join("P"));
+        assert!(g.check().is_ok());
+        g.output_file("--json-out", &summary);
+        assert!(g.check().is_err());
+        // disjoint paths pass
+        let mut g = Guard::new();
+        g.input("SCENE", &scene).output_set("--out", &d.join("new")).output_file("--history", &d.join("h.csv"));
+        assert!(g.check().is_ok(), "{:?}", g.check());
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn resolve_handles_missing_tails() {
+        let d = scratch("resolve");
+        let real = fs::canonicalize(&d).unwrap();
+        assert_eq!(resolve(&d.join("a/b/../c")).unwrap(), real.join("a/c"));
+        assert_eq!(resolve(&d.join("./x")).unwrap(), real.join("x"));
         fs::remove_dir_all(&d).unwrap();
     }
 }

@@ -344,8 +344,7 @@ impl Scene {
 
     /// Read, parse and validate a scene file.
     pub fn from_file(path: &std::path::Path) -> Result<Self> {
-        let text =
-            std::fs::read_to_string(path).map_err(|e| Error::Scene(format!("cannot read {}: {e}", path.display())))?;
+        let text = crate::fsio::read_text(path, "the scene file")?;
         Self::from_toml(&text).map_err(|e| match e {
             Error::Scene(m) => Error::Scene(format!("{}: {m}", path.display())),
             other => other,
@@ -817,8 +816,7 @@ pub enum AnyScene {
 impl AnyScene {
     /// Read, parse and validate a scene file; an `[idt]` table makes it an IDT scene.
     pub fn from_file(path: &std::path::Path) -> Result<Self> {
-        let text =
-            std::fs::read_to_string(path).map_err(|e| Error::Scene(format!("cannot read {}: {e}", path.display())))?;
+        let text = crate::fsio::read_text(path, "the scene file")?;
         let value: toml::Table = toml::from_str(&text).map_err(|e| Error::Scene(format!("{}: {e}", path.display())))?;
         let named = |e: Error| match e {
             Error::Scene(m) => Error::Scene(format!("{}: {m}", path.display())),

@@ -128,7 +128,7 @@ impl Mix {
     /// Read a mix file (TOML, or JSON when the name ends in `.json`); every error starts with
     /// the path.
     pub fn from_file(path: &std::path::Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io("reading mix file", path, &e))?;
+        let text = crate::fsio::read_text(path, "the mix file")?;
         let mix =
             if path.extension().is_some_and(|e| e == "json") { Self::from_json(&text) } else { Self::from_toml(&text) };
         mix.with_path(path)
