@@ -220,6 +220,15 @@ pub fn check_steps(what: &str, steps_needed: f64, budget: u64, budget_key: &str,
     }
 }
 
+/// The step count `⌈steps_needed⌉` of `what` (an estimate in `f64`, which may exceed `u64`) as
+/// a `u64`, when it is finite and at most `ceiling`; else an [`Error::StepBudget`] naming `key`
+/// (the input that sets the count) — never a count that wrapped or saturated.
+pub fn step_count(what: &str, steps_needed: f64, ceiling: u64, key: &str) -> Result<u64> {
+    let n = steps_needed.ceil();
+    check_steps(what, n, ceiling, &format!("the ceiling of {key}"), &format!("change {key}"))?;
+    Ok(n.max(0.0) as u64)
+}
+
 // ------------------------------------------------------------------ number scales
 
 /// Smallest force (or other product) scale accepted by [`check_scale`]: 1e-200. A quantity of
@@ -241,7 +250,7 @@ pub fn check_scale(key: &str, value: f64, factors: &[(&str, f64)], product_name:
     }
     let mut terms = format!("{key} = {}", Num(value));
     for (name, f) in factors {
-        terms.push_str(&format!(" × {name} = {}", Num(*f)));
+        terms.push_str(&format!(" × {name} = {}", crate::error::approx(*f)));
     }
     Err(Error::OutOfRange {
         field: key.to_string(),
@@ -249,7 +258,7 @@ pub fn check_scale(key: &str, value: f64, factors: &[(&str, f64)], product_name:
         allowed: format!(
             "a value whose {product_name} ({terms} = {}) lies within {} … {}: beyond that the arithmetic \
              underflows into subnormal numbers (slow, imprecise) or overflows; choose units that bring it into range",
-            Num(product),
+            crate::error::approx(product),
             Num(MIN_SCALE),
             Num(MAX_SCALE)
         ),

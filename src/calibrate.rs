@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::contact::{BondStrength, break_factor};
-use crate::error::{Error, Result, check_non_negative, check_positive, check_range};
+use crate::error::{Error, Result, check_range};
 use crate::lattice::LatticeKind;
 use crate::portable;
 use crate::theory;
@@ -99,14 +99,53 @@ pub struct Micro {
     pub achieved_shear_strength_pa: f64,
 }
 
+/// The range of a modulus or strength [`calibrate`] accepts, Pa: 1e-3 … 1e15 (from a gel to a
+/// thousand times diamond's 1.2e12). The lattice's exact theory multiplies three moduli in its
+/// determinants, so far outside this range the products overflow (a modulus of 1e120 Pa gave
+/// `E = 0`, `ν = NaN`) or underflow.
+pub const MODULUS_RANGE_PA: [f64; 2] = [1e-3, 1e15];
+
+/// The range of a length (ball radius, thickness) [`calibrate`] accepts, m: 1e-9 … 1e3, as in
+/// scene files.
+pub const LENGTH_RANGE_M: [f64; 2] = [1e-9, 1e3];
+
 fn check_macro(m: &Macro) -> Result<()> {
-    check_positive("young_pa", m.young_pa)?;
+    let [lo, hi] = MODULUS_RANGE_PA;
+    check_range("young_pa", m.young_pa, lo, hi)?;
     check_range("poisson", m.poisson, -0.999_999, 0.5)?;
-    check_positive("tensile_strength_pa", m.tensile_strength_pa)?;
-    check_positive("shear_strength_pa", m.shear_strength_pa)?;
-    check_non_negative("friction", m.friction)?;
-    check_positive("radius_m", m.radius_m)?;
-    check_positive("thickness_m", m.thickness_m)?;
+    check_range("tensile_strength_pa", m.tensile_strength_pa, lo, hi)?;
+    check_range("shear_strength_pa", m.shear_strength_pa, lo, hi)?;
+    check_range("friction", m.friction, 0.0, 1e3)?;
+    let [lo, hi] = LENGTH_RANGE_M;
+    check_range("radius_m", m.radius_m, lo, hi)?;
+    check_range("thickness_m", m.thickness_m, lo, hi)?;
+    Ok(())
+}
+
+/// Every number of a calibration finite and every modulus and strength positive: an error names
+/// the first that is not (a guard behind [`check_macro`]'s ranges).
+fn check_micro(m: &Micro) -> Result<()> {
+    let values = [
+        ("kn_n_per_m", m.kn_n_per_m, true),
+        ("tensile_n", m.tensile_n, true),
+        ("achieved_young_pa", m.achieved_young_pa, true),
+        ("achieved_constrained_pa", m.achieved_constrained_pa, true),
+        ("achieved_tensile_strength_pa", m.achieved_tensile_strength_pa, true),
+        ("ks_n_per_m", m.ks_n_per_m, false),
+        ("achieved_poisson", m.achieved_poisson, false),
+        ("achieved_shear_strength_pa", m.achieved_shear_strength_pa, false),
+    ];
+    for (name, v, positive) in values {
+        if !v.is_finite() || (positive && v <= 0.0) {
+            return Err(Error::Invalid(format!(
+                "the calibration gives {name} = {}: the inputs' scale is beyond what the lattice theory computes in \
+                 f64; choose units that bring the moduli into {} … {} Pa",
+                crate::error::num(v),
+                crate::error::num(MODULUS_RANGE_PA[0]),
+                crate::error::num(MODULUS_RANGE_PA[1])
+            )));
+        }
+    }
     Ok(())
 }
 
@@ -211,7 +250,9 @@ pub fn calibrate(lattice: LatticeKind, material: &Macro, flavour: Flavour) -> Re
             (kn, ks, material.tensile_strength_pa * fn_per_pa, shear_n)
         }
     };
-    achieved(lattice, kn, ks, tf, sf, material.friction, r, t)
+    let micro = achieved(lattice, kn, ks, tf, sf, material.friction, r, t)?;
+    check_micro(&micro)?;
+    Ok(micro)
 }
 
 fn unreachable_hcp(nu: f64, nu2: f64, plane: Plane) -> Error {

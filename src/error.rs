@@ -34,14 +34,25 @@ impl fmt::Display for Num {
     }
 }
 
-/// A count held in an `f64`: in full below 1e15 (`30000000`), else as [`Num`] (`1e300`, `inf`).
-fn count(v: f64) -> String {
-    if v.is_finite() && v.abs() < 1e15 { format!("{v:.0}") } else { Num(v).to_string() }
+/// A count held in an `f64`: in full below 1e9 (`30000000`), else to 4 significant digits
+/// (`9.577e13`, `1e300`, `inf`).
+pub fn count(v: f64) -> String {
+    if v.is_finite() && v.abs() < 1e9 { format!("{v:.0}") } else { approx(v).to_string() }
 }
 
-/// Shorthand for [`Num`]: `format!("{}", num(x))`.
+/// Shorthand for [`Num`]: `format!("{}", num(x))`. For a value the user gave (it prints the
+/// value exactly).
 pub fn num(v: f64) -> Num {
     Num(v)
+}
+
+/// A derived quantity in a message: [`Num`] of `v` rounded to 4 significant digits
+/// (`1.149e-7`, `0.01`, `283.7`), so that a message does not print 17 digits of a computed step.
+pub fn approx(v: f64) -> Num {
+    if !v.is_finite() || v == 0.0 {
+        return Num(v);
+    }
+    Num(format!("{v:.3e}").parse::<f64>().unwrap_or(v))
 }
 
 /// Errors from building, calibrating or solving a model.
@@ -116,8 +127,9 @@ pub enum Error {
     },
     /// A run whose step count, estimated before it starts, exceeds its budget.
     #[error(
-        "{what} needs about {} steps, more than {budget_key} = {budget}: {advice}",
-        count(*.steps_needed)
+        "{what} needs about {} steps, more than {budget_key} = {}: {advice}",
+        count(*.steps_needed),
+        count(*.budget as f64)
     )]
     StepBudget {
         /// What the steps are for (`the top-wall ramp`, …).
@@ -172,6 +184,38 @@ impl Error {
         }
     }
 
+    /// This error in a command's words: every key `from` of `words` (a field or phrase such as
+    /// `specimen.ball_radius_m` or `idt.allow_dynamic = true`) replaced by the user's name for it
+    /// `to` (`--ball-radius-m`, `--allow-dynamic`), in the field of an [`Error::OutOfRange`] or
+    /// [`Error::StepBudget`] and in every message. A key is replaced only as a whole word (not
+    /// inside a longer key: `ball_radius_m` does not match in `specimen.ball_radius_m`); longer
+    /// keys first.
+    pub fn renamed(self, words: &[(&str, &str)]) -> Error {
+        let mut sorted: Vec<(&str, &str)> = words.to_vec();
+        sorted.sort_by_key(|(from, _)| std::cmp::Reverse(from.len()));
+        let r = |text: String| rename_words(&text, &sorted);
+        match self {
+            Error::OutOfRange { field, value, allowed } => {
+                Error::OutOfRange { field: r(field), value, allowed: r(allowed) }
+            }
+            Error::PoissonUnreachable { nu, lattice, min, max, note } => {
+                Error::PoissonUnreachable { nu, lattice, min, max, note: r(note) }
+            }
+            Error::Scene(m) => Error::Scene(r(m)),
+            Error::Solve(m) => Error::Solve(r(m)),
+            Error::Unstable { step, quantity, cause } => Error::Unstable { step, quantity: r(quantity), cause: r(cause) },
+            Error::Invalid(m) => Error::Invalid(r(m)),
+            Error::OutOfMemory { what, needed_bytes, available_bytes, available_source, input } => {
+                Error::OutOfMemory { what: r(what), needed_bytes, available_bytes, available_source, input: r(input) }
+            }
+            Error::StepBudget { what, steps_needed, budget, budget_key, advice } => {
+                Error::StepBudget { what: r(what), steps_needed, budget, budget_key: r(budget_key), advice: r(advice) }
+            }
+            Error::Io { op, path, message } => Error::Io { op: r(op), path, message },
+            Error::InFile { path, error } => Error::InFile { path, error: Box::new(error.renamed(words)) },
+        }
+    }
+
     /// An [`Error::Io`] for `op` on `path`.
     pub fn io(op: &str, path: &Path, e: &std::io::Error) -> Error {
         Error::Io { op: op.to_string(), path: path.display().to_string(), message: e.to_string() }
@@ -188,6 +232,38 @@ impl<T> WithPath<T> for Result<T> {
     fn with_path(self, path: &Path) -> Result<T> {
         self.map_err(|e| e.in_file(path))
     }
+}
+
+/// `text` with each whole-word occurrence of a `from` replaced by its `to` (see
+/// [`Error::renamed`]); `words` longest first.
+fn rename_words(text: &str, words: &[(&str, &str)]) -> String {
+    let is_word = |c: char| c.is_alphanumeric() || c == '_' || c == '.' || c == '-';
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    'scan: while let Some(c) = rest.chars().next() {
+        let before_ok = out.chars().next_back().is_none_or(|p| !is_word(p));
+        if before_ok {
+            for (from, to) in words {
+                if let Some(after) = rest.strip_prefix(from) {
+                    // a trailing `.` ends a sentence, not a key
+                    let next = after.chars().next();
+                    let next_ok = match next {
+                        None => true,
+                        Some('.') => after[1..].chars().next().is_none_or(|n| !is_word(n)),
+                        Some(n) => !is_word(n),
+                    };
+                    if next_ok {
+                        out.push_str(to);
+                        rest = after;
+                        continue 'scan;
+                    }
+                }
+            }
+        }
+        out.push(c);
+        rest = &rest[c.len_utf8()..];
+    }
+    out
 }
 
 /// Result alias.
@@ -253,6 +329,13 @@ mod tests {
             assert_eq!(Num(v).to_string(), text);
             assert_eq!(text.parse::<f64>().unwrap().to_bits(), v.to_bits());
         }
+        // derived quantities: 4 significant digits; counts in full below 1e9
+        assert_eq!(approx(1.1485776557058805e-7).to_string(), "1.149e-7");
+        assert_eq!(approx(0.010000000000000002).to_string(), "0.01");
+        assert_eq!(approx(283.7449547195529).to_string(), "283.7");
+        assert_eq!(approx(f64::NAN).to_string(), "NaN");
+        assert_eq!(count(30_000_000.0), "30000000");
+        assert_eq!(count(95770625045386.0), "9.577e13");
         assert_eq!(Num(f64::NAN).to_string(), "NaN");
         // a huge value names its key and stays short
         let e = check_positive("contacts.kn_n_per_m", -1e300).unwrap_err().to_string();
@@ -270,5 +353,30 @@ mod tests {
         assert_eq!(a.inner(), &e);
         let r: Result<()> = Err(e);
         assert!(r.with_path(Path::new("b.json")).unwrap_err().to_string().starts_with("b.json: "));
+    }
+
+    #[test]
+    fn errors_are_renamed_into_the_users_words() {
+        let words = [
+            ("specimen.ball_radius_m", "--ball-radius-m"),
+            ("idt.allow_dynamic = true", "--allow-dynamic"),
+            ("idt.rate_mm_per_s", "--rate-mm-per-s"),
+        ];
+        let e = check_positive("specimen.ball_radius_m", -1.0).unwrap_err().renamed(&words).to_string();
+        assert!(e.starts_with("`--ball-radius-m` = -1"), "{e}");
+        let e = Error::Invalid(
+            "lower idt.rate_mm_per_s or set idt.allow_dynamic = true; ball_radius_m and my.idt.rate_mm_per_s stay."
+                .into(),
+        )
+        .renamed(&words)
+        .to_string();
+        assert_eq!(e, "lower --rate-mm-per-s or set --allow-dynamic; ball_radius_m and my.idt.rate_mm_per_s stay.");
+        // a key at the end of a sentence
+        let e = Error::Invalid("raise idt.rate_mm_per_s.".into()).renamed(&words).to_string();
+        assert_eq!(e, "raise --rate-mm-per-s.");
+        let e = Error::InFile { path: "a.toml".into(), error: Box::new(Error::Scene("idt.rate_mm_per_s".into())) }
+            .renamed(&words)
+            .to_string();
+        assert!(e.contains("--rate-mm-per-s") && e.starts_with("a.toml"), "{e}");
     }
 }

@@ -436,12 +436,19 @@ pub fn idt_text(s: &crate::lab::IdtSummary) -> String {
         s.peak_force_n, s.displacement_at_peak_m, s.indirect_tensile_strength_pa, s.peak_force_any_step_n
     );
     if let Some(fb) = &s.first_break {
+        // the peak is the curve's (its samples); a break between samples may come at a larger load,
+        // never above the largest load of any step
+        let (of, reference) = if fb.load_n > s.peak_force_n {
+            ("the largest load", s.peak_force_any_step_n)
+        } else {
+            ("the peak", s.peak_force_n)
+        };
         let _ = writeln!(
             o,
-            "first break      {:.6e} N at {:.6e} m ({:.1}% of the peak): {} {:?} at ({:.4e}, {:.4e}) m, r/R = {:.3}",
+            "first break      {:.6e} N at {:.6e} m ({:.1}% of {of}): {} {:?} at ({:.4e}, {:.4e}) m, r/R = {:.3}",
             fb.load_n,
             fb.displacement_m,
-            100.0 * fb.load_n / s.peak_force_n,
+            100.0 * fb.load_n / reference,
             fb.phases,
             fb.mode,
             fb.x_m,
@@ -476,6 +483,14 @@ pub fn idt_text(s: &crate::lab::IdtSummary) -> String {
         s.time_s,
         s.contact_searches
     );
+    if let Some(dt0) = s.initial_dt_s {
+        let _ = writeln!(
+            o,
+            "time step        reduced {} time(s) from {:.4e} s to {:.4e} s: contacts that formed during the run \
+             stiffened the assembly, and each reduction keeps the step at the run's fraction of the new critical step",
+            s.dt_reductions, dt0, s.dt_s
+        );
+    }
     if s.balls_ejected > 0 {
         let _ = writeln!(
             o,

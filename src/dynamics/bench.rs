@@ -104,6 +104,29 @@ fn seeded(model: &Model) -> Result<Simulation> {
     Ok(sim)
 }
 
+/// The most ball-steps a timing run may take: 1e11, about three hours at the 1e7 ball-steps per
+/// second of this kernel on one core.
+pub const MAX_BALL_STEPS: f64 = 1e11;
+
+/// Refuse a timing run of `steps` steps (the option `key`) on about `balls` balls beyond
+/// [`MAX_BALL_STEPS`], before it starts.
+pub fn check_cost(key: &str, balls: u32, steps: u64) -> Result<()> {
+    let ball_steps = balls.max(1) as f64 * steps as f64;
+    if ball_steps <= MAX_BALL_STEPS {
+        return Ok(());
+    }
+    Err(crate::Error::OutOfRange {
+        field: key.into(),
+        value: steps as f64,
+        allowed: format!(
+            "at most {} steps on {balls} balls: a timing run is capped at {} ball-steps (about three hours at 1e7 \
+             ball-steps/s)",
+            crate::error::num((MAX_BALL_STEPS / balls.max(1) as f64).floor()),
+            crate::error::num(MAX_BALL_STEPS)
+        ),
+    })
+}
+
 /// Time `steps` steps of [`lattice_simulation`] on `path` (default: the widest the CPU supports).
 pub fn run(balls: u32, steps: u64, path: Option<SimdPath>) -> Result<BenchResult> {
     if steps == 0 {
@@ -113,6 +136,7 @@ pub fn run(balls: u32, steps: u64, path: Option<SimdPath>) -> Result<BenchResult
             allowed: "≥ 1 (the rates divide by the time of the steps)".into(),
         });
     }
+    check_cost("--steps", balls, steps)?;
     let stream_gb_per_s = stream_bandwidth_gb_per_s();
     let mut sim = lattice_simulation(balls)?;
     if let Some(p) = path {

@@ -214,7 +214,17 @@ pub struct Counters {
     pub first_break_step: Option<u64>,
     /// Balls ejected (see [`Simulation::take_ejections`]).
     pub ejected: u64,
+    /// Times the step was reduced because contacts that formed during the run raised the
+    /// critical step's stiffness bound above it (see [`Simulation::dt_s`]).
+    pub dt_reductions: u64,
 }
+
+/// The smallest fraction of its initial value the time step may be reduced to when new contacts
+/// stiffen the assembly (1/10): contacts of the model's own laws raise the Gershgorin bound of a
+/// ball by the few contacts it can gain (at most a handful in a 2D packing), a factor 2–3, so the
+/// step falls by √2–√3; a hundred-fold stiffer assembly means balls driven deep into each other,
+/// and the run stops with [`Error::Unstable`] naming it.
+pub const MIN_DT_REDUCTION: f64 = 0.1;
 
 /// A ball that broke loose and left the domain: taken out of the simulation (see
 /// [`Simulation::take_ejections`]).
@@ -295,8 +305,18 @@ pub struct Simulation {
     /// Ball–wall contacts, sorted by `(wall, ball)`, glued ones first per wall (`ball` is the
     /// solver's index).
     pub wall_links: Vec<WallLink>,
-    /// Time step, s.
+    /// Time step, s: `dt_factor · dt_crit` (or the fixed `dt_s`) at the start. When contacts that
+    /// form during the run raise the critical step's stiffness bound so that the step exceeds the
+    /// new critical step, the step is reduced to the same fraction of the new critical step
+    /// ([`Simulation::dt_fraction`]) — a deterministic function of the state, so the same input
+    /// gives the same bits — and counted in [`Counters::dt_reductions`]; a run that never meets
+    /// the condition keeps its initial step and its bits.
     pub dt_s: f64,
+    /// The step at the start, s.
+    pub initial_dt_s: f64,
+    /// `dt_s / dt_crit_s` at the start (`dem.dt_factor`, or a fixed `dt_s` over the critical
+    /// step): the fraction a reduced step keeps.
+    pub dt_fraction: f64,
     /// Guaranteed-stable critical step `2/√((1 + α)·λ_bound)`, λ_bound a Gershgorin bound of the
     /// mass-scaled stiffness (see the [module docs](super)), s.
     pub dt_crit_s: f64,
@@ -444,6 +464,8 @@ impl Simulation {
             rank,
             wall_links,
             dt_s: 0.0,
+            initial_dt_s: 0.0,
+            dt_fraction: 0.0,
             dt_crit_s: 0.0,
             energy: Energy::default(),
             counters: Counters::default(),
@@ -491,6 +513,8 @@ impl Simulation {
                 "no contact or wall holds any ball: the critical time step is undefined".into(),
             ));
         }
+        sim.initial_dt_s = sim.dt_s;
+        sim.dt_fraction = sim.dt_s / sim.dt_crit_s;
         Ok(sim)
     }
 
@@ -753,16 +777,34 @@ impl Simulation {
         if added && self.dt_s > 0.0 {
             let crit = self.critical_step()?;
             if self.dt_s > crit {
-                return Err(Error::Unstable {
-                    step: self.counters.steps,
-                    quantity: format!(
-                        "time step {:.4e} s > critical {:.4e} s after new contacts formed",
-                        self.dt_s, crit
-                    ),
-                    cause: "contacts formed during the run stiffen the assembly; lower [dem] dt_factor or dt_s".into(),
-                });
+                self.reduce_step(crit)?;
             }
         }
+        Ok(())
+    }
+
+    /// The contacts that formed raised the stiffness bound: the step `dt_s` exceeds the new
+    /// critical step `crit`. Reduce it to the run's fraction of `crit` (see [`Simulation::dt_s`]);
+    /// below [`MIN_DT_REDUCTION`] of the initial step, stop with the reason.
+    fn reduce_step(&mut self, crit: f64) -> Result<()> {
+        let reduced = self.dt_fraction * crit;
+        if !(reduced.is_finite() && reduced >= MIN_DT_REDUCTION * self.initial_dt_s) {
+            return Err(Error::Unstable {
+                step: self.counters.steps,
+                quantity: format!(
+                    "the critical time step fell to {:.4e} s, below {} of the initial step {:.4e} s, after new contacts \
+                     formed",
+                    crit, MIN_DT_REDUCTION, self.initial_dt_s
+                ),
+                cause: "balls are driven deep into each other or into a wall (the contacts' stiffness bound rose more \
+                        than a hundredfold): the loading is far from quasi-static, or a wall is much stiffer than the \
+                        balls"
+                    .into(),
+            });
+        }
+        self.dt_s = reduced;
+        self.dt_crit_s = crit;
+        self.counters.dt_reductions += 1;
         Ok(())
     }
 

@@ -300,6 +300,14 @@ pub fn scene_run(scene: &Scene, case_id: &str, style: BondStyle) -> Result<(Mode
         lab::Drive::Ramp { duration, .. } => duration.steps(sim.dt_s),
         _ => 1,
     };
+    // the budget hcpdem's own run would check (lab::run_dem), before any arithmetic on it
+    crate::budget::check_steps(
+        &format!("the ramp of the top wall (dt = {} s)", crate::error::num(sim.dt_s)),
+        if ramp_steps == u64::MAX { f64::INFINITY } else { ramp_steps as f64 },
+        p.max_steps,
+        "dem.max_steps",
+        "raise dem.max_steps, lower dem.ramp_transits or dem.ramp_steps, or use a larger dem.dt_s",
+    )?;
     let load = WallLoad {
         wall_displacement_m: lab::static_displacements(&model, &protocol)?,
         ramp_steps,
@@ -323,7 +331,7 @@ pub fn scene_run(scene: &Scene, case_id: &str, style: BondStyle) -> Result<(Mode
         dt_s: sim.dt_s,
         equilibrium,
         check_every: lab::CHECK_EVERY,
-        max_steps: p.max_steps.min(ramp_steps * (1 + MAX_HOLD_RAMPS)),
+        max_steps: p.max_steps.min(ramp_steps.saturating_mul(1 + MAX_HOLD_RAMPS)),
         bonds_break: false,
         bond_style,
         idt: None,
@@ -884,6 +892,7 @@ fn loaded_run(s: &mut String, run: &LammpsRun, load: &WallLoad, measured: &Measu
 ///   `K = k_n/2`), the walls' springs, and `fix viscous` damping (`damping/cundall` needs
 ///   rotational state): a code doing less physics, for scale.
 pub fn bench_deck(balls: u32, steps: u64, style: BondStyle) -> Result<LammpsDeck> {
+    crate::dynamics::bench::check_cost("--bench-steps", balls, steps)?;
     let mut model = crate::dynamics::bench::lattice_model(balls)?;
     let sim = crate::dynamics::bench::lattice_simulation(balls)?;
     let style = match style {
@@ -914,16 +923,19 @@ pub fn bench_deck(balls: u32, steps: u64, style: BondStyle) -> Result<LammpsDeck
     Ok(LammpsDeck { data, input, info })
 }
 
-/// Write `data.lammps`, `in.lammps` and `case-info.json` into `dir` (created).
+/// The files of a deck, in the order [`write`] writes them.
+pub const DECK_FILES: [&str; 3] = ["data.lammps", "in.lammps", "case-info.json"];
+
+/// Write `data.lammps`, `in.lammps` and `case-info.json` into `dir` as one atomic output set
+/// ([`crate::fsio::OutputSet`]): a failure (a full disk, a kill) leaves an earlier deck in `dir`
+/// whole, and a directory holding files hcpdem did not write (LAMMPS's own output, other files) is
+/// refused. Returns the paths written.
 pub fn write(deck: &LammpsDeck, dir: &Path) -> Result<Vec<PathBuf>> {
-    let io = |p: &Path, e: std::io::Error| Error::Invalid(format!("{}: {e}", p.display()));
-    std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
     let info = serde_json::to_string_pretty(&deck.info).map_err(|e| Error::Invalid(format!("case-info: {e}")))?;
-    let mut files = Vec::new();
-    for (name, text) in [("data.lammps", &deck.data), ("in.lammps", &deck.input), ("case-info.json", &info)] {
-        let path = dir.join(name);
-        std::fs::write(&path, text).map_err(|e| io(&path, e))?;
-        files.push(path);
+    let mut set = crate::fsio::OutputSet::create(dir, &DECK_FILES)?;
+    for (name, text) in DECK_FILES.iter().zip([&deck.data, &deck.input, &info]) {
+        set.write(name, text.as_bytes())?;
     }
-    Ok(files)
+    set.commit()?;
+    Ok(DECK_FILES.iter().map(|n| dir.join(n)).collect())
 }

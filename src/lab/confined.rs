@@ -503,6 +503,14 @@ pub struct DemCost {
     pub wall_s: f64,
     /// Ball-steps per second of this run (machine-dependent).
     pub ball_steps_per_s: f64,
+    /// Times the step was reduced because contacts that formed stiffened the assembly
+    /// ([`crate::dynamics::Simulation::dt_s`]; `dt_s` is then the final step); absent when 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub dt_reductions: u64,
+}
+
+fn is_zero(v: &u64) -> bool {
+    *v == 0
 }
 
 /// A DEM confined run: the same fields as the static report (flattened) plus the DEM's own.
@@ -710,6 +718,7 @@ pub fn run_dem(scene: &Scene, observe: &mut dyn FnMut(&HistorySample, f64)) -> R
             contact_searches: d.contact_searches,
             wall_s: d.wall_s,
             ball_steps_per_s: d.ball_steps_per_s,
+            dt_reductions: d.dt_reductions,
         },
         energy: m.energy.unwrap_or_default(),
         bonds_broken: m.bonds_broken(),

@@ -111,7 +111,13 @@ pub fn run_dem(
             "raise the step budget, shorten the ramp, or use a larger time step",
         )?;
     }
-    let every = protocol.sampling.every(sim.dt_s);
+    let mut every = protocol.sampling.every(sim.dt_s);
+    // the step budget, and the sample interval, are in steps of the initial time step; when the
+    // solver reduces its step (new contacts stiffened the assembly, see `Simulation::dt_s`), the
+    // remaining budget and the interval are stretched by the ratio, so that they still cover the
+    // same simulated time (checked arithmetic: a budget that no longer fits `u64` is `u64::MAX`)
+    let mut budget = term.max_steps;
+    let mut dt_now = sim.dt_s;
     let load_of = |sim: &Simulation| gauge_load(protocol, |w| sim.walls[w].force_n);
     let disp_of = |sim: &Simulation| {
         gauge_displacement(protocol, |w| {
@@ -130,13 +136,20 @@ pub fn run_dem(
     let mut history: Vec<Sample> = Vec::new();
     let mut stop = StopReason::MaxSteps;
     let started = Instant::now();
-    while sim.counters.steps < term.max_steps {
+    while sim.counters.steps < budget {
         let n = sim.counters.steps;
         for &(w, d, steps) in &ramps {
             let f = ramp_fraction(n + 1, steps);
             sim.set_wall_displacement(w, [d[0] * f, d[1] * f])?;
         }
         sim.step()?;
+        if sim.dt_s != dt_now {
+            let stretch = dt_now / sim.dt_s;
+            let remaining = (budget - n) as f64 * stretch;
+            budget = n.saturating_add(if remaining < u64::MAX as f64 { remaining.ceil() as u64 } else { u64::MAX });
+            every = ((every as f64 * stretch).round() as u64).max(1);
+            dt_now = sim.dt_s;
+        }
         let load = load_of(&sim);
         let disp = disp_of(&sim);
         if load > peak {
@@ -268,6 +281,9 @@ pub fn run_dem(
             ball_steps_per_s: (steps as f64 * model.balls.len() as f64) / wall_s.max(1e-12),
             servo_reached_step: reached,
             profile: sim.profile,
+            dt_reductions: sim.counters.dt_reductions,
+            initial_dt_s: (sim.counters.dt_reductions > 0).then_some(sim.initial_dt_s),
+            max_steps: budget,
         }),
     };
     Ok((m, sim))

@@ -47,8 +47,73 @@ use crate::theory;
 /// The quasi-static limit on the strip speed, as a fraction of the mastic's P-wave speed.
 pub const QUASI_STATIC_RATE_LIMIT: f64 = 1e-3;
 
+/// The specimen's own names ([`SpecimenParams`]) of the keys an IDT scene sets, and their scene
+/// keys: errors of the specimen are reported in the scene's words ([`Error::renamed`]).
+pub const IDT_SCENE_WORDS: [(&str, &str); 5] = [
+    ("ball_radius_m", "specimen.ball_radius_m"),
+    ("diameter_m", "specimen.diameter_m"),
+    ("thickness_m", "specimen.thickness_m"),
+    // the IDT's specimens have 40 pebbles per clump and the 2.36 mm cut-off
+    ("lower pebbles.max_pebbles, raise cutoff_mm or lower diameter_m", "lower specimen.diameter_m or use a mix with less coarse aggregate (specimen.mix_file)"),
+    ("volumetrics.air_voids_pct or volumetrics.rubber_pct, or the coarse aggregate content", "the coarse aggregate content of the mix (specimen.mix_file)"),
+];
+
 /// The default curve resolution: a sample every this much strip travel, m.
 pub const CURVE_RESOLUTION_M: f64 = 1e-6;
+
+/// The default step budget's ceiling: without `idt.max_steps`, a test whose strip needs more steps
+/// than this (1e9) to reach its displacement limit is refused before it starts, with the estimate.
+/// At the paper's size (88,489 balls) and about 1e7 ball-steps per second that is some 100 days of
+/// CPU; the slowest runs the project makes — the twin check at 0.5 mm/s on the CI-size specimen
+/// (5.5e7 steps), the paper's size at 50 mm/s (1.9e6) — are far below it. Setting `idt.max_steps`
+/// (`--max-steps`) accepts a larger cost.
+pub const DEFAULT_MAX_STEPS_CEILING: u64 = 1_000_000_000;
+
+/// How far below the line-load value the centre's tensile stress may fall under a curved strip
+/// before the test is refused (0.1): `S_t = 2P/(πDt)` is the line-load solution; a uniform radial
+/// pressure over the arc `2α` of a curved strip (`w = D·sin α`) gives at the centre
+/// `σ = 2P/(πDt) · (sin 2α − α)/sin α` (Hondros 1959, with `P = 2pRt·sin α` the strip's
+/// resultant): 0.98 of it for ASTM D6931's 12.7 mm strip on a 100 mm specimen, 0.92 for 25.4 mm,
+/// 0.9 at `w = 0.2893·D`; beyond `w = 0.812·D` the centre is in compression and nothing splits
+/// the specimen. See [`curved_strip_centre_factor`].
+pub const MAX_STRIP_CENTRE_LOSS: f64 = 0.1;
+
+/// The centre's tensile stress under a curved strip of width `width_m` on a disc of diameter
+/// `diameter_m`, as a fraction of the line-load value `2P/(πDt)`: `(sin 2α − α)/sin α`,
+/// `sin α = w/D` (see [`MAX_STRIP_CENTRE_LOSS`]).
+pub fn curved_strip_centre_factor(width_m: f64, diameter_m: f64) -> f64 {
+    let alpha = portable::asin((width_m / diameter_m).clamp(0.0, 1.0));
+    if alpha == 0.0 { 1.0 } else { (portable::sin(2.0 * alpha) - alpha) / portable::sin(alpha) }
+}
+
+/// The widest curved strip [`MAX_STRIP_CENTRE_LOSS`] allows on a disc of `diameter_m`, m
+/// (bisection of [`curved_strip_centre_factor`] `= 1 − MAX_STRIP_CENTRE_LOSS` to 1e-12 of `D`).
+pub fn max_curved_strip_width_m(diameter_m: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0f64, 0.8);
+    while hi - lo > 1e-12 {
+        let mid = 0.5 * (lo + hi);
+        if curved_strip_centre_factor(mid, 1.0) >= 1.0 - MAX_STRIP_CENTRE_LOSS {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo * diameter_m
+}
+
+/// The step budget and curve sampling of a strip moving at a constant rate, planned before a run
+/// ([`IdtTest::plan_rate`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RatePlan {
+    /// Strip speed, m/s.
+    pub velocity_m_per_s: f64,
+    /// Steps to the displacement limit (a float: it may exceed `u64`).
+    pub steps_to_limit: f64,
+    /// The step budget: `idt.max_steps`, else the steps to the limit plus 10% and 100.
+    pub max_steps: u64,
+    /// Curve sample interval, steps.
+    pub every: u64,
+}
 
 /// An IDT test: the specimen and how it is loaded.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -115,7 +180,8 @@ impl IdtTest {
         Self::from_scene(&scene)
     }
 
-    /// The test an IDT scene describes.
+    /// The test an IDT scene describes. Errors name the scene's keys (`specimen.ball_radius_m`,
+    /// `idt.strip_width_m`, …): the specimen's own names are replaced ([`IDT_SCENE_WORDS`]).
     pub fn from_scene(scene: &IdtScene) -> Result<Self> {
         scene.validate()?;
         let s = &scene.specimen;
@@ -131,17 +197,155 @@ impl IdtTest {
         }
         params.interface_rule = s.interface_rule.rule();
         params.naive_full = false;
-        params.check()?;
+        // the IDT fixes the mastic cut-off sieve: a radius above it is the scene's key to change
+        if params.cutoff_mm * 1e-3 < params.ball_radius_m {
+            return Err(Error::OutOfRange {
+                field: "specimen.ball_radius_m".into(),
+                value: params.ball_radius_m,
+                allowed: format!(
+                    "at most the mastic cut-off sieve of the IDT's specimens, {} mm: a clump narrower than a ball \
+                     radius holds no aggregate ball",
+                    crate::error::num(params.cutoff_mm)
+                ),
+            });
+        }
+        params.check().map_err(|e| e.renamed(&IDT_SCENE_WORDS))?;
+        Self::check_strip_width(&scene.idt, &params)?;
         let name = scene.name.clone().unwrap_or_else(|| {
             format!(
                 "IDT {} seed {} {} strips {} mm/s",
                 params.mix.name,
                 s.seed,
                 scene.idt.strip.name(),
-                scene.idt.rate_mm_per_s
+                crate::error::num(scene.idt.rate_mm_per_s)
             )
         });
         Ok(IdtTest { name, specimen: params, idt: scene.idt.clone(), dem: scene.dem.clone() })
+    }
+
+    /// A strip at least one ball across, and a curved strip no wider than
+    /// [`max_curved_strip_width_m`].
+    fn check_strip_width(idt: &IdtSpec, p: &SpecimenParams) -> Result<()> {
+        let num = crate::error::num;
+        let w = idt.strip_width_m;
+        let ball = 2.0 * p.ball_radius_m;
+        if w < ball {
+            return Err(Error::OutOfRange {
+                field: "idt.strip_width_m".into(),
+                value: w,
+                allowed: format!(
+                    "at least one ball diameter, 2·specimen.ball_radius_m = {} m: a narrower strip loads a single \
+                     ball (a point load, not a strip)",
+                    num(ball)
+                ),
+            });
+        }
+        let widest = max_curved_strip_width_m(p.diameter_m);
+        if idt.strip == StripShape::Curved && w > widest {
+            let factor = curved_strip_centre_factor(w, p.diameter_m);
+            return Err(Error::OutOfRange {
+                field: "idt.strip_width_m".into(),
+                value: w,
+                allowed: format!(
+                    "a curved strip at most {} m wide ({:.4} of the specimen diameter {} m): under this strip the \
+                     centre's tensile stress is {:.3} of the line-load value S_t = 2P/(πDt) that the test reports \
+                     (Hondros's solution; {} at the limit){}; narrow the strip, or use flat strips",
+                    crate::error::approx(widest),
+                    widest / p.diameter_m,
+                    num(p.diameter_m),
+                    factor,
+                    1.0 - MAX_STRIP_CENTRE_LOSS,
+                    if factor <= 0.0 { " — the centre is in compression: nothing splits the specimen" } else { "" }
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// The budget and sampling of the top strip moving at `rate_mm_per_s` with the step `dt_s`
+    /// (`key`: the user's name of the rate, for the errors): the rate finite and > 0;
+    /// quasi-static (`v/c ≤` [`QUASI_STATIC_RATE_LIMIT`], `c` = `wave_speed_m_per_s`) unless
+    /// `idt.allow_dynamic`; at most the contact search's skin `skin_m` of travel per step (a
+    /// faster strip passes through balls between two searches); and, without `idt.max_steps`, at
+    /// most [`DEFAULT_MAX_STEPS_CEILING`] steps to the displacement limit. Step counts in checked
+    /// arithmetic.
+    pub fn plan_rate(
+        &self,
+        key: &str,
+        rate_mm_per_s: f64,
+        dt_s: f64,
+        skin_m: f64,
+        wave_speed_m_per_s: f64,
+    ) -> Result<RatePlan> {
+        let (num, approx) = (crate::error::num, crate::error::approx);
+        if !(rate_mm_per_s.is_finite() && rate_mm_per_s > 0.0) {
+            return Err(Error::OutOfRange {
+                field: key.into(),
+                value: rate_mm_per_s,
+                allowed: "a finite rate > 0 mm/s (the top strip moves down, towards the specimen)".into(),
+            });
+        }
+        let v = rate_mm_per_s * 1e-3;
+        let ratio = v / wave_speed_m_per_s;
+        if ratio > QUASI_STATIC_RATE_LIMIT && !self.idt.allow_dynamic {
+            return Err(Error::OutOfRange {
+                field: key.into(),
+                value: rate_mm_per_s,
+                allowed: format!(
+                    "a quasi-static rate: {} of the mastic's P-wave speed {} m/s is above the limit {} (the strip \
+                     would reach the IDT's strain at peak within about one wave transit); lower the rate, or set \
+                     idt.allow_dynamic = true",
+                    approx(ratio),
+                    approx(wave_speed_m_per_s),
+                    num(QUASI_STATIC_RATE_LIMIT)
+                ),
+            });
+        }
+        let limit = self.max_displacement_m();
+        let per_step = v * dt_s;
+        if !(per_step <= skin_m) {
+            return Err(Error::OutOfRange {
+                field: key.into(),
+                value: rate_mm_per_s,
+                allowed: format!(
+                    "a rate at which the strip moves at most the contact search's skin per time step: it would move \
+                     {} m in one step of {} s, more than the skin {} m (dem.skin_fraction × the ball radius), and \
+                     pass through balls between two searches{}",
+                    approx(per_step),
+                    approx(dt_s),
+                    approx(skin_m),
+                    if per_step >= limit { ", and beyond the displacement limit in one step" } else { "" }
+                ),
+            });
+        }
+        let steps_to_limit = crate::budget::steps_for(limit, per_step);
+        let max_steps = match self.idt.max_steps {
+            Some(n) => n,
+            None => {
+                let wanted = (steps_to_limit * 1.1 + 100.0).ceil();
+                crate::budget::check_steps(
+                    &format!(
+                        "the strip's travel to the displacement limit {} m at {} mm/s (dt = {} s)",
+                        approx(limit),
+                        num(rate_mm_per_s),
+                        approx(dt_s)
+                    ),
+                    wanted,
+                    DEFAULT_MAX_STEPS_CEILING,
+                    "the default budget's ceiling (when idt.max_steps is not set)",
+                    "raise idt.rate_mm_per_s, lower idt.max_displacement_m, use larger balls \
+                     (specimen.ball_radius_m), or set idt.max_steps to accept the cost",
+                )?;
+                wanted as u64
+            }
+        };
+        let every = if self.idt.history_every > 0 {
+            self.idt.history_every
+        } else {
+            // within 1 ..= max_steps (a float beyond u64 saturates in the cast)
+            (CURVE_RESOLUTION_M / per_step).round().clamp(1.0, max_steps.max(1) as f64) as u64
+        };
+        Ok(RatePlan { velocity_m_per_s: v, steps_to_limit, max_steps, every })
     }
 
     /// Strip speed, m/s.
@@ -156,7 +360,7 @@ impl IdtTest {
 
     /// Build the specimen, the strips and the protocol. `observe` sees the specimen's expansion.
     pub fn setup(&self, observe: impl FnMut(&specimen::ExpansionRecord)) -> Result<IdtSetup> {
-        let sp = specimen::build(&self.specimen, observe)?;
+        let sp = specimen::build(&self.specimen, observe).map_err(|e| e.renamed(&IDT_SCENE_WORDS))?;
         self.setup_with(sp)
     }
 
@@ -191,15 +395,26 @@ impl IdtTest {
             dem.density_by_group_kg_per_m3.entry(g.to_string()).or_insert(rho);
         }
         let rate = self.rate_check(&sp, &dem)?;
-        let dt_s = Simulation::new(&model, &dem)?.dt_s;
-        let v = self.rate_m_per_s();
         let limit = self.max_displacement_m();
-        let max_steps = self.idt.max_steps.unwrap_or(((limit / (v * dt_s)) * 1.1).ceil() as u64 + 100);
-        let every = if self.idt.history_every > 0 {
-            self.idt.history_every
-        } else {
-            ((CURVE_RESOLUTION_M / (v * dt_s)).round() as u64).max(1)
-        };
+        if self.idt.strip_kn_n_per_m.is_some() {
+            crate::budget::check_scale(
+                "idt.strip_kn_n_per_m",
+                kn,
+                &[("the displacement limit (m)", limit)],
+                "force scale k·Δ (N)",
+            )?;
+        }
+        let dt_s = Simulation::new(&model, &dem)?.dt_s;
+        let rmin = model.balls.radius_m.iter().copied().fold(f64::INFINITY, f64::min);
+        let plan = self.plan_rate(
+            "idt.rate_mm_per_s",
+            self.idt.rate_mm_per_s,
+            dt_s,
+            dem.skin_fraction * rmin,
+            rate.wave_speed_m_per_s,
+        )?;
+        let (v, max_steps, every) = (plan.velocity_m_per_s, plan.max_steps, plan.every);
+        check_history_memory(&model, max_steps, every)?;
         let mut drives = vec![Drive::Fixed; model.walls.len()];
         for &w in &top_walls {
             drives[w as usize] = Drive::Velocity { velocity_m_per_s: [0.0, -v] };
@@ -235,21 +450,21 @@ impl IdtTest {
             limit: QUASI_STATIC_RATE_LIMIT,
             transit_time_s: self.specimen.diameter_m / c,
         };
-        if v / c > QUASI_STATIC_RATE_LIMIT && !self.idt.allow_dynamic {
-            return Err(Error::OutOfRange {
-                field: "idt.rate_mm_per_s".into(),
-                value: self.idt.rate_mm_per_s,
-                allowed: format!(
-                    "a quasi-static rate: {:.4e} of the mastic's P-wave speed {c:.1} m/s is above the limit {:.0e} \
-                     (the strip would reach the IDT's strain at peak within about one wave transit); lower the \
-                     rate or set idt.allow_dynamic = true (--allow-dynamic)",
-                    v / c,
-                    QUASI_STATIC_RATE_LIMIT
-                ),
-            });
-        }
         Ok(check)
     }
+}
+
+/// Refuse a run whose curve would not fit in memory: `max_steps / every` samples, each with every
+/// wall's displacement, velocity and force.
+pub(crate) fn check_history_memory(model: &Model, max_steps: u64, every: u64) -> Result<()> {
+    let samples = (max_steps / every.max(1)).saturating_add(2);
+    let per_sample = (std::mem::size_of::<super::measure::Sample>()
+        + model.walls.len() * std::mem::size_of::<super::measure::WallSample>()) as u64;
+    crate::budget::check_memory(
+        &format!("the curve of {samples} samples (one every {every} steps over a budget of {max_steps} steps)"),
+        samples.saturating_mul(per_sample),
+        "the number of samples: raise idt.history_every or lower idt.max_steps",
+    )
 }
 
 /// The walls of one strip, seated at `r` from `centre` (top: above, bottom: below), with normal
@@ -475,10 +690,17 @@ pub struct IdtSummary {
     pub final_load_over_peak: f64,
     /// Steps.
     pub steps: u64,
-    /// Time step, s.
+    /// Time step, s (at the end, when it was reduced).
     pub dt_s: f64,
-    /// Critical time step, s.
+    /// Critical time step, s (at the end).
     pub dt_crit_s: f64,
+    /// Times the DEM reduced its step because contacts that formed during the run stiffened the
+    /// assembly ([`Simulation::dt_s`]); absent when 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub dt_reductions: u64,
+    /// The step at the start, s, when it was reduced (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub initial_dt_s: Option<f64>,
     /// Simulated time, s.
     pub time_s: f64,
     /// Contact searches.
@@ -493,6 +715,10 @@ pub struct IdtSummary {
     pub final_state_digest: String,
     /// Timings (machine-dependent).
     pub timing: IdtTiming,
+}
+
+fn is_zero(v: &u64) -> bool {
+    *v == 0
 }
 
 /// One point of the IDT curve (`curve.csv`).
@@ -565,7 +791,15 @@ pub fn run_idt(test: &IdtTest, setup: IdtSetup, observer: &mut dyn Observer) -> 
             shear_broken: s.bonds_broken[1],
         })
         .collect();
-    let mut summary = summarise(test, &setup, &m, &curve);
+    let d = m.dem.ok_or_else(|| Error::Invalid("the DEM executor returned no run record".into()))?;
+    if !(m.peak_load_n > 0.0) {
+        return Err(Error::Invalid(format!(
+            "the top strip never loaded the specimen (largest load {} N after {} steps): nothing was tested",
+            crate::error::num(m.peak_load_n),
+            m.steps
+        )));
+    }
+    let mut summary = summarise(test, &setup, &m, &d, &curve);
     summary.final_state_digest = format!("{:016x}", sim.digest());
     Ok(IdtRun { test: test.clone(), setup, measurements: m, curve, summary })
 }
@@ -575,7 +809,18 @@ fn pair_name(model: &Model, g: [u32; 2]) -> String {
     format!("{}-{}", model.group_names[a], model.group_names[b])
 }
 
-fn summarise(test: &IdtTest, setup: &IdtSetup, m: &Measurements, curve: &[CurvePoint]) -> IdtSummary {
+/// `x` with a negative zero made positive (a load of `-0` N is printed as `0`).
+fn unsigned_zero(x: f64) -> f64 {
+    x + 0.0
+}
+
+fn summarise(
+    test: &IdtTest,
+    setup: &IdtSetup,
+    m: &Measurements,
+    d: &super::measure::DemRun,
+    curve: &[CurvePoint],
+) -> IdtSummary {
     let p = &test.specimen;
     let model = &setup.model;
     let b = &model.balls;
@@ -627,7 +872,6 @@ fn summarise(test: &IdtTest, setup: &IdtSetup, m: &Measurements, curve: &[CurveP
         .iter()
         .map(|c| (c.top_force_n - c.bottom_force_n).abs() / peak.abs().max(f64::MIN_POSITIVE))
         .fold(0.0, f64::max);
-    let d = m.dem.expect("the DEM reports its run");
     let w0 = setup.top_walls[0] as usize;
     IdtSummary {
         name: test.name.clone(),
@@ -657,25 +901,27 @@ fn summarise(test: &IdtTest, setup: &IdtSetup, m: &Measurements, curve: &[CurveP
         stop_hold_m: test.idt.stop_hold_m,
         stop_fraction_of_peak: test.idt.stop_fraction_of_peak,
         rate: setup.rate,
-        peak_force_n: peak,
-        displacement_at_peak_m: at_peak.displacement_m,
-        peak_force_any_step_n: m.peak_load_n,
-        indirect_tensile_strength_pa: 2.0 * peak / (std::f64::consts::PI * p.diameter_m * p.thickness_m),
+        peak_force_n: unsigned_zero(peak),
+        displacement_at_peak_m: unsigned_zero(at_peak.displacement_m),
+        peak_force_any_step_n: unsigned_zero(m.peak_load_n),
+        indirect_tensile_strength_pa: unsigned_zero(2.0 * peak / (std::f64::consts::PI * p.diameter_m * p.thickness_m)),
         first_break,
         bonds_broken_by_pair: pairs,
         bonds_broken: m.bonds_broken(),
         force_balance: ForceBalance {
-            top_at_peak_n: at_peak.top_force_n,
-            bottom_at_peak_n: at_peak.bottom_force_n,
+            top_at_peak_n: unsigned_zero(at_peak.top_force_n),
+            bottom_at_peak_n: unsigned_zero(at_peak.bottom_force_n),
             relative_at_peak: (at_peak.top_force_n - at_peak.bottom_force_n).abs()
                 / at_peak.top_force_n.abs().max(f64::MIN_POSITIVE),
             max_relative,
         },
         stop: m.stop.name().into(),
-        final_load_over_peak: m.load_n / m.peak_load_n,
+        final_load_over_peak: unsigned_zero(m.load_n / m.peak_load_n),
         steps: m.steps,
         dt_s: d.dt_s,
         dt_crit_s: d.dt_crit_s,
+        dt_reductions: d.dt_reductions,
+        initial_dt_s: d.initial_dt_s,
         time_s: m.time_s,
         contact_searches: d.contact_searches,
         balls_ejected: m.ejections.len(),

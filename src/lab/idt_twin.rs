@@ -171,6 +171,11 @@ pub fn idt_twin(test: &IdtTest, setup: &IdtSetup, rates_mm_per_s: &[f64], streng
         }
     }
     let setup = &supported;
+    // every rate checked before the static path and the first DEM run
+    let skin = sweep_skin_m(setup);
+    for (k, &rate) in rates_mm_per_s.iter().enumerate() {
+        test.plan_rate(&format!("rates_mm_per_s[{k}]"), rate, setup.dt_s, skin, setup.rate.wave_speed_m_per_s)?;
+    }
     let limit = test.max_displacement_m();
     let path = idt_static(setup, PathStop::FirstBreak, limit, 100_000)?;
     let fb = *path.breaks.first().ok_or_else(|| {
@@ -188,12 +193,19 @@ pub fn idt_twin(test: &IdtTest, setup: &IdtSetup, rates_mm_per_s: &[f64], streng
             protocol.drives[w as usize] = Drive::Velocity { velocity_m_per_s: [0.0, -v] };
         }
         // ~4000 samples up to the first break
-        let every = ((fb.delta_m / 4000.0 / (v * setup.dt_s)).floor() as u64).max(1);
+        let to_break = 3.0 * fb.delta_m / (v * setup.dt_s);
+        let max_steps = crate::budget::step_count(
+            &format!("the DEM at {} mm/s to 3× the static first-break displacement", crate::error::num(rate)),
+            to_break + 1000.0,
+            super::idt::DEFAULT_MAX_STEPS_CEILING,
+            "rates_mm_per_s",
+        )?;
+        let every = (fb.delta_m / 4000.0 / (v * setup.dt_s)).floor().clamp(1.0, max_steps as f64) as u64;
         protocol.sampling = Sampling::Every(every);
         protocol.termination.first_break = true;
         protocol.termination.post_peak_fraction = None;
         protocol.termination.displacement_limit_m = Some(3.0 * fb.delta_m);
-        protocol.termination.max_steps = ((3.0 * fb.delta_m / (v * setup.dt_s)).ceil() as u64) + 1000;
+        protocol.termination.max_steps = max_steps;
         let (m, _) = run_dem(&setup.model, &protocol, &setup.dem, &mut Quiet)?;
         let first = m.breaks.first().copied().ok_or_else(|| {
             Error::Invalid(format!(
@@ -211,7 +223,7 @@ pub fn idt_twin(test: &IdtTest, setup: &IdtSetup, rates_mm_per_s: &[f64], streng
                 w[0].load_n + f * (w[1].load_n - w[0].load_n)
             })
             .unwrap_or(f64::NAN);
-        let d = m.dem.expect("the DEM reports its run");
+        let d = m.dem.ok_or_else(|| Error::Invalid("the DEM executor returned no run record".into()))?;
         out.push(IdtTwinRate {
             rate_mm_per_s: rate,
             rate_over_wave_speed: v / setup.rate.wave_speed_m_per_s,
@@ -252,6 +264,11 @@ pub fn idt_twin(test: &IdtTest, setup: &IdtSetup, rates_mm_per_s: &[f64], streng
     })
 }
 
+/// The contact search's skin of a set-up test, m (`dem.skin_fraction` × the smallest radius).
+fn sweep_skin_m(setup: &IdtSetup) -> f64 {
+    setup.dem.skin_fraction * setup.model.balls.radius_m.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
 /// One run of the rate-free against rate-dependent comparison.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SlaRun {
@@ -290,6 +307,15 @@ pub fn idt_sla_comparison(
     for law in &mut same.model.laws {
         law.friction = 0.0;
     }
+    // every rate checked before the static path and the first DEM run
+    let skin = sweep_skin_m(&same);
+    let plans = rates_mm_per_s
+        .iter()
+        .enumerate()
+        .map(|(k, &rate)| {
+            test.plan_rate(&format!("rates_mm_per_s[{k}]"), rate, same.dt_s, skin, same.rate.wave_speed_m_per_s)
+        })
+        .collect::<Result<Vec<_>>>()?;
     let limit = test.max_displacement_m();
     let path = idt_static(&same, PathStop::PostPeak(test.idt.stop_fraction_of_peak), limit, max_events)?;
     let mut curve = Vec::with_capacity(2 * path.points.len());
@@ -308,16 +334,16 @@ pub fn idt_sla_comparison(
         wall_s: path.seconds,
         curve,
     }];
-    for &rate in rates_mm_per_s {
-        let v = rate * 1e-3;
+    for (&rate, plan) in rates_mm_per_s.iter().zip(&plans) {
+        let v = plan.velocity_m_per_s;
         let mut protocol = same.protocol.clone();
         for &w in &same.top_walls {
             protocol.drives[w as usize] = Drive::Velocity { velocity_m_per_s: [0.0, -v] };
         }
-        protocol.termination.max_steps = ((limit / (v * same.dt_s)) * 1.1).ceil() as u64 + 100;
-        protocol.sampling = Sampling::Every(((super::CURVE_RESOLUTION_M / (v * same.dt_s)).round() as u64).max(1));
+        protocol.termination.max_steps = plan.max_steps;
+        protocol.sampling = Sampling::Every(plan.every);
         let (m, _) = run_dem(&same.model, &protocol, &same.dem, &mut Quiet)?;
-        let d = m.dem.expect("the DEM reports its run");
+        let d = m.dem.ok_or_else(|| Error::Invalid("the DEM executor returned no run record".into()))?;
         runs.push(SlaRun {
             label: format!("DEM {rate} mm/s"),
             rate_mm_per_s: rate,

@@ -160,6 +160,21 @@ pub struct DemRun {
     pub servo_reached_step: Option<u64>,
     /// Where the step's time went, when the solver was asked to measure it.
     pub profile: Option<crate::dynamics::StepProfile>,
+    /// Times the solver reduced its step because contacts that formed stiffened the assembly
+    /// ([`crate::dynamics::Simulation::dt_s`]; `dt_s` is then the final step).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub dt_reductions: u64,
+    /// The step at the start, s, when it was reduced (`None`: never reduced).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub initial_dt_s: Option<f64>,
+    /// The step budget the run had at its end: the protocol's `max_steps`, stretched by the
+    /// ratio of the steps when the step was reduced (the same simulated time).
+    #[serde(skip)]
+    pub max_steps: u64,
+}
+
+fn is_zero(v: &u64) -> bool {
+    *v == 0
 }
 
 /// What a solver measured over a protocol.

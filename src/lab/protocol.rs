@@ -236,7 +236,8 @@ impl Protocol {
             };
             if !finite {
                 return Err(Error::Invalid(format!(
-                    "protocol.drives[{w}] ('{}'): non-finite displacement, velocity or duration",
+                    "the drive of wall '{}' has a non-finite displacement, velocity or duration ({d:?}): the inputs \
+                     that set it (a strain, a rate, a ramp length) are out of range",
                     model.walls[w].name
                 )));
             }

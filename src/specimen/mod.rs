@@ -127,7 +127,7 @@ impl SpecimenParams {
                 value: self.cutoff_mm,
                 allowed: format!(
                     "at least the ball radius, ball_radius_m = {} mm: a clump narrower than a ball radius holds \
-                     no aggregate ball; raise cutoff_mm (--cutoff-mm) or lower ball_radius_m (--ball-radius-m)",
+                     no aggregate ball; raise cutoff_mm or lower ball_radius_m",
                     crate::error::num(1e3 * self.ball_radius_m)
                 ),
             });
@@ -151,7 +151,7 @@ impl SpecimenParams {
         budget::check_memory(
             &format!("a specimen of {sites} lattice sites"),
             budget::specimen_bytes(sites),
-            "the number of balls: raise ball_radius_m (--ball-radius-m) or lower diameter_m",
+            "the number of balls: raise ball_radius_m or lower diameter_m",
         )
     }
 }
@@ -281,8 +281,8 @@ pub fn build_skeleton(
     if total > MAX_SKELETON_PEBBLES {
         return Err(Error::Invalid(format!(
             "the clump skeleton would hold {total} pebbles ({} clumps × up to {} pebbles each), more than the \
-             {MAX_SKELETON_PEBBLES} the expansion is budgeted for: lower pebbles.max_pebbles (--pebbles), raise \
-             cutoff_mm (--cutoff-mm) or lower diameter_m",
+             {MAX_SKELETON_PEBBLES} the expansion is budgeted for: lower pebbles.max_pebbles, raise cutoff_mm \
+             or lower diameter_m",
             plan.items.len(),
             params.pebbles.max_pebbles
         )));

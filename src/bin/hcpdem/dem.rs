@@ -143,6 +143,13 @@ pub fn run_scene(
             "peak stress {:.6e} Pa; bonds broken (tension, shear) {:?}",
             rep.peak_stress_pa, rep.bonds_broken
         )?;
+        if d.dt_reductions > 0 {
+            writeln!(
+                out,
+                "time step: reduced {} time(s), to {:.4e} s, when contacts that formed stiffened the assembly",
+                d.dt_reductions, d.dt_s
+            )?;
+        }
         if rep.bonds_broken != [0, 0] {
             writeln!(
                 out,
@@ -184,6 +191,7 @@ pub fn run(cmd: DemCommand) -> Result<()> {
         DemCommand::Check { results: Some(path), json, .. } => crate::cases::check_results(&path, json),
         DemCommand::Check { scenes, json, .. } => check(&scenes, json),
         DemCommand::BenchDem { balls, steps, path, events: true, json } => {
+            hcpdem::dynamics::bench::check_cost("--steps", balls, steps.saturating_mul(4))?;
             let path = path.map(|p| hcpdem::dynamics::SimdPath::parse(&p)).transpose()?;
             let e = hcpdem::dynamics::bench::event_costs(balls, steps.min(u32::MAX as u64) as u32, path)?;
             let mut out = std::io::stdout().lock();
@@ -274,7 +282,14 @@ fn check(paths: &[PathBuf], json: bool) -> Result<()> {
                 AnyScene::Idt(scene) => {
                     let test = lab::IdtTest::from_scene(&scene)?;
                     let setup = test.setup(|_| {})?;
-                    let t = lab::idt_twin(&test, &setup, &scene.check.rates_mm_per_s, scene.check.strength_scale)?;
+                    let rates = &scene.check.rates_mm_per_s;
+                    let words: Vec<(String, String)> = (0..rates.len())
+                        .map(|k| (format!("rates_mm_per_s[{k}]"), format!("check.rates_mm_per_s (value {})", k + 1)))
+                        .chain([("strength_scale".to_string(), "check.strength_scale".to_string())])
+                        .collect();
+                    let words: Vec<(&str, &str)> = words.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+                    let t = lab::idt_twin(&test, &setup, rates, scene.check.strength_scale)
+                        .map_err(|e| e.renamed(&words))?;
                     Ok((t.pass, serde_json::to_value(&t)?, report::idt_twin_text(&t)))
                 }
             }

@@ -45,17 +45,17 @@ pub enum ExportCommand {
         #[arg(long, conflicts_with = "scene")]
         specimen: bool,
         /// Specimen: Table 1 mix.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, requires = "specimen")]
         mix: u32,
         /// Specimen: seed.
-        #[arg(long, default_value_t = 7)]
+        #[arg(long, default_value_t = 7, requires = "specimen")]
         seed: u64,
         /// A timing deck of the `bench-dem` lattice of about this many balls instead (same model,
         /// step, damping and initial velocities; --bonds harmonic: normal springs on point masses).
         #[arg(long, conflicts_with_all = ["scene", "specimen"])]
         bench_balls: Option<u32>,
         /// Timing deck: steps.
-        #[arg(long, default_value_t = 200)]
+        #[arg(long, default_value_t = 200, requires = "bench_balls")]
         bench_steps: u64,
         /// An IDT scene file (an `[idt]` table, e.g. spec/scenes/idt/*.toml): the specimen, the two
         /// seated loading strips (moving `fix wall/gran/region` walls), hcpdem's rate, time step,
@@ -64,10 +64,10 @@ pub enum ExportCommand {
         idt: Option<PathBuf>,
         /// IDT: bonds never break (`break no`): the elastic mapping alone; the bond forces and
         /// positions are dumped at each stop check (bonds.dump, atoms.dump) for the break rules.
-        #[arg(long)]
+        #[arg(long, requires = "idt")]
         unbreakable: bool,
         /// IDT: override the scene's displacement limit, m.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true, requires = "idt")]
         max_displacement_m: Option<f64>,
     },
 }
@@ -93,21 +93,36 @@ pub fn run(cmd: ExportCommand) -> Result<()> {
         BondsArg::Bpm => BondStyle::BpmRotational,
         BondsArg::Harmonic => BondStyle::Harmonic,
     };
+    // the scene (and a mix file an IDT scene names) against the deck's directory, before anything
+    let mut guard = hcpdem::fsio::Guard::new();
+    let idt_scene = match &idt {
+        Some(path) => {
+            guard.input("--idt", path);
+            match AnyScene::from_file(path)? {
+                AnyScene::Idt(s) => {
+                    if let Some(m) = &s.specimen.mix_file {
+                        guard.input(&format!("specimen.mix_file of {}", path.display()), m);
+                    }
+                    Some(s)
+                }
+                AnyScene::Box(_) => bail!("--idt {}: not an IDT scene (it has no [idt] table)", path.display()),
+            }
+        }
+        None => None,
+    };
+    if let Some(s) = &scene {
+        guard.input("SCENE", s);
+    }
+    guard.output_set("--out", &out);
+    guard.check()?;
     if let Some(balls) = bench_balls {
         let deck = lammps::bench_deck(balls, bench_steps, style)?;
         return report(&deck, &lammps::write(&deck, &out)?);
     }
-    if idt.is_none() && (unbreakable || max_displacement_m.is_some()) {
-        bail!("--unbreakable and --max-displacement-m apply to an IDT export (--idt SCENE.toml)");
-    }
-    if let Some(path) = idt {
+    if let (Some(path), Some(mut scene)) = (idt, idt_scene) {
         if style == BondStyle::Harmonic {
             bail!("--bonds harmonic: an IDT specimen's bonds break and carry shear; use bpm/rotational");
         }
-        let mut scene = match AnyScene::from_file(&path)? {
-            AnyScene::Idt(s) => s,
-            AnyScene::Box(_) => bail!("--idt {}: not an IDT scene (it has no [idt] table)", path.display()),
-        };
         if let Some(x) = max_displacement_m {
             scene.idt.max_displacement_m = Some(x);
             scene.idt.max_steps = None;

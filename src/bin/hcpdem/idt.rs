@@ -29,47 +29,51 @@ pub struct IdtArgs {
     #[arg(long, default_value_t = 1)]
     pub mix: u32,
     /// A user mix file (TOML or JSON) instead of --mix.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "mix")]
     pub mix_file: Option<PathBuf>,
     /// RNG seed of the specimen.
     #[arg(long, default_value_t = 7)]
     pub seed: u64,
     /// Top strip speed, mm/s (the paper's "50 mm/s").
-    #[arg(long, default_value_t = 50.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 50.0)]
     pub rate_mm_per_s: f64,
     /// Strip shape.
     #[arg(long, value_enum, default_value = "curved")]
     pub strip: StripArg,
     /// Strip width, m (ASTM D6931: 12.7 mm).
-    #[arg(long, default_value_t = 0.0127)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0127)]
     pub strip_width_m: f64,
     /// Coulomb friction of the strip contacts.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     pub strip_friction: f64,
     /// Stop post-peak when the load falls below this fraction of the peak.
-    #[arg(long, default_value_t = 0.4)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.4)]
     pub stop_fraction_of_peak: f64,
     /// The post-peak stop reads the load averaged over this much strip travel, m (0: the load of
     /// each step).
-    #[arg(long, default_value_t = 1e-4)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1e-4)]
     pub stop_hold_m: f64,
     /// Stop when the strip has moved this far, m (default: 10% of the diameter).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub max_displacement_m: Option<f64>,
-    /// HCP ball radius, m (default: Table 2's R = 4.76e-4 m).
+    /// Step budget (default: the steps to the displacement limit plus 10%, refused beyond 1e9
+    /// steps; a budget given here accepts its cost).
     #[arg(long)]
+    pub max_steps: Option<u64>,
+    /// HCP ball radius, m (default: Table 2's R = 4.76e-4 m).
+    #[arg(long, allow_negative_numbers = true)]
     pub ball_radius_m: Option<f64>,
     /// Interface stiffness rule.
     #[arg(long, value_enum, default_value = "table2")]
     pub interface_rule: RuleArg,
     /// Local damping α.
-    #[arg(long, default_value_t = 0.7)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.7)]
     pub local_damping: f64,
     /// Accept a rate above the quasi-static limit (v/c > 1e-3 of the mastic's P-wave speed).
     #[arg(long)]
     pub allow_dynamic: bool,
-    /// Measure where the DEM step's time goes (reported in the summary's timing).
-    #[arg(long)]
+    /// Measure where the DEM step's time goes (reported in the summary's timing; one test only).
+    #[arg(long, conflicts_with_all = ["twin_rates", "sla_rates", "strip_sensitivity", "paper"])]
     pub profile: bool,
     /// Output directory for curve.csv, summary.json, curve.svg and cracks.svg (written as a set:
     /// into a temporary directory, then swapped in).
@@ -78,29 +82,80 @@ pub struct IdtArgs {
     /// Print the summary as JSON (and no progress bar).
     #[arg(long)]
     pub json: bool,
-    /// Accept a run whose step budget ended before its stop: exit 0 instead of 3.
-    #[arg(long)]
+    /// Accept a run whose step budget ended before its stop: exit 0 instead of 3 (one test only).
+    #[arg(long, conflicts_with_all = ["twin_rates", "sla_rates", "strip_sensitivity", "paper"])]
     pub allow_unconverged: bool,
     /// Instead of the test: the twin check (static path to the first break against the DEM at
     /// these rates, mm/s, comma-separated).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        conflicts_with_all = ["sla_rates", "strip_sensitivity", "paper", "out"]
+    )]
     pub twin_rates: Option<Vec<f64>>,
     /// Twin check: factor on every bond strength (the solvers are compared in the small-strain
     /// range; see `lab::idt_twin`).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1.0, requires = "twin_rates")]
     pub twin_strength_scale: f64,
     /// Instead of the test: the rate-free static curve to the peak (sequentially linear analysis)
     /// against DEM curves at these rates, mm/s, under the static path's assumptions (with --out:
     /// sla.csv and sla.svg).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, conflicts_with_all = ["strip_sensitivity", "paper"])]
     pub sla_rates: Option<Vec<f64>>,
     /// Instead of the test: its sensitivity to the strips — curved and flat, each at these widths,
     /// m (comma-separated), all else as given; prints the first break and the peak of each.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        conflicts_with_all = ["paper", "out", "strip", "strip_width_m"]
+    )]
     pub strip_sensitivity: Option<Vec<f64>>,
     /// The paper's Section 4 across mixes and seeds (`--paper`; see `crate::paper`).
     #[command(flatten)]
     pub paper: crate::paper::PaperArgs,
+}
+
+/// The IDT scene's keys and the flags of `hcpdem idt` that set them: the library's errors (in the
+/// scene's words) are reported in the flags' ([`hcpdem::Error::renamed`]).
+pub const IDT_WORDS: [(&str, &str); 15] = [
+    ("specimen.ball_radius_m", "--ball-radius-m"),
+    ("specimen.mix_file", "--mix-file"),
+    ("specimen.mix", "--mix"),
+    ("specimen.seed", "--seed"),
+    ("specimen.interface_rule", "--interface-rule"),
+    ("idt.rate_mm_per_s", "--rate-mm-per-s"),
+    ("idt.strip_width_m", "--strip-width-m"),
+    ("idt.strip_friction", "--strip-friction"),
+    ("idt.stop_fraction_of_peak", "--stop-fraction-of-peak"),
+    ("idt.stop_hold_m", "--stop-hold-m"),
+    ("idt.max_displacement_m", "--max-displacement-m"),
+    ("idt.max_steps", "--max-steps"),
+    ("idt.allow_dynamic = true", "--allow-dynamic"),
+    ("dem.local_damping", "--local-damping"),
+    ("use flat strips", "use --strip flat"),
+];
+
+/// `error` (of the library, in the IDT scene's words) in the words of `hcpdem idt`'s flags, with
+/// `extra` pairs for a sweep's own flags.
+pub fn in_flags(error: anyhow::Error, extra: &[(String, String)]) -> anyhow::Error {
+    match error.downcast::<hcpdem::Error>() {
+        Ok(e) => {
+            let mut words: Vec<(&str, &str)> = IDT_WORDS.to_vec();
+            words.extend(extra.iter().map(|(a, b)| (a.as_str(), b.as_str())));
+            e.renamed(&words).into()
+        }
+        Err(other) => other,
+    }
+}
+
+/// The words of a sweep's values: `rates_mm_per_s[k]` is value `k + 1` of `flag`.
+fn sweep_words(flag: &str, values: usize) -> Vec<(String, String)> {
+    let mut w: Vec<(String, String)> =
+        (0..values).map(|k| (format!("rates_mm_per_s[{k}]"), format!("{flag} (value {})", k + 1))).collect();
+    w.push(("strength_scale".into(), "--twin-strength-scale".into()));
+    w
 }
 
 impl IdtArgs {
@@ -130,6 +185,7 @@ impl IdtArgs {
                 stop_fraction_of_peak: self.stop_fraction_of_peak,
                 stop_hold_m: self.stop_hold_m,
                 max_displacement_m: self.max_displacement_m,
+                max_steps: self.max_steps,
                 allow_dynamic: self.allow_dynamic,
                 ..Default::default()
             },
@@ -211,11 +267,29 @@ pub fn run_scene(scene: &IdtScene, out: Option<&Path>, json: bool, allow_unconve
     }
 }
 
-/// `hcpdem idt ...`.
+/// `hcpdem idt ...`: every error in the words of its flags.
 pub fn run(args: &IdtArgs) -> Result<()> {
+    let extra = match (&args.twin_rates, &args.sla_rates) {
+        (Some(r), _) => sweep_words("--twin-rates", r.len()),
+        (_, Some(r)) => sweep_words("--sla-rates", r.len()),
+        _ => Vec::new(),
+    };
+    run_mode(args).map_err(|e| in_flags(e, &extra))
+}
+
+fn run_mode(args: &IdtArgs) -> Result<()> {
     if args.paper.paper {
         return crate::paper::run(args);
     }
+    // the mix file against the output directory, before anything runs
+    let mut guard = hcpdem::fsio::Guard::new();
+    if let Some(m) = &args.mix_file {
+        guard.input("--mix-file", m);
+    }
+    if let Some(d) = &args.out {
+        guard.output_set("--out", d);
+    }
+    guard.check()?;
     if let Some(rates) = &args.twin_rates {
         if !twin(&args.scene(), rates, args.twin_strength_scale, args.json)? {
             anyhow::bail!("IDT twin check failed");
@@ -233,17 +307,24 @@ pub fn run(args: &IdtArgs) -> Result<()> {
 
 /// The IDT with curved and flat strips at each of `widths_m`.
 fn strip_sensitivity(base: &IdtScene, widths_m: &[f64], json: bool) -> Result<()> {
-    let mut rows = Vec::new();
+    // every width is checked (both shapes) before the first run
+    let mut tests = Vec::new();
     for shape in [StripShape::Curved, StripShape::Flat] {
-        for &w in widths_m {
+        for (k, &w) in widths_m.iter().enumerate() {
             let mut scene = base.clone();
             scene.idt.strip = shape;
             scene.idt.strip_width_m = w;
-            let test = IdtTest::from_scene(&scene)?;
-            let setup = test.setup(|_| {})?;
-            let run = lab::run_idt(&test, setup, &mut lab::Quiet)?;
-            rows.push(run.summary);
+            let test = IdtTest::from_scene(&scene).map_err(|e| {
+                e.renamed(&[("idt.strip_width_m", &format!("--strip-sensitivity (value {}, {} strip)", k + 1, shape.name()))])
+            })?;
+            tests.push(test);
         }
+    }
+    let mut rows = Vec::new();
+    for test in &tests {
+        let setup = test.setup(|_| {})?;
+        let run = lab::run_idt(test, setup, &mut lab::Quiet)?;
+        rows.push(run.summary);
     }
     let mut o = std::io::stdout().lock();
     if json {
@@ -260,14 +341,17 @@ fn strip_sensitivity(base: &IdtScene, widths_m: &[f64], json: bool) -> Result<()
     )?;
     writeln!(
         o,
-        "{:>7} {:>9} {:>15} {:>14} {:>13} {:>14} {:>9} {:>9}",
-        "strip", "width mm", "first break N", "δ first m", "peak N", "δ peak m", "S_t MPa", "broken"
+        "{:>7} {:>9} {:>15} {:>14} {:>13} {:>14} {:>9} {:>9} {:>18}",
+        "strip", "width mm", "first break N", "δ first m", "peak N", "δ peak m", "S_t MPa", "broken", "stop"
     )?;
     for r in &rows {
-        let (fb, fd) = r.first_break.as_ref().map_or((f64::NAN, f64::NAN), |f| (f.load_n, f.displacement_m));
+        let (fb, fd) = r
+            .first_break
+            .as_ref()
+            .map_or(("-".to_string(), "-".to_string()), |f| (format!("{:.6e}", f.load_n), format!("{:.6e}", f.displacement_m)));
         writeln!(
             o,
-            "{:>7} {:>9.2} {:>15.6e} {:>14.6e} {:>13.6e} {:>14.6e} {:>9.4} {:>9}",
+            "{:>7} {:>9.2} {:>15} {:>14} {:>13.6e} {:>14.6e} {:>9.4} {:>9} {:>18}",
             r.strip,
             r.strip_width_m * 1e3,
             fb,
@@ -275,7 +359,8 @@ fn strip_sensitivity(base: &IdtScene, widths_m: &[f64], json: bool) -> Result<()
             r.peak_force_n,
             r.displacement_at_peak_m,
             r.indirect_tensile_strength_pa * 1e-6,
-            r.bonds_broken[0] + r.bonds_broken[1]
+            r.bonds_broken[0] + r.bonds_broken[1],
+            r.stop
         )?;
     }
     Ok(())

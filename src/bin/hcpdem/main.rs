@@ -98,25 +98,25 @@ enum Command {
         #[arg(long, value_enum, default_value = "exact")]
         flavour: FlavourArg,
         /// Young's modulus, Pa.
-        #[arg(long, default_value_t = 20e9)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 20e9)]
         young_pa: f64,
         /// Poisson's ratio.
-        #[arg(long, default_value_t = 0.2)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 0.2)]
         poisson: f64,
         /// Tensile strength, Pa.
-        #[arg(long, default_value_t = 15.27e6)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 15.27e6)]
         tensile_strength_pa: f64,
         /// Shear strength, Pa.
-        #[arg(long, default_value_t = 30.54e6)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 30.54e6)]
         shear_strength_pa: f64,
         /// Friction coefficient.
-        #[arg(long, default_value_t = 1.07)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 1.07)]
         friction: f64,
         /// Ball radius, m (default: Table 2's inferred R = 4.762e-4 m).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         radius_m: Option<f64>,
         /// Thickness, m (default: the paper's 0.063 m).
-        #[arg(long, default_value_t = 0.063)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 0.063)]
         thickness_m: f64,
         /// Print Table 2, recomputed, instead.
         #[arg(long)]
@@ -140,6 +140,17 @@ enum Command {
     #[command(subcommand)]
     Golden(golden::GoldenCommand),
 }
+
+/// The library's names of `calibrate`'s inputs and its flags.
+const CALIBRATE_WORDS: [(&str, &str); 7] = [
+    ("young_pa", "--young-pa"),
+    ("poisson", "--poisson"),
+    ("tensile_strength_pa", "--tensile-strength-pa"),
+    ("shear_strength_pa", "--shear-strength-pa"),
+    ("friction", "--friction"),
+    ("radius_m", "--radius-m"),
+    ("thickness_m", "--thickness-m"),
+];
 
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
 enum LatticeArg {
@@ -166,6 +177,22 @@ impl std::error::Error for Unconverged {}
 /// Exit status of a run that did not meet its criterion.
 pub const EXIT_UNCONVERGED: u8 = 3;
 
+/// A command-line usage error found after parsing (options that conflict given what a scene file
+/// holds, e.g. `--history` with an IDT scene): printed like clap's own and exit status 2.
+#[derive(Debug)]
+pub struct Usage(pub String);
+
+impl std::fmt::Display for Usage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.0)
+    }
+}
+
+impl std::error::Error for Usage {}
+
+/// Exit status of a usage error (clap's).
+pub const EXIT_USAGE: u8 = 2;
+
 /// Write a line to stderr; a failing stderr is ignored (never a panic).
 #[macro_export]
 macro_rules! note {
@@ -182,6 +209,9 @@ fn main() -> std::process::ExitCode {
             note!("error: {e:#}");
             if e.downcast_ref::<Unconverged>().is_some() {
                 std::process::ExitCode::from(EXIT_UNCONVERGED)
+            } else if e.downcast_ref::<Usage>().is_some() {
+                note!("\nFor more information, try '--help'.");
+                std::process::ExitCode::from(EXIT_USAGE)
             } else {
                 std::process::ExitCode::FAILURE
             }
@@ -211,6 +241,7 @@ fn run(cli: Cli) -> Result<()> {
                     "fig8_modulus_vs_size_bonded.svg",
                     "fig9_modulus_vs_direction.svg",
                 ];
+                hcpdem::fsio::Guard::new().output_set("--plots", &dir).check()?;
                 let set = hcpdem::fsio::OutputSet::create(&dir, &names)?;
                 let written = report::validation_plots(&v, set.staging_dir())?;
                 set.commit()?;
@@ -220,26 +251,55 @@ fn run(cli: Cli) -> Result<()> {
             }
         }
         Command::Run { scene: scene_path, solver, json, contact_forces, history, out: out_dir, allow_unconverged } => {
-            // an output that is one of the inputs is refused before anything runs
+            let scene = hcpdem::scene::AnyScene::from_file(&scene_path)?;
+            // every input (the scene, and a mix file it names) against every output, before anything runs
+            let mut guard = hcpdem::fsio::Guard::new();
+            guard.input("SCENE", &scene_path);
+            if let hcpdem::scene::AnyScene::Idt(s) = &scene
+                && let Some(mix) = &s.specimen.mix_file
+            {
+                guard.input(&format!("specimen.mix_file of {}", scene_path.display()), mix);
+            }
             for (key, p) in [("--contact-forces", &contact_forces), ("--history", &history)] {
                 if let Some(p) = p {
-                    hcpdem::fsio::check_not_an_input(key, p, &[&scene_path])?;
+                    guard.output_file(key, p);
                 }
             }
-            if let (Some(a), Some(b)) = (&contact_forces, &history)
-                && (a == b || hcpdem::fsio::same_file(a, b))
-            {
-                bail!("--contact-forces and --history name the same file {}", a.display());
-            }
             if let Some(dir) = &out_dir {
-                hcpdem::fsio::check_outside("--out", dir, &[&scene_path])?;
+                guard.output_set("--out", dir);
             }
-            let scene = match hcpdem::scene::AnyScene::from_file(&scene_path)? {
-                hcpdem::scene::AnyScene::Box(s) => s,
+            let scene = match scene {
+                hcpdem::scene::AnyScene::Box(s) => {
+                    if out_dir.is_some() {
+                        return Err(Usage(format!(
+                            "--out: {} is a box scene, whose outputs are --contact-forces and --history (--out is the \
+                             output directory of an IDT scene)",
+                            scene_path.display()
+                        ))
+                        .into());
+                    }
+                    if history.is_some() && solver == SolverArg::Static {
+                        return Err(Usage(
+                            "--history is the DEM's history: give --solver dem (the static oracle has one state)".into(),
+                        )
+                        .into());
+                    }
+                    guard.check()?;
+                    s
+                }
                 hcpdem::scene::AnyScene::Idt(s) => {
                     if solver == SolverArg::Static {
                         bail!("an IDT scene runs with --solver dem (the static oracle of an IDT is `hcpdem check`)");
                     }
+                    if contact_forces.is_some() || history.is_some() {
+                        return Err(Usage(format!(
+                            "--contact-forces and --history are outputs of a box scene; {} is an IDT scene, whose \
+                             curve, summary and plots go to --out DIR",
+                            scene_path.display()
+                        ))
+                        .into());
+                    }
+                    guard.check()?;
                     return idt::run_scene(&s, out_dir.as_deref(), json, allow_unconverged);
                 }
             };
@@ -331,10 +391,7 @@ fn run(cli: Cli) -> Result<()> {
                 FlavourArg::Exact => Flavour::Exact { plane: Plane::Stress },
                 FlavourArg::ExactPlaneStrain => Flavour::Exact { plane: Plane::Strain },
             };
-            let micro = match calibrate::calibrate(kind, &material, fl) {
-                Ok(m) => m,
-                Err(e) => bail!("{e}"),
-            };
+            let micro = calibrate::calibrate(kind, &material, fl).map_err(|e| e.renamed(&CALIBRATE_WORDS))?;
             if json {
                 writeln!(
                     out,

@@ -20,6 +20,9 @@ const QUICK_RADIUS_M: f64 = 1.5e-3;
 /// Resampling step of the Fig. 15c curves, m.
 const BAND_STEP_M: f64 = 2e-5;
 
+/// The campaign's own files (beside one directory per calibration of run directories).
+const PAPER_FILES: [&str; 4] = ["paper_runs.csv", "paper.txt", "paper.json", "fig15c.svg"];
+
 /// Which laws `--paper` runs.
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
 pub enum LawsArg {
@@ -36,10 +39,12 @@ pub enum LawsArg {
 #[derive(Args)]
 pub struct PaperArgs {
     /// The paper's Section 4: Mix 1–3 × seeds with Table 2 as printed and with the exact
-    /// calibration; mean ± sd against the paper's lab and DEM peaks, and a Fig. 15c SVG (--out).
-    #[arg(long)]
+    /// calibration; mean ± sd against the paper's lab and DEM peaks, and a Fig. 15c SVG (--out:
+    /// written as one set with every run's directory; a failed or interrupted campaign leaves an
+    /// earlier one whole).
+    #[arg(long, conflicts_with_all = ["seed", "mix", "mix_file"])]
     pub paper: bool,
-    /// --paper: number of seeds, from 7.
+    /// --paper: number of seeds, from 7 (1 to 1000).
     #[arg(long, default_value_t = 3, requires = "paper")]
     pub seeds: u64,
     /// --paper: the CI size (R = 1.5 mm, 912 balls for Mix 1) unless --ball-radius-m is given.
@@ -53,72 +58,121 @@ pub struct PaperArgs {
     pub mixes: Vec<u32>,
     /// --paper: reuse the runs already in --out (LAWS/mixM_seedS/, as `hcpdem idt --out` writes
     /// them) when their summary is of the same test.
-    #[arg(long, requires = "out")]
+    #[arg(long, requires_all = ["out", "paper"])]
     pub resume: bool,
 }
 
-fn write(path: &Path, bytes: &[u8]) -> Result<()> {
-    hcpdem::fsio::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))
-}
+/// Most seeds of a campaign (`--seeds`): 1000 (3 mixes × 2 calibrations × 1000 seeds is 6000
+/// IDTs, days of CPU at the CI size).
+pub const MAX_SEEDS: u64 = 1000;
 
-fn read_back(c: Calibration, mix: u32, test: &lab::IdtTest, dir: &Path) -> Result<Option<PaperRun>> {
-    let (summary, curve) = (dir.join("summary.json"), dir.join("curve.csv"));
-    if !summary.exists() || !curve.exists() {
+/// The files of an IDT run directory that `--resume` reads back (and carries into the new set).
+const RUN_FILES: [&str; 2] = ["summary.json", "curve.csv"];
+
+/// A run read back from the earlier campaign's directory `dir` (`None`: not there), and the
+/// bytes of every file of that directory, to carry into the new set.
+type ReadBack = Option<(PaperRun, Vec<(String, Vec<u8>)>)>;
+
+fn read_back(c: Calibration, mix: u32, test: &lab::IdtTest, dir: &Path) -> Result<ReadBack> {
+    let (summary, curve) = (dir.join(RUN_FILES[0]), dir.join(RUN_FILES[1]));
+    if !summary.is_file() || !curve.is_file() {
         return Ok(None);
     }
-    let text = |p: &Path| std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()));
+    let text = |p: &Path| hcpdem::fsio::read_text(p, "--resume");
     let run = PaperRun::from_output_set(c, mix, test, &text(&summary)?, &text(&curve)?)
         .with_context(|| format!("--resume: {}", dir.display()))?;
-    Ok(Some(run))
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(dir).with_context(|| format!("listing {}", dir.display()))? {
+        let path = entry.with_context(|| format!("listing {}", dir.display()))?.path();
+        if path.is_file() {
+            let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            files.push((name, hcpdem::fsio::read_bytes(&path, "--resume")?));
+        }
+    }
+    files.sort();
+    Ok(Some((run, files)))
 }
 
-/// `hcpdem idt --paper`.
+/// `hcpdem idt --paper`: with `--out`, every file — the tables, the figure and one IDT output set
+/// per run — is written into one [`hcpdem::fsio::OutputSet`], committed after the last run.
 pub fn run(args: &IdtArgs) -> Result<()> {
     let p = &args.paper;
-    if p.seeds == 0 {
-        bail!("--seeds: at least 1 (got 0)");
+    if !(1..=MAX_SEEDS).contains(&p.seeds) {
+        bail!("--seeds = {}: give 1 to {MAX_SEEDS} seeds", p.seeds);
     }
+    let Some(last_seed) = lab::FIRST_SEED.checked_add(p.seeds) else {
+        bail!("--seeds = {}: the seeds from {} overflow a 64-bit seed", p.seeds, lab::FIRST_SEED);
+    };
     let mut base: IdtScene = args.scene();
     if p.quick && args.ball_radius_m.is_none() {
         base.specimen.ball_radius_m = Some(QUICK_RADIUS_M);
     }
-    let seeds: Vec<u64> = (lab::FIRST_SEED..lab::FIRST_SEED + p.seeds).collect();
+    let seeds: Vec<u64> = (lab::FIRST_SEED..last_seed).collect();
     let calibrations = match p.laws {
         LawsArg::Both => vec![Calibration::Table2, Calibration::Exact],
         LawsArg::Table2 => vec![Calibration::Table2],
         LawsArg::Exact => vec![Calibration::Exact],
     };
+    if let Some(m) = p.mixes.iter().enumerate().find_map(|(k, m)| p.mixes[..k].contains(m).then_some(m)) {
+        bail!("--mixes: Mix {m} is given twice (each mix's runs would be counted twice)");
+    }
     let tests = lab::paper_tests(&base, &calibrations, &p.mixes, &seeds)?;
+    let run_dir = |c: &Calibration, mix: &u32, test: &lab::IdtTest| {
+        Path::new(c.name()).join(format!("mix{mix}_seed{}", test.specimen.seed))
+    };
+    // the output set, checked and opened before the first run: the runs' directories are written
+    // into its staging directory, and the earlier campaign is replaced only by a complete one
+    let mut guard = hcpdem::fsio::Guard::new();
+    if let Some(dir) = &args.out {
+        guard.output_set("--out", dir);
+        if p.resume {
+            for (c, mix, test) in &tests {
+                for f in RUN_FILES {
+                    guard.carried_input("--resume", &dir.join(run_dir(c, mix, test)).join(f));
+                }
+            }
+        }
+    }
+    guard.check()?;
+    let mut set = match &args.out {
+        Some(dir) => Some(hcpdem::fsio::OutputSet::create(dir, &PAPER_FILES)?),
+        None => None,
+    };
     let mut runs = Vec::with_capacity(tests.len());
     let mut failed: Vec<serde_json::Value> = Vec::new();
     for (k, (c, mix, test)) in tests.iter().enumerate() {
-        let dir = args.out.as_ref().map(|d| d.join(c.name()).join(format!("mix{mix}_seed{}", test.specimen.seed)));
+        let rel = run_dir(c, mix, test);
         let label = format!("[{}/{}] {} laws, Mix {mix}, seed {}", k + 1, tests.len(), c.name(), test.specimen.seed);
-        let reused = match (&dir, p.resume) {
-            (Some(d), true) => read_back(*c, *mix, test, d)?,
+        let reused = match (&args.out, p.resume) {
+            (Some(d), true) => read_back(*c, *mix, test, &d.join(&rel))?,
             _ => None,
         };
         let row = match reused {
-            Some(r) => {
-                eprintln!(
-                    "{label}: read back from {}",
-                    dir.as_ref().map_or(String::new(), |d| d.display().to_string())
-                );
+            Some((r, files)) => {
+                eprintln!("{label}: read back from {}", args.out.as_ref().map_or(rel.clone(), |d| d.join(&rel)).display());
+                if let Some(set) = &set {
+                    let to = set.staging_dir().join(&rel);
+                    std::fs::create_dir_all(&to).with_context(|| format!("creating {}", to.display()))?;
+                    for (name, bytes) in &files {
+                        hcpdem::fsio::write_file(&to.join(name), bytes)?;
+                    }
+                }
                 r
             }
             None => match lab::run_paper_test(*c, *mix, test, &mut lab::Quiet) {
                 Ok((run, row)) => {
-                    if let Some(d) = &dir {
-                        crate::idt::write_outputs(&run, d)?;
+                    if let Some(set) = &set {
+                        crate::idt::write_outputs(&run, &set.staging_dir().join(&rel))?;
                     }
                     row
                 }
                 // a run that stops with an error (a ball ejected, an instability) is reported
                 // and left out of the statistics; the table says how many seeds each row has
                 Err(e) => {
-                    eprintln!("{label}: FAILED: {e}");
+                    let e = crate::idt::in_flags(e.into(), &[]);
+                    eprintln!("{label}: FAILED: {e:#}");
                     failed.push(serde_json::json!({
-                        "calibration": c.name(), "mix": mix, "seed": test.specimen.seed, "error": e.to_string(),
+                        "calibration": c.name(), "mix": mix, "seed": test.specimen.seed, "error": format!("{e:#}"),
                     }));
                     continue;
                 }
@@ -134,6 +188,9 @@ pub fn run(args: &IdtArgs) -> Result<()> {
             row.cpu_s.map_or(String::new(), |c| format!(", {c:.1} s CPU"))
         );
         runs.push(row);
+    }
+    if runs.is_empty() {
+        bail!("every run of the campaign failed ({} runs; see above): no table to write", failed.len());
     }
     let stats = lab::paper_table(&runs)?;
     let exact = if calibrations.contains(&Calibration::Exact) {
@@ -158,8 +215,7 @@ pub fn run(args: &IdtArgs) -> Result<()> {
     let json = serde_json::json!({
         "conditions": base, "stats": stats, "runs": runs, "failed_runs": failed, "exact_calibration": exact,
     });
-    if let Some(dir) = &args.out {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    if let (Some(mut set), Some(dir)) = (set.take(), &args.out) {
         let mut csv = String::from(lab::PAPER_RUN_CSV_HEADER);
         csv.push('\n');
         for r in &runs {
@@ -167,10 +223,11 @@ pub fn run(args: &IdtArgs) -> Result<()> {
             csv.push('\n');
         }
         let bands = lab::curve_bands(&runs, BAND_STEP_M)?;
-        write(&dir.join("paper_runs.csv"), csv.as_bytes())?;
-        write(&dir.join("paper.txt"), text.as_bytes())?;
-        write(&dir.join("paper.json"), (serde_json::to_string_pretty(&json)? + "\n").as_bytes())?;
-        write(&dir.join("fig15c.svg"), report::paper_curves_svg(&bands, &runs)?.as_bytes())?;
+        set.write("paper_runs.csv", csv.as_bytes())?;
+        set.write("paper.txt", text.as_bytes())?;
+        set.write("paper.json", (serde_json::to_string_pretty(&json)? + "\n").as_bytes())?;
+        set.write("fig15c.svg", report::paper_curves_svg(&bands, &runs)?.as_bytes())?;
+        set.commit().with_context(|| format!("writing the campaign's output set {}", dir.display()))?;
         eprintln!(
             "wrote paper_runs.csv, paper.txt, paper.json, fig15c.svg and one IDT output set per run in {}",
             dir.display()
@@ -188,7 +245,9 @@ pub fn run(args: &IdtArgs) -> Result<()> {
 /// `hcpdem tradeoff --idt [--quick]`: the IDT sweep of [`lab::idt_tradeoff_grid`] on the paper's
 /// conditions; writes `idt_tradeoff.csv`, `idt_tradeoff.svg` and `idt_tradeoff.txt` into `dir`.
 pub fn idt_tradeoff(dir: &Path, quick: bool) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    const FILES: [&str; 3] = ["idt_tradeoff.csv", "idt_tradeoff.svg", "idt_tradeoff.txt"];
+    hcpdem::fsio::Guard::new().output_set("--out", dir).check()?;
+    let mut set = hcpdem::fsio::OutputSet::create(dir, &FILES)?;
     let grid = lab::idt_tradeoff_grid(quick);
     let base = IdtScene {
         name: None,
@@ -206,9 +265,10 @@ pub fn idt_tradeoff(dir: &Path, quick: bool) -> Result<()> {
         csv.push('\n');
     }
     let text = report::idt_tradeoff_text(&rows);
-    write(&dir.join("idt_tradeoff.csv"), csv.as_bytes())?;
-    write(&dir.join("idt_tradeoff.svg"), report::idt_tradeoff_svg(&rows)?.as_bytes())?;
-    write(&dir.join("idt_tradeoff.txt"), text.as_bytes())?;
+    set.write(FILES[0], csv.as_bytes())?;
+    set.write(FILES[1], report::idt_tradeoff_svg(&rows)?.as_bytes())?;
+    set.write(FILES[2], text.as_bytes())?;
+    set.commit()?;
     print!("{text}");
     eprintln!("wrote idt_tradeoff.csv, idt_tradeoff.svg and idt_tradeoff.txt in {}", dir.display());
     Ok(())

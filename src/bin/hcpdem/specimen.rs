@@ -11,6 +11,18 @@ use hcpdem::calibrate::InterfaceRule;
 use hcpdem::fsio;
 use hcpdem::specimen::{self, DatabaseSpec, Mix, PebbleSpec, SpecimenParams, TemplateDb};
 
+/// The specimen's keys ([`SpecimenParams`]) and the flags of `hcpdem specimen` that set them;
+/// `diameter_m` is fixed (0.1 m) here.
+const SPECIMEN_WORDS: [(&str, &str); 7] = [
+    ("ball_radius_m", "--ball-radius-m"),
+    ("cutoff_mm", "--cutoff-mm"),
+    ("pebbles.max_pebbles", "--pebbles"),
+    ("volumetrics.air_voids_pct", "--air-voids-pct"),
+    ("volumetrics.rubber_pct", "--rubber-pct"),
+    ("air_voids_pct", "--air-voids-pct"),
+    ("or lower diameter_m", "(the diameter is 0.1 m here)"),
+];
+
 /// Interface stiffness rule.
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
 pub enum RuleArg {
@@ -46,16 +58,16 @@ pub enum SpecimenCommand {
         #[arg(long, default_value_t = 40)]
         pebbles: u32,
         /// Mastic cut-off sieve, mm.
-        #[arg(long, default_value_t = 2.36)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 2.36)]
         cutoff_mm: f64,
         /// Air voids, % of the specimen volume.
-        #[arg(long, default_value_t = 4.0)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 4.0)]
         air_voids_pct: f64,
         /// Rubber, % by mass of the mix.
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
         rubber_pct: f64,
         /// HCP ball radius, m (default: Table 2's R = 4.76e-4 m).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         ball_radius_m: Option<f64>,
         /// Interface stiffness rule.
         #[arg(long, value_enum, default_value = "table2")]
@@ -129,9 +141,14 @@ fn run_checked(cmd: SpecimenCommand) -> Result<()> {
             ball_radius_m,
             interface_rule,
         } => {
-            if let (Some(dir), Some(input)) = (&out_dir, &mix_file) {
-                fsio::check_outside("--out", dir, &[input.as_path()])?;
+            let mut guard = fsio::Guard::new();
+            if let Some(input) = &mix_file {
+                guard.input("--mix-file", input);
             }
+            if let Some(dir) = &out_dir {
+                guard.output_set("--out", dir);
+            }
+            guard.check()?;
             let mix = match mix_file {
                 Some(p) => Mix::from_file(&p)?,
                 None => specimen::table1(mix)?,
@@ -148,7 +165,7 @@ fn run_checked(cmd: SpecimenCommand) -> Result<()> {
                 RuleArg::Table2 => InterfaceRule::Table2Harmonic,
                 RuleArg::Eq22 => InterfaceRule::Eq22Series,
             };
-            params.check()?;
+            params.check().map_err(|e| e.renamed(&SPECIMEN_WORDS))?;
             // open the output set before the expensive build, so that a bad --out fails at once
             // data files (byte-identical for a seed) and the run's timings apart
             const FILES: [&str; 5] = ["specimen.json", "summary.json", "summary.txt", "specimen.svg", "timings.json"];
@@ -157,7 +174,8 @@ fn run_checked(cmd: SpecimenCommand) -> Result<()> {
             let s = specimen::build(&params, |rec| {
                 pb.set_message(format!("scale {:.4}, {} DEM steps", rec.scale, rec.relaxation.steps));
                 pb.inc(1);
-            })?;
+            })
+            .map_err(|e| e.renamed(&SPECIMEN_WORDS))?;
             pb.finish_and_clear();
             let mut doc = specimen::specimen_json(&s);
             if json {
