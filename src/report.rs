@@ -196,6 +196,15 @@ pub fn line_plot_svg(
     legend: SeriesLabelPosition,
 ) -> Result<String> {
     let mut svg = String::new();
+    // only finite points are drawn (a NaN or an infinity has no place on an axis, and would make
+    // the axes' labels NaN); a plot with none is an error
+    let finite: Vec<OwnedSeries> = series
+        .iter()
+        .map(|(l, c, d, dash)| {
+            (l.to_string(), *c, d.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite()).collect(), *dash)
+        })
+        .collect();
+    let series = &borrow(&finite)[..];
     let pts = series.iter().flat_map(|s| s.2.iter());
     let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for &(x, y) in pts {
@@ -203,6 +212,14 @@ pub fn line_plot_svg(
         x1 = x1.max(x);
         y0 = y0.min(y);
         y1 = y1.max(y);
+    }
+    if !(x0.is_finite() && y0.is_finite()) {
+        return Err(Error::Invalid(format!("the plot \"{caption}\" has no finite point to draw")));
+    }
+    if !((x1 - x0).is_finite() && (y1 - y0).is_finite()) {
+        return Err(Error::Invalid(format!(
+            "the plot \"{caption}\" spans {x0:e} … {x1:e} × {y0:e} … {y1:e}: wider than f64 can draw"
+        )));
     }
     let pad = 0.08 * (y1 - y0).max(1e-9 * y1.abs().max(1.0));
     if x0 >= x1 {

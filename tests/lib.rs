@@ -8,6 +8,8 @@ mod dem;
 mod fuzz;
 mod golden;
 mod golden_review;
+#[cfg(target_os = "linux")]
+mod guards;
 mod idt;
 mod kernel;
 mod lammps_idt;

@@ -69,8 +69,9 @@ pub use self::confined::{
 };
 pub use self::executor::{run_dem as run_dem_protocol, run_static as run_static_protocol, static_displacements};
 pub use self::idt::{
-    BrokenByPair, CURVE_RESOLUTION_M, CurvePoint, ForceBalance, IdtFirstBreak, IdtRun, IdtSetup, IdtSummary, IdtTest,
-    IdtTiming, QUASI_STATIC_RATE_LIMIT, RateCheck, phase_densities, run_idt,
+    BrokenByPair, CURVE_RESOLUTION_M, CurvePoint, DEFAULT_MAX_STEPS_CEILING, ForceBalance, IDT_SCENE_WORDS,
+    IdtFirstBreak, IdtRun, IdtSetup, IdtSummary, IdtTest, IdtTiming, MAX_STRIP_CENTRE_LOSS, QUASI_STATIC_RATE_LIMIT,
+    RateCheck, RatePlan, curved_strip_centre_factor, max_curved_strip_width_m, phase_densities, run_idt,
 };
 pub use self::idt_twin::{
     IDT_TWIN_FIRST_BREAK_TOLERANCE, IDT_TWIN_STIFFNESS_TOLERANCE, IdtTwin, IdtTwinRate, SlaRun, idt_sla_comparison,

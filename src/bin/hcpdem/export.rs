@@ -44,19 +44,19 @@ pub enum ExportCommand {
         /// strips, --idt).
         #[arg(long, conflicts_with = "scene")]
         specimen: bool,
-        /// Specimen: Table 1 mix.
-        #[arg(long, default_value_t = 1, requires = "specimen")]
-        mix: u32,
-        /// Specimen: seed.
-        #[arg(long, default_value_t = 7, requires = "specimen")]
-        seed: u64,
+        /// Specimen: Table 1 mix (default 1).
+        #[arg(long, requires = "specimen")]
+        mix: Option<u32>,
+        /// Specimen: seed (default 7).
+        #[arg(long, requires = "specimen")]
+        seed: Option<u64>,
         /// A timing deck of the `bench-dem` lattice of about this many balls instead (same model,
         /// step, damping and initial velocities; --bonds harmonic: normal springs on point masses).
         #[arg(long, conflicts_with_all = ["scene", "specimen"])]
         bench_balls: Option<u32>,
-        /// Timing deck: steps.
-        #[arg(long, default_value_t = 200, requires = "bench_balls")]
-        bench_steps: u64,
+        /// Timing deck: steps (default 200).
+        #[arg(long, requires = "bench_balls")]
+        bench_steps: Option<u64>,
         /// An IDT scene file (an `[idt]` table, e.g. spec/scenes/idt/*.toml): the specimen, the two
         /// seated loading strips (moving `fix wall/gran/region` walls), hcpdem's rate, time step,
         /// damping and stop rule, and the curve (`curve.lammps.txt`) every sample.
@@ -88,6 +88,18 @@ pub fn run(cmd: ExportCommand) -> Result<()> {
         unbreakable,
         max_displacement_m,
     } = cmd;
+    // options of one kind of deck given with another (clap drops a requirement that conflicts with
+    // a present option, so these are checked here)
+    let misplaced = [
+        (unbreakable && idt.is_none(), "--unbreakable", "--idt SCENE.toml"),
+        (max_displacement_m.is_some() && idt.is_none(), "--max-displacement-m", "--idt SCENE.toml"),
+        ((mix.is_some() || seed.is_some()) && !is_specimen, "--mix and --seed", "--specimen"),
+        (bench_steps.is_some() && bench_balls.is_none(), "--bench-steps", "--bench-balls N"),
+    ];
+    if let Some((_, opt, with)) = misplaced.iter().find(|m| m.0) {
+        return Err(crate::Usage(format!("{opt} can be given only with {with}")).into());
+    }
+    let (mix, seed, bench_steps) = (mix.unwrap_or(1), seed.unwrap_or(7), bench_steps.unwrap_or(200));
     let style = match bonds {
         BondsArg::Auto => BondStyle::Auto,
         BondsArg::Bpm => BondStyle::BpmRotational,

@@ -96,8 +96,8 @@ pub struct IdtArgs {
     pub twin_rates: Option<Vec<f64>>,
     /// Twin check: factor on every bond strength (the solvers are compared in the small-strain
     /// range; see `lab::idt_twin`).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 1.0, requires = "twin_rates")]
-    pub twin_strength_scale: f64,
+    #[arg(long, allow_negative_numbers = true, requires = "twin_rates")]
+    pub twin_strength_scale: Option<f64>,
     /// Instead of the test: the rate-free static curve to the peak (sequentially linear analysis)
     /// against DEM curves at these rates, mm/s, under the static path's assumptions (with --out:
     /// sla.csv and sla.svg).
@@ -278,6 +278,13 @@ pub fn run(args: &IdtArgs) -> Result<()> {
 }
 
 fn run_mode(args: &IdtArgs) -> Result<()> {
+    // clap drops a requirement that conflicts with a present option: these are checked here
+    if let Some(opt) = args.paper.misplaced() {
+        return Err(crate::Usage(format!("{opt} applies only with --paper")).into());
+    }
+    if args.twin_strength_scale.is_some() && args.twin_rates.is_none() {
+        return Err(crate::Usage("--twin-strength-scale applies only with --twin-rates".into()).into());
+    }
     if args.paper.paper {
         return crate::paper::run(args);
     }
@@ -291,7 +298,7 @@ fn run_mode(args: &IdtArgs) -> Result<()> {
     }
     guard.check()?;
     if let Some(rates) = &args.twin_rates {
-        if !twin(&args.scene(), rates, args.twin_strength_scale, args.json)? {
+        if !twin(&args.scene(), rates, args.twin_strength_scale.unwrap_or(1.0), args.json)? {
             anyhow::bail!("IDT twin check failed");
         }
         return Ok(());

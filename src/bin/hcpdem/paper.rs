@@ -44,18 +44,18 @@ pub struct PaperArgs {
     /// earlier one whole).
     #[arg(long, conflicts_with_all = ["seed", "mix", "mix_file"])]
     pub paper: bool,
-    /// --paper: number of seeds, from 7 (1 to 1000).
-    #[arg(long, default_value_t = 3, requires = "paper")]
-    pub seeds: u64,
+    /// --paper: number of seeds, from 7 (1 to 1000; default 3).
+    #[arg(long, requires = "paper")]
+    pub seeds: Option<u64>,
     /// --paper: the CI size (R = 1.5 mm, 912 balls for Mix 1) unless --ball-radius-m is given.
     #[arg(long, requires = "paper")]
     pub quick: bool,
-    /// --paper: which laws.
-    #[arg(long, value_enum, default_value = "both", requires = "paper")]
-    pub laws: LawsArg,
-    /// --paper: the mixes.
-    #[arg(long, value_delimiter = ',', default_values_t = [1u32, 2, 3], requires = "paper")]
-    pub mixes: Vec<u32>,
+    /// --paper: which laws (default: both).
+    #[arg(long, value_enum, requires = "paper")]
+    pub laws: Option<LawsArg>,
+    /// --paper: the mixes (default: 1,2,3).
+    #[arg(long, value_delimiter = ',', requires = "paper")]
+    pub mixes: Option<Vec<u32>>,
     /// --paper: reuse the runs already in --out (LAWS/mixM_seedS/, as `hcpdem idt --out` writes
     /// them) when their summary is of the same test.
     #[arg(long, requires_all = ["out", "paper"])]
@@ -93,30 +93,51 @@ fn read_back(c: Calibration, mix: u32, test: &lab::IdtTest, dir: &Path) -> Resul
     Ok(Some((run, files)))
 }
 
+impl PaperArgs {
+    /// The options of `--paper` given without it (clap drops a requirement that conflicts with a
+    /// present option, e.g. `--seeds 3 --seed 5`, so it is checked here).
+    pub fn misplaced(&self) -> Option<&'static str> {
+        if self.paper {
+            return None;
+        }
+        [
+            (self.seeds.is_some(), "--seeds"),
+            (self.quick, "--quick"),
+            (self.laws.is_some(), "--laws"),
+            (self.mixes.is_some(), "--mixes"),
+            (self.resume, "--resume"),
+        ]
+        .iter()
+        .find_map(|(given, name)| given.then_some(*name))
+    }
+}
+
 /// `hcpdem idt --paper`: with `--out`, every file — the tables, the figure and one IDT output set
 /// per run — is written into one [`hcpdem::fsio::OutputSet`], committed after the last run.
 pub fn run(args: &IdtArgs) -> Result<()> {
     let p = &args.paper;
-    if !(1..=MAX_SEEDS).contains(&p.seeds) {
-        bail!("--seeds = {}: give 1 to {MAX_SEEDS} seeds", p.seeds);
+    let n_seeds = p.seeds.unwrap_or(3);
+    if !(1..=MAX_SEEDS).contains(&n_seeds) {
+        bail!("--seeds = {n_seeds}: give 1 to {MAX_SEEDS} seeds");
     }
-    let Some(last_seed) = lab::FIRST_SEED.checked_add(p.seeds) else {
-        bail!("--seeds = {}: the seeds from {} overflow a 64-bit seed", p.seeds, lab::FIRST_SEED);
+    let Some(last_seed) = lab::FIRST_SEED.checked_add(n_seeds) else {
+        bail!("--seeds = {n_seeds}: the seeds from {} overflow a 64-bit seed", lab::FIRST_SEED);
     };
+    let mixes = p.mixes.clone().unwrap_or_else(|| vec![1, 2, 3]);
     let mut base: IdtScene = args.scene();
     if p.quick && args.ball_radius_m.is_none() {
         base.specimen.ball_radius_m = Some(QUICK_RADIUS_M);
     }
     let seeds: Vec<u64> = (lab::FIRST_SEED..last_seed).collect();
-    let calibrations = match p.laws {
+    let calibrations = match p.laws.unwrap_or(LawsArg::Both) {
         LawsArg::Both => vec![Calibration::Table2, Calibration::Exact],
         LawsArg::Table2 => vec![Calibration::Table2],
         LawsArg::Exact => vec![Calibration::Exact],
     };
-    if let Some(m) = p.mixes.iter().enumerate().find_map(|(k, m)| p.mixes[..k].contains(m).then_some(m)) {
+    if let Some(m) = mixes.iter().enumerate().find_map(|(k, m)| mixes[..k].contains(m).then_some(m)) {
         bail!("--mixes: Mix {m} is given twice (each mix's runs would be counted twice)");
     }
-    let tests = lab::paper_tests(&base, &calibrations, &p.mixes, &seeds)?;
+    let tests = lab::paper_tests(&base, &calibrations, &mixes, &seeds)?;
     let run_dir = |c: &Calibration, mix: &u32, test: &lab::IdtTest| {
         Path::new(c.name()).join(format!("mix{mix}_seed{}", test.specimen.seed))
     };
