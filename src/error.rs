@@ -203,7 +203,9 @@ impl Error {
             }
             Error::Scene(m) => Error::Scene(r(m)),
             Error::Solve(m) => Error::Solve(r(m)),
-            Error::Unstable { step, quantity, cause } => Error::Unstable { step, quantity: r(quantity), cause: r(cause) },
+            Error::Unstable { step, quantity, cause } => {
+                Error::Unstable { step, quantity: r(quantity), cause: r(cause) }
+            }
             Error::Invalid(m) => Error::Invalid(r(m)),
             Error::OutOfMemory { what, needed_bytes, available_bytes, available_source, input } => {
                 Error::OutOfMemory { what: r(what), needed_bytes, available_bytes, available_source, input: r(input) }

@@ -350,7 +350,9 @@ pub const MARKER: &str = ".hcpdem-output-set";
 fn manifest(dir: &Path) -> Result<Option<Vec<String>>> {
     let path = dir.join(MARKER);
     match fs::read_to_string(&path) {
-        Ok(text) => Ok(Some(text.lines().filter(|l| !l.starts_with('#') && !l.is_empty()).map(str::to_string).collect())),
+        Ok(text) => {
+            Ok(Some(text.lines().filter(|l| !l.starts_with('#') && !l.is_empty()).map(str::to_string).collect()))
+        }
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(Error::io("reading", &path, &e)),
     }
@@ -396,9 +398,8 @@ fn remove_stale_siblings(target: &Path) {
         let Ok(entries) = fs::read_dir(parent_of(target)) else { return };
         for entry in entries.flatten() {
             let file = entry.file_name().to_string_lossy().into_owned();
-            let Some(rest) = ["staging", "old"]
-                .iter()
-                .find_map(|tag| file.strip_prefix(&format!(".{name}.hcpdem-{tag}-")))
+            let Some(rest) =
+                ["staging", "old"].iter().find_map(|tag| file.strip_prefix(&format!(".{name}.hcpdem-{tag}-")))
             else {
                 continue;
             };
@@ -719,7 +720,9 @@ impl Guard {
                 && real.is_dir()
             {
                 check_replaceable(real).map_err(|e| match e {
-                    Error::Io { path, message, .. } => Error::Io { op: format!("{}: replacing", set.key), path, message },
+                    Error::Io { path, message, .. } => {
+                        Error::Io { op: format!("{}: replacing", set.key), path, message }
+                    }
                     other => other,
                 })?;
             }

@@ -666,3 +666,325 @@ fn long_binary_fuzz() {
     }
     assert!(failures.is_empty(), "{} runs broke the promise", failures.len());
 }
+
+// ------------------------------------------------------------------ the newer commands (issue 16)
+
+/// The IDT scene the mutations start from: every key of `[specimen]`, `[idt]`, `[dem]` and
+/// `[check]` present (so that each is mutated), at the tiny size the fast run affords.
+const BASE_IDT: &str = r#"name = "fuzz"
+[specimen]
+mix = 1
+seed = 7
+ball_radius_m = 0.002
+diameter_m = 0.1
+thickness_m = 0.063
+interface_rule = "table2"
+[idt]
+strip = "curved"
+strip_width_m = 0.0127
+strip_segments = 8
+strip_friction = 0.0
+strip_kn_n_per_m = 7.23e8
+rate_mm_per_s = 50.0
+stop_fraction_of_peak = 0.4
+stop_hold_m = 1e-5
+max_displacement_m = 2e-4
+allow_dynamic = false
+max_steps = 10000
+history_every = 0
+[dem]
+local_damping = 0.7
+dt_factor = 0.8
+skin_fraction = 0.1
+track_energy = false
+[check]
+rates_mm_per_s = [5.0]
+strength_scale = 0.05
+"#;
+
+/// FNV-1a of a file's bytes (`0` when it cannot be read).
+fn file_hash(p: &Path) -> u64 {
+    std::fs::read(p).map_or(0, |bytes| {
+        bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+    })
+}
+
+/// Keep a mutated IDT scene cheap to run in the fast fuzz (the long run keeps what the mutation
+/// made): a valid radius below 2 mm becomes 2 mm (a missing one too: the default is the paper's
+/// 88,489 balls), a valid diameter above 0.1 m becomes 0.1 m, and the step budget at most 10,000.
+fn bound_cost(t: &mut Table) {
+    if std::env::var_os("HCPDEM_FUZZ_CASES").is_some() {
+        return;
+    }
+    if let Some(Value::Table(s)) = t.get_mut("specimen") {
+        match s.get("ball_radius_m") {
+            Some(Value::Float(r)) if r.is_finite() && *r > 0.0 && *r < 0.002 => {
+                s.insert("ball_radius_m".into(), Value::Float(0.002));
+            }
+            None => {
+                s.insert("ball_radius_m".into(), Value::Float(0.002));
+            }
+            _ => {}
+        }
+        if let Some(Value::Float(d)) = s.get("diameter_m")
+            && d.is_finite()
+            && *d > 0.1
+        {
+            s.insert("diameter_m".into(), Value::Float(0.1));
+        }
+    }
+    if let Some(Value::Table(i)) = t.get_mut("idt") {
+        match i.get("max_steps") {
+            Some(Value::Integer(n)) if *n > 10_000 => {
+                i.insert("max_steps".into(), Value::Integer(10_000));
+            }
+            None => {
+                i.insert("max_steps".into(), Value::Integer(10_000));
+            }
+            _ => {}
+        }
+    }
+}
+
+/// A clear outcome: exit 0 with output, 1 or 2 with an `error:` line, or 3 with `NOT FINISHED` /
+/// `NOT CONVERGED` first — within the deadline, never a panic or a signal. `None` when kept.
+fn unclear_outcome(r: &Run) -> Option<String> {
+    if r.timed_out {
+        return Some(format!("did not end within the deadline ({:.1} s)", r.seconds));
+    }
+    if r.stderr.contains("panicked") {
+        return Some(format!("panicked: {}", r.stderr));
+    }
+    match r.code {
+        Some(0) if !r.stdout.is_empty() => None,
+        Some(1 | 2) if r.stderr.starts_with("error:") => None,
+        // the text report's first line, or (with --json) the error line, says so
+        Some(3) if r.stdout.starts_with("NOT ") || r.stderr.starts_with("error: NOT ") => None,
+        Some(c) => Some(format!("exit status {c}; stdout: {}; stderr: {}", r.stdout, r.stderr)),
+        None => Some(format!("killed by a signal; stderr: {}", r.stderr)),
+    }
+}
+
+/// Multiply one number of the document by `10^u`, `u` uniform in (−1.5, 1.5) (an integer: add
+/// −2 … 2): a value near the valid one, so that most such scenes are accepted and run.
+fn nudge_number(t: &mut Table, rng: &mut Pcg64) {
+    let mut paths = Vec::new();
+    key_paths(t, &mut Vec::new(), &mut paths);
+    let numeric: Vec<Vec<String>> = paths
+        .into_iter()
+        .filter(|p| {
+            let (last, parent) = p.split_last().unwrap();
+            let mut cur: &Table = t;
+            for k in parent {
+                match cur.get(k).and_then(Value::as_table) {
+                    Some(sub) => cur = sub,
+                    None => return false,
+                }
+            }
+            matches!(cur.get(last), Some(Value::Float(_) | Value::Integer(_)))
+        })
+        .collect();
+    if numeric.is_empty() {
+        return;
+    }
+    let path = &numeric[rng.random_range(0..numeric.len())];
+    let (last, parent) = path.split_last().unwrap();
+    let Some(table) = table_at(t, parent) else { return };
+    let v = match table[last] {
+        Value::Float(x) => Value::Float(x * 10f64.powf(rng.random_range(-1.5..1.5))),
+        Value::Integer(i) => Value::Integer(i.saturating_add(rng.random_range(-2..=2))),
+        ref other => other.clone(),
+    };
+    table.insert(last.clone(), v);
+}
+
+/// A mutated IDT scene (and, for one case in three, a mutated mix file it names) from `seed`;
+/// `gentle`: mostly [`nudge_number`] (for the runs of the binary), else [`mutate_table`].
+fn mutated_idt(seed: u64, dir: &Path, gentle: bool) -> (String, Option<(PathBuf, String)>) {
+    let mut rng = Pcg64::seed_from_u64(seed.wrapping_add(3 << 40));
+    let mut t: Table = BASE_IDT.parse().unwrap();
+    let mix = rng.random_bool(1.0 / 3.0).then(|| {
+        let mut m: Table = BASE_MIX.parse().unwrap();
+        if rng.random_bool(0.5) {
+            mutate_table(&mut m, &mut rng);
+        }
+        let path = dir.join(format!("mix{seed}.toml"));
+        (path, toml::to_string(&m).unwrap_or_default())
+    });
+    if let (Some((path, _)), Some(Value::Table(s))) = (&mix, t.get_mut("specimen")) {
+        s.remove("mix");
+        s.insert("mix_file".into(), Value::String(path.file_name().unwrap().to_string_lossy().into_owned()));
+    }
+    for _ in 0..[1, 1, 2, 3][rng.random_range(0..4)] {
+        if gentle && rng.random_bool(0.7) {
+            nudge_number(&mut t, &mut rng);
+        } else {
+            mutate_table(&mut t, &mut rng);
+        }
+    }
+    bound_cost(&mut t);
+    let mut text = toml::to_string(&t).unwrap_or_else(|_| BASE_IDT.to_string());
+    if rng.random_range(0..8) == 0 {
+        text = mutate_text(&text, &mut rng);
+    }
+    (text, mix)
+}
+
+/// Mutated IDT scenes through the validation and the test's construction, in process: no
+/// panic; every rejection a readable error naming a key.
+#[test]
+fn idt_scene_mutations_never_panic() {
+    let dir = scratch_dir("idt-inproc");
+    let (mut accepted, mut rejected, mut failures) = (0, 0, Vec::new());
+    let s0 = first_seed();
+    for k in 0..cases(1500) as u64 {
+        let seed = s0 + k;
+        let (text, mix) = mutated_idt(seed, &dir, false);
+        if let Some((p, m)) = &mix {
+            std::fs::write(p, m).unwrap();
+        }
+        let text = text.replace("mix_file = \"mix", &format!("mix_file = \"{}/mix", dir.display()));
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            hcpdem::scene::IdtScene::from_toml(&text).and_then(|s| hcpdem::lab::IdtTest::from_scene(&s))
+        }));
+        match outcome {
+            Err(_) => failures.push(format!("seed {seed}: panicked on:\n{text}")),
+            Ok(Ok(_)) => accepted += 1,
+            Ok(Err(e)) => {
+                rejected += 1;
+                let m = e.to_string();
+                if m.is_empty() || m.len() > 2000 {
+                    failures.push(format!("seed {seed}: unreadable error ({} bytes) for:\n{text}", m.len()));
+                }
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    eprintln!("IDT scenes: {accepted} accepted, {rejected} rejected");
+    assert!(failures.is_empty(), "{} failures, first:\n{}", failures.len(), failures[0]);
+    assert!(accepted > 100 && rejected > 100, "{accepted} accepted, {rejected} rejected");
+}
+
+/// Mutated IDT scene files (some naming mutated mix files) run end to end through `hcpdem run`
+/// and `hcpdem export-lammps --idt`, and mutated mix files through `hcpdem idt --mix-file`: a
+/// clear outcome within the deadline, and no input file changed (each hashed before and
+/// after); one case in four writes into the inputs' own directory, which must be refused.
+fn fuzz_idt_binary(n: usize, deadline: Duration) -> Vec<String> {
+    let dir = scratch_dir("idt-bin");
+    let mut failures = Vec::new();
+    let mut codes: std::collections::BTreeMap<String, usize> = std::collections::BTreeMap::new();
+    let s0 = first_seed();
+    for k in 0..n as u64 {
+        let seed = s0 + k;
+        let case = dir.join(format!("case{seed}"));
+        std::fs::create_dir_all(&case).unwrap();
+        let (text, mix) = mutated_idt(seed, &case, true);
+        let scene = case.join("idt.toml");
+        std::fs::write(&scene, &text).unwrap();
+        let mut inputs = vec![scene.clone()];
+        if let Some((p, m)) = &mix {
+            std::fs::write(p, m).unwrap();
+            inputs.push(p.clone());
+        }
+        let before: Vec<u64> = inputs.iter().map(|p| file_hash(p)).collect();
+        let into_inputs = k % 4 == 3;
+        let out = if into_inputs { case.clone() } else { dir.join(format!("out{seed}")) };
+        let (scene_arg, out_arg) = (scene.to_str().unwrap().to_string(), out.to_str().unwrap().to_string());
+        let mix_arg = mix.as_ref().map(|(p, _)| p.to_str().unwrap().to_string());
+        let args: Vec<&str> = match k % 3 {
+            0 => vec!["run", &scene_arg, "--solver", "dem", "--out", &out_arg],
+            1 => vec!["export-lammps", "--idt", &scene_arg, "--out", &out_arg],
+            _ => match &mix_arg {
+                Some(m) => vec![
+                    "idt",
+                    "--mix-file",
+                    m,
+                    "--ball-radius-m",
+                    "0.002",
+                    "--max-displacement-m",
+                    "2e-4",
+                    "--max-steps",
+                    "10000",
+                    "--out",
+                    &out_arg,
+                ],
+                None => vec!["run", &scene_arg, "--solver", "dem", "--json", "--out", &out_arg],
+            },
+        };
+        let r = run_guarded(&args, deadline);
+        *codes.entry(format!("{} exit {:?}", args[0], r.code)).or_default() += 1;
+        if std::env::var_os("HCPDEM_FUZZ_VERBOSE").is_some() {
+            eprintln!("seed {seed}: {} → {:?} {}", args[0], r.code, r.stderr.lines().next().unwrap_or(""));
+        }
+        let after: Vec<u64> = inputs.iter().map(|p| file_hash(p)).collect();
+        let show = || format!("seed {seed} (hcpdem {}): ", args.join(" "));
+        if let Some(why) = unclear_outcome(&r) {
+            failures.push(format!("{}{why}\ninput:\n{text}", show()));
+        }
+        if before != after {
+            failures.push(format!("{}an input file changed\ninput:\n{text}", show()));
+        }
+        if into_inputs && r.code == Some(0) {
+            failures.push(format!("{}wrote into the directory of its inputs\ninput:\n{text}", show()));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    eprintln!("IDT binary runs: {codes:?}");
+    failures
+}
+
+#[test]
+fn idt_binary_runs_end_clearly_and_keep_their_inputs() {
+    let failures = fuzz_idt_binary(cases(12), Duration::from_secs(120));
+    assert!(failures.is_empty(), "{} of the runs broke the promise, first:\n{}", failures.len(), failures[0]);
+}
+
+/// Mutated box scenes through `hcpdem export-lammps` (no run: the deck is written or refused),
+/// half of them into the scene's own directory (refused); the scene is never changed.
+#[test]
+fn export_lammps_mutations_end_clearly_and_keep_their_inputs() {
+    let dir = scratch_dir("lammps");
+    let bases: Vec<(String, String)> =
+        base_scenes().into_iter().filter(|(p, _)| p.contains("5x10") || p.contains("10x20")).collect();
+    let mut failures = Vec::new();
+    let s0 = first_seed();
+    for k in 0..cases(30) as u64 {
+        let seed = s0 + k;
+        let mut rng = Pcg64::seed_from_u64(seed.wrapping_add(4 << 40));
+        let (_, base) = &bases[rng.random_range(0..bases.len())];
+        let text = mutated(base, &mut rng);
+        let case = dir.join(format!("case{seed}"));
+        std::fs::create_dir_all(&case).unwrap();
+        let scene = case.join("in.lammps");
+        std::fs::write(&scene, &text).unwrap();
+        let out = if k % 2 == 1 { case.clone() } else { dir.join(format!("deck{seed}")) };
+        let before = file_hash(&scene);
+        let r = run_guarded(
+            &["export-lammps", scene.to_str().unwrap(), "--out", out.to_str().unwrap()],
+            Duration::from_secs(60),
+        );
+        if let Some(why) = unclear_outcome(&r) {
+            failures.push(format!("seed {seed}: {why}\ninput:\n{text}"));
+        }
+        if file_hash(&scene) != before {
+            failures.push(format!("seed {seed}: the scene changed\ninput:\n{text}"));
+        }
+        if k % 2 == 1 && r.code == Some(0) {
+            failures.push(format!("seed {seed}: the deck replaced the scene's directory\ninput:\n{text}"));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(failures.is_empty(), "{} failures, first:\n{}", failures.len(), failures[0]);
+}
+
+/// The long run of the newer commands: `HCPDEM_FUZZ_CASES / 100` mutated IDT scenes and mix
+/// files through the binary, at whatever size and budget the mutation made (deadline 600 s).
+#[test]
+#[ignore]
+fn long_idt_binary_fuzz() {
+    let failures = fuzz_idt_binary((cases(100_000) / 100).max(1), Duration::from_secs(600));
+    for f in &failures {
+        eprintln!("---\n{f}");
+    }
+    assert!(failures.is_empty(), "{} runs broke the promise", failures.len());
+}

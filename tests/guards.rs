@@ -52,7 +52,12 @@ fn finish(mut cmd: Command) -> Out {
         }
         std::thread::sleep(Duration::from_millis(5));
     };
-    Out { code: status.code(), stdout: to.join().unwrap(), stderr: te.join().unwrap(), seconds: start.elapsed().as_secs_f64() }
+    Out {
+        code: status.code(),
+        stdout: to.join().unwrap(),
+        stderr: te.join().unwrap(),
+        seconds: start.elapsed().as_secs_f64(),
+    }
 }
 
 fn bin() -> &'static str {
@@ -202,8 +207,21 @@ fn export_lammps_scene_inside_out_is_refused() {
 
 fn paper_args<'a>(out: &'a str, radius: &'a str, seeds: &'a str) -> Vec<&'a str> {
     vec![
-        "idt", "--paper", "--quick", "--seeds", seeds, "--mixes", "1", "--laws", "table2", "--ball-radius-m", radius,
-        "--max-displacement-m", "2e-4", "--out", out,
+        "idt",
+        "--paper",
+        "--quick",
+        "--seeds",
+        seeds,
+        "--mixes",
+        "1",
+        "--laws",
+        "table2",
+        "--ball-radius-m",
+        radius,
+        "--max-displacement-m",
+        "2e-4",
+        "--out",
+        out,
     ]
 }
 
@@ -215,7 +233,9 @@ fn failed_paper_campaign_leaves_the_old_set() {
     let r = hcpdem(&paper_args(s(&p), "0.002", "1"));
     assert_eq!(r.code, Some(0), "{r:?}");
     let before = tree(&p);
-    assert!(before.keys().any(|k| k.ends_with("fig15c.svg")) && before.keys().any(|k| k.ends_with("mix1_seed7/curve.csv")));
+    assert!(
+        before.keys().any(|k| k.ends_with("fig15c.svg")) && before.keys().any(|k| k.ends_with("mix1_seed7/curve.csv"))
+    );
     // every file is limited to a few KiB: the first large file of the new set fails to write
     let r = hcpdem_under("trap '' XFSZ; ulimit -f 4", &paper_args(s(&p), "0.002", "1"));
     assert_refused(&r, &["File too large"]);
@@ -327,7 +347,10 @@ fn non_regular_and_huge_inputs_are_refused() {
     assert!(!out.exists());
     // `check` reports every scene's outcome on stdout and fails
     let r = hcpdem(&["check", "/dev/zero"]);
-    assert!(r.code == Some(1) && r.stdout.contains("/dev/zero: ERROR") && r.stdout.contains("not a regular file"), "{r:?}");
+    assert!(
+        r.code == Some(1) && r.stdout.contains("/dev/zero: ERROR") && r.stdout.contains("not a regular file"),
+        "{r:?}"
+    );
 }
 
 /// `idt.rate_mm_per_s = 1e300` with `--allow-dynamic`: the strip would move 5e290 m in one step.
@@ -538,8 +561,11 @@ fn conflicting_options_are_usage_errors() {
 fn numbers_in_messages_are_readable() {
     let w = scratch("numbers");
     let scene = w.join("idt.toml");
-    std::fs::write(&scene, "[specimen]\nball_radius_m = 0.002\n[idt]\nstrip_kn_n_per_m = 1e20\nmax_displacement_m = 1e-300\n")
-        .unwrap();
+    std::fs::write(
+        &scene,
+        "[specimen]\nball_radius_m = 0.002\n[idt]\nstrip_kn_n_per_m = 1e20\nmax_displacement_m = 1e-300\n",
+    )
+    .unwrap();
     for args in [
         vec!["idt", "--rate-mm-per-s", "1e300", "--allow-dynamic"],
         vec!["idt", "--strip-width-m", "1e300"],
@@ -565,8 +591,11 @@ fn numbers_in_messages_are_readable() {
 fn mastic_only_disc_at_500_mm_per_s_reduces_its_step() {
     let w = scratch("mastic");
     let mix = w.join("fine.toml");
-    std::fs::write(&mix, "name = \"fine\"\nsieves_mm = [2.36, 1.18, 0.075]\npassing_pct = [100, 40, 5]\nasphalt_pct = 6\n")
-        .unwrap();
+    std::fs::write(
+        &mix,
+        "name = \"fine\"\nsieves_mm = [2.36, 1.18, 0.075]\npassing_pct = [100, 40, 5]\nasphalt_pct = 6\n",
+    )
+    .unwrap();
     let scene = IdtScene::from_toml(&format!(
         "[specimen]\nmix_file = \"{}\"\nball_radius_m = 0.002\n[idt]\nrate_mm_per_s = 500.0\nallow_dynamic = true\n",
         mix.display()

@@ -54,8 +54,14 @@ pub const IDT_SCENE_WORDS: [(&str, &str); 5] = [
     ("diameter_m", "specimen.diameter_m"),
     ("thickness_m", "specimen.thickness_m"),
     // the IDT's specimens have 40 pebbles per clump and the 2.36 mm cut-off
-    ("lower pebbles.max_pebbles, raise cutoff_mm or lower diameter_m", "lower specimen.diameter_m or use a mix with less coarse aggregate (specimen.mix_file)"),
-    ("volumetrics.air_voids_pct or volumetrics.rubber_pct, or the coarse aggregate content", "the coarse aggregate content of the mix (specimen.mix_file)"),
+    (
+        "lower pebbles.max_pebbles, raise cutoff_mm or lower diameter_m",
+        "lower specimen.diameter_m or use a mix with less coarse aggregate (specimen.mix_file)",
+    ),
+    (
+        "volumetrics.air_voids_pct or volumetrics.rubber_pct, or the coarse aggregate content",
+        "the coarse aggregate content of the mix (specimen.mix_file)",
+    ),
 ];
 
 /// The default curve resolution: a sample every this much strip travel, m.
@@ -303,7 +309,7 @@ impl IdtTest {
         }
         let limit = self.max_displacement_m();
         let per_step = v * dt_s;
-        if !(per_step <= skin_m) {
+        if per_step.is_nan() || per_step > skin_m {
             return Err(Error::OutOfRange {
                 field: key.into(),
                 value: rate_mm_per_s,
@@ -792,7 +798,7 @@ pub fn run_idt(test: &IdtTest, setup: IdtSetup, observer: &mut dyn Observer) -> 
         })
         .collect();
     let d = m.dem.ok_or_else(|| Error::Invalid("the DEM executor returned no run record".into()))?;
-    if !(m.peak_load_n > 0.0) {
+    if m.peak_load_n.is_nan() || m.peak_load_n <= 0.0 {
         return Err(Error::Invalid(format!(
             "the top strip never loaded the specimen (largest load {} N after {} steps): nothing was tested",
             crate::error::num(m.peak_load_n),

@@ -322,7 +322,10 @@ fn strip_sensitivity(base: &IdtScene, widths_m: &[f64], json: bool) -> Result<()
             scene.idt.strip = shape;
             scene.idt.strip_width_m = w;
             let test = IdtTest::from_scene(&scene).map_err(|e| {
-                e.renamed(&[("idt.strip_width_m", &format!("--strip-sensitivity (value {}, {} strip)", k + 1, shape.name()))])
+                e.renamed(&[(
+                    "idt.strip_width_m",
+                    &format!("--strip-sensitivity (value {}, {} strip)", k + 1, shape.name()),
+                )])
             })?;
             tests.push(test);
         }
@@ -352,10 +355,9 @@ fn strip_sensitivity(base: &IdtScene, widths_m: &[f64], json: bool) -> Result<()
         "strip", "width mm", "first break N", "δ first m", "peak N", "δ peak m", "S_t MPa", "broken", "stop"
     )?;
     for r in &rows {
-        let (fb, fd) = r
-            .first_break
-            .as_ref()
-            .map_or(("-".to_string(), "-".to_string()), |f| (format!("{:.6e}", f.load_n), format!("{:.6e}", f.displacement_m)));
+        let (fb, fd) = r.first_break.as_ref().map_or(("-".to_string(), "-".to_string()), |f| {
+            (format!("{:.6e}", f.load_n), format!("{:.6e}", f.displacement_m))
+        });
         writeln!(
             o,
             "{:>7} {:>9.2} {:>15} {:>14} {:>13.6e} {:>14.6e} {:>9.4} {:>9} {:>18}",

@@ -280,7 +280,8 @@ fn run(cli: Cli) -> Result<()> {
                     }
                     if history.is_some() && solver == SolverArg::Static {
                         return Err(Usage(
-                            "--history is the DEM's history: give --solver dem (the static oracle has one state)".into(),
+                            "--history is the DEM's history: give --solver dem (the static oracle has one state)"
+                                .into(),
                         )
                         .into());
                     }

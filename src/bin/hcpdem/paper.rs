@@ -170,7 +170,10 @@ pub fn run(args: &IdtArgs) -> Result<()> {
         };
         let row = match reused {
             Some((r, files)) => {
-                eprintln!("{label}: read back from {}", args.out.as_ref().map_or(rel.clone(), |d| d.join(&rel)).display());
+                eprintln!(
+                    "{label}: read back from {}",
+                    args.out.as_ref().map_or(rel.clone(), |d| d.join(&rel)).display()
+                );
                 if let Some(set) = &set {
                     let to = set.staging_dir().join(&rel);
                     std::fs::create_dir_all(&to).with_context(|| format!("creating {}", to.display()))?;
