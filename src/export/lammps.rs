@@ -923,7 +923,7 @@ pub fn bench_deck(balls: u32, steps: u64, style: BondStyle) -> Result<LammpsDeck
     Ok(LammpsDeck { data, input, info })
 }
 
-/// The files of a deck, in the order [`write`] writes them.
+/// The files of a deck, in the order [`write()`] writes them.
 pub const DECK_FILES: [&str; 3] = ["data.lammps", "in.lammps", "case-info.json"];
 
 /// Write `data.lammps`, `in.lammps` and `case-info.json` into `dir` as one atomic output set
