@@ -581,11 +581,12 @@ impl Entry {
         Entry { key: key.to_string(), shown: path.to_path_buf(), real: resolve(path) }
     }
     fn describe(&self) -> String {
+        let key = if self.key.is_empty() { String::new() } else { format!("{} ", self.key) };
         match &self.real {
             Some(r) if r.as_path() != self.shown.as_path() => {
-                format!("{} {} (= {})", self.key, self.shown.display(), r.display())
+                format!("{key}{} (= {})", self.shown.display(), r.display())
             }
-            _ => format!("{} {}", self.key, self.shown.display()),
+            _ => format!("{key}{}", self.shown.display()),
         }
     }
     /// Same file: same resolved path, or same device and inode.
@@ -740,8 +741,8 @@ impl Guard {
 /// same path, or another name of the same file (a [`Guard`] with one output file).
 pub fn check_not_an_input(output_key: &str, output: &Path, inputs: &[&Path]) -> Result<()> {
     let mut g = Guard::new();
-    for (k, input) in inputs.iter().enumerate() {
-        g.input(&format!("input {}", k + 1), input);
+    for input in inputs {
+        g.input("", input);
     }
     g.output_file(output_key, output);
     g.check()
@@ -754,7 +755,7 @@ pub fn check_not_an_input(output_key: &str, output: &Path, inputs: &[&Path]) -> 
 pub fn check_outside(output_key: &str, dir: &Path, inputs: &[&Path]) -> Result<()> {
     let d = Entry::new(output_key, dir);
     for input in inputs {
-        let i = Entry::new("the input", input);
+        let i = Entry::new("", input);
         if i.within(&d) || i.same_as(&d) {
             return Err(Error::Invalid(format!(
                 "{} holds the input {}: the output directory is replaced as a whole, which would destroy the input; \

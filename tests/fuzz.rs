@@ -8,9 +8,21 @@
 //! every run of the binary ends within its deadline with exit status 0 and output, or 1 and an
 //! `error:` line — never 101 (panic), an abort or a signal.
 //!
+//! The newer commands (issue 16): mutated IDT scenes (every key of `[specimen]`, `[idt]`, `[dem]`,
+//! `[check]`, and the mix files they name) through `IdtScene::from_toml` and
+//! `IdtTest::from_scene`, and end to end through `hcpdem run`, `hcpdem idt --mix-file` and
+//! `hcpdem export-lammps --idt`; mutated box scenes through `hcpdem export-lammps`. Every input
+//! file is hashed before and after each run (it must not change), a quarter of the runs write
+//! into their inputs' own directory (which must be refused), and every outcome must be clear:
+//! exit 0 with output, 1 or 2 with an `error:` line, 3 with `NOT FINISHED`/`NOT CONVERGED`.
+//! The fast run keeps the IDTs small (`bound_cost`: balls of at least 2 mm, at most 10,000
+//! steps); the long run does not.
+//!
 //! Case counts in `cargo test` (seeded: a failure prints its seed and input): 3,000 scene
-//! mutations, 1,500 mix mutations, 24 binary runs. The long run on demand multiplies them:
-//! `scripts/fuzz-long.sh` (or `HCPDEM_FUZZ_CASES=100000 cargo test --release fuzz -- --ignored`).
+//! mutations, 1,500 mix mutations, 24 binary runs; 1,500 IDT scene mutations, 12 IDT runs of the
+//! binary, 30 `export-lammps` runs. The long run on demand multiplies them: `scripts/fuzz-long.sh`
+//! (or `HCPDEM_FUZZ_CASES=100000 cargo test --release fuzz -- --ignored`); `HCPDEM_FUZZ_SEED`
+//! moves the seeds (and `HCPDEM_FUZZ_VERBOSE=1` prints each IDT run's outcome).
 
 use std::io::Read as _;
 use std::panic::{AssertUnwindSafe, catch_unwind};

@@ -240,9 +240,9 @@ impl IdtTest {
                 field: "idt.strip_width_m".into(),
                 value: w,
                 allowed: format!(
-                    "at least one ball diameter, 2·specimen.ball_radius_m = {} m: a narrower strip loads a single \
-                     ball (a point load, not a strip)",
-                    num(ball)
+                    "at least one ball diameter, 2 × specimen.ball_radius_m = {} m: a narrower strip loads a \
+                     single ball (a point load, not a strip)",
+                    crate::error::approx(ball)
                 ),
             });
         }
