@@ -298,7 +298,7 @@ impl OutputSet {
     /// [`MARKER`].
     pub fn commit(mut self) -> Result<()> {
         let mut manifest = String::from("# files of this output set, written by hcpdem (see hcpdem::fsio)\n");
-        for name in list_names(&self.staging)? {
+        for name in list_files(&self.staging)? {
             manifest.push_str(&name);
             manifest.push('\n');
         }
@@ -359,10 +359,11 @@ fn manifest(dir: &Path) -> Result<Option<Vec<String>>> {
 }
 
 /// An existing directory may be replaced by an output set when it is empty or an earlier output
-/// set that holds only the files its [`MARKER`] lists: anything else is a file hcpdem did not
-/// write there, and the directory is refused (never emptied).
+/// set that holds only the files its [`MARKER`] lists (every file, in subdirectories too; a
+/// listed directory — the form of earlier markers — covers what is below it): anything else is a
+/// file hcpdem did not write there, and the directory is refused (never emptied).
 fn check_replaceable(dir: &Path) -> Result<()> {
-    let existing = list_names(dir)?;
+    let existing = list_files(dir)?;
     if existing.is_empty() {
         return Ok(());
     }
@@ -380,7 +381,11 @@ fn check_replaceable(dir: &Path) -> Result<()> {
             existing[0]
         )));
     };
-    match existing.iter().find(|n| n.as_str() != MARKER && !listed.contains(n)) {
+    let covered = |f: &str| {
+        f == MARKER
+            || listed.iter().any(|l| f == l || (f.starts_with(l.as_str()) && f.as_bytes().get(l.len()) == Some(&b'/')))
+    };
+    match existing.iter().find(|f| !covered(f)) {
         None => Ok(()),
         Some(foreign) => Err(refuse(format!(
             "the directory holds `{foreign}`, which its {MARKER} marker does not list: hcpdem did not write it"
@@ -425,6 +430,27 @@ fn not_a_directory(dir: &Path) -> Error {
         path: dir.display().to_string(),
         message: "it exists and is not a directory".into(),
     }
+}
+
+/// Every file under `dir`, as paths relative to it with `/` between components, sorted; a
+/// directory is entered, not listed (symbolic links are listed, not followed).
+fn list_files(dir: &Path) -> Result<Vec<String>> {
+    let mut files = Vec::new();
+    let mut stack = vec![(dir.to_path_buf(), String::new())];
+    while let Some((d, prefix)) = stack.pop() {
+        for entry in fs::read_dir(&d).map_err(|e| Error::io("listing", &d, &e))? {
+            let entry = entry.map_err(|e| Error::io("listing", &d, &e))?;
+            let name = format!("{prefix}{}", entry.file_name().to_string_lossy());
+            let kind = entry.file_type().map_err(|e| Error::io("inspecting", &entry.path(), &e))?;
+            if kind.is_dir() {
+                stack.push((entry.path(), format!("{name}/")));
+            } else {
+                files.push(name);
+            }
+        }
+    }
+    files.sort();
+    Ok(files)
 }
 
 fn list_names(dir: &Path) -> Result<Vec<String>> {
@@ -924,6 +950,20 @@ mod tests {
         let e = OutputSet::create(&plain, &["a.json"]).unwrap_err().to_string();
         assert!(e.contains("a.json") && e.contains("no .hcpdem-output-set marker"), "{e}");
         assert_eq!(fs::read(plain.join("a.json")).unwrap(), b"user's");
+        // a file added inside a subdirectory of the set (a campaign's run directory) is refused too
+        let mut s = OutputSet::create(&out, &["a.json"]).unwrap();
+        s.write("a.json", b"A1").unwrap();
+        fs::create_dir(s.path("runs")).unwrap();
+        fs::write(s.path("runs/r1.csv"), b"r1").unwrap();
+        s.commit().unwrap();
+        assert_eq!(manifest(&out).unwrap().unwrap(), vec!["a.json", "runs/r1.csv"]);
+        fs::write(out.join("runs/notes.txt"), b"mine").unwrap();
+        let e = OutputSet::create(&out, &["a.json"]).unwrap_err().to_string();
+        assert!(e.contains("runs/notes.txt"), "{e}");
+        fs::remove_file(out.join("runs/notes.txt")).unwrap();
+        // a marker of the earlier form (top-level names only) covers its directories
+        fs::write(out.join(MARKER), "# files\na.json\nruns\n").unwrap();
+        assert!(check_replaceable(&out).is_ok());
         // the earlier set is still replaceable
         let mut s = OutputSet::create(&out, &["a.json"]).unwrap();
         s.write("a.json", b"A2").unwrap();
