@@ -70,8 +70,10 @@ pub const CURVE_RESOLUTION_M: f64 = 1e-6;
 /// The default step budget's ceiling: without `idt.max_steps`, a test whose strip needs more steps
 /// than this (1e9) to reach its displacement limit is refused before it starts, with the estimate.
 /// At the paper's size (88,489 balls) and about 1e7 ball-steps per second that is some 100 days of
-/// CPU; the slowest runs the project makes — the twin check at 0.5 mm/s on the CI-size specimen
-/// (5.5e7 steps), the paper's size at 50 mm/s (1.9e6) — are far below it. Setting `idt.max_steps`
+/// CPU. The budget of a test to the default displacement limit (10 mm) is `1.1·0.01 m/(v·dt) + 100`:
+/// at the paper's size and 50 mm/s 1.9e6 steps (`dt` = 1.149e-7 s), on the CI-size specimen at
+/// 0.5 mm/s 6.1e7 (`dt` = 3.618e-7 s, `hcpdem idt --ball-radius-m 0.0015`), far below the ceiling;
+/// `--rate-mm-per-s 1e-6` at the paper's size needs 9.6e13. Setting `idt.max_steps`
 /// (`--max-steps`) accepts a larger cost.
 pub const DEFAULT_MAX_STEPS_CEILING: u64 = 1_000_000_000;
 
