@@ -238,14 +238,25 @@ impl Drop for AtomicFile {
 pub struct OutputSet {
     target: PathBuf,
     staging: PathBuf,
+    /// The set's declared files (its kind: a set replaces only an earlier set of the same kind).
+    kind: String,
     done: bool,
+}
+
+/// The kind of a set declaring the files `names`: them sorted, space-separated.
+fn kind_of(names: &[&str]) -> String {
+    let mut n: Vec<&str> = names.to_vec();
+    n.sort_unstable();
+    n.join(" ")
 }
 
 impl OutputSet {
     /// Start a set that will replace the directory `dir` (created if missing, its parent too),
     /// and that will hold the files `names` (others may be added; the [`MARKER`] lists every file
-    /// written). An existing `dir` that is neither empty nor an earlier output set holding only its
-    /// own files is refused here, before any work.
+    /// written). `names` is the set's kind: an existing `dir` that is neither empty nor an earlier
+    /// output set of the same kind holding only its own files (an IDT output directory given to
+    /// `specimen --out`, a box tradeoff given to `tradeoff --idt`) is refused here, before any
+    /// work.
     pub fn create(dir: &Path, names: &[&str]) -> Result<Self> {
         let target = match fs::symlink_metadata(dir) {
             Ok(m) if m.file_type().is_symlink() || m.is_dir() => {
@@ -259,16 +270,16 @@ impl OutputSet {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => dir.to_path_buf(),
             Err(e) => return Err(Error::io("inspecting", dir, &e)),
         };
+        let kind = kind_of(names);
         if target.is_dir() {
-            check_replaceable(&target)?;
+            check_replaceable(&target, Some(&kind))?;
         }
-        let _ = names; // the set's files are whatever is written; the marker lists them
         let parent = parent_of(&target);
         fs::create_dir_all(&parent).map_err(|e| Error::io("creating directory", &parent, &e))?;
         remove_stale_siblings(&target);
         let staging = sibling(&target, "staging");
         fs::create_dir(&staging).map_err(|e| Error::io("creating directory", &staging, &e))?;
-        Ok(OutputSet { target, staging, done: false })
+        Ok(OutputSet { target, staging, kind, done: false })
     }
 
     /// Where the file `name` of the set is written before the commit (for writers that take a
@@ -297,7 +308,8 @@ impl OutputSet {
     /// Swap the new set in; afterwards the target holds exactly the files written and the
     /// [`MARKER`].
     pub fn commit(mut self) -> Result<()> {
-        let mut manifest = String::from("# files of this output set, written by hcpdem (see hcpdem::fsio)\n");
+        let mut manifest =
+            format!("# files of this output set, written by hcpdem (see hcpdem::fsio)\n{KIND_LINE}{}\n", self.kind);
         for name in list_files(&self.staging)? {
             manifest.push_str(&name);
             manifest.push('\n');
@@ -317,7 +329,7 @@ impl OutputSet {
             }
             Err(e) => return Err(Error::io("inspecting", &self.target, &e)),
             Ok(_) => {
-                check_replaceable(&self.target)?;
+                check_replaceable(&self.target, Some(&self.kind))?;
                 if !exchange(&self.staging, &self.target)? {
                     let old = sibling(&self.target, "old");
                     rename(&self.target, &old)?;
@@ -345,24 +357,36 @@ impl Drop for OutputSet {
 /// directory whatever files it holds.
 pub const MARKER: &str = ".hcpdem-output-set";
 
-/// The files an earlier output set in `dir` says it wrote (its [`MARKER`]'s list), `None` when
-/// `dir` holds no marker.
-fn manifest(dir: &Path) -> Result<Option<Vec<String>>> {
+/// The line of a [`MARKER`] that names the set's kind (its declared files).
+const KIND_LINE: &str = "# set: ";
+
+/// What an earlier output set in `dir` says of itself (its [`MARKER`]): the files it wrote and
+/// its kind (`None` for a marker of the earlier form without one); `None` when `dir` holds no
+/// marker.
+fn marker(dir: &Path) -> Result<Option<(Vec<String>, Option<String>)>> {
     let path = dir.join(MARKER);
     match fs::read_to_string(&path) {
         Ok(text) => {
-            Ok(Some(text.lines().filter(|l| !l.starts_with('#') && !l.is_empty()).map(str::to_string).collect()))
+            let kind = text.lines().find_map(|l| l.strip_prefix(KIND_LINE)).map(str::to_string);
+            let files = text.lines().filter(|l| !l.starts_with('#') && !l.is_empty()).map(str::to_string).collect();
+            Ok(Some((files, kind)))
         }
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(Error::io("reading", &path, &e)),
     }
 }
 
+/// The files an earlier output set in `dir` says it wrote.
+#[cfg(test)]
+fn manifest(dir: &Path) -> Result<Option<Vec<String>>> {
+    Ok(marker(dir)?.map(|(files, _)| files))
+}
+
 /// An existing directory may be replaced by an output set when it is empty or an earlier output
 /// set that holds only the files its [`MARKER`] lists (every file, in subdirectories too; a
 /// listed directory — the form of earlier markers — covers what is below it): anything else is a
 /// file hcpdem did not write there, and the directory is refused (never emptied).
-fn check_replaceable(dir: &Path) -> Result<()> {
+fn check_replaceable(dir: &Path, kind: Option<&str>) -> Result<()> {
     let existing = list_files(dir)?;
     if existing.is_empty() {
         return Ok(());
@@ -375,12 +399,21 @@ fn check_replaceable(dir: &Path) -> Result<()> {
              written before by hcpdem and left as it was)"
         ),
     };
-    let Some(listed) = manifest(dir)? else {
+    let Some((listed, theirs)) = marker(dir)? else {
         return Err(refuse(format!(
             "the directory holds `{}` and no {MARKER} marker: hcpdem did not write it",
             existing[0]
         )));
     };
+    if let (Some(ours), Some(theirs)) = (kind, &theirs)
+        && ours != theirs
+    {
+        return Err(refuse(format!(
+            "the directory holds the output of another command (its files: {}), not of this one ({})",
+            theirs.replace(' ', ", "),
+            ours.replace(' ', ", ")
+        )));
+    }
     let covered = |f: &str| {
         f == MARKER
             || listed.iter().any(|l| f == l || (f.starts_with(l.as_str()) && f.as_bytes().get(l.len()) == Some(&b'/')))
@@ -600,11 +633,13 @@ struct Entry {
     shown: PathBuf,
     /// Resolved ([`resolve`]).
     real: Option<PathBuf>,
+    /// An output set's kind, when the command gave its files ([`Guard::output_set_of`]).
+    kind: Option<String>,
 }
 
 impl Entry {
     fn new(key: &str, path: &Path) -> Self {
-        Entry { key: key.to_string(), shown: path.to_path_buf(), real: resolve(path) }
+        Entry { key: key.to_string(), shown: path.to_path_buf(), real: resolve(path), kind: None }
     }
     fn describe(&self) -> String {
         let key = if self.key.is_empty() { String::new() } else { format!("{} ", self.key) };
@@ -689,6 +724,16 @@ impl Guard {
         self
     }
 
+    /// [`Guard::output_set`] of an [`OutputSet`] that will be created with the files `names`:
+    /// the check also refuses an earlier set of another kind in `dir`, as [`OutputSet::create`]
+    /// will (so that a command that creates its set after a long run refuses before it).
+    pub fn output_set_of(&mut self, key: &str, dir: &Path, names: &[&str]) -> &mut Self {
+        let mut e = Entry::new(key, dir);
+        e.kind = Some(kind_of(names));
+        self.sets.push(e);
+        self
+    }
+
     /// Check every rule (module docs); the first violation is an error naming both keys and
     /// both paths. Call it before anything is written.
     pub fn check(&self) -> Result<()> {
@@ -746,7 +791,7 @@ impl Guard {
             if let Some(real) = &set.real
                 && real.is_dir()
             {
-                check_replaceable(real).map_err(|e| match e {
+                check_replaceable(real, set.kind.as_deref()).map_err(|e| match e {
                     Error::Io { path, message, .. } => {
                         Error::Io { op: format!("{}: replacing", set.key), path, message }
                     }
@@ -871,7 +916,7 @@ mod tests {
         assert_eq!(fs::read(out.join("b.txt")).unwrap(), b"B1");
         assert_eq!(list_names(&d).unwrap(), vec!["results"], "no staging directory left");
         // a full run replaces the whole set (b.txt is not in it any more)
-        let mut s = OutputSet::create(&out, &["a.json"]).unwrap();
+        let mut s = OutputSet::create(&out, &["a.json", "b.txt"]).unwrap();
         s.write("a.json", b"A3").unwrap();
         fs::write(s.path("c.svg"), b"C3").unwrap();
         s.commit().unwrap();
@@ -937,6 +982,12 @@ mod tests {
         let mut s = OutputSet::create(&out, &["a.json"]).unwrap();
         s.write("a.json", b"A1").unwrap();
         s.commit().unwrap();
+        // a set of another kind (another command's output) is refused
+        let e = OutputSet::create(&out, &["b.csv", "b.svg"]).unwrap_err().to_string();
+        assert!(e.contains("another command") && e.contains("a.json") && e.contains("b.csv, b.svg"), "{e}");
+        let mut g = Guard::new();
+        g.output_set_of("--out", &out, &["b.csv"]);
+        assert!(g.check().unwrap_err().to_string().contains("another command"));
         // a file added after the run is not the set's: refused, and kept
         fs::write(out.join("notes.txt"), b"mine").unwrap();
         let e = OutputSet::create(&out, &["a.json"]).unwrap_err().to_string();
@@ -963,7 +1014,7 @@ mod tests {
         fs::remove_file(out.join("runs/notes.txt")).unwrap();
         // a marker of the earlier form (top-level names only) covers its directories
         fs::write(out.join(MARKER), "# files\na.json\nruns\n").unwrap();
-        assert!(check_replaceable(&out).is_ok());
+        assert!(check_replaceable(&out, Some("a.json")).is_ok());
         // the earlier set is still replaceable
         let mut s = OutputSet::create(&out, &["a.json"]).unwrap();
         s.write("a.json", b"A2").unwrap();

@@ -125,7 +125,7 @@ pub fn run(cmd: ExportCommand) -> Result<()> {
     if let Some(s) = &scene {
         guard.input("SCENE", s);
     }
-    guard.output_set("--out", &out);
+    guard.output_set_of("--out", &out, &lammps::DECK_FILES);
     guard.check()?;
     if let Some(balls) = bench_balls {
         let deck = lammps::bench_deck(balls, bench_steps, style)?;

@@ -267,6 +267,12 @@ pub fn run_scene(scene: &IdtScene, out: Option<&Path>, json: bool, allow_unconve
     }
 }
 
+/// The files of an IDT output set (`idt --out`, `run idt.toml --out`, each run of `--paper`).
+pub const IDT_FILES: [&str; 4] = ["curve.csv", "summary.json", "curve.svg", "cracks.svg"];
+
+/// The files of `idt --sla-rates … --out`.
+const SLA_FILES: [&str; 2] = ["sla.csv", "sla.svg"];
+
 /// `hcpdem idt ...`: every error in the words of its flags.
 pub fn run(args: &IdtArgs) -> Result<()> {
     let extra = match (&args.twin_rates, &args.sla_rates) {
@@ -294,7 +300,7 @@ fn run_mode(args: &IdtArgs) -> Result<()> {
         guard.input("--mix-file", m);
     }
     if let Some(d) = &args.out {
-        guard.output_set("--out", d);
+        guard.output_set_of("--out", d, if args.sla_rates.is_some() { &SLA_FILES } else { &IDT_FILES });
     }
     guard.check()?;
     if let Some(rates) = &args.twin_rates {
@@ -416,7 +422,7 @@ fn sla(scene: &IdtScene, rates: &[f64], out: Option<&Path>, json: bool) -> Resul
             "load, kN",
             &series,
         )?;
-        let mut set = hcpdem::fsio::OutputSet::create(dir, &["sla.csv", "sla.svg"])?;
+        let mut set = hcpdem::fsio::OutputSet::create(dir, &SLA_FILES)?;
         set.write("sla.csv", csv.as_bytes())?;
         set.write("sla.svg", svg.as_bytes())?;
         set.commit()?;
@@ -442,8 +448,7 @@ pub fn twin(scene: &IdtScene, rates: &[f64], strength_scale: f64, json: bool) ->
 /// ([`hcpdem::fsio::OutputSet`]): everything is written into a staging directory first and then
 /// swapped in, so a failed run leaves the previous set intact.
 pub fn write_outputs(run: &IdtRun, dir: &Path) -> Result<()> {
-    let names = ["curve.csv", "summary.json", "curve.svg", "cracks.svg"];
-    let mut set = hcpdem::fsio::OutputSet::create(dir, &names)?;
+    let mut set = hcpdem::fsio::OutputSet::create(dir, &IDT_FILES)?;
     set.write("curve.csv", curve_csv(run).as_bytes())?;
     set.write("summary.json", (serde_json::to_string_pretty(&run.summary)? + "\n").as_bytes())?;
     let svg = report::idt_curve_svg(std::slice::from_ref(&run.summary.name), &[&run.curve])?;

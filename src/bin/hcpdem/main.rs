@@ -266,7 +266,7 @@ fn run(cli: Cli) -> Result<()> {
                 }
             }
             if let Some(dir) = &out_dir {
-                guard.output_set("--out", dir);
+                guard.output_set_of("--out", dir, &idt::IDT_FILES);
             }
             let scene = match scene {
                 hcpdem::scene::AnyScene::Box(s) => {

@@ -145,7 +145,7 @@ pub fn run(args: &IdtArgs) -> Result<()> {
     // into its staging directory, and the earlier campaign is replaced only by a complete one
     let mut guard = hcpdem::fsio::Guard::new();
     if let Some(dir) = &args.out {
-        guard.output_set("--out", dir);
+        guard.output_set_of("--out", dir, &PAPER_FILES);
         if p.resume {
             for (c, mix, test) in &tests {
                 for f in RUN_FILES {

@@ -11,6 +11,9 @@ use hcpdem::calibrate::InterfaceRule;
 use hcpdem::fsio;
 use hcpdem::specimen::{self, DatabaseSpec, Mix, PebbleSpec, SpecimenParams, TemplateDb};
 
+/// The files of `specimen --out`: data files (byte-identical for a seed) and the run's timings apart.
+const FILES: [&str; 5] = ["specimen.json", "summary.json", "summary.txt", "specimen.svg", "timings.json"];
+
 /// The specimen's keys ([`SpecimenParams`]) and the flags of `hcpdem specimen` that set them;
 /// `diameter_m` is fixed (0.1 m) here.
 const SPECIMEN_WORDS: [(&str, &str); 7] = [
@@ -146,7 +149,7 @@ fn run_checked(cmd: SpecimenCommand) -> Result<()> {
                 guard.input("--mix-file", input);
             }
             if let Some(dir) = &out_dir {
-                guard.output_set("--out", dir);
+                guard.output_set_of("--out", dir, &FILES);
             }
             guard.check()?;
             let mix = match mix_file {
@@ -167,8 +170,6 @@ fn run_checked(cmd: SpecimenCommand) -> Result<()> {
             };
             params.check().map_err(|e| e.renamed(&SPECIMEN_WORDS))?;
             // open the output set before the expensive build, so that a bad --out fails at once
-            // data files (byte-identical for a seed) and the run's timings apart
-            const FILES: [&str; 5] = ["specimen.json", "summary.json", "summary.txt", "specimen.svg", "timings.json"];
             let mut set = out_dir.as_deref().map(|d| fsio::OutputSet::create(d, &FILES)).transpose()?;
             let pb = progress(params.expansion.steps as u64, json);
             let s = specimen::build(&params, |rec| {
