@@ -633,3 +633,39 @@ fn mastic_only_disc_at_500_mm_per_s_reduces_its_step() {
     let json = serde_json::to_value(&r.summary).unwrap();
     assert!(json.get("dt_reductions").is_none() && json.get("initial_dt_s").is_none(), "{json}");
 }
+
+/// A seated strip touches the specimen without overlapping it (the test starts at zero load):
+/// at R = 2 mm the bottom strip of the default 8 segments overlapped a ball by 2.5e-7 m (a 180 N
+/// preload), a single-segment strip by 1.6 mm; both are now moved clear (1e-9 R).
+#[test]
+fn seated_strips_never_start_overlapping() {
+    for (segments, width) in [(8, 0.0127), (1, 0.025)] {
+        let scene = IdtScene::from_toml(&format!(
+            "[specimen]\nball_radius_m = 0.002\n[idt]\nstrip_segments = {segments}\nstrip_width_m = {width}\n"
+        ))
+        .unwrap();
+        let setup = IdtTest::from_scene(&scene).unwrap().setup(|_| {}).unwrap();
+        let b = &setup.model.balls;
+        for &w in setup.top_walls.iter().chain(&setup.bottom_walls) {
+            let wall = &setup.model.walls[w as usize];
+            let gap = (0..b.len())
+                .map(|k| {
+                    hcpdem::dynamics::wall_gap(
+                        [b.x_m[k], b.y_m[k]],
+                        b.radius_m[k],
+                        wall.point_m,
+                        wall.normal,
+                        wall.segment_m,
+                    )
+                    .0
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                gap >= -1e-9 * 0.002,
+                "{segments} segments, {width} m: wall {} overlaps by {:e} m",
+                wall.name,
+                -gap
+            );
+        }
+    }
+}

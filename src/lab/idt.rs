@@ -389,7 +389,7 @@ impl IdtTest {
         let mut walls_of = [Vec::new(), Vec::new()];
         for (side, top) in [(0usize, true), (1, false)] {
             let mut walls = strip_walls(&self.idt, centre, r, top, kn, ks)?;
-            seating[side] = seat(&mut walls, &model, if top { -1.0 } else { 1.0 });
+            seating[side] = seat(&mut walls, &model, if top { -1.0 } else { 1.0 })?;
             for w in walls {
                 walls_of[side].push(model.walls.len() as u32);
                 model.walls.push(w);
@@ -520,20 +520,28 @@ fn strip_walls(idt: &IdtSpec, centre: [f64; 2], r: f64, top: bool, kn: f64, ks: 
 
 /// Move a strip along `y` (`dir` = −1 down, +1 up) until it touches the nearest ball: the smallest
 /// gap over every ball and segment is driven to zero (iterated, since a tilted segment's gap shrinks
-/// by less than the move). Returns the distance moved, m.
-fn seat(walls: &mut [Wall], model: &Model, dir: f64) -> f64 {
+/// by less than the move). A strip that starts overlapping balls (a polyline of few segments,
+/// whose chords cut into the specimen) is moved away until none overlaps; one that cannot be
+/// freed is an error. Returns the distance moved towards the specimen, m (negative: away).
+fn seat(walls: &mut [Wall], model: &Model, dir: f64) -> Result<f64> {
     let b = &model.balls;
     let rmin = b.radius_m.iter().copied().fold(f64::INFINITY, f64::min);
+    let tolerance = 1e-9 * rmin;
     let mut moved = 0.0;
-    for _ in 0..100 {
+    let min_gap = |walls: &[Wall]| {
         let mut g = f64::INFINITY;
-        for w in walls.iter() {
+        for w in walls {
             for k in 0..b.len() {
                 let (gap, _) = wall_gap([b.x_m[k], b.y_m[k]], b.radius_m[k], w.point_m, w.normal, w.segment_m);
                 g = g.min(gap);
             }
         }
-        if g <= 1e-9 * rmin {
+        g
+    };
+    for _ in 0..100 {
+        let g = min_gap(walls);
+        // a positive gap stops as before (`g ≤ tolerance`); an overlap is resolved too
+        if g.abs() <= tolerance {
             break;
         }
         for w in walls.iter_mut() {
@@ -545,7 +553,15 @@ fn seat(walls: &mut [Wall], model: &Model, dir: f64) -> f64 {
         }
         moved += g;
     }
-    moved
+    let g = min_gap(walls);
+    if g < -tolerance {
+        return Err(Error::Invalid(format!(
+            "a loading strip overlaps the specimen by {} m and cannot be seated: its segments cut into the \
+             specimen; raise idt.strip_segments or narrow idt.strip_width_m",
+            crate::error::approx(-g)
+        )));
+    }
+    Ok(moved)
 }
 
 /// Percent passing `size_mm` by mass (log-linear between the mix's sieves).
