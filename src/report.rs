@@ -196,6 +196,15 @@ pub fn line_plot_svg(
     legend: SeriesLabelPosition,
 ) -> Result<String> {
     let mut svg = String::new();
+    // only finite points are drawn (a NaN or an infinity has no place on an axis, and would make
+    // the axes' labels NaN); a plot with none is an error
+    let finite: Vec<OwnedSeries> = series
+        .iter()
+        .map(|(l, c, d, dash)| {
+            (l.to_string(), *c, d.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite()).collect(), *dash)
+        })
+        .collect();
+    let series = &borrow(&finite)[..];
     let pts = series.iter().flat_map(|s| s.2.iter());
     let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for &(x, y) in pts {
@@ -203,6 +212,14 @@ pub fn line_plot_svg(
         x1 = x1.max(x);
         y0 = y0.min(y);
         y1 = y1.max(y);
+    }
+    if !(x0.is_finite() && y0.is_finite()) {
+        return Err(Error::Invalid(format!("the plot \"{caption}\" has no finite point to draw")));
+    }
+    if !((x1 - x0).is_finite() && (y1 - y0).is_finite()) {
+        return Err(Error::Invalid(format!(
+            "the plot \"{caption}\" spans {x0:e} … {x1:e} × {y0:e} … {y1:e}: wider than f64 can draw"
+        )));
     }
     let pad = 0.08 * (y1 - y0).max(1e-9 * y1.abs().max(1.0));
     if x0 >= x1 {
@@ -436,12 +453,19 @@ pub fn idt_text(s: &crate::lab::IdtSummary) -> String {
         s.peak_force_n, s.displacement_at_peak_m, s.indirect_tensile_strength_pa, s.peak_force_any_step_n
     );
     if let Some(fb) = &s.first_break {
+        // the peak is the curve's (its samples); a break between samples may come at a larger load,
+        // never above the largest load of any step
+        let (of, reference) = if fb.load_n > s.peak_force_n {
+            ("the largest load", s.peak_force_any_step_n)
+        } else {
+            ("the peak", s.peak_force_n)
+        };
         let _ = writeln!(
             o,
-            "first break      {:.6e} N at {:.6e} m ({:.1}% of the peak): {} {:?} at ({:.4e}, {:.4e}) m, r/R = {:.3}",
+            "first break      {:.6e} N at {:.6e} m ({:.1}% of {of}): {} {:?} at ({:.4e}, {:.4e}) m, r/R = {:.3}",
             fb.load_n,
             fb.displacement_m,
-            100.0 * fb.load_n / s.peak_force_n,
+            100.0 * fb.load_n / reference,
             fb.phases,
             fb.mode,
             fb.x_m,
@@ -476,6 +500,14 @@ pub fn idt_text(s: &crate::lab::IdtSummary) -> String {
         s.time_s,
         s.contact_searches
     );
+    if let Some(dt0) = s.initial_dt_s {
+        let _ = writeln!(
+            o,
+            "time step        reduced {} time(s) from {:.4e} s to {:.4e} s: contacts that formed during the run \
+             stiffened the assembly, and each reduction keeps the step at the run's fraction of the new critical step",
+            s.dt_reductions, dt0, s.dt_s
+        );
+    }
     if s.balls_ejected > 0 {
         let _ = writeln!(
             o,

@@ -180,9 +180,8 @@ proptest! {
 fn dynamic_export_reads_back() {
     let dir = temp_dir("export");
     let statics: Vec<cases::SuiteCase> = cases::suite().unwrap().into_iter().take(1).collect();
-    cases::export(&dir, &statics).expect("static export");
     let suite = cases::dynamic_suite().unwrap();
-    let entries = cases::export_dynamic(&dir, &suite).expect("export");
+    let entries = cases::export_all(&dir, &statics, &suite).expect("export").dynamic_cases;
     assert_eq!(entries.len(), suite.len());
     let index: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("index.json")).unwrap()).unwrap();
@@ -194,7 +193,9 @@ fn dynamic_export_reads_back() {
         assert_eq!(back.problem.records, case.problem.records);
         for (name, values) in &case.expected.series {
             let got = &back.expected.series[name];
-            // serde_json's float parser may be one ulp off (Python's json and strtod are exact)
+            // serde_json's default float parser may be one ulp off (Python's json and strtod are
+            // exact); its `float_roundtrip` feature would be exact but moves the specimen digest
+            // (the shipped template database is JSON), so it waits for its own commit
             assert!(values.iter().zip(got).all(|(a, b)| (a - b).abs() <= 2.0 * f64::EPSILON * a.abs()), "{name}");
         }
         let csv = std::fs::read_to_string(dir.join(&entry.dir).join("expected_series.csv")).unwrap();
@@ -324,7 +325,7 @@ fn results_of_an_independent_python_dem_pass() {
     }
     let dir = temp_dir("python");
     let suite = cases::dynamic_suite().unwrap();
-    cases::export_dynamic(&dir, &suite).expect("export");
+    cases::export_all(&dir, &[], &suite).expect("export");
     let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/dyn_solve.py");
     let out = dir.join("results.json");
     let run = std::process::Command::new("python3")

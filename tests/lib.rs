@@ -10,6 +10,8 @@ mod dynamic_cases;
 mod fuzz;
 mod golden;
 mod golden_review;
+#[cfg(target_os = "linux")]
+mod guards;
 mod idt;
 mod kernel;
 mod lammps_idt;

@@ -755,60 +755,31 @@ fn io_error(path: &Path, e: &std::io::Error) -> Error {
     Error::Invalid(format!("{}: {e}", path.display()))
 }
 
-/// Write every dynamic case into `dir` (`dir/<id>/case.json` and `dir/<id>/expected_series.csv`)
-/// and add their list to `dir/index.json` (key `dynamic_cases`; the file is created when absent).
-/// Returns the entries.
-pub fn export_dynamic(dir: &Path, cases: &[DynamicCase]) -> Result<Vec<DynamicIndexEntry>> {
+/// Write the dynamic case `case` into the directory `dir` (created): `case.json` and
+/// `expected_series.csv`. Returns its `index.json` entry. Called by [`super::export_all`], which
+/// writes every case into one atomic output set.
+pub(crate) fn write_dynamic_case(dir: &Path, case: &DynamicCase) -> Result<DynamicIndexEntry> {
     std::fs::create_dir_all(dir).map_err(|e| io_error(dir, &e))?;
-    let mut entries = Vec::with_capacity(cases.len());
-    for case in cases {
-        let sub = dir.join(&case.id);
-        std::fs::create_dir_all(&sub).map_err(|e| io_error(&sub, &e))?;
-        let json = serde_json::to_string(case).map_err(|e| Error::Invalid(format!("serialising {}: {e}", case.id)))?;
-        let path = sub.join("case.json");
-        std::fs::write(&path, json).map_err(|e| io_error(&path, &e))?;
-        let mut csv = String::from("series,step,value\n");
-        for rec in &case.problem.records {
-            for (n, v) in rec.steps.iter().zip(&case.expected.series[&rec.name]) {
-                csv.push_str(&format!("{},{n},{v:e}\n", rec.name));
-            }
+    let json = serde_json::to_string(case).map_err(|e| Error::Invalid(format!("serialising {}: {e}", case.id)))?;
+    crate::fsio::write_file(&dir.join("case.json"), json.as_bytes())?;
+    let mut csv = String::from("series,step,value\n");
+    for rec in &case.problem.records {
+        for (n, v) in rec.steps.iter().zip(&case.expected.series[&rec.name]) {
+            csv.push_str(&format!("{},{n},{v:e}\n", rec.name));
         }
-        let path = sub.join("expected_series.csv");
-        std::fs::write(&path, csv).map_err(|e| io_error(&path, &e))?;
-        entries.push(DynamicIndexEntry {
-            id: case.id.clone(),
-            title: case.title.clone(),
-            dir: case.id.clone(),
-            schema: DYNAMIC_CASE_SCHEMA.into(),
-            balls: case.problem.balls.x_m.len(),
-            contacts: case.problem.contacts.len(),
-            steps: case.problem.steps,
-            required: case.required.clone(),
-            catches: case.catches.clone(),
-        });
     }
-    let index_path = dir.join("index.json");
-    let mut index: serde_json::Value = match std::fs::read_to_string(&index_path) {
-        Ok(text) => serde_json::from_str(&text)
-            .map_err(|e| Error::Invalid(format!("{}: not JSON: {e}", index_path.display())))?,
-        Err(_) => serde_json::json!({
-            "schema": super::INDEX_SCHEMA,
-            "documentation": "spec/cases-export.md, spec/cases-dynamic.md (hcpdem repository)",
-            "hcpdem_version": env!("CARGO_PKG_VERSION"),
-            "cases": [],
-        }),
-    };
-    let list = serde_json::to_value(&entries).map_err(|e| Error::Invalid(format!("index: {e}")))?;
-    if let Some(obj) = index.as_object_mut() {
-        obj.insert("dynamic_cases".into(), list);
-        obj.insert(
-            "dynamic_documentation".into(),
-            serde_json::Value::String("spec/cases-dynamic.md (hcpdem repository)".into()),
-        );
-    }
-    let text = serde_json::to_string_pretty(&index).map_err(|e| Error::Invalid(format!("index: {e}")))?;
-    std::fs::write(&index_path, text).map_err(|e| io_error(&index_path, &e))?;
-    Ok(entries)
+    crate::fsio::write_file(&dir.join("expected_series.csv"), csv.as_bytes())?;
+    Ok(DynamicIndexEntry {
+        id: case.id.clone(),
+        title: case.title.clone(),
+        dir: case.id.clone(),
+        schema: DYNAMIC_CASE_SCHEMA.into(),
+        balls: case.problem.balls.x_m.len(),
+        contacts: case.problem.contacts.len(),
+        steps: case.problem.steps,
+        required: case.required.clone(),
+        catches: case.catches.clone(),
+    })
 }
 
 #[cfg(test)]

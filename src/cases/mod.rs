@@ -26,7 +26,7 @@ mod suite;
 pub use self::dynamic::{
     DYNAMIC_CASE_SCHEMA, DynamicBalls, DynamicBreak, DynamicCase, DynamicExpected, DynamicIndexEntry, DynamicProblem,
     DynamicRun, DynamicTolerance, DynamicWall, Estimator, InitialVelocity, Motion, MotionKind, ReadOff, Record,
-    Recorded, WallMotion, export_dynamic, grade_dynamic,
+    Recorded, WallMotion, grade_dynamic,
 };
 pub use self::dynamic_suite::{
     BOX_CASE, BOX_REGRESSION_FILE, BOX_REL, BOX_SCENE, DYNAMIC_CASES, SERIES_REL, box_problem, damped_wall_oscillator,
@@ -40,9 +40,9 @@ pub use self::grade::{
     grade_against_with, grade_neutral, grade_with, matches_pattern, tolerance,
 };
 pub use self::neutral::{
-    CASE_SCHEMA, INDEX_SCHEMA, Index, IndexEntry, NeutralBalls, NeutralCase, NeutralContact, NeutralExpected,
-    NeutralFirstBreak, NeutralLoad, NeutralTolerance, NeutralWall, NeutralWallContact, export, first_break_graded,
-    oracle_solve,
+    CASE_SCHEMA, EXPORT_KIND, INDEX_SCHEMA, Index, IndexEntry, NeutralBalls, NeutralCase, NeutralContact,
+    NeutralExpected, NeutralFirstBreak, NeutralLoad, NeutralTolerance, NeutralWall, NeutralWallContact, export,
+    export_all, first_break_graded, oracle_solve,
 };
 pub use self::results::{CONTACT_CSV_HEADER, CSV_HEADER, RESULTS_MAX_BYTES, parse_results, read_capped, read_results};
 pub use self::suite::{MODEL_SOURCES, Origin, SPEC_CASES_JSON, SPEC_SCENES, SuiteCase, find, scene_case_id, suite};

@@ -596,18 +596,36 @@ pub struct Index {
     pub hcpdem_version: String,
     /// The cases.
     pub cases: Vec<IndexEntry>,
+    /// Where the dynamic cases' format is documented (with dynamic cases only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dynamic_documentation: Option<String>,
+    /// The dynamic cases (spec/cases-dynamic.md), absent when the export has none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub dynamic_cases: Vec<super::DynamicIndexEntry>,
 }
 
+/// The kind of the output set `hcpdem cases export` writes (see [`fsio::OutputSet::create_of_kind`]):
+/// an export replaces only an earlier export, whatever cases either holds.
+pub const EXPORT_KIND: &str = "hcpdem cases export";
+
 /// Export every case of `cases` into `dir`: `index.json` and one directory per case, written as
-/// one [`fsio::OutputSet`]: everything goes to a staging directory beside `dir`, which is swapped
-/// in only when every case is written, so an interrupted or failed export leaves the old `dir`
-/// whole (never some cases without `index.json`). An existing `dir` that holds files hcpdem did
-/// not write (neither an earlier export nor files of this one) is refused before anything is
-/// written. Returns the index.
+/// one [`fsio::OutputSet`] (see [`export_all`]). Returns the index.
 pub fn export(dir: &Path, cases: &[SuiteCase]) -> Result<Index> {
+    export_all(dir, cases, &[])
+}
+
+/// Export the static `cases` and the dynamic cases `dynamic` (spec/cases-dynamic.md) into `dir`:
+/// `index.json` (`cases`, and `dynamic_cases` when there are any) and one directory per case,
+/// written as one [`fsio::OutputSet`]: everything goes to a staging directory beside `dir`, which
+/// is swapped in only when every case is written, so an interrupted or failed export leaves the
+/// old `dir` whole (never some cases without `index.json`). An existing `dir` that is neither
+/// empty nor an earlier export holding only its own files is refused before anything is written.
+/// Returns the index.
+pub fn export_all(dir: &Path, cases: &[SuiteCase], dynamic: &[super::DynamicCase]) -> Result<Index> {
     let mut names: Vec<&str> = vec!["index.json"];
     names.extend(cases.iter().map(|c| c.id.as_str()));
-    let mut set = fsio::OutputSet::create(dir, &names)?;
+    names.extend(dynamic.iter().map(|c| c.id.as_str()));
+    let mut set = fsio::OutputSet::create_of_kind(dir, EXPORT_KIND, &names)?;
     let mut entries = Vec::with_capacity(cases.len());
     for case in cases {
         let (neutral, _) = NeutralCase::of(case)?;
@@ -622,11 +640,17 @@ pub fn export(dir: &Path, cases: &[SuiteCase]) -> Result<Index> {
             required: neutral.required.clone(),
         });
     }
+    let dynamic_cases = dynamic
+        .iter()
+        .map(|case| super::dynamic::write_dynamic_case(&set.path(&case.id), case))
+        .collect::<Result<_>>()?;
     let index = Index {
         schema: INDEX_SCHEMA.into(),
         documentation: "spec/cases-export.md (hcpdem repository)".into(),
         hcpdem_version: env!("CARGO_PKG_VERSION").into(),
         cases: entries,
+        dynamic_documentation: (!dynamic.is_empty()).then(|| "spec/cases-dynamic.md (hcpdem repository)".into()),
+        dynamic_cases,
     };
     let json = serde_json::to_string_pretty(&index).map_err(|e| Error::Invalid(format!("index: {e}")))?;
     set.write("index.json", json.as_bytes())?;

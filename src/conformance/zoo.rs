@@ -4,8 +4,8 @@
 //! (`spec/cases-export.md`, "What the suite catches").
 //!
 //! The runner is generic: a mutant is anything with a name and a description, and the caller's
-//! closure runs it and returns a [`Grade`](crate::cases::Grade) (results-file path) or a
-//! [`Report`](super::Report) (in-process path), from which [`Killed::of_grade`] and
+//! closure runs it and returns a [`Grade`] (results-file path) or a
+//! [`Report`] (in-process path), from which [`Killed::of_grade`] and
 //! [`Killed::of_report`] read which cases failed.
 
 use std::fmt;

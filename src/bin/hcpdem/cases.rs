@@ -35,8 +35,8 @@ pub enum CasesAction {
 /// Dispatch a neutral-case subcommand.
 pub fn run(cmd: CasesCommand) -> Result<()> {
     let CasesCommand::Cases { action: CasesAction::Export { out } } = cmd;
-    let index = cases::export(&out, &cases::suite()?)?;
-    let dynamic = cases::export_dynamic(&out, &cases::dynamic_suite()?)?;
+    let index = cases::export_all(&out, &cases::suite()?, &cases::dynamic_suite()?)?;
+    let dynamic = &index.dynamic_cases;
     let mut stdout = std::io::stdout().lock();
     for c in &index.cases {
         writeln!(
@@ -48,7 +48,7 @@ pub fn run(cmd: CasesCommand) -> Result<()> {
             c.required.join(", ")
         )?;
     }
-    for c in &dynamic {
+    for c in dynamic {
         writeln!(
             stdout,
             "{:<52} {:>6} balls {:>6} steps     requires {}",

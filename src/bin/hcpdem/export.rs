@@ -44,19 +44,19 @@ pub enum ExportCommand {
         /// strips, --idt).
         #[arg(long, conflicts_with = "scene")]
         specimen: bool,
-        /// Specimen: Table 1 mix.
-        #[arg(long, default_value_t = 1)]
-        mix: u32,
-        /// Specimen: seed.
-        #[arg(long, default_value_t = 7)]
-        seed: u64,
+        /// Specimen: Table 1 mix (default 1).
+        #[arg(long, requires = "specimen")]
+        mix: Option<u32>,
+        /// Specimen: seed (default 7).
+        #[arg(long, requires = "specimen")]
+        seed: Option<u64>,
         /// A timing deck of the `bench-dem` lattice of about this many balls instead (same model,
         /// step, damping and initial velocities; --bonds harmonic: normal springs on point masses).
         #[arg(long, conflicts_with_all = ["scene", "specimen"])]
         bench_balls: Option<u32>,
-        /// Timing deck: steps.
-        #[arg(long, default_value_t = 200)]
-        bench_steps: u64,
+        /// Timing deck: steps (default 200).
+        #[arg(long, requires = "bench_balls")]
+        bench_steps: Option<u64>,
         /// An IDT scene file (an `[idt]` table, e.g. spec/scenes/idt/*.toml): the specimen, the two
         /// seated loading strips (moving `fix wall/gran/region` walls), hcpdem's rate, time step,
         /// damping and stop rule, and the curve (`curve.lammps.txt`) every sample.
@@ -64,10 +64,10 @@ pub enum ExportCommand {
         idt: Option<PathBuf>,
         /// IDT: bonds never break (`break no`): the elastic mapping alone; the bond forces and
         /// positions are dumped at each stop check (bonds.dump, atoms.dump) for the break rules.
-        #[arg(long)]
+        #[arg(long, requires = "idt")]
         unbreakable: bool,
         /// IDT: override the scene's displacement limit, m.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true, requires = "idt")]
         max_displacement_m: Option<f64>,
     },
 }
@@ -88,26 +88,53 @@ pub fn run(cmd: ExportCommand) -> Result<()> {
         unbreakable,
         max_displacement_m,
     } = cmd;
+    // options of one kind of deck given with another (clap drops a requirement that conflicts with
+    // a present option, so these are checked here)
+    let misplaced = [
+        (unbreakable && idt.is_none(), "--unbreakable", "--idt SCENE.toml"),
+        (max_displacement_m.is_some() && idt.is_none(), "--max-displacement-m", "--idt SCENE.toml"),
+        ((mix.is_some() || seed.is_some()) && !is_specimen, "--mix and --seed", "--specimen"),
+        (bench_steps.is_some() && bench_balls.is_none(), "--bench-steps", "--bench-balls N"),
+    ];
+    if let Some((_, opt, with)) = misplaced.iter().find(|m| m.0) {
+        return Err(crate::Usage(format!("{opt} can be given only with {with}")).into());
+    }
+    let (mix, seed, bench_steps) = (mix.unwrap_or(1), seed.unwrap_or(7), bench_steps.unwrap_or(200));
     let style = match bonds {
         BondsArg::Auto => BondStyle::Auto,
         BondsArg::Bpm => BondStyle::BpmRotational,
         BondsArg::Harmonic => BondStyle::Harmonic,
     };
+    // the scene (and a mix file an IDT scene names) against the deck's directory, before anything
+    let mut guard = hcpdem::fsio::Guard::new();
+    let idt_scene = match &idt {
+        Some(path) => {
+            guard.input("--idt", path);
+            match AnyScene::from_file(path)? {
+                AnyScene::Idt(s) => {
+                    if let Some(m) = &s.specimen.mix_file {
+                        guard.input(&format!("specimen.mix_file of {}", path.display()), m);
+                    }
+                    Some(s)
+                }
+                AnyScene::Box(_) => bail!("--idt {}: not an IDT scene (it has no [idt] table)", path.display()),
+            }
+        }
+        None => None,
+    };
+    if let Some(s) = &scene {
+        guard.input("SCENE", s);
+    }
+    guard.output_set_of("--out", &out, &lammps::DECK_FILES);
+    guard.check()?;
     if let Some(balls) = bench_balls {
         let deck = lammps::bench_deck(balls, bench_steps, style)?;
         return report(&deck, &lammps::write(&deck, &out)?);
     }
-    if idt.is_none() && (unbreakable || max_displacement_m.is_some()) {
-        bail!("--unbreakable and --max-displacement-m apply to an IDT export (--idt SCENE.toml)");
-    }
-    if let Some(path) = idt {
+    if let (Some(path), Some(mut scene)) = (idt, idt_scene) {
         if style == BondStyle::Harmonic {
             bail!("--bonds harmonic: an IDT specimen's bonds break and carry shear; use bpm/rotational");
         }
-        let mut scene = match AnyScene::from_file(&path)? {
-            AnyScene::Idt(s) => s,
-            AnyScene::Box(_) => bail!("--idt {}: not an IDT scene (it has no [idt] table)", path.display()),
-        };
         if let Some(x) = max_displacement_m {
             scene.idt.max_displacement_m = Some(x);
             scene.idt.max_steps = None;
