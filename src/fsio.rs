@@ -437,6 +437,55 @@ fn canonical_or_lexical(p: &Path) -> Option<PathBuf> {
     fs::canonicalize(p).ok().or_else(|| Some(fs::canonicalize(parent_of(p)).ok()?.join(p.file_name()?)))
 }
 
+/// The largest input file [`read_text_capped`] reads for the golden commands (and the default for
+/// other readers of curves and results): 256 MiB.
+pub const MAX_INPUT_BYTES: u64 = 256 << 20;
+
+/// Read the UTF-8 text of the input `path`, named `what` in errors (`OLD`, `--mix-file`, …).
+///
+/// Refused before anything is read: a path that is not a regular file once links are followed (a
+/// device such as `/dev/zero`, a FIFO, a socket, a directory — such an input may never end), and
+/// a file larger than `max_bytes`. The size is checked again while reading (at most
+/// `max_bytes + 1` bytes are read), so a file that grows meanwhile is stopped at the cap.
+pub fn read_text_capped(path: &Path, max_bytes: u64, what: &str) -> Result<String> {
+    use std::io::Read as _;
+    let refuse = |why: String| Error::Invalid(format!("{what} {}: {why}", path.display()));
+    let not_regular = || {
+        refuse(
+            "not a regular file (devices, FIFOs, sockets and directories are not read: they may never end); \
+             give a file"
+                .into(),
+        )
+    };
+    let meta = fs::metadata(path).map_err(|e| Error::io("reading", path, &e))?;
+    if !meta.is_file() {
+        return Err(not_regular());
+    }
+    let too_big = |len: u64| {
+        refuse(format!(
+            "{} is larger than the {} an input may have",
+            crate::budget::Bytes(len),
+            crate::budget::Bytes(max_bytes)
+        ))
+    };
+    if meta.len() > max_bytes {
+        return Err(too_big(meta.len()));
+    }
+    let file = File::open(path).map_err(|e| Error::io("reading", path, &e))?;
+    // the file opened may not be the one inspected (replaced in between): inspect it again
+    let opened = file.metadata().map_err(|e| Error::io("reading", path, &e))?;
+    if !opened.is_file() {
+        return Err(not_regular());
+    }
+    let mut bytes = Vec::with_capacity(opened.len().min(max_bytes) as usize);
+    file.take(max_bytes.saturating_add(1)).read_to_end(&mut bytes).map_err(|e| Error::io("reading", path, &e))?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(too_big(bytes.len() as u64));
+    }
+    String::from_utf8(bytes)
+        .map_err(|e| refuse(format!("not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to())))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

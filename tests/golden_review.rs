@@ -186,7 +186,7 @@ fn overlay_svg_is_produced() {
     let d = golden::diff_curves(&old, &new, Interp::Linear, &DiffOptions::default());
     let svg = golden::overlay_svg(&d, "golden", "recomputed").unwrap();
     assert!(svg.starts_with("<svg"), "{}", &svg[..80]);
-    for label in ["old: golden", "new: recomputed", "they part at x = 0.001501", "tolerance band", "Δ = new − old"] {
+    for label in ["old: golden", "new: recomputed", "they part at x = 0.001501", "allowed band", "Δ = new − old"] {
         assert!(svg.contains(label), "missing {label}");
     }
 }
@@ -323,8 +323,9 @@ fn cli_golden_diff_exit_status() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{text}");
     // their curve is interpolated between their samples either side of 1.5 mm, so it is partly
-    // shifted already at our point x = 1.5 mm: that is where they part
-    assert!(text.contains("part at  x = 0.0015 (last agreeing x = 0.001499)"), "{text}");
+    // shifted already at our point x = 1.5 mm: that is where they part, after their last sample
+    // before the shift (x = 2142 · 0.7 µm = 1.4994 mm)
+    assert!(text.contains("part at  x = 0.0015 (last agreeing x = 0.0014994)"), "{text}");
     assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
     let mut same = vec!["golden".as_ref(), "diff".as_ref(), ours.as_os_str(), ours.as_os_str(), "--json".as_ref()];
     same.extend(tol);
@@ -336,6 +337,10 @@ fn cli_golden_diff_exit_status() {
         ["golden", "diff", ours.to_str().unwrap(), theirs.to_str().unwrap(), "--y", "force"].map(std::ffi::OsStr::new);
     let out = run(&bad);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("no column `force`; columns are u_m, P_n"));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("y column `force`: neither OLD nor NEW has it; OLD (") && err.contains(") has u_m, P_n; NEW ("),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -1,6 +1,6 @@
 //! A sampled curve `y(x)`, its interpolation and the fixed resampling grid.
 
-use crate::error::{Error, Result, check_positive};
+use crate::error::{Error, Num, Result, check_positive};
 
 /// How a curve is evaluated between its samples.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -11,7 +11,7 @@ pub enum Interp {
     Previous,
 }
 
-/// A curve sampled at non-decreasing x.
+/// A curve sampled at non-decreasing x, with the rounding bound of each stored number.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Curve {
     /// Name of the x column.
@@ -22,11 +22,20 @@ pub struct Curve {
     pub x: Vec<f64>,
     /// Ordinates.
     pub y: Vec<f64>,
+    /// Rounding bound of each abscissa (`|true x − x| ≤ x_bound`; 0 for exact values), in the unit
+    /// of x: half a unit in the last digit the file stored (see [`crate::golden`]).
+    pub x_bound: Vec<f64>,
+    /// Rounding bound of each ordinate, in the unit of y.
+    pub y_bound: Vec<f64>,
+    /// The step of a golden file's grid (`x = k·step`), when the curve is one: the curve it was
+    /// resampled from reaches up to one step past its first and last x.
+    pub declared_step: Option<f64>,
 }
 
 impl Curve {
     /// A curve from columns of equal length, at least one point, finite values, x never
-    /// decreasing (a repeated x is a vertical step; the later sample wins).
+    /// decreasing (a repeated x is a vertical step; the later sample wins); exact values
+    /// (bounds 0).
     pub fn new(x_name: &str, y_name: &str, x: Vec<f64>, y: Vec<f64>) -> Result<Curve> {
         if x.len() != y.len() {
             return Err(Error::Invalid(format!("`{x_name}` has {} values, `{y_name}` {}", x.len(), y.len())));
@@ -37,17 +46,52 @@ impl Curve {
         if let Some(k) = (0..x.len()).find(|&k| !x[k].is_finite() || !y[k].is_finite()) {
             return Err(Error::Invalid(format!(
                 "point {k}: `{x_name}` = {}, `{y_name}` = {} is not finite",
-                x[k], y[k]
+                Num(x[k]),
+                Num(y[k])
             )));
         }
         if let Some(k) = (1..x.len()).find(|&k| x[k] < x[k - 1]) {
             return Err(Error::Invalid(format!(
                 "`{x_name}` decreases at point {k} ({} after {}); a curve needs x that never decreases",
-                x[k],
-                x[k - 1]
+                Num(x[k]),
+                Num(x[k - 1])
             )));
         }
-        Ok(Curve { x_name: x_name.to_string(), y_name: y_name.to_string(), x, y })
+        let n = x.len();
+        Ok(Curve {
+            x_name: x_name.to_string(),
+            y_name: y_name.to_string(),
+            x,
+            y,
+            x_bound: vec![0.0; n],
+            y_bound: vec![0.0; n],
+            declared_step: None,
+        })
+    }
+
+    /// The curve with the rounding bounds of its abscissae and ordinates (finite, ≥ 0, one per
+    /// point).
+    pub fn with_bounds(mut self, x_bound: Vec<f64>, y_bound: Vec<f64>) -> Result<Curve> {
+        let n = self.x.len();
+        if x_bound.len() != n || y_bound.len() != n {
+            return Err(Error::Invalid(format!(
+                "curve `{}`: {} points but {} x bounds and {} y bounds",
+                self.y_name,
+                n,
+                x_bound.len(),
+                y_bound.len()
+            )));
+        }
+        if let Some(b) = x_bound.iter().chain(&y_bound).find(|b| !(b.is_finite() && **b >= 0.0)) {
+            return Err(Error::Invalid(format!(
+                "curve `{}`: rounding bound {} is not finite and ≥ 0",
+                self.y_name,
+                Num(*b)
+            )));
+        }
+        self.x_bound = x_bound;
+        self.y_bound = y_bound;
+        Ok(self)
     }
 
     /// `(min x, max x)`.
@@ -78,13 +122,23 @@ impl Curve {
             return Some(self.y[i]);
         }
         let (x0, x1, y0, y1) = (self.x[i], self.x[i + 1], self.y[i], self.y[i + 1]);
-        Some(y0 + (y1 - y0) * ((q - x0) / (x1 - x0)))
+        Some(lerp(x0, x1, y0, y1, q))
     }
 
     /// The curve at every grid point (`None` outside its range).
     pub fn resample(&self, grid: &[f64], interp: Interp) -> Vec<Option<f64>> {
         grid.iter().map(|&q| self.value_at(q, interp)).collect()
     }
+}
+
+/// The line through `(x0, y0)` and `(x1, y1)` (x0 < x1) at `q`: `y0 + (y1 − y0)·(q − x0)/(x1 − x0)`,
+/// the form every golden file was resampled with; where a difference overflows (values near
+/// ±`f64::MAX`) the same line in a form that cannot.
+pub(crate) fn lerp(x0: f64, x1: f64, y0: f64, y1: f64, q: f64) -> f64 {
+    let t = (q - x0) / (x1 - x0);
+    let t = if t.is_finite() { t } else { (q / 2.0 - x0 / 2.0) / (x1 / 2.0 - x0 / 2.0) };
+    let v = y0 + (y1 - y0) * t;
+    if v.is_finite() { v } else { y0 * (1.0 - t) + y1 * t }
 }
 
 /// True when every value is an integer (below 2^53): such a column is a count and is resampled

@@ -1,12 +1,16 @@
-//! Two curves (or two tables of curves and their summaries) compared within tolerances.
+//! Two curves (or two tables of curves and their summaries) compared within tolerances, at the
+//! precision each side stored (the method: [`crate::golden`]'s module doc).
+
+use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use super::curve::{Curve, Interp, is_count};
-use super::table::{Table, Value};
+use super::curve::{Curve, Interp, is_count, lerp};
+use super::table::{Entry, Table, Value};
 use crate::error::{Error, Result, check_non_negative};
 
-/// Pointwise tolerance: a point agrees when `|new − old| ≤ abs + rel·|old|`.
+/// Pointwise tolerance: a point agrees when `|new − old| ≤ abs + rel·|old|` beyond the two
+/// sides' stored precision.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Tolerance {
     /// Absolute part, in the unit of y.
@@ -16,46 +20,63 @@ pub struct Tolerance {
 }
 
 impl Tolerance {
-    /// The allowed `|new − old|` at a point whose old value is `old`.
+    /// The allowed `|new − old|` at a point whose old value is `old` (before the precision terms).
     pub fn allowed(&self, old: f64) -> f64 {
         self.abs + self.rel * old.abs()
     }
 }
 
-/// The grid two curves are compared on.
+/// How the samples of NEW between OLD's samples are judged.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Grid {
-    /// The old (golden) curve's x values, and the new curve's beyond the old range.
+    /// OLD is the reference at its own x (a golden file, resampled): OLD's samples are compared
+    /// with NEW's interpolation exactly, NEW's samples at OLD's x exactly, and NEW's samples between
+    /// OLD's samples (where OLD holds no value) against OLD's interpolation widened by the screen
+    /// allowance ([`DiffOptions::screen_factor`]).
     Old,
-    /// Every x value of either curve.
+    /// Both curves resolve each other: every sample of either is compared exactly with the other's
+    /// interpolation (no screen between samples).
     Union,
 }
+
+/// Default of [`DiffOptions::screen_factor`] (see [`crate::golden`] for how it was chosen).
+pub const SCREEN_FACTOR: f64 = 16.0;
 
 /// Options of a comparison.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct DiffOptions {
-    /// Pointwise tolerance of the curves.
+    /// Pointwise tolerance of the curves, on top of the stored precision.
     pub tolerance: Tolerance,
-    /// Relative tolerance of summary numbers: `|new − old| ≤ summary_rel·|old|`.
+    /// Relative tolerance of summary numbers: `|new − old| ≤ summary_rel·|old|` on top of the
+    /// stored precision.
     pub summary_rel: f64,
-    /// The comparison grid.
+    /// How NEW's samples between OLD's are judged.
     pub grid: Grid,
     /// Also fail on a changed `…digest` entry (by default reported only: the curves are compared
     /// within tolerances, the digests bit for bit, and only the first is the test).
     pub strict_digest: bool,
+    /// The screen between OLD's samples and past a curve's ends: `factor ×` the curve's largest
+    /// leave-one-out error (how far its own samples stray from the line through their
+    /// neighbours). 0 compares there exactly too.
+    pub screen_factor: f64,
+    /// Compare the summaries (when either side has one; a side without one then lacks every
+    /// entry of the other).
+    pub summaries: bool,
 }
 
 impl Default for DiffOptions {
-    /// Exact agreement at the files' precision: relative 1e-9 is below the half unit in the ninth
-    /// digit of a golden file (5e-9 relative at most, 5e-10 at least), so two files written from
-    /// the same numbers agree and a change in the ninth digit can show.
+    /// Agreement at the stored precision: tolerances 0 on top of the two sides' rounding bounds,
+    /// so a curve re-rounded to any number of digits agrees with itself, and any change larger
+    /// than the rounding of the digits stored shows.
     fn default() -> Self {
         DiffOptions {
-            tolerance: Tolerance { abs: 0.0, rel: 1e-9 },
-            summary_rel: 1e-9,
+            tolerance: Tolerance { abs: 0.0, rel: 0.0 },
+            summary_rel: 0.0,
             grid: Grid::Old,
             strict_digest: false,
+            screen_factor: SCREEN_FACTOR,
+            summaries: true,
         }
     }
 }
@@ -66,21 +87,55 @@ impl DiffOptions {
         check_non_negative("abs_tol", self.tolerance.abs)?;
         check_non_negative("rel_tol", self.tolerance.rel)?;
         check_non_negative("summary_rel_tol", self.summary_rel)?;
+        check_non_negative("screen_factor", self.screen_factor)?;
         Ok(())
     }
 }
 
-/// One grid point of a comparison.
+/// Which curve a compared sample is from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    /// The reference.
+    Old,
+    /// The curve checked.
+    New,
+}
+
+/// How a sample was compared with the other curve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Check {
+    /// With the other curve's interpolation at its x (or the other's own sample there), within
+    /// the tolerance and the two sides' stored precision.
+    Exact,
+    /// Where the other curve holds no value (between its samples under [`Grid::Old`], or within
+    /// its reach past an end): with its interpolation or extrapolation, widened by its screen.
+    Screened,
+    /// Beyond the other curve's range and reach: a difference.
+    OneSided,
+}
+
+/// One compared sample.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PointDelta {
     /// Abscissa.
     pub x: f64,
-    /// The old curve there (`None` outside its range).
+    /// The old curve there (`None` outside its reach).
     pub old: Option<f64>,
     /// The new curve there.
     pub new: Option<f64>,
-    /// The allowed `|new − old|`.
+    /// The allowed `|new − old|`: tolerance + `precision` + `screen`.
     pub allowed: f64,
+    /// Whose sample it is (the other value is that curve's interpolation).
+    pub sample_of: Side,
+    /// How it was compared.
+    pub check: Check,
+    /// The part of `allowed` that is stored precision: both sides' rounding bounds (with the
+    /// rounding of x carried into y) and floating-point arithmetic.
+    pub precision: f64,
+    /// The part of `allowed` that is the screen (0 unless `check` is `Screened`).
+    pub screen: f64,
 }
 
 impl PointDelta {
@@ -88,9 +143,9 @@ impl PointDelta {
     pub fn delta(&self) -> Option<f64> {
         Some(self.new? - self.old?)
     }
-    /// Outside the tolerance, or covered by one curve only.
+    /// Outside the allowed difference, or covered by one curve only.
     pub fn differs(&self) -> bool {
-        self.delta().is_none_or(|d| d.abs() > self.allowed)
+        self.delta().is_none_or(|d| d.is_nan() || d.abs() > self.allowed)
     }
 }
 
@@ -129,14 +184,44 @@ pub struct Bin {
     pub x_from: f64,
     /// Upper end.
     pub x_to: f64,
-    /// Grid points in the slice.
+    /// Points in the slice.
     pub points: usize,
     /// Of which differ.
     pub differing: usize,
-    /// The largest `|Δ|` and where (both curves present).
+    /// The largest `|Δ|` and where, over the points compared exactly and those that differ.
     pub max_abs_delta: Option<(f64, f64)>,
-    /// Mean `Δ = new − old` over the points both curves cover.
+    /// Mean `Δ = new − old` over the points compared exactly.
     pub mean_delta: Option<f64>,
+}
+
+/// How one curve's samples were compared.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct Checked {
+    /// Compared exactly.
+    pub exact: usize,
+    /// Screened.
+    pub screened: usize,
+    /// Beyond the other curve's reach.
+    pub one_sided: usize,
+}
+
+/// The screen a curve puts on the other's samples where it holds no value.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Screen {
+    /// [`DiffOptions::screen_factor`].
+    pub factor: f64,
+    /// The curve's largest leave-one-out error: how far one of its samples lies from what the
+    /// curve's interpolation rule gives at its x without it (the line through its two neighbours;
+    /// for a step-function column, the previous sample).
+    pub leave_one_out: f64,
+    /// The x of that sample.
+    pub at_x: Option<f64>,
+    /// `factor × leave_one_out`: the allowance added to the other curve's samples there.
+    pub allowance: f64,
+    /// How far the curve reaches past its first and its last x (a golden file's step, else its
+    /// sample spacing at that end): the other's samples that far out are screened against its
+    /// extrapolation, farther ones are one-sided.
+    pub reach: (f64, f64),
 }
 
 /// The comparison of one y column.
@@ -148,13 +233,13 @@ pub struct CurveDiff {
     pub y_name: String,
     /// Tolerance applied.
     pub tolerance: Tolerance,
-    /// Grid points compared.
+    /// Points compared: every sample of either curve (a sample both have at the same x once).
     pub compared: usize,
-    /// Points outside the tolerance or covered by one curve only.
+    /// Points outside their allowed difference or covered by one curve only.
     pub differing: usize,
-    /// Points covered by the old curve only.
+    /// Samples of the old curve beyond the new one's reach.
     pub only_old: usize,
-    /// Points covered by the new curve only.
+    /// Samples of the new curve beyond the old one's reach.
     pub only_new: usize,
     /// x range of the old curve.
     pub old_range: (f64, f64),
@@ -170,13 +255,24 @@ pub struct CurveDiff {
     pub peak_old: Peak,
     /// The new curve's peak.
     pub peak_new: Peak,
-    /// The largest difference.
+    /// The largest difference among the points compared exactly.
     pub largest: Option<Largest>,
     /// Ten slices of the compared range.
     pub bins: Vec<Bin>,
-    /// Grid points not compared: just past one curve's end, closer than its sample spacing there.
+    /// Samples of either curve just past the other's end, within its reach (screened against
+    /// its extrapolation; before this report format, such points were skipped).
     pub skipped_at_ends: usize,
-    /// Every grid point (not in JSON: the bins summarise them).
+    /// How OLD's samples were compared.
+    pub old_checked: Checked,
+    /// How NEW's samples were compared.
+    pub new_checked: Checked,
+    /// OLD's screen on NEW's samples.
+    pub screen_old: Screen,
+    /// NEW's screen on OLD's samples (only past NEW's ends).
+    pub screen_new: Screen,
+    /// The largest difference among the screened points.
+    pub largest_screened: Option<Largest>,
+    /// Every point (not in JSON: the bins summarise them).
     #[serde(skip)]
     pub points: Vec<PointDelta>,
 }
@@ -186,66 +282,392 @@ impl CurveDiff {
     pub fn same(&self) -> bool {
         self.differing == 0
     }
+}
 
-    /// Two curves with no common point (each just past the other's end): they differ, and there
-    /// is nothing to tabulate.
-    fn disjoint(old: &Curve, new: &Curve, opts: &DiffOptions, skipped_at_ends: usize) -> CurveDiff {
-        let (po, pn) = (old.peak(), new.peak());
-        CurveDiff {
-            x_name: old.x_name.clone(),
-            y_name: old.y_name.clone(),
-            tolerance: opts.tolerance,
-            compared: 0,
-            differing: skipped_at_ends.max(1),
-            only_old: 0,
-            only_new: 0,
-            old_range: old.x_range(),
-            new_range: new.x_range(),
-            old_samples: old.x.len(),
-            new_samples: new.x.len(),
-            first_parting: None,
-            peak_old: Peak { x: po.0, y: po.1 },
-            peak_new: Peak { x: pn.0, y: pn.1 },
-            largest: None,
-            bins: vec![],
-            skipped_at_ends,
-            points: vec![],
+/// Floating-point slack of one comparison, in ulps of the largest magnitude involved: the
+/// decimal-to-binary conversion of each side (½ ulp each) and the interpolation's few operations.
+const FP_ULPS: f64 = 16.0;
+
+/// `max` over a range of a fixed array, in `O(32·log₃₂ n)`: block maxima, level above level.
+#[derive(Debug, Clone)]
+struct RangeMax {
+    levels: Vec<Vec<f64>>,
+}
+
+const FANOUT: usize = 32;
+
+impl RangeMax {
+    fn new(values: Vec<f64>) -> RangeMax {
+        let mut levels = vec![values];
+        while levels[levels.len() - 1].len() > FANOUT {
+            let below = &levels[levels.len() - 1];
+            let above = below.chunks(FANOUT).map(|c| c.iter().copied().fold(f64::NEG_INFINITY, f64::max)).collect();
+            levels.push(above);
+        }
+        RangeMax { levels }
+    }
+
+    /// The maximum over indices `a..b` (`-inf` when empty).
+    fn max(&self, mut a: usize, mut b: usize) -> f64 {
+        let mut best = f64::NEG_INFINITY;
+        for (l, data) in self.levels.iter().enumerate() {
+            if b <= a {
+                break;
+            }
+            if b - a <= 2 * FANOUT || l + 1 == self.levels.len() {
+                return data[a..b].iter().copied().fold(best, f64::max);
+            }
+            while !a.is_multiple_of(FANOUT) {
+                best = best.max(data[a]);
+                a += 1;
+            }
+            while !b.is_multiple_of(FANOUT) {
+                b -= 1;
+                best = best.max(data[b]);
+            }
+            a /= FANOUT;
+            b /= FANOUT;
+        }
+        best
+    }
+}
+
+/// A curve prepared as the reference of the other's samples.
+struct Reference<'a> {
+    c: &'a Curve,
+    interp: Interp,
+    /// `−(y − bound)`: the lowest values, negated.
+    lower: RangeMax,
+    /// `y + bound`.
+    upper: RangeMax,
+    x_bound: RangeMax,
+    max_x_bound: f64,
+    screen: Screen,
+}
+
+/// `(lower, upper)` of a value and its bound.
+fn span_of(y: f64, b: f64) -> (f64, f64) {
+    (y - b, y + b)
+}
+
+fn hull(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+    (a.0.min(b.0), a.1.max(b.1))
+}
+
+impl<'a> Reference<'a> {
+    fn new(c: &'a Curve, interp: Interp, factor: f64) -> Reference<'a> {
+        let (leave_one_out, at_x) = leave_one_out(c, interp);
+        let allowance = (factor * leave_one_out).min(f64::MAX);
+        let max_x_bound = c.x_bound.iter().copied().fold(0.0, f64::max);
+        Reference {
+            c,
+            interp,
+            lower: RangeMax::new(c.y.iter().zip(&c.y_bound).map(|(y, b)| b - y).collect()),
+            upper: RangeMax::new(c.y.iter().zip(&c.y_bound).map(|(y, b)| y + b).collect()),
+            x_bound: RangeMax::new(c.x_bound.clone()),
+            max_x_bound,
+            screen: Screen { factor, leave_one_out, at_x, allowance, reach: reach(c) },
         }
     }
-}
 
-fn comparison_grid(old: &Curve, new: &Curve, grid: Grid) -> Vec<f64> {
-    let (lo, hi) = old.x_range();
-    let mut xs: Vec<f64> = match grid {
-        Grid::Old => old.x.iter().copied().chain(new.x.iter().copied().filter(|x| *x < lo || *x > hi)).collect(),
-        Grid::Union => old.x.iter().chain(&new.x).copied().collect(),
-    };
-    xs.sort_by(f64::total_cmp);
-    xs.dedup();
-    xs
-}
-
-/// Compare `new` against `old` (the golden) with `interp` on the grid of `opts`.
-pub fn diff_curves(old: &Curve, new: &Curve, interp: Interp, opts: &DiffOptions) -> CurveDiff {
-    let grid = comparison_grid(old, new, opts.grid);
-    let mut skipped_at_ends = 0;
-    let points: Vec<PointDelta> = grid
-        .iter()
-        .filter_map(|&x| {
-            let (o, n) = (old.value_at(x, interp), new.value_at(x, interp));
-            // a point just past the end of the other curve, closer than that curve's own sample
-            // spacing there, is where its data stop, not a difference: it is not compared
-            let past_end = (o.is_none() && within_reach(old, x)) || (n.is_none() && within_reach(new, x));
-            if past_end {
-                skipped_at_ends += 1;
-                return None;
-            }
-            Some(PointDelta { x, old: o, new: n, allowed: opts.tolerance.allowed(o.unwrap_or(0.0)) })
-        })
-        .collect();
-    if points.is_empty() {
-        return CurveDiff::disjoint(old, new, opts, skipped_at_ends);
+    fn len(&self) -> usize {
+        self.c.x.len()
     }
+
+    /// Indices `i0..i1` of the samples with `a ≤ x ≤ b`.
+    fn indices(&self, a: f64, b: f64) -> (usize, usize) {
+        (self.c.x.partition_point(|&x| x < a), self.c.x.partition_point(|&x| x <= b))
+    }
+
+    fn sample(&self, i: usize) -> (f64, f64) {
+        span_of(self.c.y[i], self.c.y_bound[i])
+    }
+
+    /// The half-width of the window around `x` that holds both the true abscissa of a sample
+    /// written as `x ± own` and every abscissa of this curve whose rounding could put it at that
+    /// point: `own + max(x bound)` over the samples in the window and one beyond each side,
+    /// grown until it holds (a fixed point; the module doc says why that suffices).
+    fn window(&self, x: f64, own: f64) -> f64 {
+        if self.max_x_bound == 0.0 {
+            return own;
+        }
+        let n = self.len();
+        let j = self.c.x.partition_point(|&v| v <= x);
+        let mut w = own + self.x_bound.max(j.saturating_sub(1), (j + 1).min(n)).max(0.0);
+        for _ in 0..64 {
+            let (i0, i1) = self.indices(x - w, x + w);
+            let m = self.x_bound.max(i0.saturating_sub(1), (i1 + 1).min(n));
+            if own + m <= w {
+                return w;
+            }
+            w = own + m;
+        }
+        own + self.max_x_bound
+    }
+
+    /// `(lower, value, upper)` of the curve at `q` inside its range.
+    fn at(&self, q: f64) -> (f64, f64, f64) {
+        let i = self.c.x.partition_point(|&x| x <= q).max(1) - 1;
+        if self.c.x[i] == q || i + 1 == self.len() || self.interp == Interp::Previous {
+            let (l, u) = self.sample(i);
+            return (l, self.c.y[i], u);
+        }
+        let (x0, x1) = (self.c.x[i], self.c.x[i + 1]);
+        let ((l0, u0), (l1, u1)) = (self.sample(i), self.sample(i + 1));
+        (lerp(x0, x1, l0, l1, q), lerp(x0, x1, self.c.y[i], self.c.y[i + 1], q), lerp(x0, x1, u0, u1, q))
+    }
+
+    /// `(lower, upper)` over `[a, b] ∩` the range, and whether a sample lies in `[a, b]`.
+    fn over(&self, a: f64, b: f64) -> (f64, f64, bool) {
+        let (x0, xn) = self.c.x_range();
+        let (a, b) = (a.max(x0), b.min(xn));
+        let (i0, i1) = self.indices(a, b);
+        let (la, _, ua) = self.at(a);
+        let (lb, _, ub) = self.at(b);
+        let mut r = hull((la, ua), (lb, ub));
+        if i1 > i0 {
+            r = hull(r, (-self.lower.max(i0, i1), self.upper.max(i0, i1)));
+        }
+        (r.0, r.1, i1 > i0)
+    }
+
+    /// `(lower, value, upper)` of the extrapolation to `q` past an end: the line of the end
+    /// segment (a step function: the end value), with the values of a vertical drop at the end.
+    fn beyond(&self, q: f64) -> (f64, f64, f64) {
+        let (x0, xn) = self.c.x_range();
+        let n = self.len();
+        let left = q < x0;
+        // the samples at the end abscissa, and the nearest sample off it
+        let (group, off) = if left {
+            let g = self.c.x.partition_point(|&x| x <= x0);
+            ((0, g), (g < n).then_some(g))
+        } else {
+            let g = self.c.x.partition_point(|&x| x < xn);
+            ((g, n), g.checked_sub(1))
+        };
+        let ends = (-self.lower.max(group.0, group.1), self.upper.max(group.0, group.1));
+        // the end segment: from the group's inner sample to the nearest sample off it
+        let e = if left { group.1 - 1 } else { group.0 };
+        let (Some(o), Interp::Linear) = (off, self.interp) else { return (ends.0, self.c.y[e], ends.1) };
+        let (xe, xo) = (self.c.x[e], self.c.x[o]);
+        let v = lerp(xe, xo, self.c.y[e], self.c.y[o], q);
+        let t = ((q - xe) / (xo - xe)).abs();
+        let bound = (1.0 + t) * self.c.y_bound[e] + t * self.c.y_bound[o];
+        let (l, u) = hull(ends, span_of(v, bound));
+        (l, v, u)
+    }
+}
+
+/// The curve's largest leave-one-out error and the x of that sample: how far a sample lies from
+/// what the curve's interpolation rule gives there without it — for a linear curve
+/// `|y_j − line(j−1, j+1)(x_j)|`, for a step function `|y_j − y_{j−1}|` (its largest jump).
+fn leave_one_out(c: &Curve, interp: Interp) -> (f64, Option<f64>) {
+    let mut best = (0.0, None);
+    let n = c.x.len();
+    let (from, to) = match interp {
+        Interp::Linear => (1, n.saturating_sub(1)),
+        Interp::Previous => (1, n),
+    };
+    for j in from..to {
+        let e = match interp {
+            Interp::Linear => {
+                let (xa, xb) = (c.x[j - 1], c.x[j + 1]);
+                if xa == xb {
+                    continue;
+                }
+                (c.y[j] - lerp(xa, xb, c.y[j - 1], c.y[j + 1], c.x[j])).abs()
+            }
+            Interp::Previous => (c.y[j] - c.y[j - 1]).abs(),
+        };
+        let e = if e.is_nan() { f64::MAX } else { e.min(f64::MAX) };
+        if e > best.0 {
+            best = (e, Some(c.x[j]));
+        }
+    }
+    best
+}
+
+/// How far a curve reaches past its first and last x: a golden file's step, else its first and
+/// last sample spacing (0 for a curve at one x).
+fn reach(c: &Curve) -> (f64, f64) {
+    if let Some(s) = c.declared_step {
+        return (s, s);
+    }
+    let (x0, xn) = c.x_range();
+    let first = c.x.iter().find(|&&x| x > x0).map_or(0.0, |x| x - x0);
+    let last = c.x.iter().rev().find(|&&x| x < xn).map_or(0.0, |x| xn - x);
+    (first, last)
+}
+
+/// Rank of each sample among the samples at its x and their number (a vertical drop is a group
+/// of two or more).
+fn groups(x: &[f64]) -> Vec<(usize, usize)> {
+    let mut out = vec![(0, 1); x.len()];
+    let mut start = 0;
+    for k in 1..=x.len() {
+        if k == x.len() || x[k] != x[start] {
+            for (r, g) in out[start..k].iter_mut().enumerate() {
+                *g = (r, k - start);
+            }
+            start = k;
+        }
+    }
+    out
+}
+
+/// Sample `k` of `p` (from `side`) compared with the reference `q`. `exact_between`: a sample
+/// between `q`'s samples is compared exactly (else screened).
+fn compare_sample(
+    p: &Curve,
+    k: usize,
+    (rank, size): (usize, usize),
+    q: &Reference,
+    exact_between: bool,
+    tol: Tolerance,
+    side: Side,
+) -> PointDelta {
+    let (x, bx, y, by) = (p.x[k], p.x_bound[k], p.y[k], p.y_bound[k]);
+    let w = q.window(x, bx);
+    let (x0, xn) = q.c.x_range();
+    let (a, b) = (x - w, x + w);
+    // (lower, value, upper) of the reference there
+    let ((lo, value, hi), check) = if b < x0 || a > xn {
+        let (gap, reach) = if b < x0 { (x0 - b, q.screen.reach.0) } else { (a - xn, q.screen.reach.1) };
+        if gap.is_nan() || gap > reach {
+            let mine = Some(y);
+            let (old, new) = if side == Side::Old { (mine, None) } else { (None, mine) };
+            return PointDelta {
+                x,
+                old,
+                new,
+                allowed: 0.0,
+                sample_of: side,
+                check: Check::OneSided,
+                precision: 0.0,
+                screen: 0.0,
+            };
+        }
+        let ((la, _, ua), (lb, _, ub)) = (q.beyond(a), q.beyond(b));
+        let (l, u) = hull((la, ua), (lb, ub));
+        ((l, q.beyond(x).1, u), Check::Screened)
+    } else if w == 0.0 {
+        let (i0, i1) = q.indices(x, x);
+        if i1 > i0 {
+            // the reference has samples at exactly this x: match a vertical drop rank by rank,
+            // its first sample with the left limit and its last with the value
+            let m = i1 - i0;
+            let j = if size == m {
+                Some(i0 + rank)
+            } else if size == 1 {
+                None
+            } else if rank == 0 {
+                Some(i0)
+            } else if rank + 1 == size {
+                Some(i1 - 1)
+            } else {
+                None
+            };
+            let r = match j {
+                Some(j) => (q.sample(j).0, q.c.y[j], q.sample(j).1),
+                None => {
+                    let (l, u) = (-q.lower.max(i0, i1), q.upper.max(i0, i1));
+                    (l, l / 2.0 + u / 2.0, u)
+                }
+            };
+            (r, Check::Exact)
+        } else {
+            (q.at(x), if exact_between { Check::Exact } else { Check::Screened })
+        }
+    } else {
+        let (lo, hi, has) = q.over(a, b);
+        let value = if (x0..=xn).contains(&x) { q.at(x).1 } else { lo / 2.0 + hi / 2.0 };
+        ((lo, value, hi), if has || exact_between { Check::Exact } else { Check::Screened })
+    };
+    let screen = if check == Check::Screened { q.screen.allowance } else { 0.0 };
+    // the reference's possible values lie within `value ± half`
+    let half = (value - lo).max(hi - value).max(0.0);
+    let scale = lo.abs().max(hi.abs()).max(y.abs());
+    let precision = half + by + FP_ULPS * f64::EPSILON * scale;
+    let old_magnitude = if side == Side::Old { y.abs() } else { lo.abs().max(hi.abs()) };
+    let allowed = (tol.allowed(old_magnitude) + precision + screen).min(f64::MAX);
+    let (old, new) = if side == Side::Old { (y, value) } else { (value, y) };
+    PointDelta { x, old: Some(old), new: Some(new), allowed, sample_of: side, check, precision, screen }
+}
+
+/// How far a point is beyond its allowed difference (`+inf` for a one-sided point).
+fn excess(p: &PointDelta) -> f64 {
+    match p.delta() {
+        Some(d) => d.abs() - p.allowed,
+        None => f64::INFINITY,
+    }
+}
+
+fn tally(points: &[PointDelta]) -> Checked {
+    let mut c = Checked::default();
+    for p in points {
+        match p.check {
+            Check::Exact => c.exact += 1,
+            Check::Screened => c.screened += 1,
+            Check::OneSided => c.one_sided += 1,
+        }
+    }
+    c
+}
+
+/// Both lists (each in x order) merged in x order; a sample both curves have at the same x and
+/// rank is one point (the one further beyond its allowance).
+fn merge(
+    old: Vec<PointDelta>,
+    new: Vec<PointDelta>,
+    old_groups: &[(usize, usize)],
+    new_groups: &[(usize, usize)],
+) -> Vec<PointDelta> {
+    let mut out = Vec::with_capacity(old.len() + new.len());
+    let (mut i, mut j) = (0, 0);
+    while i < old.len() || j < new.len() {
+        let take_old = match (old.get(i), new.get(j)) {
+            (Some(o), Some(n)) => {
+                let (ko, kn) = ((o.x, old_groups[i].0), (n.x, new_groups[j].0));
+                if ko == kn && o.check == Check::Exact && n.check == Check::Exact {
+                    out.push(if excess(n) > excess(o) { *n } else { *o });
+                    i += 1;
+                    j += 1;
+                    continue;
+                }
+                ko.0 < kn.0 || (ko.0 == kn.0 && ko.1 <= kn.1)
+            }
+            (Some(_), None) => true,
+            _ => false,
+        };
+        if take_old {
+            out.push(old[i]);
+            i += 1;
+        } else {
+            out.push(new[j]);
+            j += 1;
+        }
+    }
+    out
+}
+
+/// Compare `new` against `old` (the reference) with `interp` (both directions: every sample of
+/// each curve against the other; see [`Grid`] and the module doc).
+pub fn diff_curves(old: &Curve, new: &Curve, interp: Interp, opts: &DiffOptions) -> CurveDiff {
+    let tol = opts.tolerance;
+    let (ref_old, ref_new) =
+        (Reference::new(old, interp, opts.screen_factor), Reference::new(new, interp, opts.screen_factor));
+    let (go, gn) = (groups(&old.x), groups(&new.x));
+    let old_points: Vec<PointDelta> =
+        (0..old.x.len()).map(|k| compare_sample(old, k, go[k], &ref_new, true, tol, Side::Old)).collect();
+    let new_exact_between = opts.grid == Grid::Union || opts.screen_factor == 0.0;
+    let new_points: Vec<PointDelta> =
+        (0..new.x.len()).map(|k| compare_sample(new, k, gn[k], &ref_old, new_exact_between, tol, Side::New)).collect();
+    let (old_checked, new_checked) = (tally(&old_points), tally(&new_points));
+    // samples past the other curve's end, within its reach (screened against its extrapolation)
+    let (lo, hi) = old.x_range();
+    let skipped_at_ends = old_checked.screened
+        + new_points.iter().filter(|p| p.check == Check::Screened && (p.x < lo || p.x > hi)).count();
+    let points = merge(old_points, new_points, &go, &gn);
     let differing = points.iter().filter(|p| p.differs()).count();
     // where the values part: the first point both cover that differs; only when there is none,
     // the first point one curve alone covers (a longer or shorter run)
@@ -257,22 +679,25 @@ pub fn diff_curves(old: &Curve, new: &Curve, interp: Interp, opts: &DiffOptions)
         at: points[k],
         last_agreeing_x: points[..k].iter().rev().find(|p| !p.differs()).map(|p| p.x),
     });
-    let largest = points
-        .iter()
-        .filter_map(|p| p.delta().map(|d| (p, d.abs())))
-        .filter(|(_, d)| *d > 0.0)
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(p, d)| Largest { at: *p, abs_delta: d });
+    let largest_of = |check: Check| {
+        points
+            .iter()
+            .filter(|p| p.check == check)
+            .filter_map(|p| p.delta().map(|d| (p, d.abs())))
+            .filter(|(_, d)| *d > 0.0)
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(p, d)| Largest { at: *p, abs_delta: d })
+    };
     let (px_old, py_old) = old.peak();
     let (px_new, py_new) = new.peak();
     CurveDiff {
         x_name: old.x_name.clone(),
         y_name: old.y_name.clone(),
-        tolerance: opts.tolerance,
+        tolerance: tol,
         compared: points.len(),
         differing,
-        only_old: points.iter().filter(|p| p.old.is_some() && p.new.is_none()).count(),
-        only_new: points.iter().filter(|p| p.old.is_none() && p.new.is_some()).count(),
+        only_old: old_checked.one_sided,
+        only_new: new_checked.one_sided,
         old_range: old.x_range(),
         new_range: new.x_range(),
         old_samples: old.x.len(),
@@ -280,30 +705,36 @@ pub fn diff_curves(old: &Curve, new: &Curve, interp: Interp, opts: &DiffOptions)
         first_parting,
         peak_old: Peak { x: px_old, y: py_old },
         peak_new: Peak { x: px_new, y: py_new },
-        largest,
+        largest: largest_of(Check::Exact),
         bins: bins(&points, 10),
         skipped_at_ends,
+        old_checked,
+        new_checked,
+        screen_old: ref_old.screen,
+        screen_new: ref_new.screen,
+        largest_screened: largest_of(Check::Screened),
         points,
     }
 }
 
-/// True when `x` lies outside `c`'s range by at most `c`'s sample spacing at that end.
-fn within_reach(c: &Curve, x: f64) -> bool {
-    let n = c.x.len();
-    let (lo, hi) = c.x_range();
-    let first = if n > 1 { c.x[1] - c.x[0] } else { 0.0 };
-    let last = if n > 1 { c.x[n - 1] - c.x[n - 2] } else { 0.0 };
-    (x < lo && lo - x <= first) || (x > hi && x - hi <= last)
+/// `lo + (hi − lo)·f` without overflow.
+pub(crate) fn between(lo: f64, hi: f64, f: f64) -> f64 {
+    lo * (1.0 - f) + hi * f
 }
 
-/// `n` equal slices of the grid's x range.
+/// `(v − lo)/(hi − lo)` without overflow (0 when `hi = lo`).
+pub(crate) fn fraction(lo: f64, hi: f64, v: f64) -> f64 {
+    let span = hi / 2.0 - lo / 2.0;
+    if span > 0.0 { (v / 2.0 - lo / 2.0) / span } else { 0.0 }
+}
+
+/// `n` equal slices of the points' x range.
 fn bins(points: &[PointDelta], n: usize) -> Vec<Bin> {
     let (lo, hi) = (points[0].x, points[points.len() - 1].x);
-    let width = (hi - lo) / n as f64;
     let mut out: Vec<Bin> = (0..n)
         .map(|b| Bin {
-            x_from: lo + b as f64 * width,
-            x_to: if b + 1 == n { hi } else { lo + (b + 1) as f64 * width },
+            x_from: between(lo, hi, b as f64 / n as f64),
+            x_to: if b + 1 == n { hi } else { between(lo, hi, (b + 1) as f64 / n as f64) },
             points: 0,
             differing: 0,
             max_abs_delta: None,
@@ -312,14 +743,16 @@ fn bins(points: &[PointDelta], n: usize) -> Vec<Bin> {
         .collect();
     let mut sums = vec![(0.0, 0usize); n];
     for p in points {
-        let b = if width > 0.0 { (((p.x - lo) / width) as usize).min(n - 1) } else { 0 };
+        let b = ((fraction(lo, hi, p.x) * n as f64) as usize).min(n - 1);
         let bin = &mut out[b];
         bin.points += 1;
         bin.differing += p.differs() as usize;
         if let Some(d) = p.delta() {
-            sums[b].0 += d;
-            sums[b].1 += 1;
-            if bin.max_abs_delta.is_none_or(|(m, _)| d.abs() > m) {
+            if p.check == Check::Exact {
+                sums[b].0 += d;
+                sums[b].1 += 1;
+            }
+            if (p.check == Check::Exact || p.differs()) && bin.max_abs_delta.is_none_or(|(m, _)| d.abs() > m) {
                 bin.max_abs_delta = Some((d.abs(), p.x));
             }
         }
@@ -335,7 +768,7 @@ fn bins(points: &[PointDelta], n: usize) -> Vec<Bin> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SummaryStatus {
-    /// Identical.
+    /// Equal at the stored precision (texts identical; numbers within both sides' rounding).
     Same,
     /// Different, within the tolerance.
     Within,
@@ -356,6 +789,8 @@ pub struct SummaryDelta {
     pub new: Option<Value>,
     /// Verdict.
     pub status: SummaryStatus,
+    /// For two numbers: the allowed `|new − old|` (tolerance and both rounding bounds).
+    pub allowed: Option<f64>,
 }
 
 impl SummaryDelta {
@@ -365,21 +800,56 @@ impl SummaryDelta {
     }
 }
 
-/// Compare two summaries key by key (old order, then keys only in new).
+/// Compare two summaries of exact values key by key (old order, then keys only in new).
 pub fn diff_summaries(old: &[(String, Value)], new: &[(String, Value)], opts: &DiffOptions) -> Vec<SummaryDelta> {
-    let find = |list: &[(String, Value)], key: &str| list.iter().find(|(k, _)| k == key).map(|(_, v)| v.clone());
-    let keys = old.iter().map(|(k, _)| k).chain(new.iter().map(|(k, _)| k).filter(|k| find(old, k).is_none()));
+    let exact = |l: &[(String, Value)]| -> Vec<Entry> {
+        l.iter().map(|(key, value)| Entry { key: key.clone(), value: value.clone(), bound: 0.0 }).collect()
+    };
+    diff_summary_entries(&exact(old), &exact(new), opts)
+}
+
+/// Compare two summaries key by key (old order, then keys only in new), numbers at their
+/// stored precision: equal within both rounding bounds is `Same`, within
+/// `summary_rel·|old|` more is `Within`.
+pub fn diff_summary_entries(old: &[Entry], new: &[Entry], opts: &DiffOptions) -> Vec<SummaryDelta> {
+    let index = |l: &[Entry]| -> BTreeMap<String, usize> {
+        let mut m = BTreeMap::new();
+        for (i, e) in l.iter().enumerate() {
+            m.entry(e.key.clone()).or_insert(i);
+        }
+        m
+    };
+    let (io, inew) = (index(old), index(new));
+    let keys = old.iter().map(|e| &e.key).chain(new.iter().map(|e| &e.key).filter(|k| !io.contains_key(*k)));
     keys.map(|key| {
-        let (o, n) = (find(old, key), find(new, key));
-        let status = match (&o, &n) {
-            (Some(a), Some(b)) if a == b => SummaryStatus::Same,
-            (Some(Value::Number(a)), Some(Value::Number(b))) if (b - a).abs() <= opts.summary_rel * a.abs() => {
-                SummaryStatus::Within
+        let (o, n) = (io.get(key).map(|&i| &old[i]), inew.get(key).map(|&i| &new[i]));
+        let mut allowed = None;
+        let status = match (o.map(|e| &e.value), n.map(|e| &e.value)) {
+            (Some(Value::Number(a)), Some(Value::Number(b))) => {
+                let (bo, bn) = (o.map_or(0.0, |e| e.bound), n.map_or(0.0, |e| e.bound));
+                let precision = bo + bn + FP_ULPS * f64::EPSILON * a.abs().max(b.abs());
+                let d = (b - a).abs();
+                let tol = opts.summary_rel * a.abs() + precision;
+                allowed = Some(tol);
+                if d <= precision {
+                    SummaryStatus::Same
+                } else if d <= tol {
+                    SummaryStatus::Within
+                } else {
+                    SummaryStatus::Changed
+                }
             }
+            (Some(a), Some(b)) if a == b => SummaryStatus::Same,
             _ if key.ends_with("digest") && !opts.strict_digest => SummaryStatus::DigestChanged,
             _ => SummaryStatus::Changed,
         };
-        SummaryDelta { key: key.clone(), old: o, new: n, status }
+        SummaryDelta {
+            key: key.clone(),
+            old: o.map(|e| e.value.clone()),
+            new: n.map(|e| e.value.clone()),
+            status,
+            allowed,
+        }
     })
     .collect()
 }
@@ -395,21 +865,89 @@ pub struct TableDiff {
     pub options: DiffOptions,
     /// One per compared y column.
     pub curves: Vec<CurveDiff>,
-    /// Summary entries (empty unless both sides have a summary).
+    /// Summary entries (every key of either side, when either has a summary and
+    /// [`DiffOptions::summaries`] is on).
     pub summary: Vec<SummaryDelta>,
-    /// The verdict: every curve within tolerance and no failing summary entry.
+    /// The summaries were compared (either side has one, and [`DiffOptions::summaries`]).
+    pub summary_compared: bool,
+    /// Why they were not compared, or that one side has none (its entries then all show as
+    /// changed).
+    pub summary_note: Option<String>,
+    /// Columns only OLD has (with `--all`: each a difference).
+    pub columns_only_in_old: Vec<String>,
+    /// Columns only NEW has.
+    pub columns_only_in_new: Vec<String>,
+    /// The verdict: every curve within tolerance, no failing summary entry, no one-sided column.
     pub same: bool,
 }
 
-/// Compare `new` against `old` (the golden): y columns `ys` against column `x`, all with
-/// `opts.tolerance`, and the summaries when both have one. Integer columns (counts) are compared
-/// as step functions.
+/// Column names for a message: all of them up to 20, else the first 20 and a count.
+fn column_list(t: &Table) -> String {
+    let n = t.header.len();
+    let shown: Vec<&str> = t.header.iter().take(20).map(String::as_str).collect();
+    if n > 20 { format!("{}, … ({n} columns)", shown.join(", ")) } else { shown.join(", ") }
+}
+
+fn column_index(t: &Table) -> BTreeMap<&str, usize> {
+    t.header.iter().enumerate().map(|(i, h)| (h.as_str(), i)).collect()
+}
+
+/// The error for a column one of the tables lacks: names it and both column sets.
+fn missing_column(old: &Table, new: &Table, name: &str, role: &str, in_old: bool, in_new: bool) -> Error {
+    let side = match (in_old, in_new) {
+        (false, false) => "neither OLD nor NEW has it",
+        (false, true) => "OLD has no such column",
+        _ => "NEW has no such column",
+    };
+    Error::Invalid(format!(
+        "{role} column `{name}`: {side}; OLD ({}) has {}; NEW ({}) has {}",
+        old.source,
+        column_list(old),
+        new.source,
+        column_list(new)
+    ))
+}
+
+/// Compare `new` against `old` (the reference): y columns `ys` against column `x`, all with
+/// `opts.tolerance`, and the summaries. Integer columns (counts) are compared as step functions.
 pub fn diff_tables(old: &Table, new: &Table, x: &str, ys: &[String], opts: &DiffOptions) -> Result<TableDiff> {
     let columns: Vec<(String, Tolerance)> = ys.iter().map(|y| (y.clone(), opts.tolerance)).collect();
     diff_tables_with(old, new, x, &columns, opts)
 }
 
+/// [`diff_tables`] of every column the two have in common but `x`; a column only one has is a
+/// difference (listed in [`TableDiff::columns_only_in_old`] and `…_new`).
+pub fn diff_all_columns(old: &Table, new: &Table, x: &str, opts: &DiffOptions) -> Result<TableDiff> {
+    let (io, inew) = (column_index(old), column_index(new));
+    let common: Vec<String> = old.header.iter().filter(|h| *h != x && inew.contains_key(h.as_str())).cloned().collect();
+    let only_old: Vec<String> =
+        old.header.iter().filter(|h| *h != x && !inew.contains_key(h.as_str())).cloned().collect();
+    let only_new: Vec<String> =
+        new.header.iter().filter(|h| *h != x && !io.contains_key(h.as_str())).cloned().collect();
+    if common.is_empty() {
+        return Err(Error::Invalid(format!(
+            "no column besides `{x}` is in both: OLD ({}) has {}; NEW ({}) has {}",
+            old.source,
+            column_list(old),
+            new.source,
+            column_list(new)
+        )));
+    }
+    let mut d = diff_tables(old, new, x, &common, opts)?;
+    d.same &= only_old.is_empty() && only_new.is_empty();
+    d.columns_only_in_old = only_old;
+    d.columns_only_in_new = only_new;
+    Ok(d)
+}
+
+/// Why a table has no summary to compare, for the report.
+fn no_summary(t: &Table, side: &str) -> String {
+    format!("{side} ({}) has no summary (no `# key = value` line, no summary.json)", t.source)
+}
+
 /// [`diff_tables`] with a tolerance per column (a force in N, a count, a time each in its unit).
+/// Errors: no column, a column given twice or equal to `x`, a column either table lacks (naming
+/// both column sets), a curve that is not one (x decreasing, a cell not a number).
 pub fn diff_tables_with(
     old: &Table,
     new: &Table,
@@ -421,18 +959,74 @@ pub fn diff_tables_with(
     if columns.is_empty() {
         return Err(Error::Invalid("no y column to compare".into()));
     }
-    let mut curves = Vec::with_capacity(columns.len());
+    let (io, inew) = (column_index(old), column_index(new));
+    let find = |name: &str, role: &str| -> Result<(usize, usize)> {
+        match (io.get(name), inew.get(name)) {
+            (Some(&a), Some(&b)) => Ok((a, b)),
+            (a, b) => Err(missing_column(old, new, name, role, a.is_some(), b.is_some())),
+        }
+    };
+    let (xo, xn) = find(x, "x")?;
+    let mut seen = BTreeMap::new();
+    for (y, _) in columns {
+        if y == x {
+            return Err(Error::Invalid(format!(
+                "y column `{y}` is the x column: compare another column against it (the columns are {})",
+                column_list(old)
+            )));
+        }
+        if seen.insert(y.as_str(), ()).is_some() {
+            return Err(Error::Invalid(format!("y column `{y}` is given twice")));
+        }
+    }
+    let mut located = Vec::with_capacity(columns.len());
     for (y, tolerance) in columns {
-        let column_opts = DiffOptions { tolerance: *tolerance, ..*opts };
+        located.push((find(y, "y")?, *tolerance));
+    }
+    // every compared sample becomes a point: refuse what the machine cannot hold
+    let points = (old.len() as u64 + new.len() as u64).saturating_mul(columns.len() as u64);
+    crate::budget::check_memory(
+        "the comparison's points",
+        points.saturating_mul(2 * std::mem::size_of::<PointDelta>() as u64),
+        "the curves' length or the number of y columns",
+    )?;
+    let mut curves = Vec::with_capacity(columns.len());
+    for ((yo, yn), tolerance) in located {
+        let column_opts = DiffOptions { tolerance, ..*opts };
+        let y = &old.header[yo];
         column_opts.validate().map_err(|e| Error::Invalid(format!("column `{y}`: {e}")))?;
-        let (a, b) = (old.curve(x, y)?, new.curve(x, y)?);
+        let (a, b) = (old.curve_at(xo, yo)?, new.curve_at(xn, yn)?);
         let interp = if is_count(&a.y) && is_count(&b.y) { Interp::Previous } else { Interp::Linear };
         curves.push(diff_curves(&a, &b, interp, &column_opts));
     }
-    let (so, sn) = (old.summary(), new.summary());
-    let summary = if so.is_empty() || sn.is_empty() { vec![] } else { diff_summaries(&so, &sn, opts) };
+    let (summary, summary_note) = match (opts.summaries, old.has_summary(), new.has_summary()) {
+        (false, _, _) => (None, Some("not compared (--no-summary)".to_string())),
+        (true, false, false) => (None, Some("not compared: neither side has one".to_string())),
+        (true, o, n) => {
+            // a side without a summary lacks every entry of the other: each shows as changed
+            let note = match (o, n) {
+                (true, false) => Some(no_summary(new, "NEW")),
+                (false, true) => Some(no_summary(old, "OLD")),
+                _ => None,
+            };
+            (Some(diff_summary_entries(&old.summary_entries(), &new.summary_entries(), opts)), note)
+        }
+    };
+    let summary_compared = summary.is_some();
+    let summary = summary.unwrap_or_default();
     let same = curves.iter().all(CurveDiff::same) && !summary.iter().any(SummaryDelta::fails);
-    Ok(TableDiff { old: old.source.clone(), new: new.source.clone(), options: *opts, curves, summary, same })
+    Ok(TableDiff {
+        old: old.source.clone(),
+        new: new.source.clone(),
+        options: *opts,
+        curves,
+        summary,
+        summary_compared,
+        summary_note,
+        columns_only_in_old: vec![],
+        columns_only_in_new: vec![],
+        same,
+    })
 }
 
 #[cfg(test)]
@@ -444,14 +1038,37 @@ mod tests {
     }
 
     #[test]
-    fn a_longer_new_curve_differs_on_the_old_grid() {
+    fn a_longer_new_curve_differs() {
         let old = line(&[0.0, 1.0, 2.0], |x| x);
         let new = line(&[0.0, 1.0, 2.0, 3.0, 4.0], |x| x);
         let d = diff_curves(&old, &new, Interp::Linear, &DiffOptions::default());
-        // x = 3 is one old spacing past the old end (not compared), x = 4 is new data
-        assert_eq!((d.compared, d.differing, d.only_new, d.only_old, d.skipped_at_ends), (4, 1, 1, 0, 1));
+        // x = 3 is one old spacing past the old end (screened against the extrapolation, which
+        // it matches), x = 4 is beyond it: new data
+        assert_eq!((d.compared, d.differing, d.only_new, d.only_old, d.skipped_at_ends), (5, 1, 1, 0, 1));
+        assert_eq!(d.new_checked, Checked { exact: 3, screened: 1, one_sided: 1 });
         assert_eq!(d.first_parting.unwrap().at.x, 4.0);
-        assert_eq!(d.first_parting.unwrap().last_agreeing_x, Some(2.0));
+        assert_eq!(d.first_parting.unwrap().last_agreeing_x, Some(3.0));
+    }
+
+    #[test]
+    fn a_vertical_drop_is_matched_rank_by_rank() {
+        let old = Curve::new("x", "y", vec![0.0, 1.0, 1.0, 2.0], vec![0.0, 10.0, 4.0, 6.0]).unwrap();
+        // the pre-drop value moved to the post-drop value: no sample value is new, the curve is
+        let new = Curve::new("x", "y", vec![0.0, 1.0, 1.0, 2.0], vec![0.0, 4.0, 4.0, 6.0]).unwrap();
+        let d = diff_curves(&old, &new, Interp::Linear, &DiffOptions::default());
+        assert_eq!(d.differing, 1, "{:?}", d.points);
+        assert_eq!(d.first_parting.unwrap().at.x, 1.0);
+        assert!(diff_curves(&old, &old, Interp::Linear, &DiffOptions::default()).same());
+    }
+
+    #[test]
+    fn range_max_agrees_with_a_scan() {
+        let v: Vec<f64> = (0..5000).map(|k| ((k * 7919) % 1013) as f64).collect();
+        let r = RangeMax::new(v.clone());
+        for (a, b) in [(0, 5000), (3, 4), (31, 33), (100, 4000), (4999, 5000), (7, 7), (1000, 1100)] {
+            let want = v[a..b].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            assert_eq!(r.max(a, b), want, "{a}..{b}");
+        }
     }
 
     #[test]

@@ -46,16 +46,20 @@
 mod curve;
 mod diff;
 mod idt;
+mod number;
 mod overlay;
 mod table;
 mod text;
 
 pub use self::curve::{Curve, Interp, fixed_grid, round_significant};
 pub use self::diff::{
-    Bin, CurveDiff, DiffOptions, Grid, Largest, Parting, Peak, PointDelta, SummaryDelta, SummaryStatus, TableDiff,
-    Tolerance, diff_curves, diff_summaries, diff_tables, diff_tables_with,
+    Bin, Check, Checked, CurveDiff, DiffOptions, Grid, Largest, Parting, Peak, PointDelta, SCREEN_FACTOR, Screen, Side,
+    SummaryDelta, SummaryStatus, TableDiff, Tolerance, diff_all_columns, diff_curves, diff_summaries,
+    diff_summary_entries, diff_tables, diff_tables_with,
 };
-pub use self::idt::{idt_golden, idt_summary_entries};
+pub use self::idt::{idt_golden, idt_summary_entries, idt_summary_entries_checked, parse_json_strict};
 pub use self::overlay::overlay_svg;
-pub use self::table::{GoldenCurve, LAYOUT_KEYS, SIGNIFICANT_DIGITS, Table, Value, format_number};
+pub use self::table::{
+    Entry, GoldenCurve, LAYOUT_KEYS, MAX_TABLE_BYTES, SIGNIFICANT_DIGITS, Table, Value, format_number,
+};
 pub use self::text::text_diff;

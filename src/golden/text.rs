@@ -2,16 +2,21 @@
 
 use std::fmt::Write as _;
 
-use super::diff::{CurveDiff, PointDelta, SummaryDelta, SummaryStatus, TableDiff, Tolerance};
+use super::diff::{Check, Checked, CurveDiff, PointDelta, Screen, SummaryDelta, SummaryStatus, TableDiff, Tolerance};
 use super::table::Value;
 
 /// Width of the `|Δ| along x` strip, characters.
 const PROFILE_WIDTH: usize = 60;
 
-/// A number for reading: 5 significant digits, plain between 1e-3 and 1e6, else with an exponent.
+/// A number for reading: 5 significant digits, plain between 1e-3 and 1e6, else with an exponent
+/// (`1.7e308`, never 309 digits); `∞`, `−∞` and `NaN` as such (a difference can overflow).
 pub(crate) fn num(v: f64) -> String {
     let a = v.abs();
-    if v == 0.0 {
+    if v.is_nan() {
+        "NaN".into()
+    } else if v.is_infinite() {
+        if v > 0.0 { "∞".into() } else { "−∞".into() }
+    } else if v == 0.0 {
         "0".into()
     } else if (1e-3..1e6).contains(&a) {
         let decimals = (4 - a.log10().floor() as i32).max(0) as usize;
@@ -59,7 +64,7 @@ fn profile(points: &[PointDelta]) -> String {
     let width = PROFILE_WIDTH.min(points.len());
     let mut cells = vec![(false, false, 0.0f64, false); width]; // (seen, differs, max |Δ|, one-sided)
     for p in points {
-        let c = if hi > lo { (((p.x - lo) / (hi - lo)) * width as f64) as usize } else { 0 }.min(width - 1);
+        let c = ((super::diff::fraction(lo, hi, p.x) * width as f64) as usize).min(width - 1);
         let cell = &mut cells[c];
         cell.0 = true;
         cell.1 |= p.differs();
@@ -81,6 +86,26 @@ fn profile(points: &[PointDelta]) -> String {
         .collect()
 }
 
+/// What one curve's samples were compared with: `exact` with the other's interpolation, the
+/// screened ones within the other's screen, the one-sided ones not at all.
+fn checked_text(c: Checked, other: &str, screen: &Screen) -> String {
+    let mut parts = vec![format!("{} compared exactly", c.exact)];
+    if c.screened > 0 {
+        parts.push(format!(
+            "{} screened within ±{} of {other}'s interpolation ({} × {}, {other}'s largest leave-one-out error{})",
+            c.screened,
+            num(screen.allowance),
+            num(screen.factor),
+            num(screen.leave_one_out),
+            screen.at_x.map(|x| format!(", at x = {}", num(x))).unwrap_or_default()
+        ));
+    }
+    if c.one_sided > 0 {
+        parts.push(format!("{} beyond {other}'s reach", c.one_sided));
+    }
+    parts.join("; ")
+}
+
 fn curve_text(s: &mut String, d: &CurveDiff, default: Tolerance) {
     let _ = writeln!(s);
     if d.tolerance != default {
@@ -93,51 +118,58 @@ fn curve_text(s: &mut String, d: &CurveDiff, default: Tolerance) {
         );
     }
     if d.same() {
-        let worst = d.largest.map(|l| l.abs_delta).unwrap_or(0.0);
-        let _ = writeln!(
-            s,
-            "{} against {}: all {} points within tolerance (largest |Δ| {})",
-            d.y_name,
-            d.x_name,
-            d.compared,
-            num(worst)
-        );
-        return;
+        let _ = writeln!(s, "{} against {}: all {} points agree", d.y_name, d.x_name, d.compared);
+    } else {
+        let _ = writeln!(s, "{} against {}: {} of {} points differ", d.y_name, d.x_name, d.differing, d.compared);
     }
-    if d.points.is_empty() {
-        let _ = writeln!(
-            s,
-            "{} against {}: no common x (old {} … {}, new {} … {})",
-            d.y_name,
-            d.x_name,
-            num(d.old_range.0),
-            num(d.old_range.1),
-            num(d.new_range.0),
-            num(d.new_range.1)
-        );
-        return;
-    }
-    let _ = writeln!(s, "{} against {}: {} of {} points differ", d.y_name, d.x_name, d.differing, d.compared);
-    let mut grid = format!(
-        "old {} samples, x {} … {}; new {} samples, x {} … {}",
+    let _ = writeln!(
+        s,
+        "  old      {} samples, x {} … {}: {}",
         d.old_samples,
         num(d.old_range.0),
         num(d.old_range.1),
+        checked_text(d.old_checked, "NEW", &d.screen_new)
+    );
+    let _ = writeln!(
+        s,
+        "  new      {} samples, x {} … {}: {}",
         d.new_samples,
         num(d.new_range.0),
-        num(d.new_range.1)
+        num(d.new_range.1),
+        checked_text(d.new_checked, "OLD", &d.screen_old)
     );
-    if d.only_old + d.only_new > 0 {
-        let _ = write!(grid, "; {} points only in old, {} only in new", d.only_old, d.only_new);
+    let largest = |l: &super::diff::Largest| {
+        let (o, n) = (l.at.old.unwrap_or(0.0), l.at.new.unwrap_or(0.0));
+        format!(
+            "|Δ| = {} at x = {}: old {}, new {} (allowed {})",
+            num(l.abs_delta),
+            num(l.at.x),
+            num(o),
+            num(n),
+            num(l.at.allowed)
+        )
+    };
+    if d.same() {
+        let _ = writeln!(
+            s,
+            "  largest  {}",
+            d.largest.as_ref().map_or_else(|| "|Δ| = 0 (every point identical)".into(), largest)
+        );
+        if let Some(l) = &d.largest_screened {
+            let _ = writeln!(s, "  screened {}", largest(l));
+        }
+        return;
     }
-    if d.skipped_at_ends > 0 {
-        let _ = write!(grid, "; {} points just past an end not compared", d.skipped_at_ends);
-    }
-    let _ = writeln!(s, "  grid     {grid}");
     if let Some(p) = d.first_parting {
         let since = p.last_agreeing_x.map(|x| format!(" (last agreeing x = {})", num(x))).unwrap_or_default();
+        let how = match p.at.check {
+            Check::Screened => ", screened",
+            _ => "",
+        };
         let values = match (p.at.old, p.at.new) {
-            (Some(o), Some(n)) => format!("old {}, new {}, Δ {}", num(o), num(n), delta_text(o, n)),
+            (Some(o), Some(n)) => {
+                format!("old {}, new {}, Δ {} (allowed {}{how})", num(o), num(n), delta_text(o, n), num(p.at.allowed))
+            }
             (o, n) => format!("old {}, new {} (one curve only)", opt(o), opt(n)),
         };
         let _ = writeln!(s, "  part at  x = {}{since}: {values}", num(p.at.x));
@@ -153,10 +185,11 @@ fn curve_text(s: &mut String, d: &CurveDiff, default: Tolerance) {
         delta_text(po.y, pn.y),
         signed(pn.x - po.x)
     );
-    if let Some(l) = d.largest {
-        let (o, n) = (l.at.old.unwrap_or(0.0), l.at.new.unwrap_or(0.0));
-        let _ =
-            writeln!(s, "  largest  |Δ| = {} at x = {}: old {}, new {}", num(l.abs_delta), num(l.at.x), num(o), num(n));
+    if let Some(l) = &d.largest {
+        let _ = writeln!(s, "  largest  {}", largest(l));
+    }
+    if let Some(l) = &d.largest_screened {
+        let _ = writeln!(s, "  screened {}", largest(l));
     }
     let (lo, hi) = (d.points[0].x, d.points[d.points.len() - 1].x);
     let _ = writeln!(s, "  |Δ| along x  {} {} {}", num(lo), profile(&d.points), num(hi));
@@ -188,14 +221,20 @@ fn value_text(v: &Option<Value>) -> String {
     }
 }
 
-fn summary_text(s: &mut String, rows: &[SummaryDelta]) {
+fn summary_text(s: &mut String, rows: &[SummaryDelta], note: Option<&str>) {
+    if rows.is_empty() && note.is_none() {
+        return;
+    }
+    let _ = writeln!(s);
+    if let Some(note) = note {
+        let _ = writeln!(s, "summary: {note}");
+    }
     if rows.is_empty() {
         return;
     }
     let shown: Vec<&SummaryDelta> = rows.iter().filter(|r| r.status != SummaryStatus::Same).collect();
-    let _ = writeln!(s);
     if shown.is_empty() {
-        let _ = writeln!(s, "summary: all {} entries identical", rows.len());
+        let _ = writeln!(s, "summary: all {} entries equal at the stored precision", rows.len());
         return;
     }
     let _ = writeln!(s, "summary: {} of {} entries differ", shown.len(), rows.len());
@@ -209,6 +248,7 @@ fn summary_text(s: &mut String, rows: &[SummaryDelta]) {
         let verdict = match r.status {
             SummaryStatus::Same => "same",
             SummaryStatus::Within => "within tolerance",
+            SummaryStatus::Changed if r.old.is_none() || r.new.is_none() => "CHANGED (one side only)",
             SummaryStatus::Changed => "CHANGED",
             SummaryStatus::DigestChanged => "state not bit-identical (reported only)",
         };
@@ -221,27 +261,40 @@ fn summary_text(s: &mut String, rows: &[SummaryDelta]) {
             delta
         );
     }
-    let same = rows.len() - rows.iter().filter(|r| r.status != SummaryStatus::Same).count();
+    let same = rows.iter().filter(|r| r.status == SummaryStatus::Same).count();
     if same > 0 {
-        let _ = writeln!(s, "  ({same} other entries identical)");
+        let _ = writeln!(s, "  ({same} other entries equal at the stored precision)");
     }
 }
 
 impl TableDiff {
-    /// The comparison as text: the verdict, then per curve where it parts, its peak before and
-    /// after, the largest change and a ten-row table of where the points moved, then the summary
-    /// entries that differ.
+    /// The comparison as text: the verdict, then per curve how each curve's samples were
+    /// compared, where the curves part, their peaks before and after, the largest change and a
+    /// ten-row table of where the points moved, then the summary entries that differ.
     pub fn text(&self) -> String {
         let mut s = String::new();
         let bad_curves = self.curves.iter().filter(|c| !c.same()).count();
         let bad_summary = self.summary.iter().filter(|r| r.fails()).count();
+        let one_sided = self.columns_only_in_old.len() + self.columns_only_in_new.len();
+        let screened: usize = self.curves.iter().map(|c| c.old_checked.screened + c.new_checked.screened).sum();
         let verdict = if self.same {
-            "SAME within tolerance".to_string()
+            let mut v = "SAME within tolerance".to_string();
+            if screened > 0 {
+                let _ = write!(v, "; {screened} samples only screened (where the other curve holds no value)");
+            }
+            if !self.summary_compared {
+                let _ = write!(v, "; summary {}", self.summary_note.as_deref().unwrap_or("not compared"));
+            }
+            v
         } else {
-            format!(
+            let mut v = format!(
                 "DIFFERENT: {bad_curves} of {} curves, {bad_summary} summary entries beyond tolerance",
                 self.curves.len()
-            )
+            );
+            if one_sided > 0 {
+                let _ = write!(v, ", {one_sided} columns in one table only");
+            }
+            v
         };
         let _ = writeln!(s, "golden diff: {verdict}");
         let _ = writeln!(s, "  old  {}", self.old);
@@ -249,15 +302,23 @@ impl TableDiff {
         let t = self.options.tolerance;
         let _ = writeln!(
             s,
-            "  tolerance  |new − old| ≤ {} + {}·|old| per point; summary numbers {} relative",
+            "  tolerance  |new − old| ≤ {} + {}·|old| per point beyond both sides' stored precision; summary numbers {} relative",
             tol(t.abs),
             tol(t.rel),
             tol(self.options.summary_rel)
         );
+        for (side, cols) in [("OLD", &self.columns_only_in_old), ("NEW", &self.columns_only_in_new)] {
+            if !cols.is_empty() {
+                let shown: Vec<&str> = cols.iter().take(20).map(String::as_str).collect();
+                let more = if cols.len() > 20 { format!(", … ({} in all)", cols.len()) } else { String::new() };
+                let _ = writeln!(s, "  columns only in {side}: {}{more}", shown.join(", "));
+            }
+        }
         for c in &self.curves {
             curve_text(&mut s, c, t);
         }
-        summary_text(&mut s, &self.summary);
+        let note = if self.summary_compared { self.summary_note.as_deref() } else { None };
+        summary_text(&mut s, &self.summary, note);
         s
     }
 }
