@@ -344,3 +344,305 @@ fn cli_golden_diff_exit_status() {
     );
     let _ = std::fs::remove_dir_all(dir);
 }
+
+// ------------------------------------------------------------------ properties of the verdict
+//
+// Both directions of `golden diff`'s verdict on random curves: the same data at any stored
+// precision is SAME; one changed sample (of either curve, anywhere: the first and last point, a
+// vertical drop, between the other curve's samples, before and after its range) beyond its
+// allowed difference is DIFFERENT, within the tolerance it is SAME; and the same for a summary
+// entry. Curves: 2–500 samples, x never decreasing with repeats (vertical drops), y over 24
+// decades of both signs with exact zeros and repeated values, and a count column (integers,
+// mostly rising, sometimes falling).
+
+mod properties {
+    use hcpdem::golden::{self, Check, DiffOptions, Grid, Table, TableDiff, Tolerance};
+    use proptest::prelude::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_pcg::Pcg64;
+
+    /// A curve as columns: x, y and a count n.
+    #[derive(Debug, Clone)]
+    pub(super) struct Columns {
+        pub x: Vec<f64>,
+        pub y: Vec<f64>,
+        pub n: Vec<i64>,
+        /// x holds integers (written as integers: exact).
+        pub integer_x: bool,
+    }
+
+    /// A random curve of `len` samples (see the section comment).
+    pub(super) fn random_curve(seed: u64, len: usize, integer_x: bool) -> Columns {
+        let mut rng = Pcg64::seed_from_u64(seed);
+        let spacing = 10f64.powi(rng.random_range(-6..=3));
+        let mut x =
+            if integer_x { rng.random_range(-1000..1000) as f64 } else { rng.random_range(-1e3..1e3) * spacing };
+        let (mut c, mut count) = (Columns { x: vec![], y: vec![], n: vec![], integer_x }, 0i64);
+        for _ in 0..len {
+            c.x.push(x);
+            let y = match rng.random_range(0..10) {
+                0 => 0.0,
+                1 => c.y.last().copied().unwrap_or(1.0),
+                _ => {
+                    let sign = if rng.random_bool(0.3) { -1.0 } else { 1.0 };
+                    sign * rng.random_range(1.0..10.0) * 10f64.powi(rng.random_range(-12..=12))
+                }
+            };
+            c.y.push(y);
+            count += if rng.random_bool(0.1) { -rng.random_range(0..3) } else { rng.random_range(0..4) };
+            c.n.push(count);
+            if !rng.random_bool(0.1) {
+                x += if integer_x { rng.random_range(1..20) as f64 } else { spacing * rng.random_range(0.01..2.0) };
+            }
+        }
+        c
+    }
+
+    /// The curve as CSV, x and y at `digits` significant digits (`{:.(d−1)e}`; integer x as
+    /// integers), the count as integers.
+    pub(super) fn text_of(c: &Columns, digits: usize) -> String {
+        let mut s = String::from("x,y,n\n");
+        for k in 0..c.x.len() {
+            let x = if c.integer_x { format!("{}", c.x[k] as i64) } else { format!("{:.*e}", digits - 1, c.x[k]) };
+            s.push_str(&format!("{x},{:.*e},{}\n", digits - 1, c.y[k], c.n[k]));
+        }
+        s
+    }
+
+    pub(super) fn diff(old: &str, new: &str, opts: &DiffOptions) -> TableDiff {
+        let (o, n) = (Table::parse(old, "OLD").unwrap(), Table::parse(new, "NEW").unwrap());
+        golden::diff_tables(&o, &n, "x", &["y".to_string(), "n".to_string()], opts).unwrap()
+    }
+
+    /// What a change of a sample at `x` in curve `c` (0: y, 1: n) of `d` must beat: 1% more
+    /// than the tolerance at the largest magnitude there (and at the changed value), plus twice the largest precision, screen
+    /// and reference range of the points there (the allowance is measured from the reference
+    /// value on the sample's side, and of the two comparisons of a sample both curves have, one
+    /// point is kept), plus a few ulps.
+    pub(super) fn threshold(d: &TableDiff, c: usize, x: f64, tol: Tolerance) -> f64 {
+        let at: Vec<_> = d.curves[c].points.iter().filter(|p| p.x == x).collect();
+        assert!(!at.is_empty(), "no point at x = {x}");
+        let extra =
+            at.iter().map(|p| p.precision + p.screen + p.reference.map_or(0.0, |(lo, hi)| hi - lo)).fold(0.0, f64::max);
+        let magnitude = at
+            .iter()
+            .flat_map(|p| [p.old, p.new, p.reference.map(|r| r.0), p.reference.map(|r| r.1)])
+            .flatten()
+            .map(f64::abs)
+            .fold(0.0, f64::max);
+        // a change of OLD's sample away from zero grows the relative tolerance with it:
+        // δ > rel·(|y| + δ) needs δ > rel·|y| / (1 − rel)
+        1.01 * tol.allowed(magnitude) / (1.0 - tol.rel) + 2.0 * extra + 1e-14 * magnitude + 1e-300
+    }
+
+    fn tolerance(abs_exp: i32, rel_exp: i32, on: (bool, bool)) -> Tolerance {
+        Tolerance {
+            abs: if on.0 { 10f64.powi(abs_exp) } else { 0.0 },
+            rel: if on.1 { 10f64.powi(rel_exp) } else { 0.0 },
+        }
+    }
+
+    /// Samples a change can be put at: the first, the last, one in the middle, and a random one;
+    /// with x rounded, not a middle sample of a vertical drop of three or more (which of them
+    /// lies where within the rounding of x is not known: such a change is within precision).
+    fn positions(c: &Columns, pick: usize) -> Vec<usize> {
+        let len = c.x.len();
+        let interior = |k: usize| k > 0 && k + 1 < len && c.x[k - 1] == c.x[k] && c.x[k] == c.x[k + 1];
+        [0, len - 1, len / 2, pick % len].into_iter().filter(|&k| c.integer_x || !interior(k)).collect()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(160))]
+
+        /// The same curve re-rounded to any stored precision from 1 to 17 significant digits
+        /// (x, y and the count) is SAME at the default tolerance 0, each way round, on either
+        /// grid rule.
+        #[test]
+        fn a_rerounded_curve_is_the_same(seed in any::<u64>(), len in 2usize..500, digits in 1usize..=17, union in any::<bool>()) {
+            let c = random_curve(seed, len, false);
+            let opts = DiffOptions { grid: if union { Grid::Union } else { Grid::Old }, ..DiffOptions::default() };
+            let (full, rounded) = (text_of(&c, 17), text_of(&c, digits));
+            for (a, b) in [(&full, &rounded), (&rounded, &full)] {
+                let d = diff(a, b, &opts);
+                prop_assert!(d.same, "seed {seed} len {len} digits {digits}:\n{}", d.text());
+            }
+        }
+
+        /// One sample of either curve changed beyond its allowed difference (tolerance +
+        /// precision) is DIFFERENT, found at that x; changed by 99% of the tolerance it is SAME.
+        /// Same x grid for both curves; integer x (exact) or x at 17 digits.
+        #[test]
+        fn one_changed_sample_is_found(
+            seed in any::<u64>(), len in 2usize..500, pick in any::<usize>(), integer_x in any::<bool>(),
+            change_old in any::<bool>(), column in 0usize..2, sign in any::<bool>(),
+            abs_exp in -15i32..3, rel_exp in -12i32..-1, tol_on in any::<(bool, bool)>(),
+        ) {
+            let c = random_curve(seed, len, integer_x);
+            let opts = DiffOptions { tolerance: tolerance(abs_exp, rel_exp, tol_on), ..DiffOptions::default() };
+            let base = text_of(&c, 17);
+            let d0 = diff(&base, &base, &opts);
+            prop_assert!(d0.same);
+            for k in positions(&c, pick) {
+                let t = threshold(&d0, column, c.x[k], opts.tolerance);
+                let mut changed = c.clone();
+                let s = if sign { 1.0 } else { -1.0 };
+                if column == 0 {
+                    changed.y[k] += s * t;
+                } else {
+                    changed.n[k] += (s * (t.floor() + 1.0)) as i64;
+                }
+                let text = text_of(&changed, 17);
+                let d = if change_old { diff(&text, &base, &opts) } else { diff(&base, &text, &opts) };
+                prop_assert!(!d.same, "seed {seed}: sample {k} of {len} changed, column {column}:\n{}", d.text());
+                let part = d.curves[column].first_parting.expect("a parting");
+                prop_assert_eq!(part.at.x, c.x[k]);
+                // within the tolerance (99% of it, away from zero so that |old| does not shrink)
+                let t = opts.tolerance.allowed(c.y[k]);
+                if column == 0 && t > 1e-12 * c.y[k].abs() {
+                    let mut within = c.clone();
+                    within.y[k] += 0.99 * t * if c.y[k] < 0.0 { -1.0 } else { 1.0 };
+                    let d = diff(&base, &text_of(&within, 17), &opts);
+                    prop_assert!(d.same, "seed {seed}: sample {k} moved within tolerance:\n{}", d.text());
+                }
+            }
+        }
+
+        /// Curves on different grids: OLD a random curve, NEW the same curve (OLD's samples, its
+        /// linear interpolation between them and its extrapolation up to its reach past either
+        /// end: SAME). One sample of NEW changed — before OLD's range, between its samples, at
+        /// one of them, after its range — beyond that point's allowed difference (tolerance +
+        /// precision, + the screen where OLD holds no value) is DIFFERENT; within the tolerance
+        /// SAME. With the screen off (factor 0) the allowed difference is the tolerance and the
+        /// precision everywhere.
+        #[test]
+        fn a_changed_sample_between_or_beyond_the_other_grid_is_found(
+            seed in any::<u64>(), len in 2usize..200, per in 1usize..5, pick in any::<usize>(),
+            screen in any::<bool>(), sign in any::<bool>(), abs_exp in -15i32..3, rel_exp in -12i32..-1,
+            tol_on in any::<(bool, bool)>(),
+        ) {
+            let old = random_curve(seed, len, false);
+            let new = refined(&old, per);
+            let opts = DiffOptions {
+                tolerance: tolerance(abs_exp, rel_exp, tol_on),
+                screen_factor: if screen { golden::SCREEN_FACTOR } else { 0.0 },
+                ..DiffOptions::default()
+            };
+            let (old_text, new_text) = (text_of(&old, 17), text_of(&new, 17));
+            let d0 = diff(&old_text, &new_text, &opts);
+            prop_assert!(d0.same, "seed {seed}: the refined curve\n{}", d0.text());
+            let m = new.x.len();
+            let between = (0..m).find(|&j| d0.curves[0].points.iter().any(|p| p.x == new.x[j] && p.check == Check::Screened && p.x > old.x[0] && p.x < old.x[old.x.len() - 1]));
+            let picks = [Some(0), Some(m - 1), between, Some(pick % m)];
+            for j in picks.into_iter().flatten().filter(|&j| {
+                let interior = j > 0 && j + 1 < m && new.x[j - 1] == new.x[j] && new.x[j] == new.x[j + 1];
+                !interior
+            }) {
+                let t = threshold(&d0, 0, new.x[j], opts.tolerance);
+                let mut changed = new.clone();
+                changed.y[j] += if sign { 1.0 } else { -1.0 } * t;
+                let d = diff(&old_text, &text_of(&changed, 17), &opts);
+                prop_assert!(!d.same, "seed {seed}: NEW sample {j} of {m} at x = {} changed:\n{}", new.x[j], d.text());
+                prop_assert_eq!(d.curves[0].first_parting.expect("a parting").at.x, new.x[j]);
+            }
+        }
+
+        /// Summary entries at 17 digits against the same re-rounded to any precision: SAME; one
+        /// number changed beyond `summary_rel·|old|` + both rounding bounds, an entry dropped,
+        /// or a side without any: DIFFERENT.
+        #[test]
+        fn summary_entries_are_compared_at_their_precision(
+            seed in any::<u64>(), entries in 1usize..30, digits in 1usize..=17, pick in any::<usize>(),
+            rel_exp in -12i32..-1, rel_on in any::<bool>(), sign in any::<bool>(),
+        ) {
+            let mut rng = Pcg64::seed_from_u64(seed);
+            let values: Vec<f64> = (0..entries)
+                .map(|_| match rng.random_range(0..6) {
+                    0 => 0.0,
+                    1 => rng.random_range(-1000..1000) as f64,
+                    _ => rng.random_range(-10.0..10.0) * 10f64.powi(rng.random_range(-30..=30)),
+                })
+                .collect();
+            let summary = |v: &[f64], d: usize, drop: Option<usize>| -> String {
+                let mut s = String::from("# label = \"run\"\n");
+                for (k, x) in v.iter().enumerate().filter(|(k, _)| Some(*k) != drop) {
+                    let text = if x.fract() == 0.0 && x.abs() < 1e15 { format!("{}", *x as i64) } else { format!("{:.*e}", d - 1, x) };
+                    s.push_str(&format!("# v{k} = {text}\n"));
+                }
+                s + "x,y,n\n0,1,0\n1,2,0\n"
+            };
+            let summary_rel = if rel_on { 10f64.powi(rel_exp) } else { 0.0 };
+            let opts = DiffOptions { summary_rel, ..DiffOptions::default() };
+            let full = summary(&values, 17, None);
+            for (a, b) in [(full.clone(), summary(&values, digits, None)), (summary(&values, digits, None), full.clone())] {
+                let d = diff(&a, &b, &opts);
+                prop_assert!(d.same, "seed {seed} digits {digits}:\n{}", d.text());
+            }
+            let k = pick % entries;
+            let mut changed = values.clone();
+            // beyond the tolerance and both 17-digit bounds (≤ 1e-16 relative each)
+            let step = summary_rel * values[k].abs() + 2e-15 * values[k].abs() + 1e-300;
+            changed[k] += if sign { 1.0 } else { -1.0 } * (1.01 * step).max(if values[k].fract() == 0.0 { 1.0 } else { 0.0 });
+            let d = diff(&full, &summary(&changed, 17, None), &opts);
+            prop_assert!(!d.same, "seed {seed}: v{k} changed:\n{}", d.text());
+            let key = format!("v{k}");
+            prop_assert!(d.summary.iter().any(|r| r.key == key && r.fails()), "{}", d.text());
+            let d = diff(&full, &summary(&values, 17, Some(k)), &opts);
+            prop_assert!(!d.same, "seed {seed}: v{k} dropped");
+            let bare = "x,y,n\n0,1,0\n1,2,0\n";
+            let d = diff(&full, bare, &opts);
+            prop_assert!(!d.same && d.summary.iter().filter(|r| r.fails()).count() == entries + 1, "{}", d.text());
+        }
+    }
+
+    /// `old` with `per − 1` samples inserted between each two of its samples (its linear
+    /// interpolation, computed as the comparison does) and `per − 1` before and after its range
+    /// within its reach (its extrapolation), x at 17 digits.
+    pub(super) fn refined(old: &Columns, per: usize) -> Columns {
+        let line = |x0: f64, x1: f64, y0: f64, y1: f64, q: f64| y0 + (y1 - y0) * ((q - x0) / (x1 - x0));
+        let (x, y) = (&old.x, &old.y);
+        let len = x.len();
+        let mut c = Columns { x: vec![], y: vec![], n: vec![], integer_x: false };
+        let push = |c: &mut Columns, xv: f64, yv: f64, n: i64| {
+            // what the file will hold: the values at 17 digits
+            c.x.push(format!("{xv:.16e}").parse().unwrap());
+            c.y.push(yv);
+            c.n.push(n);
+        };
+        // the end segments: from the end sample to the nearest sample at another x
+        let first_other = x.iter().position(|&v| v > x[0]);
+        let last_other = x.iter().rposition(|&v| v < x[len - 1]);
+        let g0 = x.partition_point(|&v| v <= x[0]) - 1; // last sample at the first x
+        let gn = x.partition_point(|&v| v < x[len - 1]); // first sample at the last x
+        if let Some(o) = first_other {
+            let h = x[o] - x[0];
+            for k in (1..per).rev() {
+                let q = x[0] - h * k as f64 / per as f64;
+                let q: f64 = format!("{q:.16e}").parse().unwrap();
+                let v = line(x[g0], x[o], y[g0], y[o], q);
+                push(&mut c, q, if g0 == 0 { v } else { v - y[g0] + y[0] }, old.n[0]);
+            }
+        }
+        for i in 0..len {
+            push(&mut c, x[i], y[i], old.n[i]);
+            if i + 1 < len && x[i + 1] > x[i] {
+                for k in 1..per {
+                    let q = x[i] + (x[i + 1] - x[i]) * k as f64 / per as f64;
+                    let q: f64 = format!("{q:.16e}").parse().unwrap();
+                    if q > x[i] && q < x[i + 1] {
+                        push(&mut c, q, line(x[i], x[i + 1], y[i], y[i + 1], q), old.n[i]);
+                    }
+                }
+            }
+        }
+        if let Some(o) = last_other {
+            let h = x[len - 1] - x[o];
+            for k in 1..per {
+                let q = x[len - 1] + h * k as f64 / per as f64;
+                let q: f64 = format!("{q:.16e}").parse().unwrap();
+                let v = line(x[gn], x[o], y[gn], y[o], q);
+                push(&mut c, q, if gn == len - 1 { v } else { v - y[gn] + y[len - 1] }, old.n[len - 1]);
+            }
+        }
+        c
+    }
+}

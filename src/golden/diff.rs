@@ -136,6 +136,11 @@ pub struct PointDelta {
     pub precision: f64,
     /// The part of `allowed` that is the screen (0 unless `check` is `Screened`).
     pub screen: f64,
+    /// The values the other curve can have at this sample, its rounding and the rounding of x
+    /// included (`None` for a one-sided sample): the sample differs when it lies farther from
+    /// this range than the tolerance, its own rounding and the screen allow (`allowed` is that
+    /// distance seen from the reference value, on the sample's side of it).
+    pub reference: Option<(f64, f64)>,
 }
 
 impl PointDelta {
@@ -341,6 +346,8 @@ struct Reference<'a> {
     /// `y + bound`.
     upper: RangeMax,
     x_bound: RangeMax,
+    /// `|y| + bound`: the magnitudes an interpolation works with (for its rounding error).
+    magnitude: RangeMax,
     max_x_bound: f64,
     screen: Screen,
 }
@@ -365,6 +372,7 @@ impl<'a> Reference<'a> {
             lower: RangeMax::new(c.y.iter().zip(&c.y_bound).map(|(y, b)| b - y).collect()),
             upper: RangeMax::new(c.y.iter().zip(&c.y_bound).map(|(y, b)| y + b).collect()),
             x_bound: RangeMax::new(c.x_bound.clone()),
+            magnitude: RangeMax::new(c.y.iter().zip(&c.y_bound).map(|(y, b)| y.abs() + b).collect()),
             max_x_bound,
             screen: Screen { factor, leave_one_out, at_x, allowance, reach: reach(c) },
         }
@@ -405,56 +413,65 @@ impl<'a> Reference<'a> {
         own + self.max_x_bound
     }
 
-    /// `(lower, value, upper)` of the curve at `q` inside its range.
-    fn at(&self, q: f64) -> (f64, f64, f64) {
+    /// `(lower, value, upper, scale)` of the curve at `q` inside its range; `scale` the largest
+    /// magnitude the evaluation used (for its rounding error).
+    fn at(&self, q: f64) -> (f64, f64, f64, f64) {
         let i = self.c.x.partition_point(|&x| x <= q).max(1) - 1;
         if self.c.x[i] == q || i + 1 == self.len() || self.interp == Interp::Previous {
             let (l, u) = self.sample(i);
-            return (l, self.c.y[i], u);
+            return (l, self.c.y[i], u, l.abs().max(u.abs()));
         }
         let (x0, x1) = (self.c.x[i], self.c.x[i + 1]);
         let ((l0, u0), (l1, u1)) = (self.sample(i), self.sample(i + 1));
-        (lerp(x0, x1, l0, l1, q), lerp(x0, x1, self.c.y[i], self.c.y[i + 1], q), lerp(x0, x1, u0, u1, q))
+        let scale = l0.abs().max(u0.abs()).max(l1.abs()).max(u1.abs());
+        (lerp(x0, x1, l0, l1, q), lerp(x0, x1, self.c.y[i], self.c.y[i + 1], q), lerp(x0, x1, u0, u1, q), scale)
     }
 
-    /// `(lower, upper)` over `[a, b] ∩` the range, and whether a sample lies in `[a, b]`.
-    fn over(&self, a: f64, b: f64) -> (f64, f64, bool) {
+    /// `(lower, upper, scale)` over `[a, b] ∩` the range, and whether a sample lies in `[a, b]`.
+    fn over(&self, a: f64, b: f64) -> (f64, f64, f64, bool) {
         let (x0, xn) = self.c.x_range();
         let (a, b) = (a.max(x0), b.min(xn));
         let (i0, i1) = self.indices(a, b);
-        let (la, _, ua) = self.at(a);
-        let (lb, _, ub) = self.at(b);
+        let (la, _, ua, sa) = self.at(a);
+        let (lb, _, ub, sb) = self.at(b);
         let mut r = hull((la, ua), (lb, ub));
+        let mut scale = sa.max(sb);
         if i1 > i0 {
             r = hull(r, (-self.lower.max(i0, i1), self.upper.max(i0, i1)));
+            scale = scale.max(self.magnitude.max(i0, i1));
         }
-        (r.0, r.1, i1 > i0)
+        (r.0, r.1, scale, i1 > i0)
     }
 
-    /// `(lower, value, upper)` of the extrapolation to `q` past an end: the line of the end
-    /// segment (a step function: the end value), with the values of a vertical drop at the end.
-    fn beyond(&self, q: f64) -> (f64, f64, f64) {
+    /// `(lower, value, upper, scale)` of the extrapolation to `q` past an end: from the
+    /// outermost sample at that end (beyond a vertical drop at the end, the curve continues from
+    /// its outer side) along the end segment's slope; a step function keeps the outermost value.
+    fn beyond(&self, q: f64) -> (f64, f64, f64, f64) {
         let (x0, xn) = self.c.x_range();
         let n = self.len();
         let left = q < x0;
-        // the samples at the end abscissa, and the nearest sample off it
-        let (group, off) = if left {
+        // the outermost sample, the end segment's inner sample (the group's last sample at the
+        // left end, its first at the right end) and the nearest sample at another x
+        let (outer, inner, off) = if left {
             let g = self.c.x.partition_point(|&x| x <= x0);
-            ((0, g), (g < n).then_some(g))
+            (0, g - 1, (g < n).then_some(g))
         } else {
             let g = self.c.x.partition_point(|&x| x < xn);
-            ((g, n), g.checked_sub(1))
+            (n - 1, g, g.checked_sub(1))
         };
-        let ends = (-self.lower.max(group.0, group.1), self.upper.max(group.0, group.1));
-        // the end segment: from the group's inner sample to the nearest sample off it
-        let e = if left { group.1 - 1 } else { group.0 };
-        let (Some(o), Interp::Linear) = (off, self.interp) else { return (ends.0, self.c.y[e], ends.1) };
-        let (xe, xo) = (self.c.x[e], self.c.x[o]);
-        let v = lerp(xe, xo, self.c.y[e], self.c.y[o], q);
+        let (y_outer, b_outer) = (self.c.y[outer], self.c.y_bound[outer]);
+        let (Some(o), Interp::Linear) = (off, self.interp) else {
+            return (y_outer - b_outer, y_outer, y_outer + b_outer, y_outer.abs() + b_outer);
+        };
+        let (xe, xo) = (self.c.x[inner], self.c.x[o]);
+        // the slope's line through the inner sample, moved to start at the outer one
+        let line = lerp(xe, xo, self.c.y[inner], self.c.y[o], q);
+        let v = if inner == outer { line } else { line - self.c.y[inner] + y_outer };
+        let v = if v.is_finite() { v } else { y_outer };
         let t = ((q - xe) / (xo - xe)).abs();
-        let bound = (1.0 + t) * self.c.y_bound[e] + t * self.c.y_bound[o];
-        let (l, u) = hull(ends, span_of(v, bound));
-        (l, v, u)
+        let bound = b_outer + t * (self.c.y_bound[inner] + self.c.y_bound[o]);
+        let scale = [outer, inner, o].iter().map(|&k| self.c.y[k].abs() + self.c.y_bound[k]).fold(v.abs(), f64::max);
+        (v - bound, v, v + bound, (1.0 + t) * scale)
     }
 }
 
@@ -530,8 +547,8 @@ fn compare_sample(
     let w = q.window(x, bx);
     let (x0, xn) = q.c.x_range();
     let (a, b) = (x - w, x + w);
-    // (lower, value, upper) of the reference there
-    let ((lo, value, hi), check) = if b < x0 || a > xn {
+    // (lower, value, upper, magnitude used) of the reference there
+    let ((lo, value, hi, used), check) = if b < x0 || a > xn {
         let (gap, reach) = if b < x0 { (x0 - b, q.screen.reach.0) } else { (a - xn, q.screen.reach.1) };
         if gap.is_nan() || gap > reach {
             let mine = Some(y);
@@ -545,11 +562,12 @@ fn compare_sample(
                 check: Check::OneSided,
                 precision: 0.0,
                 screen: 0.0,
+                reference: None,
             };
         }
-        let ((la, _, ua), (lb, _, ub)) = (q.beyond(a), q.beyond(b));
+        let ((la, _, ua, sa), (lb, _, ub, sb)) = (q.beyond(a), q.beyond(b));
         let (l, u) = hull((la, ua), (lb, ub));
-        ((l, q.beyond(x).1, u), Check::Screened)
+        ((l, q.beyond(x).1, u, sa.max(sb)), Check::Screened)
     } else if w == 0.0 {
         let (i0, i1) = q.indices(x, x);
         if i1 > i0 {
@@ -568,10 +586,13 @@ fn compare_sample(
                 None
             };
             let r = match j {
-                Some(j) => (q.sample(j).0, q.c.y[j], q.sample(j).1),
+                Some(j) => {
+                    let (l, u) = q.sample(j);
+                    (l, q.c.y[j], u, l.abs().max(u.abs()))
+                }
                 None => {
                     let (l, u) = (-q.lower.max(i0, i1), q.upper.max(i0, i1));
-                    (l, l / 2.0 + u / 2.0, u)
+                    (l, l / 2.0 + u / 2.0, u, l.abs().max(u.abs()))
                 }
             };
             (r, Check::Exact)
@@ -579,19 +600,30 @@ fn compare_sample(
             (q.at(x), if exact_between { Check::Exact } else { Check::Screened })
         }
     } else {
-        let (lo, hi, has) = q.over(a, b);
+        let (lo, hi, scale, has) = q.over(a, b);
         let value = if (x0..=xn).contains(&x) { q.at(x).1 } else { lo / 2.0 + hi / 2.0 };
-        ((lo, value, hi), if has || exact_between { Check::Exact } else { Check::Screened })
+        ((lo, value, hi, scale), if has || exact_between { Check::Exact } else { Check::Screened })
     };
     let screen = if check == Check::Screened { q.screen.allowance } else { 0.0 };
-    // the reference's possible values lie within `value ± half`
-    let half = (value - lo).max(hi - value).max(0.0);
-    let scale = lo.abs().max(hi.abs()).max(y.abs());
+    // the reference's possible values are [lo, hi] ∋ value: the sample must reach it on its own
+    // side of `value` (a symmetric `value ± half` would accept samples beyond the other end)
+    let half = if y >= value { hi - value } else { value - lo }.max(0.0);
+    let scale = lo.abs().max(hi.abs()).max(y.abs()).max(used);
     let precision = half + by + FP_ULPS * f64::EPSILON * scale;
     let old_magnitude = if side == Side::Old { y.abs() } else { lo.abs().max(hi.abs()) };
     let allowed = (tol.allowed(old_magnitude) + precision + screen).min(f64::MAX);
     let (old, new) = if side == Side::Old { (y, value) } else { (value, y) };
-    PointDelta { x, old: Some(old), new: Some(new), allowed, sample_of: side, check, precision, screen }
+    PointDelta {
+        x,
+        old: Some(old),
+        new: Some(new),
+        allowed,
+        sample_of: side,
+        check,
+        precision,
+        screen,
+        reference: Some((lo, hi)),
+    }
 }
 
 /// How far a point is beyond its allowed difference (`+inf` for a one-sided point).
@@ -827,7 +859,8 @@ pub fn diff_summary_entries(old: &[Entry], new: &[Entry], opts: &DiffOptions) ->
         let status = match (o.map(|e| &e.value), n.map(|e| &e.value)) {
             (Some(Value::Number(a)), Some(Value::Number(b))) => {
                 let (bo, bn) = (o.map_or(0.0, |e| e.bound), n.map_or(0.0, |e| e.bound));
-                let precision = bo + bn + FP_ULPS * f64::EPSILON * a.abs().max(b.abs());
+                // no arithmetic but the subtraction: the two decimal conversions (½ ulp each)
+                let precision = bo + bn + 4.0 * f64::EPSILON * a.abs().max(b.abs());
                 let d = (b - a).abs();
                 let tol = opts.summary_rel * a.abs() + precision;
                 allowed = Some(tol);

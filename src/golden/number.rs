@@ -8,8 +8,9 @@
 //!   (`%.3f`: `1234.567`, `0.001`) is rounded at that decimal: bound = half a unit of the last
 //!   decimal.
 //! - Any other column (exponent form `%e`, `%g`, shortest round-trip forms such as Rust's `{}` or
-//!   Python's `repr`) holds as many significant digits as its longest cell, `d`: a cell's bound is
-//!   half a unit in the `d`-th significant digit of its value. `%g` and the shortest forms drop
+//!   Python's `repr`) holds as many significant digits as its longest non-integer cell, `d`: a
+//!   cell's bound is half a unit in the `d`-th significant digit of its value (or in its own last
+//!   digit, for an integer written with more digits). `%g` and the shortest forms drop
 //!   trailing zeros (`0.7` for 0.700000000 at 9 digits), so the longest cell, not each cell's own
 //!   length, tells the digits. Zero is exact there (a nonzero value is never written as zero in
 //!   exponent, `%g` or shortest form).
@@ -137,7 +138,11 @@ impl Rounding {
         if fixed {
             return Rounding::Fixed;
         }
-        Rounding::Significant(cells.map(|w| w.significant).max().unwrap_or(1).max(1))
+        // an integer's digits say nothing of the writer's precision (hcpdem writes integral
+        // values in full: 199128 in a 9-digit file, 123456789012 too)
+        Rounding::Significant(
+            cells.filter(|w| w.form != Form::Integer).map(|w| w.significant).max().unwrap_or(1).max(1),
+        )
     }
 
     /// The rounding bound of one cell under this rule.

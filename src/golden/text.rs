@@ -153,7 +153,7 @@ fn curve_text(s: &mut String, d: &CurveDiff, default: Tolerance) {
         let _ = writeln!(
             s,
             "  largest  {}",
-            d.largest.as_ref().map_or_else(|| "|Δ| = 0 (every point identical)".into(), largest)
+            d.largest.as_ref().map_or_else(|| "|Δ| = 0 at every point compared exactly".into(), largest)
         );
         if let Some(l) = &d.largest_screened {
             let _ = writeln!(s, "  screened {}", largest(l));
