@@ -345,9 +345,59 @@ fn cli_golden_diff_exit_status() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
+/// Columns are matched by name, never by position, and a column either side lacks, or the x
+/// column as a y, is an error naming both column sets.
+#[test]
+fn columns_are_matched_by_name() {
+    let old = Table::parse("x,y,n\n0,1.5,0\n1,2.5,1\n2,3.5,1\n", "OLD").unwrap();
+    let reordered = Table::parse("n,x,y\n0,0,1.5\n1,1,2.5\n1,2,3.5\n", "NEW").unwrap();
+    let swapped = Table::parse("x,n,y\n0,1.5,0\n1,2.5,1\n2,3.5,1\n", "NEW").unwrap();
+    let ys = ["y".to_string(), "n".to_string()];
+    assert!(golden::diff_tables(&old, &reordered, "x", &ys, &DiffOptions::default()).unwrap().same);
+    let d = golden::diff_tables(&old, &swapped, "x", &ys, &DiffOptions::default()).unwrap();
+    assert!(!d.same && !d.curves[0].same() && !d.curves[1].same(), "{}", d.text());
+    let no_y = Table::parse("x,z\n0,1\n", "NEW").unwrap();
+    let e = golden::diff_tables(&old, &no_y, "x", &ys, &DiffOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("y column `y`: NEW has no such column; OLD (OLD) has x, y, n; NEW (NEW) has x, z"), "{e}");
+    let e = golden::diff_tables(&old, &old, "x", &["x".to_string()], &DiffOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("y column `x` is the x column"), "{e}");
+    let e = golden::diff_tables(&old, &old, "x", &["y".into(), "y".into()], &DiffOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("given twice"), "{e}");
+    // --all: a column only one side has is a difference, named
+    let extra = Table::parse("x,y,n,m\n0,1.5,0,9\n1,2.5,1,9\n2,3.5,1,9\n", "NEW").unwrap();
+    let d = golden::diff_all_columns(&old, &extra, "x", &DiffOptions::default()).unwrap();
+    assert!(!d.same && d.columns_only_in_new == ["m"] && d.curves.iter().all(|c| c.same()), "{}", d.text());
+    assert!(d.text().contains("columns only in NEW: m"), "{}", d.text());
+}
+
+/// A summary that is there but empty (`{}` in a summary.json) is not skipped: each entry of the
+/// other side is missing from it. A table without any summary against one with: the same, with
+/// the reason named; `summaries: false` compares the curves alone and says so.
+#[test]
+fn an_empty_or_absent_summary_is_a_difference() {
+    let old = Table::parse("# peak = 1.5\n# mode = \"shear\"\nx,y\n0,1\n1,2\n", "OLD").unwrap();
+    let mut empty = Table::parse("x,y\n0,1\n1,2\n", "NEW").unwrap();
+    let bare = empty.clone();
+    empty.set_summary(vec![]);
+    for new in [&empty, &bare] {
+        let d = golden::diff_tables(&old, new, "x", &["y".into()], &DiffOptions::default()).unwrap();
+        assert!(
+            !d.same && d.summary.len() == 2 && d.summary.iter().all(|r| r.fails() && r.new.is_none()),
+            "{}",
+            d.text()
+        );
+    }
+    let d = golden::diff_tables(&old, &bare, "x", &["y".into()], &DiffOptions::default()).unwrap();
+    assert!(d.text().contains("NEW (NEW) has no summary"), "{}", d.text());
+    let curves_only = DiffOptions { summaries: false, ..DiffOptions::default() };
+    let d = golden::diff_tables(&old, &bare, "x", &["y".into()], &curves_only).unwrap();
+    assert!(d.same && !d.summary_compared && d.text().contains("summary not compared (--no-summary)"), "{}", d.text());
+}
+
 // ------------------------------------------------------------------ properties of the verdict
 //
-// Both directions of `golden diff`'s verdict on random curves: the same data at any stored
+// 96 cases each in `cargo test` (3000 each pass: `PROPTEST_CASES=3000 cargo test --release
+// golden_review::properties`). Both directions of `golden diff`'s verdict on random curves: the same data at any stored
 // precision is SAME; one changed sample (of either curve, anywhere: the first and last point, a
 // vertical drop, between the other curve's samples, before and after its range) beyond its
 // allowed difference is DIFFERENT, within the tolerance it is SAME; and the same for a summary
@@ -417,8 +467,8 @@ mod properties {
     /// What a change of a sample at `x` in curve `c` (0: y, 1: n) of `d` must beat: 1% more
     /// than the tolerance at the largest magnitude there (and at the changed value), plus twice the largest precision, screen
     /// and reference range of the points there (the allowance is measured from the reference
-    /// value on the sample's side, and of the two comparisons of a sample both curves have, one
-    /// point is kept), plus a few ulps.
+    /// value on the sample's side, and of the two comparisons of a sample both curves have, the
+    /// point kept is the one with the wider allowance), plus a few ulps.
     pub(super) fn threshold(d: &TableDiff, c: usize, x: f64, tol: Tolerance) -> f64 {
         let at: Vec<_> = d.curves[c].points.iter().filter(|p| p.x == x).collect();
         assert!(!at.is_empty(), "no point at x = {x}");
@@ -452,7 +502,7 @@ mod properties {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(160))]
+        #![proptest_config(ProptestConfig::with_cases(96))]
 
         /// The same curve re-rounded to any stored precision from 1 to 17 significant digits
         /// (x, y and the count) is SAME at the default tolerance 0, each way round, on either

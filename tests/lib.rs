@@ -7,6 +7,7 @@ mod conformance;
 mod dem;
 mod fuzz;
 mod golden;
+mod golden_fuzz;
 mod golden_review;
 mod idt;
 mod kernel;

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use super::curve::{Curve, Interp, is_count, lerp};
-use super::table::{Entry, Table, Value};
+use super::table::{Entry, Table, Value, shorten};
 use crate::error::{Error, Result, check_non_negative};
 
 /// Pointwise tolerance: a point agrees when `|new − old| ≤ abs + rel·|old|` beyond the two
@@ -423,8 +423,10 @@ impl<'a> Reference<'a> {
         }
         let (x0, x1) = (self.c.x[i], self.c.x[i + 1]);
         let ((l0, u0), (l1, u1)) = (self.sample(i), self.sample(i + 1));
-        let scale = l0.abs().max(u0.abs()).max(l1.abs()).max(u1.abs());
-        (lerp(x0, x1, l0, l1, q), lerp(x0, x1, self.c.y[i], self.c.y[i + 1], q), lerp(x0, x1, u0, u1, q), scale)
+        let (lo, hi) = (lerp(x0, x1, l0, l1, q), lerp(x0, x1, u0, u1, q));
+        // `y0 + (y1 − y0)·t` errs by a few ulps of |y0| + |result| (|y1 − y0|·|t| ≤ both)
+        let scale = (l0.abs().max(u0.abs()) + lo.abs().max(hi.abs())).min(f64::MAX);
+        (lo, lerp(x0, x1, self.c.y[i], self.c.y[i + 1], q), hi, scale)
     }
 
     /// `(lower, upper, scale)` over `[a, b] ∩` the range, and whether a sample lies in `[a, b]`.
@@ -470,8 +472,9 @@ impl<'a> Reference<'a> {
         let v = if v.is_finite() { v } else { y_outer };
         let t = ((q - xe) / (xo - xe)).abs();
         let bound = b_outer + t * (self.c.y_bound[inner] + self.c.y_bound[o]);
-        let scale = [outer, inner, o].iter().map(|&k| self.c.y[k].abs() + self.c.y_bound[k]).fold(v.abs(), f64::max);
-        (v - bound, v, v + bound, (1.0 + t) * scale)
+        let m = |k: usize| self.c.y[k].abs() + self.c.y_bound[k];
+        let scale = ((1.0 + t) * m(inner) + t * m(o) + m(outer) + v.abs()).min(f64::MAX);
+        (v - bound, v, v + bound, scale)
     }
 }
 
@@ -609,7 +612,7 @@ fn compare_sample(
     // side of `value` (a symmetric `value ± half` would accept samples beyond the other end)
     let half = if y >= value { hi - value } else { value - lo }.max(0.0);
     let scale = lo.abs().max(hi.abs()).max(y.abs()).max(used);
-    let precision = half + by + FP_ULPS * f64::EPSILON * scale;
+    let precision = (half + by + FP_ULPS * f64::EPSILON * scale).min(f64::MAX);
     let old_magnitude = if side == Side::Old { y.abs() } else { lo.abs().max(hi.abs()) };
     let allowed = (tol.allowed(old_magnitude) + precision + screen).min(f64::MAX);
     let (old, new) = if side == Side::Old { (y, value) } else { (value, y) };
@@ -646,14 +649,17 @@ fn tally(points: &[PointDelta]) -> Checked {
     c
 }
 
-/// Both lists (each in x order) merged in x order; a sample both curves have at the same x and
-/// rank is one point (the one further beyond its allowance).
+/// Both lists (each in x order) merged in x order. A sample both curves have at the same x and
+/// rank is one point: the one further beyond its allowance when either differs, else the one
+/// with the wider allowance (the weaker of the two checks, so that the report never claims a
+/// closer agreement than was checked).
 fn merge(
     old: Vec<PointDelta>,
     new: Vec<PointDelta>,
     old_groups: &[(usize, usize)],
     new_groups: &[(usize, usize)],
 ) -> Vec<PointDelta> {
+    let width = |p: &PointDelta| p.allowed + p.reference.map_or(0.0, |(lo, hi)| hi - lo);
     let mut out = Vec::with_capacity(old.len() + new.len());
     let (mut i, mut j) = (0, 0);
     while i < old.len() || j < new.len() {
@@ -661,7 +667,8 @@ fn merge(
             (Some(o), Some(n)) => {
                 let (ko, kn) = ((o.x, old_groups[i].0), (n.x, new_groups[j].0));
                 if ko == kn && o.check == Check::Exact && n.check == Check::Exact {
-                    out.push(if excess(n) > excess(o) { *n } else { *o });
+                    let keep_new = if o.differs() || n.differs() { excess(n) > excess(o) } else { width(n) > width(o) };
+                    out.push(if keep_new { *n } else { *o });
                     i += 1;
                     j += 1;
                     continue;
@@ -917,7 +924,7 @@ pub struct TableDiff {
 /// Column names for a message: all of them up to 20, else the first 20 and a count.
 fn column_list(t: &Table) -> String {
     let n = t.header.len();
-    let shown: Vec<&str> = t.header.iter().take(20).map(String::as_str).collect();
+    let shown: Vec<String> = t.header.iter().take(20).map(|h| shorten(h)).collect();
     if n > 20 { format!("{}, … ({n} columns)", shown.join(", ")) } else { shown.join(", ") }
 }
 
@@ -933,7 +940,8 @@ fn missing_column(old: &Table, new: &Table, name: &str, role: &str, in_old: bool
         _ => "NEW has no such column",
     };
     Error::Invalid(format!(
-        "{role} column `{name}`: {side}; OLD ({}) has {}; NEW ({}) has {}",
+        "{role} column `{}`: {side}; OLD ({}) has {}; NEW ({}) has {}",
+        shorten(name),
         old.source,
         column_list(old),
         new.source,
@@ -959,7 +967,8 @@ pub fn diff_all_columns(old: &Table, new: &Table, x: &str, opts: &DiffOptions) -
         new.header.iter().filter(|h| *h != x && !io.contains_key(h.as_str())).cloned().collect();
     if common.is_empty() {
         return Err(Error::Invalid(format!(
-            "no column besides `{x}` is in both: OLD ({}) has {}; NEW ({}) has {}",
+            "no column besides `{}` is in both: OLD ({}) has {}; NEW ({}) has {}",
+            shorten(x),
             old.source,
             column_list(old),
             new.source,
@@ -1004,12 +1013,13 @@ pub fn diff_tables_with(
     for (y, _) in columns {
         if y == x {
             return Err(Error::Invalid(format!(
-                "y column `{y}` is the x column: compare another column against it (the columns are {})",
+                "y column `{}` is the x column: compare another column against it (the columns are {})",
+                shorten(y),
                 column_list(old)
             )));
         }
         if seen.insert(y.as_str(), ()).is_some() {
-            return Err(Error::Invalid(format!("y column `{y}` is given twice")));
+            return Err(Error::Invalid(format!("y column `{}` is given twice", shorten(y))));
         }
     }
     let mut located = Vec::with_capacity(columns.len());
@@ -1027,7 +1037,7 @@ pub fn diff_tables_with(
     for ((yo, yn), tolerance) in located {
         let column_opts = DiffOptions { tolerance, ..*opts };
         let y = &old.header[yo];
-        column_opts.validate().map_err(|e| Error::Invalid(format!("column `{y}`: {e}")))?;
+        column_opts.validate().map_err(|e| Error::Invalid(format!("column `{}`: {e}", shorten(y))))?;
         let (a, b) = (old.curve_at(xo, yo)?, new.curve_at(xn, yn)?);
         let interp = if is_count(&a.y) && is_count(&b.y) { Interp::Previous } else { Interp::Linear };
         curves.push(diff_curves(&a, &b, interp, &column_opts));

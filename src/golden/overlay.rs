@@ -12,6 +12,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::diff::{Check, CurveDiff, between, fraction};
+use super::table::shorten;
 use super::text::num;
 use crate::error::{Error, Result};
 
@@ -89,7 +90,7 @@ pub(crate) fn decimate(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
 /// they first part.
 pub fn overlay_svg(d: &CurveDiff, old_label: &str, new_label: &str) -> Result<String> {
     if d.points.is_empty() {
-        return Err(Error::Invalid(format!("{}: the curves have no points to plot", d.y_name)));
+        return Err(Error::Invalid(format!("{}: the curves have no points to plot", shorten(&d.y_name))));
     }
     let x_axis = Axis::of([d.points[0].x, d.points[d.points.len() - 1].x].into_iter());
     let mut svg = String::new();
@@ -97,10 +98,10 @@ pub fn overlay_svg(d: &CurveDiff, old_label: &str, new_label: &str) -> Result<St
         let root = SVGBackend::with_string(&mut svg, (960, 680)).into_drawing_area();
         root.fill(&WHITE).map_err(plot_err)?;
         let caption = if d.same() {
-            format!("{} against {}: all {} points agree", d.y_name, d.x_name, d.compared)
+            format!("{} against {}: all {} points agree", shorten(&d.y_name), shorten(&d.x_name), d.compared)
         } else {
             let part = d.first_parting.map(|p| format!("; they part at x = {}", num(p.at.x))).unwrap_or_default();
-            format!("{}: {} of {} points differ{part}", d.y_name, d.differing, d.compared)
+            format!("{}: {} of {} points differ{part}", shorten(&d.y_name), d.differing, d.compared)
         };
         let root = root.titled(&caption, ("sans-serif", 20)).map_err(plot_err)?;
         let (upper, lower) = root.split_vertically(400);
@@ -131,7 +132,7 @@ fn panel<'a, DB: DrawingBackend>(
     let y_tick = |t: &f64| num(y_label(*t));
     chart
         .configure_mesh()
-        .x_desc(d.x_name.as_str())
+        .x_desc(shorten(&d.x_name))
         .y_desc(y_desc)
         .x_label_formatter(&x_tick)
         .y_label_formatter(&y_tick)
@@ -175,7 +176,7 @@ fn curves_panel<DB: DrawingBackend>(
     let old_pts: Vec<(f64, f64)> = d.points.iter().filter_map(|p| Some(unit(p.x, p.old?))).collect();
     let new_pts: Vec<(f64, f64)> = d.points.iter().filter_map(|p| Some(unit(p.x, p.new?))).collect();
     let ys = (-0.06, 1.06);
-    let mut chart = panel(area, d, (x_axis, &|t| y_axis.data(t)), ys, &d.y_name)?;
+    let mut chart = panel(area, d, (x_axis, &|t| y_axis.data(t)), ys, &shorten(&d.y_name))?;
     let thick = ShapeStyle { color: OLD.mix(0.55), filled: false, stroke_width: 4 };
     let thin = ShapeStyle { color: NEW.to_rgba(), filled: false, stroke_width: 1 };
     chart
@@ -216,7 +217,7 @@ fn delta_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, d: &CurveDiff,
     // Δ in units of `top`; a screened or overflowing Δ beyond the panel is drawn at its edge
     let scale = |v: f64| (v / top).clamp(-1.08, 1.08);
     let ys = (-1.1, 1.1);
-    let mut chart = panel(area, d, (x_axis, &|t| t * top), ys, &format!("Δ {} = new − old", d.y_name))?;
+    let mut chart = panel(area, d, (x_axis, &|t| t * top), ys, &format!("Δ {} = new − old", shorten(&d.y_name)))?;
     if let (Some(first), Some(last)) = (exact.first(), exact.last()) {
         let upper = decimate(&exact.iter().map(|&(x, _, a)| (x, scale(a))).collect::<Vec<_>>());
         let band: Vec<(f64, f64)> = upper.iter().copied().chain(upper.iter().rev().map(|&(x, a)| (x, -a))).collect();

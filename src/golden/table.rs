@@ -131,7 +131,10 @@ impl Table {
                         if let Some(first) = meta_lines.insert(key.to_string(), k + 1) {
                             return Err(bad(
                                 k + 1,
-                                format!("summary key `{key}` given twice (first on line {first}); give each key once"),
+                                format!(
+                                    "summary key `{}` given twice (first on line {first}); give each key once",
+                                    shorten(key)
+                                ),
                             ));
                         }
                         let value = value.trim();
@@ -210,7 +213,11 @@ impl Table {
     /// Index of column `name`, or an error listing the columns there are.
     pub fn index_of(&self, name: &str) -> Result<usize> {
         self.header.iter().position(|h| h == name).ok_or_else(|| {
-            Error::Invalid(format!("{}: no column `{name}`; columns are {}", self.source, self.header.join(", ")))
+            let mut shown: Vec<String> = self.header.iter().take(20).map(|h| shorten(h)).collect();
+            if self.header.len() > 20 {
+                shown.push(format!("… ({} columns)", self.header.len()));
+            }
+            Error::Invalid(format!("{}: no column `{}`; columns are {}", self.source, shorten(name), shown.join(", ")))
         })
     }
 
@@ -229,7 +236,7 @@ impl Table {
                         "{}: line {}: column `{name}`: `{}` is not a finite number",
                         self.source,
                         self.lines[r],
-                        self.cell(r, c)
+                        shorten(self.cell(r, c))
                     ))
                 })
             })
@@ -373,6 +380,17 @@ impl Table {
     }
 }
 
+/// A user's text quoted in a message: at most 24 characters (any number `f64` can hold fits), then
+/// `…` and the length.
+pub(crate) fn shorten(text: &str) -> String {
+    let n = text.chars().count();
+    if n <= 24 {
+        text.to_string()
+    } else {
+        format!("{}… ({n} characters)", text.chars().take(24).collect::<String>())
+    }
+}
+
 fn slice(text: &str, start: u32, len: u32) -> &str {
     &text[start as usize..(start + len) as usize]
 }
@@ -385,7 +403,11 @@ fn check_header(names: &[String]) -> std::result::Result<(), String> {
             return Err(format!("header column {} has no name", k + 1));
         }
         if let Some(first) = seen.insert(name, k + 1) {
-            return Err(format!("column `{name}` appears twice in the header (columns {first} and {})", k + 1));
+            return Err(format!(
+                "column `{}` appears twice in the header (columns {first} and {})",
+                shorten(name),
+                k + 1
+            ));
         }
     }
     Ok(())
@@ -395,7 +417,7 @@ fn parse_value(text: &str) -> std::result::Result<Value, String> {
     if let Some(inner) = text.strip_prefix('"') {
         return match inner.strip_suffix('"') {
             Some(t) => Ok(Value::Text(t.to_string())),
-            None => Err(format!("unterminated text value {text}")),
+            None => Err(format!("unterminated text value {}", shorten(text))),
         };
     }
     match text.parse::<f64>() {

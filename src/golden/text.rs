@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 
 use super::diff::{Check, Checked, CurveDiff, PointDelta, Screen, SummaryDelta, SummaryStatus, TableDiff, Tolerance};
-use super::table::Value;
+use super::table::{Value, shorten};
 
 /// Width of the `|Δ| along x` strip, characters.
 const PROFILE_WIDTH: usize = 60;
@@ -48,7 +48,13 @@ fn delta_text(old: f64, new: f64) -> String {
 
 fn signed_pct(r: f64) -> String {
     let p = 100.0 * r;
-    let s = if p.abs() >= 0.1 { format!("{p:.3}") } else { format!("{p:.2e}") };
+    let s = if p.abs() >= 1e5 || !p.is_finite() {
+        num(p)
+    } else if p.abs() >= 0.1 {
+        format!("{p:.3}")
+    } else {
+        format!("{p:.2e}")
+    };
     if p > 0.0 { format!("+{s}") } else { s.replacen('-', "−", 1) }
 }
 
@@ -112,15 +118,16 @@ fn curve_text(s: &mut String, d: &CurveDiff, default: Tolerance) {
         let _ = writeln!(
             s,
             "{}: tolerance |new − old| ≤ {} + {}·|old|",
-            d.y_name,
+            shorten(&d.y_name),
             tol(d.tolerance.abs),
             tol(d.tolerance.rel)
         );
     }
     if d.same() {
-        let _ = writeln!(s, "{} against {}: all {} points agree", d.y_name, d.x_name, d.compared);
+        let _ = writeln!(s, "{} against {}: all {} points agree", shorten(&d.y_name), shorten(&d.x_name), d.compared);
     } else {
-        let _ = writeln!(s, "{} against {}: {} of {} points differ", d.y_name, d.x_name, d.differing, d.compared);
+        let (y, x) = (shorten(&d.y_name), shorten(&d.x_name));
+        let _ = writeln!(s, "{y} against {x}: {} of {} points differ", d.differing, d.compared);
     }
     let _ = writeln!(
         s,
@@ -216,7 +223,7 @@ fn curve_text(s: &mut String, d: &CurveDiff, default: Tolerance) {
 fn value_text(v: &Option<Value>) -> String {
     match v {
         Some(Value::Number(x)) => num(*x),
-        Some(Value::Text(t)) => t.clone(),
+        Some(Value::Text(t)) => shorten(t),
         None => "(absent)".into(),
     }
 }
@@ -238,7 +245,7 @@ fn summary_text(s: &mut String, rows: &[SummaryDelta], note: Option<&str>) {
         return;
     }
     let _ = writeln!(s, "summary: {} of {} entries differ", shown.len(), rows.len());
-    let w = shown.iter().map(|r| r.key.chars().count()).max().unwrap_or(3).max(3);
+    let w = shown.iter().map(|r| shorten(&r.key).chars().count()).max().unwrap_or(3).max(3);
     let _ = writeln!(s, "  {:<w$} {:>18} {:>18}  {:<24} verdict", "key", "old", "new", "Δ");
     for r in shown {
         let delta = match (&r.old, &r.new) {
@@ -255,7 +262,7 @@ fn summary_text(s: &mut String, rows: &[SummaryDelta], note: Option<&str>) {
         let _ = writeln!(
             s,
             "  {:<w$} {:>18} {:>18}  {:<24} {verdict}",
-            r.key,
+            shorten(&r.key),
             value_text(&r.old),
             value_text(&r.new),
             delta
@@ -309,7 +316,7 @@ impl TableDiff {
         );
         for (side, cols) in [("OLD", &self.columns_only_in_old), ("NEW", &self.columns_only_in_new)] {
             if !cols.is_empty() {
-                let shown: Vec<&str> = cols.iter().take(20).map(String::as_str).collect();
+                let shown: Vec<String> = cols.iter().take(20).map(|c| shorten(c)).collect();
                 let more = if cols.len() > 20 { format!(", … ({} in all)", cols.len()) } else { String::new() };
                 let _ = writeln!(s, "  columns only in {side}: {}{more}", shown.join(", "));
             }
