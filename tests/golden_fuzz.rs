@@ -411,10 +411,10 @@ fn mutate(text: &str, rng: &mut Pcg64) -> String {
             // every x of a stretch set to one value (a tall vertical drop)
             let x = lines[k].split(',').next().unwrap_or("0").to_string();
             for l in lines.iter_mut().skip(k).take(rng.random_range(1..50)) {
-                if !l.starts_with('#') {
-                    if let Some((_, rest)) = l.split_once(',') {
-                        *l = format!("{x},{rest}");
-                    }
+                if !l.starts_with('#')
+                    && let Some((_, rest)) = l.split_once(',')
+                {
+                    *l = format!("{x},{rest}");
                 }
             }
         }
