@@ -498,7 +498,9 @@ mod properties {
     fn positions(c: &Columns, pick: usize) -> Vec<usize> {
         let len = c.x.len();
         let interior = |k: usize| k > 0 && k + 1 < len && c.x[k - 1] == c.x[k] && c.x[k] == c.x[k + 1];
-        [0, len - 1, len / 2, pick % len].into_iter().filter(|&k| c.integer_x || !interior(k)).collect()
+        // with exact x, also the middle sample of a vertical drop of three or more, if any
+        let middle = (0..len).find(|&k| interior(k)).filter(|_| c.integer_x);
+        [0, len - 1, len / 2, pick % len].into_iter().chain(middle).filter(|&k| c.integer_x || !interior(k)).collect()
     }
 
     proptest! {
@@ -508,7 +510,7 @@ mod properties {
         /// (x, y and the count) is SAME at the default tolerance 0, each way round, on either
         /// grid rule.
         #[test]
-        fn a_rerounded_curve_is_the_same(seed in any::<u64>(), len in 2usize..500, digits in 1usize..=17, union in any::<bool>()) {
+        fn a_rerounded_curve_is_the_same(seed in any::<u64>(), len in 2usize..500, digits in 1usize..=17, union in any::<bool>(), per in 2usize..5) {
             let c = random_curve(seed, len, false);
             let opts = DiffOptions { grid: if union { Grid::Union } else { Grid::Old }, ..DiffOptions::default() };
             let (full, rounded) = (text_of(&c, 17), text_of(&c, digits));
@@ -516,6 +518,12 @@ mod properties {
                 let d = diff(a, b, &opts);
                 prop_assert!(d.same, "seed {seed} len {len} digits {digits}:\n{}", d.text());
             }
+            // on another grid: the rounded curve against its exact interpolation between its
+            // samples (no screen: compared exactly), as a golden file against a finer run
+            let fine = text_of(&refined(&c, per, false), 17);
+            let strict = DiffOptions { screen_factor: 0.0, ..opts };
+            let d = diff(&rounded, &fine, &strict);
+            prop_assert!(d.same, "seed {seed} len {len} digits {digits} per {per}, against the finer curve:\n{}", d.text());
         }
 
         /// One sample of either curve changed beyond its allowed difference (tolerance +
@@ -571,7 +579,7 @@ mod properties {
             tol_on in any::<(bool, bool)>(),
         ) {
             let old = random_curve(seed, len, false);
-            let new = refined(&old, per);
+            let new = refined(&old, per, true);
             let opts = DiffOptions {
                 tolerance: tolerance(abs_exp, rel_exp, tol_on),
                 screen_factor: if screen { golden::SCREEN_FACTOR } else { 0.0 },
@@ -645,9 +653,9 @@ mod properties {
     }
 
     /// `old` with `per − 1` samples inserted between each two of its samples (its linear
-    /// interpolation, computed as the comparison does) and `per − 1` before and after its range
-    /// within its reach (its extrapolation), x at 17 digits.
-    pub(super) fn refined(old: &Columns, per: usize) -> Columns {
+    /// interpolation, computed as the comparison does) and, with `ends`, `per − 1` before and
+    /// after its range within its reach (its extrapolation), x at 17 digits.
+    pub(super) fn refined(old: &Columns, per: usize, ends: bool) -> Columns {
         let line = |x0: f64, x1: f64, y0: f64, y1: f64, q: f64| y0 + (y1 - y0) * ((q - x0) / (x1 - x0));
         let (x, y) = (&old.x, &old.y);
         let len = x.len();
@@ -663,7 +671,7 @@ mod properties {
         let last_other = x.iter().rposition(|&v| v < x[len - 1]);
         let g0 = x.partition_point(|&v| v <= x[0]) - 1; // last sample at the first x
         let gn = x.partition_point(|&v| v < x[len - 1]); // first sample at the last x
-        if let Some(o) = first_other {
+        if let Some(o) = first_other.filter(|_| ends) {
             let h = x[o] - x[0];
             for k in (1..per).rev() {
                 let q = x[0] - h * k as f64 / per as f64;
@@ -684,7 +692,7 @@ mod properties {
                 }
             }
         }
-        if let Some(o) = last_other {
+        if let Some(o) = last_other.filter(|_| ends) {
             let h = x[len - 1] - x[o];
             for k in 1..per {
                 let q = x[len - 1] + h * k as f64 / per as f64;

@@ -429,14 +429,32 @@ impl<'a> Reference<'a> {
         (lo, lerp(x0, x1, self.c.y[i], self.c.y[i + 1], q), hi, scale)
     }
 
+    /// The steepest the curve's values within their bounds can rise or fall on the segment
+    /// holding `q` (0 for a step function and at the ends).
+    fn slope_at(&self, q: f64) -> f64 {
+        let i = self.c.x.partition_point(|&x| x <= q).max(1) - 1;
+        if self.interp == Interp::Previous || i + 1 >= self.len() || self.c.x[i + 1] <= self.c.x[i] {
+            return 0.0;
+        }
+        // in halves: neither difference overflows near ±f64::MAX
+        let rise =
+            (self.c.y[i + 1] / 2.0 - self.c.y[i] / 2.0).abs() + (self.c.y_bound[i] + self.c.y_bound[i + 1]) / 2.0;
+        (rise / (self.c.x[i + 1] / 2.0 - self.c.x[i] / 2.0)).min(f64::MAX)
+    }
+
     /// `(lower, upper, scale)` over `[a, b] ∩` the range, and whether a sample lies in `[a, b]`.
+    /// The ends `x ∓ w` of a window are rounded to `f64` (a window narrower than half an ulp of
+    /// x collapses onto x): the values there are widened by the slope times an ulp.
     fn over(&self, a: f64, b: f64) -> (f64, f64, f64, bool) {
         let (x0, xn) = self.c.x_range();
         let (a, b) = (a.max(x0), b.min(xn));
         let (i0, i1) = self.indices(a, b);
         let (la, _, ua, sa) = self.at(a);
         let (lb, _, ub, sb) = self.at(b);
-        let mut r = hull((la, ua), (lb, ub));
+        let ulp = 2.0 * f64::EPSILON * a.abs().max(b.abs()) + f64::MIN_POSITIVE;
+        let (pa, pb) = ((self.slope_at(a) * ulp).min(f64::MAX), (self.slope_at(b) * ulp).min(f64::MAX));
+        let widen = |l: f64, u: f64, p: f64| ((l - p).max(f64::MIN), (u + p).min(f64::MAX));
+        let mut r = hull(widen(la, ua, pa), widen(lb, ub, pb));
         let mut scale = sa.max(sb);
         if i1 > i0 {
             r = hull(r, (-self.lower.max(i0, i1), self.upper.max(i0, i1)));
@@ -1102,6 +1120,29 @@ mod tests {
         assert_eq!(d.differing, 1, "{:?}", d.points);
         assert_eq!(d.first_parting.unwrap().at.x, 1.0);
         assert!(diff_curves(&old, &old, Interp::Linear, &DiffOptions::default()).same());
+    }
+
+    /// A vertical drop of three samples with exact x: its middle sample is matched with the
+    /// other's middle sample; with x rounded (17 digits), its first and last samples still must
+    /// reach the other drop's range from their own side (a symmetric band around the other's
+    /// value would accept 81 against `{79, 80}`).
+    #[test]
+    fn drops_are_compared_sample_by_sample() {
+        let drop =
+            |mid: f64| Curve::new("x", "y", vec![0.0, 1.0, 1.0, 1.0, 2.0], vec![0.0, 9.0, mid, 4.0, 5.0]).unwrap();
+        let d = diff_curves(&drop(7.0), &drop(8.0), Interp::Linear, &DiffOptions::default());
+        assert_eq!((d.differing, d.first_parting.map(|p| p.at.new)), (1, Some(Some(8.0))), "{:?}", d.points);
+        let table = |a: i64, b: i64| {
+            Table::parse(
+                &format!("x,n\n1.5000000000000000e0,{a}\n1.5000000000000000e0,{b}\n2.5000000000000000e0,82\n"),
+                "t",
+            )
+            .unwrap()
+        };
+        let (old, new) = (table(79, 80), table(81, 80));
+        let d = diff_tables(&old, &new, "x", &["n".to_string()], &DiffOptions::default()).unwrap();
+        assert!(!d.same, "{}", d.text());
+        assert!(diff_tables(&old, &old, "x", &["n".to_string()], &DiffOptions::default()).unwrap().same);
     }
 
     #[test]
