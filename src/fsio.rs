@@ -576,14 +576,14 @@ pub fn read_capped(path: &Path, what: &str, max_bytes: u64) -> Result<Vec<u8>> {
     let err = |message: String| Error::Io { op: op.clone(), path: path.display().to_string(), message };
     let meta = fs::metadata(path).map_err(|e| Error::io(&op, path, &e))?;
     if meta.is_dir() {
-        return Err(err("it is a directory; give a file".into()));
+        return Err(err("not a regular file (a directory): give a file".into()));
     }
     if !meta.is_file() {
         return Err(err("not a regular file (a device, pipe or socket): give a file, it is read whole".into()));
     }
     let too_big = |size: u64| {
         err(format!(
-            "the file has {} (at least), more than the {} an input may have (hcpdem::fsio::MAX_INPUT_BYTES)",
+            "the file has {} ({size} bytes) (at least), larger than the {} ({max_bytes} bytes) an input may have",
             crate::budget::Bytes(size),
             crate::budget::Bytes(max_bytes)
         ))
@@ -592,7 +592,12 @@ pub fn read_capped(path: &Path, what: &str, max_bytes: u64) -> Result<Vec<u8>> {
         return Err(too_big(meta.len()));
     }
     let file = File::open(path).map_err(|e| Error::io(&op, path, &e))?;
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    // the file opened may not be the one inspected (replaced in between): inspect it again
+    let opened = file.metadata().map_err(|e| Error::io(&op, path, &e))?;
+    if !opened.is_file() {
+        return Err(err("not a regular file (a device, pipe or socket): give a file, it is read whole".into()));
+    }
+    let mut bytes = Vec::with_capacity(opened.len().min(max_bytes) as usize);
     file.take(max_bytes + 1).read_to_end(&mut bytes).map_err(|e| Error::io(&op, path, &e))?;
     if bytes.len() as u64 > max_bytes {
         return Err(too_big(bytes.len() as u64));
@@ -851,6 +856,17 @@ pub fn check_outside(output_key: &str, dir: &Path, inputs: &[&Path]) -> Result<(
 /// Whether two paths name the same file (same resolved path, or same device and inode).
 pub fn same_file(a: &Path, b: &Path) -> bool {
     Entry::new("", a).same_as(&Entry::new("", b))
+}
+
+/// [`read_text`] with the cap `max_bytes` (the golden commands read curves of up to
+/// [`crate::golden::MAX_TABLE_BYTES`]).
+pub fn read_text_capped(path: &Path, max_bytes: u64, what: &str) -> Result<String> {
+    let bytes = read_capped(path, what, max_bytes)?;
+    String::from_utf8(bytes).map_err(|e| Error::Io {
+        op: format!("reading {what}"),
+        path: path.display().to_string(),
+        message: format!("not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to()),
+    })
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@ mod dem;
 mod dynamic_cases;
 mod fuzz;
 mod golden;
+mod golden_fuzz;
 mod golden_review;
 #[cfg(target_os = "linux")]
 mod guards;

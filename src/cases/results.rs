@@ -30,19 +30,7 @@ pub const CONTACT_CSV_HEADER: &str = "case,i,j,fn_n,fs_n";
 /// `/dev/zero`, a pipe, a directory) before opening it, so that neither blocks nor runs forever.
 pub fn read_capped(path: &Path, max_bytes: u64) -> Result<Vec<u8>> {
     let what = |message: String| Error::Io { op: "reading".into(), path: path.display().to_string(), message };
-    let meta = std::fs::metadata(path).map_err(|e| Error::io("reading", path, &e))?;
-    if !meta.is_file() {
-        return Err(what("not a regular file (a device, a pipe or a directory): give a results file".into()));
-    }
-    if meta.len() > max_bytes {
-        return Err(what(format!("{} bytes: larger than the limit of {max_bytes} bytes", meta.len())));
-    }
-    let file = std::fs::File::open(path).map_err(|e| Error::io("opening", path, &e))?;
-    let mut raw = Vec::new();
-    file.take(max_bytes + 1).read_to_end(&mut raw).map_err(|e| Error::io("reading", path, &e))?;
-    if raw.len() as u64 > max_bytes {
-        return Err(what(format!("grew beyond the limit of {max_bytes} bytes while being read")));
-    }
+    let raw = crate::fsio::read_capped(path, "the results file", max_bytes)?;
     if !raw.starts_with(&[0x1f, 0x8b]) {
         return Ok(raw);
     }
