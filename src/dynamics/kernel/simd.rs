@@ -97,6 +97,8 @@ pub(crate) trait Lanes: Copy {
     fn gt(self, a: Self::V, b: Self::V) -> Self::M;
     /// `a < b` (false when either is NaN).
     fn lt(self, a: Self::V, b: Self::V) -> Self::M;
+    /// `¬(a > b)` (true when either is NaN).
+    fn ngt(self, a: Self::V, b: Self::V) -> Self::M;
     /// `a ∧ b`.
     fn and(self, a: Self::M, b: Self::M) -> Self::M;
     /// `a ∨ b`.
@@ -189,6 +191,11 @@ impl Lanes for Scalar {
     #[inline(always)]
     fn lt(self, a: f64, b: f64) -> bool {
         a < b
+    }
+    #[inline(always)]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // the NaN case is the point
+    fn ngt(self, a: f64, b: f64) -> bool {
+        !(a > b)
     }
     #[inline(always)]
     fn and(self, a: bool, b: bool) -> bool {
@@ -309,6 +316,10 @@ impl Lanes for Avx2 {
     #[inline(always)]
     fn lt(self, a: __m256d, b: __m256d) -> __m256d {
         self.0.avx._mm256_cmp_pd::<_CMP_LT_OQ>(a, b)
+    }
+    #[inline(always)]
+    fn ngt(self, a: __m256d, b: __m256d) -> __m256d {
+        self.0.avx._mm256_cmp_pd::<_CMP_NGT_UQ>(a, b)
     }
     #[inline(always)]
     fn and(self, a: __m256d, b: __m256d) -> __m256d {
@@ -457,6 +468,10 @@ impl Lanes for Avx512 {
         self.0.avx512f._mm512_cmp_pd_mask::<_CMP_LT_OQ>(a, b)
     }
     #[inline(always)]
+    fn ngt(self, a: __m512d, b: __m512d) -> __mmask8 {
+        self.0.avx512f._mm512_cmp_pd_mask::<_CMP_NGT_UQ>(a, b)
+    }
+    #[inline(always)]
     fn and(self, a: __mmask8, b: __mmask8) -> __mmask8 {
         a & b
     }
@@ -559,6 +574,7 @@ mod tests {
                     assert_eq!(r[k].to_bits(), w.to_bits(), "op {op} lane {k}: {x:e}, {y:e}");
                 }
                 assert_eq!(l.bits(m) >> k & 1 != 0, x > y);
+                assert_eq!(l.bits(l.ngt(va, vb)) >> k & 1 != 0, !(x > y), "ngt lane {k}: {x:e}, {y:e}");
             }
             let bits = 0b1011_0110u32 & ((1 << L::W) - 1);
             assert_eq!(l.bits(l.mask(bits)), bits);

@@ -256,42 +256,25 @@ struct Me<V> {
     rw: V,
 }
 
-/// A chunk's own balls, one `Me` per group of lanes.
-#[derive(Clone, Copy)]
-struct Mine<L: Lanes> {
-    x: L::Rows,
-    y: L::Rows,
-    vx: L::Rows,
-    vy: L::Rows,
-    w: L::Rows,
-    r: L::Rows,
-    rw: L::Rows,
-}
-
-impl<L: Lanes> Mine<L> {
+impl<V: Copy> Me<V> {
+    /// Balls `i..i + W`, from the ball arrays (L1-resident: the chunk's blocks reuse them).
+    ///
+    /// # Safety
+    /// `i + W ≤ n`.
     #[inline(always)]
-    fn load(l: L, cx: &Cx, b0: usize, groups: usize) -> Self {
-        let z = l.rows(l.splat(0.0));
-        let mut m = Mine::<L> { x: z, y: z, vx: z, vy: z, w: z, r: z, rw: z };
-        assert!(b0 + groups * L::W <= cx.x.len());
-        for g in 0..groups {
-            let k = b0 + g * L::W;
-            // SAFETY: `k + W ≤ b0 + groups·W ≤ n`, asserted above; every ball array has length n.
-            unsafe {
-                m.x[g] = l.load_at(cx.x, k);
-                m.y[g] = l.load_at(cx.y, k);
-                m.vx[g] = l.load_at(cx.vx, k);
-                m.vy[g] = l.load_at(cx.vy, k);
-                m.w[g] = l.load_at(cx.w, k);
-                m.r[g] = l.load_at(cx.r, k);
+    unsafe fn load<L: Lanes<V = V>>(l: L, cx: &Cx, i: usize) -> Self {
+        // SAFETY: the caller guarantees `i + W ≤ n`; every ball array has length n.
+        unsafe {
+            let r = l.load_at(cx.r, i);
+            Me {
+                x: l.load_at(cx.x, i),
+                y: l.load_at(cx.y, i),
+                vx: l.load_at(cx.vx, i),
+                vy: l.load_at(cx.vy, i),
+                r,
+                rw: l.mul(r, l.load_at(cx.w, i)),
             }
-            m.rw[g] = l.mul(m.r[g], m.w[g]);
         }
-        m
-    }
-    #[inline(always)]
-    fn at(&self, g: usize) -> Me<L::V> {
-        Me { x: self.x[g], y: self.y[g], vx: self.vx[g], vy: self.vy[g], r: self.r[g], rw: self.rw[g] }
     }
 }
 
@@ -301,6 +284,57 @@ struct Sums<L: Lanes> {
     x: L::Rows,
     y: L::Rows,
     m: L::Rows,
+}
+
+/// The `j` side of a group: centre, velocity, spin, radius.
+#[derive(Clone, Copy)]
+struct Other<V> {
+    x: V,
+    y: V,
+    vx: V,
+    vy: V,
+    w: V,
+    r: V,
+}
+
+impl<V: Copy> Other<V> {
+    /// Balls `jb..jb + W` (a contiguous block).
+    ///
+    /// # Safety
+    /// `jb + W ≤ n`.
+    #[inline(always)]
+    unsafe fn load<L: Lanes<V = V>>(l: L, cx: &Cx, jb: usize) -> Self {
+        // SAFETY: the caller guarantees `jb + W ≤ n`; every ball array has length n.
+        unsafe {
+            Other {
+                x: l.load_at(cx.x, jb),
+                y: l.load_at(cx.y, jb),
+                vx: l.load_at(cx.vx, jb),
+                vy: l.load_at(cx.vy, jb),
+                w: l.load_at(cx.w, jb),
+                r: l.load_at(cx.r, jb),
+            }
+        }
+    }
+
+    /// Balls `idx[0..W]`.
+    ///
+    /// # Safety
+    /// `idx.len() ≥ W` and every `idx[l] < n`.
+    #[inline(always)]
+    unsafe fn gather<L: Lanes<V = V>>(l: L, cx: &Cx, idx: &[u32]) -> Self {
+        // SAFETY: the caller guarantees the indices are in bounds of every ball array.
+        unsafe {
+            Other {
+                x: l.gather(cx.x, idx),
+                y: l.gather(cx.y, idx),
+                vx: l.gather(cx.vx, idx),
+                vy: l.gather(cx.vy, idx),
+                w: l.gather(cx.w, idx),
+                r: l.gather(cx.r, idx),
+            }
+        }
+    }
 }
 
 /// The geometry of a group's contacts at `x_n`: centre distance, unit normal (from `i` to `j`),
@@ -315,23 +349,19 @@ struct Geom<V> {
     rj: V,
 }
 
-/// A group whose geometry is computed and whose law and forces are still to come.
-#[derive(Clone, Copy)]
-struct Pending<V> {
-    c: usize,
-    blk: usize,
-    g: usize,
-    geo: Geom<V>,
-}
-
 /// Sweep chunks `first..last`; the last one has `live_last` balls (8 unless `L::W == 1`).
 ///
-/// Software pipeline: the geometry of the next group of lanes — its square root and division —
-/// is issued before the law and the forces of the current one (across chunk boundaries too), so
-/// the divider keeps working while the current group's long dependent tail waits. A chunk is
-/// integrated as soon as its last group is finished: its balls are then complete (a contact
-/// `(i', k)` has `i' ≤ k`, so it sits in this chunk or an earlier one). Every side effect runs in
-/// the canonical order, so the pipeline changes no bit.
+/// Per chunk: every block (slot-major), every group of `L::W` lanes of it — the geometry, then
+/// the law and the forces — and then the chunk's balls are integrated: they are complete (a
+/// contact `(i', k)` has `i' ≤ k`, so it sits in this chunk or an earlier one). Most groups on a
+/// bonded specimen are *plain*: a contiguous `j` side, one law, every lane an intact bond that
+/// neither breaks nor meets coincident centres. Those take [`plain_group`], the same IEEE
+/// operations as [`tail`] with the masks that are known to be all-true or all-false left out;
+/// any other group (or a plain one in which a lane breaks or is bad) takes [`tail`], which
+/// computes the whole law from the same geometry — so which of the two ran changes no bit. The
+/// out-of-order core overlaps one group's square root and division with the previous group's
+/// tail (an explicit software pipeline that carried a chunk's state across chunk boundaries
+/// cost more in copies than it saved; measured in docs/performance.md).
 #[inline(always)]
 pub(crate) fn run<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, first: usize, last: usize, live_last: usize) {
     debug_assert!(live_last == CHUNK || L::W == 1);
@@ -346,128 +376,132 @@ pub(crate) fn run<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, first: usi
         damp_pos: l.splat(1.0 - alpha),
         damp_neg: l.splat(1.0 + alpha),
     };
-    let wmask = (1u32 << L::W) - 1;
-    let nl = cx.j.len();
-    let n = cx.x.len();
-    let zeros = l.rows(k.zero);
-    let mut pend: Option<Pending<L::V>> = None;
-    let mut prev: Option<(usize, usize, Mine<L>, Sums<L>)> = None;
     for c in first..last {
-        let live = if c + 1 == last { live_last } else { CHUNK };
-        let groups = live.div_ceil(L::W);
-        let mine = Mine::<L>::load(l, &cx, c * CHUNK, groups);
-        let mut sums = Sums::<L> { x: zeros, y: zeros, m: zeros };
-        let (fb, lb) = (cx.chunk_blocks[c] as usize, cx.chunk_blocks[c + 1] as usize);
-        for blk in fb..lb {
-            let meta = cx.metas[blk];
-            assert!((blk + 1) * CHUNK <= nl && (meta.flags & CONTIGUOUS == 0 || meta.j0 as usize + CHUNK <= n));
-            for g in 0..groups {
-                if (meta.present as u32 >> (g * L::W)) & wmask == 0 {
-                    continue;
-                }
-                let geo = geometry::<L>(l, &cx, meta, blk, g * L::W, &mine.at(g), &k);
-                if let Some(u) = pend.take() {
-                    if u.c == c {
-                        finish::<L, TRACK>(l, &mut cx, &u, &mine, &mut sums, &k);
-                    } else if let Some((pc, plive, pmine, mut psums)) = prev.take() {
-                        finish::<L, TRACK>(l, &mut cx, &u, &pmine, &mut psums, &k);
-                        integrate::<L, TRACK>(l, &mut cx, pc, plive, &psums, &k);
-                    }
-                }
-                pend = Some(Pending { c, blk, g, geo });
-            }
+        if c + 1 == last && live_last != CHUNK {
+            chunk::<L, TRACK>(l, &mut cx, c, live_last, &k);
+        } else {
+            // a constant group count: the group loops unroll and the sums stay in registers
+            chunk::<L, TRACK>(l, &mut cx, c, CHUNK, &k);
         }
-        // the previous chunk, if its last group was finished above or it had none
-        if let Some((pc, plive, pmine, mut psums)) = prev.take() {
-            if let Some(u) = pend.take_if(|u| u.c == pc) {
-                finish::<L, TRACK>(l, &mut cx, &u, &pmine, &mut psums, &k);
-            }
-            integrate::<L, TRACK>(l, &mut cx, pc, plive, &psums, &k);
-        }
-        prev = Some((c, live, mine, sums));
-    }
-    if let Some((pc, plive, pmine, mut psums)) = prev.take() {
-        if let Some(u) = pend.take() {
-            finish::<L, TRACK>(l, &mut cx, &u, &pmine, &mut psums, &k);
-        }
-        integrate::<L, TRACK>(l, &mut cx, pc, plive, &psums, &k);
     }
 }
 
-/// Finish a pending group from its geometry.
+/// Chunk `c` (its first `live` balls): its contacts, then its balls.
 #[inline(always)]
-fn finish<L: Lanes, const TRACK: bool>(
-    l: L,
-    cx: &mut Cx,
-    u: &Pending<L::V>,
-    mine: &Mine<L>,
-    sums: &mut Sums<L>,
-    k: &Consts<L::V>,
-) {
-    let meta = cx.metas[u.blk];
-    let bit0 = u.g * L::W;
-    let i0 = u.c * CHUNK + bit0;
-    let me = mine.at(u.g);
-    let mut s = (sums.x[u.g], sums.y[u.g], sums.m[u.g]);
-    tail::<L, TRACK>(l, cx, meta, u.blk, bit0, i0, &me, &mut s, &u.geo, k);
-    (sums.x[u.g], sums.y[u.g], sums.m[u.g]) = s;
+fn chunk<L: Lanes, const TRACK: bool>(l: L, cx: &mut Cx, c: usize, live: usize, k: &Consts<L::V>) {
+    let wmask = (1u32 << L::W) - 1;
+    let groups = live.div_ceil(L::W);
+    let n = cx.x.len();
+    let b0 = c * CHUNK;
+    let zeros = l.rows(k.zero);
+    let mut sums = Sums::<L> { x: zeros, y: zeros, m: zeros };
+    let (fb, lb) = (cx.chunk_blocks[c] as usize, cx.chunk_blocks[c + 1] as usize);
+    assert!(fb <= lb && lb <= cx.metas.len() && lb * CHUNK <= cx.j.len() && b0 + groups * L::W <= n);
+    for blk in fb..lb {
+        // SAFETY: `blk < lb ≤ blocks`, asserted above.
+        let meta = unsafe { *cx.metas.get_unchecked(blk) };
+        let contiguous = meta.flags & CONTIGUOUS != 0;
+        assert!(!contiguous || meta.j0 as usize + CHUNK <= n);
+        let plain = contiguous && meta.flags & UNIFORM != 0 && meta.bonded == 0xff;
+        for g in 0..groups {
+            let bit0 = g * L::W;
+            if (meta.present as u32 >> bit0) & wmask == 0 {
+                continue;
+            }
+            let lane0 = blk * CHUNK + bit0;
+            // SAFETY (every access below): asserted above — `b0 + groups·W ≤ n`, the block's lanes
+            // `< lb·8 ≤ lanes`, and for a contiguous block `j0 + 8 ≤ n`; the layout holds only
+            // ids < n (checked when it is built); every ball array has length n (`Cx` is built so).
+            let me = unsafe { Me::load(l, cx, b0 + bit0) };
+            let other = if contiguous {
+                unsafe { Other::load(l, cx, meta.j0 as usize + bit0) }
+            } else {
+                unsafe { Other::gather(l, cx, cx.j.get_unchecked(lane0..lane0 + L::W)) }
+            };
+            let geo = geometry::<L>(l, &me, &other, k);
+            let mut s = (sums.x[g], sums.y[g], sums.m[g]);
+            if !(plain && plain_group::<L>(l, cx, meta, lane0, meta.j0 as usize + bit0, &me, &mut s, &geo, k)) {
+                tail::<L, TRACK>(l, cx, meta, blk, bit0, b0 + bit0, &me, &mut s, &geo, k);
+            }
+            (sums.x[g], sums.y[g], sums.m[g]) = s;
+        }
+    }
+    integrate::<L, TRACK>(l, cx, c, live, &sums, k);
 }
 
-/// The geometry of the `L::W` lanes from bit `bit0` of block `blk` (no side effects).
+/// The geometry of a group from its two sides (no side effects).
 #[inline(always)]
-fn geometry<L: Lanes>(
-    l: L,
-    cx: &Cx,
-    meta: Block,
-    blk: usize,
-    bit0: usize,
-    me: &Me<L::V>,
-    k: &Consts<L::V>,
-) -> Geom<L::V> {
-    let w = L::W;
-    let lane0 = blk * CHUNK + bit0;
-    // SAFETY (every access below): the caller asserted `(blk + 1)·8 ≤ lanes` and, for a
-    // contiguous block, `j0 + 8 ≤ n`; the layout holds only ids < n (checked when it is built);
-    // every ball array has length n (`Cx` is built so).
-    let idx = unsafe { cx.j.get_unchecked(lane0..lane0 + w) };
-    let jb = meta.j0 as usize + bit0;
-    let (xj, yj, vxj, vyj, wj, rj) = if meta.flags & CONTIGUOUS != 0 {
-        unsafe {
-            (
-                l.load_at(cx.x, jb),
-                l.load_at(cx.y, jb),
-                l.load_at(cx.vx, jb),
-                l.load_at(cx.vy, jb),
-                l.load_at(cx.w, jb),
-                l.load_at(cx.r, jb),
-            )
-        }
-    } else {
-        unsafe {
-            (
-                l.gather(cx.x, idx),
-                l.gather(cx.y, idx),
-                l.gather(cx.vx, idx),
-                l.gather(cx.vy, idx),
-                l.gather(cx.w, idx),
-                l.gather(cx.r, idx),
-            )
-        }
-    };
+fn geometry<L: Lanes>(l: L, me: &Me<L::V>, o: &Other<L::V>, k: &Consts<L::V>) -> Geom<L::V> {
     // the normal from i to j, the tangent turned 90° anticlockwise
-    let dx = l.sub(xj, me.x);
-    let dy = l.sub(yj, me.y);
+    let dx = l.sub(o.x, me.x);
+    let dy = l.sub(o.y, me.y);
     let d = l.sqrt(l.add(l.mul(dx, dx), l.mul(dy, dy)));
     let inv = l.div(k.one, d);
     let nx = l.mul(dx, inv);
     let ny = l.mul(dy, inv);
     let (tx, ty) = (l.neg(ny), nx);
-    let gap = l.sub(l.sub(d, me.r), rj);
+    let gap = l.sub(l.sub(d, me.r), o.r);
     let ds = l.mul(
-        l.sub(l.add(l.mul(l.sub(vxj, me.vx), tx), l.mul(l.sub(vyj, me.vy), ty)), l.add(me.rw, l.mul(rj, wj))),
+        l.sub(l.add(l.mul(l.sub(o.vx, me.vx), tx), l.mul(l.sub(o.vy, me.vy), ty)), l.add(me.rw, l.mul(o.r, o.w))),
         k.dt,
     );
-    Geom { d, nx, ny, gap, ds, rj }
+    Geom { d, nx, ny, gap, ds, rj: o.r }
+}
+
+/// A plain group (see [`run`]): `W` intact bonds of one law, `j` contiguous from `jb`. The
+/// operations of [`tail`] for that case — every lane present, bonded, so active and not
+/// slipping: `F_n = k_n·gap`, `F_s = F_s + k_s·Δδ_s` — and the same sums. Returns false, having
+/// changed nothing, when a lane's bond breaks or its centres coincide (or are not finite): the
+/// caller then runs [`tail`].
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn plain_group<L: Lanes>(
+    l: L,
+    cx: &mut Cx,
+    meta: Block,
+    lane0: usize,
+    jb: usize,
+    me: &Me<L::V>,
+    s: &mut (L::V, L::V, L::V),
+    geo: &Geom<L::V>,
+    k: &Consts<L::V>,
+) -> bool {
+    let q = meta.law as usize;
+    let t = cx.laws;
+    // SAFETY: every law index is below the number of laws (checked when the layout is built, and
+    // `Cx::new` checks that the table has them all); the lanes and `jb` as in `chunk`.
+    let (kn, ks, tens, shear) = unsafe {
+        (
+            l.splat(*t.kn.get_unchecked(q)),
+            l.splat(*t.ks.get_unchecked(q)),
+            l.splat(*t.tensile.get_unchecked(q)),
+            l.splat(*t.shear.get_unchecked(q)),
+        )
+    };
+    let Geom { d, nx, ny, gap, ds, rj } = *geo;
+    let fs0 = unsafe { l.load_at(cx.fs_n, lane0) };
+    let fn_t = l.mul(kn, gap);
+    let fs_t = l.add(fs0, l.mul(ks, ds));
+    // `tail`'s breaks (bonded, present: F_n > T or |F_s| > S) and bad lanes (active: ¬(d > 0))
+    let event = l.or(l.or(l.gt(fn_t, tens), l.gt(l.abs(fs_t), shear)), l.ngt(d, k.zero));
+    if l.bits(event) != 0 {
+        return false;
+    }
+    unsafe { l.store_at(cx.fs_n, lane0, fs_t) };
+    let (tx, ty) = (l.neg(ny), nx);
+    let gx = l.add(l.mul(fn_t, nx), l.mul(fs_t, tx));
+    let gy = l.add(l.mul(fn_t, ny), l.mul(fs_t, ty));
+    s.0 = l.add(s.0, gx);
+    s.1 = l.add(s.1, gy);
+    s.2 = l.add(s.2, l.mul(me.r, fs_t));
+    let mj = l.mul(rj, fs_t);
+    unsafe {
+        let (ox, oy, om) = (l.load_at(cx.fx, jb), l.load_at(cx.fy, jb), l.load_at(cx.mz, jb));
+        l.store_at(cx.fx, jb, l.sub(ox, gx));
+        l.store_at(cx.fy, jb, l.sub(oy, gy));
+        l.store_at(cx.mz, jb, l.add(om, mj));
+    }
+    true
 }
 
 /// The contacts of one group of lanes (`L::W` lanes from bit `bit0` of block `blk`; their `i`
@@ -493,7 +527,7 @@ fn tail<L: Lanes, const TRACK: bool>(
     let zero = k.zero;
     let present_bits = (meta.present as u32 >> bit0) & wmask;
     let lane0 = blk * CHUNK + bit0;
-    // SAFETY (every unchecked access below): as in `geometry`.
+    // SAFETY (every unchecked access below): as in `chunk`.
     let idx = unsafe { cx.j.get_unchecked(lane0..lane0 + w) };
     let contiguous = meta.flags & CONTIGUOUS != 0;
     let jb = meta.j0 as usize + bit0;
