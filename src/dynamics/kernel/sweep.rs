@@ -355,9 +355,9 @@ struct Geom<V> {
 /// the law and the forces — and then the chunk's balls are integrated: they are complete (a
 /// contact `(i', k)` has `i' ≤ k`, so it sits in this chunk or an earlier one). Most groups on a
 /// bonded specimen are *plain*: a contiguous `j` side, one law, every lane an intact bond that
-/// neither breaks nor meets coincident centres. Those take [`plain_group`], the same IEEE
+/// neither breaks nor meets coincident centres. Those take [`plain_block`], the same IEEE
 /// operations as [`tail`] with the masks that are known to be all-true or all-false left out;
-/// any other group (or a plain one in which a lane breaks or is bad) takes [`tail`], which
+/// any other block (or a plain one in which a lane breaks or is bad) takes [`tail`], which
 /// computes the whole law from the same geometry — so which of the two ran changes no bit. The
 /// out-of-order core overlaps one group's square root and division with the previous group's
 /// tail (an explicit software pipeline that carried a chunk's state across chunk boundaries
@@ -402,7 +402,14 @@ fn chunk<L: Lanes, const TRACK: bool>(l: L, cx: &mut Cx, c: usize, live: usize, 
         let meta = unsafe { *cx.metas.get_unchecked(blk) };
         let contiguous = meta.flags & CONTIGUOUS != 0;
         assert!(!contiguous || meta.j0 as usize + CHUNK <= n);
-        let plain = contiguous && meta.flags & UNIFORM != 0 && meta.bonded == 0xff;
+        // a contiguous block has every lane present, so the chunk is full (`live == CHUNK`)
+        if contiguous && meta.flags & UNIFORM != 0 && meta.bonded == 0xff && live == CHUNK {
+            // SAFETY: `b0 + 8 ≤ n` (a full chunk, asserted above), `j0 + 8 ≤ n` (asserted), the
+            // block's lanes `< lb·8 ≤ lanes`.
+            if unsafe { plain_block::<L>(l, cx, meta, blk, b0, &mut sums, k) } {
+                continue;
+            }
+        }
         for g in 0..groups {
             let bit0 = g * L::W;
             if (meta.present as u32 >> bit0) & wmask == 0 {
@@ -420,9 +427,7 @@ fn chunk<L: Lanes, const TRACK: bool>(l: L, cx: &mut Cx, c: usize, live: usize, 
             };
             let geo = geometry::<L>(l, &me, &other, k);
             let mut s = (sums.x[g], sums.y[g], sums.m[g]);
-            if !(plain && plain_group::<L>(l, cx, meta, lane0, meta.j0 as usize + bit0, &me, &mut s, &geo, k)) {
-                tail::<L, TRACK>(l, cx, meta, blk, bit0, b0 + bit0, &me, &mut s, &geo, k);
-            }
+            tail::<L, TRACK>(l, cx, meta, blk, bit0, b0 + bit0, &me, &mut s, &geo, k);
             (sums.x[g], sums.y[g], sums.m[g]) = s;
         }
     }
@@ -448,28 +453,30 @@ fn geometry<L: Lanes>(l: L, me: &Me<L::V>, o: &Other<L::V>, k: &Consts<L::V>) ->
     Geom { d, nx, ny, gap, ds, rj: o.r }
 }
 
-/// A plain group (see [`run`]): `W` intact bonds of one law, `j` contiguous from `jb`. The
-/// operations of [`tail`] for that case — every lane present, bonded, so active and not
-/// slipping: `F_n = k_n·gap`, `F_s = F_s + k_s·Δδ_s` — and the same sums. Returns false, having
-/// changed nothing, when a lane's bond breaks or its centres coincide (or are not finite): the
-/// caller then runs [`tail`].
+/// A plain block (see [`run`]): 8 intact bonds of one law, balls `b0..b0 + 8` against
+/// `j0..j0 + 8`. The operations of [`tail`] for that case — every lane present and bonded, so
+/// active and not slipping: `F_n = k_n·gap`, `F_s ← F_s + k_s·Δδ_s` — and the same sums, group
+/// by group. Returns false, having changed nothing, when a lane's bond breaks or its centres
+/// coincide (or are not finite): the caller then runs [`tail`] on each group.
+///
+/// # Safety
+/// `b0 + 8 ≤ n`, `j0 + 8 ≤ n`, `(blk + 1)·8 ≤ lanes`.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn plain_group<L: Lanes>(
+unsafe fn plain_block<L: Lanes>(
     l: L,
     cx: &mut Cx,
     meta: Block,
-    lane0: usize,
-    jb: usize,
-    me: &Me<L::V>,
-    s: &mut (L::V, L::V, L::V),
-    geo: &Geom<L::V>,
+    blk: usize,
+    b0: usize,
+    sums: &mut Sums<L>,
     k: &Consts<L::V>,
 ) -> bool {
     let q = meta.law as usize;
     let t = cx.laws;
+    let j0 = meta.j0 as usize;
+    let lane0 = blk * CHUNK;
     // SAFETY: every law index is below the number of laws (checked when the layout is built, and
-    // `Cx::new` checks that the table has them all); the lanes and `jb` as in `chunk`.
+    // `Cx::new` checks that the table has them all); the ranges by the caller's guarantee.
     let (kn, ks, tens, shear) = unsafe {
         (
             l.splat(*t.kn.get_unchecked(q)),
@@ -478,28 +485,40 @@ fn plain_group<L: Lanes>(
             l.splat(*t.shear.get_unchecked(q)),
         )
     };
-    let Geom { d, nx, ny, gap, ds, rj } = *geo;
-    let fs0 = unsafe { l.load_at(cx.fs_n, lane0) };
-    let fn_t = l.mul(kn, gap);
-    let fs_t = l.add(fs0, l.mul(ks, ds));
-    // `tail`'s breaks (bonded, present: F_n > T or |F_s| > S) and bad lanes (active: ¬(d > 0))
-    let event = l.or(l.or(l.gt(fn_t, tens), l.gt(l.abs(fs_t), shear)), l.ngt(d, k.zero));
+    let z = l.rows(k.zero);
+    let (mut f_n, mut f_s, mut nx, mut ny, mut rj) = (z, z, z, z, z);
+    let mut event = l.lt(k.zero, k.zero);
+    for g in 0..CHUNK / L::W {
+        let at = g * L::W;
+        let geo = unsafe { geometry::<L>(l, &Me::load(l, cx, b0 + at), &Other::load(l, cx, j0 + at), k) };
+        let fs0 = unsafe { l.load_at(cx.fs_n, lane0 + at) };
+        let fn_t = l.mul(kn, geo.gap);
+        let fs_t = l.add(fs0, l.mul(ks, geo.ds));
+        // `tail`'s breaks (bonded, present: F_n > T or |F_s| > S) and bad lanes (active: ¬(d > 0))
+        event = l.or(event, l.or(l.or(l.gt(fn_t, tens), l.gt(l.abs(fs_t), shear)), l.ngt(geo.d, k.zero)));
+        (f_n[g], f_s[g], nx[g], ny[g], rj[g]) = (fn_t, fs_t, geo.nx, geo.ny, geo.rj);
+    }
     if l.bits(event) != 0 {
         return false;
     }
-    unsafe { l.store_at(cx.fs_n, lane0, fs_t) };
-    let (tx, ty) = (l.neg(ny), nx);
-    let gx = l.add(l.mul(fn_t, nx), l.mul(fs_t, tx));
-    let gy = l.add(l.mul(fn_t, ny), l.mul(fs_t, ty));
-    s.0 = l.add(s.0, gx);
-    s.1 = l.add(s.1, gy);
-    s.2 = l.add(s.2, l.mul(me.r, fs_t));
-    let mj = l.mul(rj, fs_t);
-    unsafe {
-        let (ox, oy, om) = (l.load_at(cx.fx, jb), l.load_at(cx.fy, jb), l.load_at(cx.mz, jb));
-        l.store_at(cx.fx, jb, l.sub(ox, gx));
-        l.store_at(cx.fy, jb, l.sub(oy, gy));
-        l.store_at(cx.mz, jb, l.add(om, mj));
+    for g in 0..CHUNK / L::W {
+        let at = g * L::W;
+        let (fn_t, fs_t) = (f_n[g], f_s[g]);
+        let (tx, ty) = (l.neg(ny[g]), nx[g]);
+        let gx = l.add(l.mul(fn_t, nx[g]), l.mul(fs_t, tx));
+        let gy = l.add(l.mul(fn_t, ny[g]), l.mul(fs_t, ty));
+        let jb = j0 + at;
+        unsafe {
+            l.store_at(cx.fs_n, lane0 + at, fs_t);
+            sums.x[g] = l.add(sums.x[g], gx);
+            sums.y[g] = l.add(sums.y[g], gy);
+            sums.m[g] = l.add(sums.m[g], l.mul(l.load_at(cx.r, b0 + at), fs_t));
+            let mj = l.mul(rj[g], fs_t);
+            let (ox, oy, om) = (l.load_at(cx.fx, jb), l.load_at(cx.fy, jb), l.load_at(cx.mz, jb));
+            l.store_at(cx.fx, jb, l.sub(ox, gx));
+            l.store_at(cx.fy, jb, l.sub(oy, gy));
+            l.store_at(cx.mz, jb, l.add(om, mj));
+        }
     }
     true
 }
