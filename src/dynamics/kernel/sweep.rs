@@ -24,7 +24,8 @@ use super::simd::Lanes;
 use crate::contact::{BondCheck, ContactLaw};
 
 /// The laws as structure of arrays (strengths infinite for a law without a bond, which is how
-/// [`crate::contact::update_linear_bond`] treats a bonded contact of such a law).
+/// [`crate::contact::update_linear_bond`] treats a bonded contact of such a law), for the gathers
+/// of blocks with mixed laws, and as [`LawRows`] for blocks of one law.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct LawTable {
     pub kn: Vec<f64>,
@@ -32,6 +33,20 @@ pub(crate) struct LawTable {
     pub mu: Vec<f64>,
     pub tensile: Vec<f64>,
     pub shear: Vec<f64>,
+    pub rows: Vec<LawRows>,
+}
+
+/// One law with each parameter repeated in 8 lanes: a block of one law reads its parameters as
+/// plain vector loads (memory operands of the arithmetic) from one base address, instead of five
+/// broadcasts from five arrays.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(64))]
+pub(crate) struct LawRows {
+    pub kn: [f64; CHUNK],
+    pub ks: [f64; CHUNK],
+    pub mu: [f64; CHUNK],
+    pub tensile: [f64; CHUNK],
+    pub shear: [f64; CHUNK],
 }
 
 impl LawTable {
@@ -44,6 +59,13 @@ impl LawTable {
             t.mu.push(law.friction);
             t.tensile.push(tensile);
             t.shear.push(shear);
+            t.rows.push(LawRows {
+                kn: [law.kn_n_per_m; CHUNK],
+                ks: [law.ks_n_per_m; CHUNK],
+                mu: [law.friction; CHUNK],
+                tensile: [tensile; CHUNK],
+                shear: [shear; CHUNK],
+            });
         }
         t
     }
@@ -213,7 +235,9 @@ impl<'a> Cx<'a> {
         let nl = lay.j.len();
         let t = p.laws;
         let nlaws = lay.laws;
-        assert!([t.kn.len(), t.ks.len(), t.mu.len(), t.tensile.len(), t.shear.len()].iter().all(|&m| m >= nlaws));
+        assert!(
+            [t.kn.len(), t.ks.len(), t.mu.len(), t.tensile.len(), t.shear.len(), t.rows.len()].iter().all(|&m| m >= nlaws)
+        );
         assert!(lay.chunk_blocks.last().is_none_or(|&b| b as usize == lay.blocks.len()));
         Cx {
             x: &b.x[..n],
@@ -471,20 +495,12 @@ unsafe fn plain_block<L: Lanes>(
     sums: &mut Sums<L>,
     k: &Consts<L::V>,
 ) -> bool {
-    let q = meta.law as usize;
-    let t = cx.laws;
     let j0 = meta.j0 as usize;
     let lane0 = blk * CHUNK;
     // SAFETY: every law index is below the number of laws (checked when the layout is built, and
     // `Cx::new` checks that the table has them all); the ranges by the caller's guarantee.
-    let (kn, ks, tens, shear) = unsafe {
-        (
-            l.splat(*t.kn.get_unchecked(q)),
-            l.splat(*t.ks.get_unchecked(q)),
-            l.splat(*t.tensile.get_unchecked(q)),
-            l.splat(*t.shear.get_unchecked(q)),
-        )
-    };
+    let law = unsafe { cx.laws.rows.get_unchecked(meta.law as usize) };
+    let (kn, ks, tens, shear) = (l.load(&law.kn), l.load(&law.ks), l.load(&law.tensile), l.load(&law.shear));
     let z = l.rows(k.zero);
     let (mut f_n, mut f_s, mut nx, mut ny, mut rj) = (z, z, z, z, z);
     let mut event = l.lt(k.zero, k.zero);
@@ -553,19 +569,10 @@ fn tail<L: Lanes, const TRACK: bool>(
     let Geom { d, nx, ny, gap, ds, rj } = *geo;
     let (tx, ty) = (l.neg(ny), nx);
     let (kn, ks, mu, tens, shear) = if meta.flags & UNIFORM != 0 {
-        let q = meta.law as usize;
-        let t = cx.laws;
         // SAFETY: every law index is below the number of laws (checked when the layout is built,
         // and `Cx::new` checks that the table has them all).
-        unsafe {
-            (
-                l.splat(*t.kn.get_unchecked(q)),
-                l.splat(*t.ks.get_unchecked(q)),
-                l.splat(*t.mu.get_unchecked(q)),
-                l.splat(*t.tensile.get_unchecked(q)),
-                l.splat(*t.shear.get_unchecked(q)),
-            )
-        }
+        let law = unsafe { cx.laws.rows.get_unchecked(meta.law as usize) };
+        (l.load(&law.kn), l.load(&law.ks), l.load(&law.mu), l.load(&law.tensile), l.load(&law.shear))
     } else {
         let q = unsafe { cx.law.get_unchecked(lane0..lane0 + w) };
         let t = cx.laws;
