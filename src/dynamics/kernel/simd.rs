@@ -116,6 +116,9 @@ pub(crate) trait Lanes: Copy {
     /// A vector from its lanes (entries past `W` ignored).
     #[allow(dead_code)] // the force pass only unpacks; the tests of the lanes pack
     fn pack(self, a: &[f64; 8]) -> Self::V;
+    /// Run `job` out of line, compiled with this path's target features: a rarely taken path kept
+    /// out of the hot loop's registers.
+    fn outline<J: pulp::NullaryFnOnce>(self, job: J) -> J::Output;
 }
 
 /// One lane of plain `f64` (the portable path).
@@ -230,6 +233,15 @@ impl Lanes for Scalar {
     #[inline(always)]
     fn pack(self, a: &[f64; 8]) -> f64 {
         a[0]
+    }
+    #[inline(always)]
+    fn outline<J: pulp::NullaryFnOnce>(self, job: J) -> J::Output {
+        #[inline(never)]
+        #[cold]
+        fn imp<J: pulp::NullaryFnOnce>(job: J) -> J::Output {
+            job.call()
+        }
+        imp(job)
     }
 }
 
@@ -357,6 +369,19 @@ impl Lanes for Avx2 {
     #[inline(always)]
     fn pack(self, a: &[f64; 8]) -> __m256d {
         self.load(&a[..4])
+    }
+    #[inline(always)]
+    fn outline<J: pulp::NullaryFnOnce>(self, job: J) -> J::Output {
+        /// # Safety
+        /// The CPU has `pulp::x86::V3`'s features.
+        #[target_feature(enable = "sse,sse2,fxsr,sse3,ssse3,sse4.1,sse4.2,popcnt,avx,avx2,bmi1,bmi2,fma,lzcnt")]
+        #[inline(never)]
+        #[cold]
+        unsafe fn imp<J: pulp::NullaryFnOnce>(job: J) -> J::Output {
+            job.call()
+        }
+        // SAFETY: the token `self.0` exists only on a CPU with the V3 features.
+        unsafe { imp(job) }
     }
 }
 
@@ -504,6 +529,12 @@ impl Lanes for Avx512 {
     #[inline(always)]
     fn pack(self, a: &[f64; 8]) -> __m512d {
         self.load(a)
+    }
+    #[inline(always)]
+    fn outline<J: pulp::NullaryFnOnce>(self, job: J) -> J::Output {
+        // the job runs inline: `pulp`'s V4 feature set in a `#[target_feature]` list of our own
+        // would have to follow pulp's; AVX-512 cores have the registers for the general path
+        job.call()
     }
 }
 

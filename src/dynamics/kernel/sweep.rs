@@ -413,7 +413,6 @@ pub(crate) fn run<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, first: usi
 /// Chunk `c` (its first `live` balls): its contacts, then its balls.
 #[inline(always)]
 fn chunk<L: Lanes, const TRACK: bool>(l: L, cx: &mut Cx, c: usize, live: usize, k: &Consts<L::V>) {
-    let wmask = (1u32 << L::W) - 1;
     let groups = live.div_ceil(L::W);
     let n = cx.x.len();
     let b0 = c * CHUNK;
@@ -434,15 +433,41 @@ fn chunk<L: Lanes, const TRACK: bool>(l: L, cx: &mut Cx, c: usize, live: usize, 
                 continue;
             }
         }
+        // SAFETY: asserted above — `b0 + groups·W ≤ n`, the block's lanes `< lb·8 ≤ lanes`, and
+        // for a contiguous block `j0 + 8 ≤ n`.
+        l.outline(General::<L, TRACK> { l, cx: &mut *cx, meta, blk, b0, groups, sums: &mut sums, k });
+    }
+    integrate::<L, TRACK>(l, cx, c, live, &sums, k);
+}
+
+/// A block that is not plain (or a plain one with an event), lane group by lane group: the
+/// geometry and [`tail`]. Run out of line ([`Lanes::outline`]).
+struct General<'a, 'b, L: Lanes, const TRACK: bool> {
+    l: L,
+    cx: &'a mut Cx<'b>,
+    meta: Block,
+    blk: usize,
+    b0: usize,
+    groups: usize,
+    sums: &'a mut Sums<L>,
+    k: &'a Consts<L::V>,
+}
+
+impl<L: Lanes, const TRACK: bool> pulp::NullaryFnOnce for General<'_, '_, L, TRACK> {
+    type Output = ();
+    #[inline(always)]
+    fn call(self) {
+        let General { l, cx, meta, blk, b0, groups, sums, k } = self;
+        let contiguous = meta.flags & CONTIGUOUS != 0;
         for g in 0..groups {
             let bit0 = g * L::W;
-            if (meta.present as u32 >> bit0) & wmask == 0 {
+            if (meta.present as u32 >> bit0) & ((1u32 << L::W) - 1) == 0 {
                 continue;
             }
             let lane0 = blk * CHUNK + bit0;
-            // SAFETY (every access below): asserted above — `b0 + groups·W ≤ n`, the block's lanes
-            // `< lb·8 ≤ lanes`, and for a contiguous block `j0 + 8 ≤ n`; the layout holds only
-            // ids < n (checked when it is built); every ball array has length n (`Cx` is built so).
+            // SAFETY (every access below): `chunk` asserted `b0 + groups·W ≤ n`, the block's lanes
+            // `≤ lanes`, and for a contiguous block `j0 + 8 ≤ n`; the layout holds only ids < n
+            // (checked when it is built); every ball array has length n (`Cx` is built so).
             let me = unsafe { Me::load(l, cx, b0 + bit0) };
             let other = if contiguous {
                 unsafe { Other::load(l, cx, meta.j0 as usize + bit0) }
@@ -455,7 +480,6 @@ fn chunk<L: Lanes, const TRACK: bool>(l: L, cx: &mut Cx, c: usize, live: usize, 
             (sums.x[g], sums.y[g], sums.m[g]) = s;
         }
     }
-    integrate::<L, TRACK>(l, cx, c, live, &sums, k);
 }
 
 /// The geometry of a group from its two sides (no side effects).
