@@ -420,6 +420,7 @@ fn chunk<L: Lanes, const TRACK: bool>(l: L, cx: &mut Cx, c: usize, live: usize, 
     let mut sums = Sums::<L> { x: zeros, y: zeros, m: zeros };
     let (fb, lb) = (cx.chunk_blocks[c] as usize, cx.chunk_blocks[c + 1] as usize);
     assert!(fb <= lb && lb <= cx.metas.len() && lb * CHUNK <= cx.j.len() && b0 + groups * L::W <= n);
+    prefetch_ahead(cx, c, fb, lb);
     for blk in fb..lb {
         // SAFETY: `blk < lb ≤ blocks`, asserted above.
         let meta = unsafe { *cx.metas.get_unchecked(blk) };
@@ -438,6 +439,44 @@ fn chunk<L: Lanes, const TRACK: bool>(l: L, cx: &mut Cx, c: usize, live: usize, 
         l.outline(General::<L, TRACK> { l, cx: &mut *cx, meta, blk, b0, groups, sums: &mut sums, k });
     }
     integrate::<L, TRACK>(l, cx, c, live, &sums, k);
+}
+
+/// Chunks ahead that [`prefetch_ahead`] asks the caches for (4 and 8 measured alike on the
+/// 2-core EPYC, 16 worse: docs/performance.md).
+const PREFETCH_CHUNKS: usize = 4;
+
+/// Ask the caches for the lines the pass will touch first [`PREFETCH_CHUNKS`] chunks ahead: the
+/// arrays only a chunk's own balls read or write (rotation, inverse mass and inertia, the new
+/// positions), the shear forces of its lanes, and the `j` side of its last block (on a lattice
+/// the row above, the leading edge of every array the contacts read). A hint: it never faults and
+/// changes no value. About 16 streams advance at once, more than the hardware prefetchers follow
+/// well on the 2-core EPYC: at 100k–300k balls the pass ran 17–38% faster with it (median of 9,
+/// load ≈ 9).
+#[inline(always)]
+fn prefetch_ahead(cx: &Cx, c: usize, fb: usize, lb: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let fetch = |a: &[f64], at: usize| {
+            // SAFETY: the offset is clamped into the array; `_mm_prefetch` only hints.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(a.as_ptr().add(at.min(a.len().saturating_sub(1))) as *const i8) }
+        };
+        let i = c * CHUNK + PREFETCH_CHUNKS * CHUNK;
+        for a in [cx.th as &[f64], cx.im, cx.ii, cx.x_new, cx.y_new] {
+            fetch(a, i);
+        }
+        fetch(cx.fs_n, (lb + PREFETCH_CHUNKS * (lb - fb)) * CHUNK);
+        if let Some(meta) = lb.checked_sub(1).filter(|&b| b >= fb).and_then(|b| cx.metas.get(b)) {
+            if meta.flags & CONTIGUOUS != 0 {
+                let j = meta.j0 as usize + PREFETCH_CHUNKS * CHUNK;
+                for a in [cx.x, cx.y, cx.r, cx.vx as &[f64], cx.vy, cx.w, cx.fx, cx.fy, cx.mz] {
+                    fetch(a, j);
+                }
+            }
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (cx, c, fb, lb);
 }
 
 /// A block that is not plain (or a plain one with an event), lane group by lane group: the
