@@ -54,11 +54,24 @@ pub(crate) trait Lanes: Copy {
         // SAFETY: the caller guarantees the range is in bounds.
         self.store(unsafe { s.get_unchecked_mut(at..at + Self::W) }, v)
     }
-    /// Lane `l` = `s[idx[l]]`.
+    /// `W` indices, loaded once for several gathers.
+    type Idx: Copy;
+    /// `idx[0..W]`.
     ///
     /// # Safety
-    /// `idx.len() ≥ W` and `idx[l] < s.len()` for every `l < W`.
-    unsafe fn gather(self, s: &[f64], idx: &[u32]) -> Self::V;
+    /// `idx.len() ≥ W`.
+    unsafe fn indices(self, idx: &[u32]) -> Self::Idx;
+    /// Lane `l` = `s[i[l]]`.
+    ///
+    /// # Safety
+    /// `i[l] < s.len()` for every `l < W`.
+    unsafe fn gather_at(self, s: &[f64], i: Self::Idx) -> Self::V;
+    /// Field `f` of record `i[l]` in lane `l` of vector `f`: four fields of records of four
+    /// (the law parameters of lanes with different laws).
+    ///
+    /// # Safety
+    /// `i[l] < rows.len()` for every `l < W`.
+    unsafe fn gather4(self, rows: &[[f64; 4]], i: Self::Idx) -> [Self::V; 4];
     /// `s[idx[l]] += v[l]` for the lanes set in `bits`, in lane order (when `distinct`, the set
     /// lanes' indices are pairwise different and any order gives the same result).
     ///
@@ -146,10 +159,21 @@ impl Lanes for Scalar {
     fn store(self, s: &mut [f64], v: f64) {
         s[0] = v;
     }
+    type Idx = usize;
     #[inline(always)]
-    unsafe fn gather(self, s: &[f64], idx: &[u32]) -> f64 {
-        // SAFETY: the caller guarantees `idx[0] < s.len()`.
-        unsafe { *s.get_unchecked(*idx.get_unchecked(0) as usize) }
+    unsafe fn indices(self, idx: &[u32]) -> usize {
+        // SAFETY: the caller guarantees `idx.len() ≥ 1`.
+        unsafe { *idx.get_unchecked(0) as usize }
+    }
+    #[inline(always)]
+    unsafe fn gather_at(self, s: &[f64], i: usize) -> f64 {
+        // SAFETY: the caller guarantees `i < s.len()`.
+        unsafe { *s.get_unchecked(i) }
+    }
+    #[inline(always)]
+    unsafe fn gather4(self, rows: &[[f64; 4]], i: usize) -> [f64; 4] {
+        // SAFETY: the caller guarantees `i < rows.len()`.
+        unsafe { *rows.get_unchecked(i) }
     }
     #[inline(always)]
     fn add(self, a: f64, b: f64) -> f64 {
@@ -276,13 +300,54 @@ impl Lanes for Avx2 {
         // SAFETY: `s` has four elements.
         unsafe { self.0.avx._mm256_storeu_pd(s.as_mut_ptr(), v) }
     }
+    /// Four indices in general registers: on Zen 3 `vgatherdpd` costs about 9 cycles per vector
+    /// (microcoded), four scalar loads and an insert about 4 (docs/performance.md).
+    type Idx = [usize; 4];
     #[inline(always)]
-    unsafe fn gather(self, s: &[f64], idx: &[u32]) -> __m256d {
-        // SAFETY: the caller guarantees four indices, each in bounds of `s`.
+    unsafe fn indices(self, idx: &[u32]) -> [usize; 4] {
+        // SAFETY: the caller guarantees four indices.
         unsafe {
-            let i = self.0.sse2._mm_loadu_si128(idx.as_ptr() as *const __m128i);
-            self.0.avx2._mm256_i32gather_pd::<8>(s.as_ptr(), i)
+            [
+                *idx.get_unchecked(0) as usize,
+                *idx.get_unchecked(1) as usize,
+                *idx.get_unchecked(2) as usize,
+                *idx.get_unchecked(3) as usize,
+            ]
         }
+    }
+    #[inline(always)]
+    unsafe fn gather_at(self, s: &[f64], i: [usize; 4]) -> __m256d {
+        let (sse2, avx) = (self.0.sse2, self.0.avx);
+        let p = s.as_ptr();
+        // SAFETY: the caller guarantees every index is in bounds of `s`.
+        unsafe {
+            let lo = sse2._mm_loadh_pd(sse2._mm_load_sd(p.add(i[0])), p.add(i[1]));
+            let hi = sse2._mm_loadh_pd(sse2._mm_load_sd(p.add(i[2])), p.add(i[3]));
+            avx._mm256_insertf128_pd::<1>(avx._mm256_castpd128_pd256(lo), hi)
+        }
+    }
+    #[inline(always)]
+    unsafe fn gather4(self, rows: &[[f64; 4]], i: [usize; 4]) -> [__m256d; 4] {
+        let avx = self.0.avx;
+        let p = rows.as_ptr() as *const f64;
+        // SAFETY: the caller guarantees every index is in bounds of `rows`; a record is 4 f64.
+        let (r0, r1, r2, r3) = unsafe {
+            (
+                avx._mm256_loadu_pd(p.add(4 * i[0])),
+                avx._mm256_loadu_pd(p.add(4 * i[1])),
+                avx._mm256_loadu_pd(p.add(4 * i[2])),
+                avx._mm256_loadu_pd(p.add(4 * i[3])),
+            )
+        };
+        // the 4×4 transpose: records in lanes → fields in lanes
+        let (t0, t1) = (avx._mm256_unpacklo_pd(r0, r1), avx._mm256_unpackhi_pd(r0, r1));
+        let (t2, t3) = (avx._mm256_unpacklo_pd(r2, r3), avx._mm256_unpackhi_pd(r2, r3));
+        [
+            avx._mm256_permute2f128_pd::<0x20>(t0, t2),
+            avx._mm256_permute2f128_pd::<0x20>(t1, t3),
+            avx._mm256_permute2f128_pd::<0x31>(t0, t2),
+            avx._mm256_permute2f128_pd::<0x31>(t1, t3),
+        ]
     }
     #[inline(always)]
     fn add(self, a: __m256d, b: __m256d) -> __m256d {
@@ -416,12 +481,31 @@ impl Lanes for Avx512 {
         // SAFETY: `s` has eight elements.
         unsafe { self.0.avx512f._mm512_storeu_pd(s.as_mut_ptr(), v) }
     }
+    type Idx = __m256i;
     #[inline(always)]
-    unsafe fn gather(self, s: &[f64], idx: &[u32]) -> __m512d {
+    unsafe fn indices(self, idx: &[u32]) -> __m256i {
+        // SAFETY: the caller guarantees eight indices.
+        unsafe { self.0.avx._mm256_loadu_si256(idx.as_ptr() as *const __m256i) }
+    }
+    #[inline(always)]
+    unsafe fn gather_at(self, s: &[f64], i: __m256i) -> __m512d {
         // SAFETY: the caller guarantees eight indices, each in bounds of `s`.
+        unsafe { self.0.avx512f._mm512_i32gather_pd::<8>(i, s.as_ptr()) }
+    }
+    #[inline(always)]
+    unsafe fn gather4(self, rows: &[[f64; 4]], i: __m256i) -> [__m512d; 4] {
+        // record k's field f is element 4k + f
+        let i4 = self.0.avx2._mm256_slli_epi32::<2>(i);
+        let p = rows.as_ptr() as *const f64;
+        let f = self.0.avx512f;
+        // SAFETY: the caller guarantees every index is in bounds of `rows`, so 4k + f < 4·len.
         unsafe {
-            let i = self.0.avx._mm256_loadu_si256(idx.as_ptr() as *const __m256i);
-            self.0.avx512f._mm512_i32gather_pd::<8>(i, s.as_ptr())
+            [
+                f._mm512_i32gather_pd::<8>(i4, p),
+                f._mm512_i32gather_pd::<8>(i4, p.add(1)),
+                f._mm512_i32gather_pd::<8>(i4, p.add(2)),
+                f._mm512_i32gather_pd::<8>(i4, p.add(3)),
+            ]
         }
     }
     #[inline(always)]
@@ -640,12 +724,38 @@ mod tests {
         let bits = 0b1101_1011u32 & ((1 << L::W) - 1);
         let mut dst = vec![0.0; 20];
         // SAFETY: eight indices, all < 20.
-        let g = l.unpack(unsafe { l.gather(&src, &idx) });
+        let g = l.unpack(unsafe { l.gather_at(&src, l.indices(&idx)) });
         unsafe { l.scatter_add(&mut dst, &idx, bits, l.pack(&g), true) };
         for k in 0..L::W {
             let i = idx[k] as usize;
             assert_eq!(g[k], src[i]);
             assert_eq!(dst[i], if bits >> k & 1 != 0 { src[i] } else { 0.0 });
+        }
+    }
+
+    /// `gather4` transposes records into fields, lane by lane.
+    fn gather4_transposes<L: Lanes>(l: L) {
+        let rows: Vec<[f64; 4]> = (0..20).map(|k| [k as f64, 100.0 + k as f64, -(k as f64), 0.5 * k as f64]).collect();
+        let idx = [3u32, 17, 0, 9, 11, 4, 19, 6];
+        // SAFETY: eight indices, all < 20.
+        let got = unsafe { l.gather4(&rows, l.indices(&idx)) }.map(|v| l.unpack(v));
+        for (f, field) in got.iter().enumerate() {
+            for (q, &i) in idx.iter().enumerate().take(L::W) {
+                assert_eq!(field[q].to_bits(), rows[i as usize][f].to_bits(), "field {f} lane {q}");
+            }
+        }
+    }
+
+    #[test]
+    fn gather4_gives_each_lane_its_record() {
+        gather4_transposes(Scalar);
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v3) = pulp::x86::V3::try_new() {
+            v3.vectorize(|| gather4_transposes(Avx2(v3)));
+        }
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v4) = pulp::x86::V4::try_new() {
+            v4.vectorize(|| gather4_transposes(Avx512(v4)));
         }
     }
 

@@ -34,6 +34,8 @@ pub(crate) struct LawTable {
     pub tensile: Vec<f64>,
     pub shear: Vec<f64>,
     pub rows: Vec<LawRows>,
+    /// Per law `[k_n, k_s, tensile, shear]`: one record per lane for [`Lanes::gather4`].
+    pub quads: Vec<[f64; 4]>,
 }
 
 /// One law with each parameter repeated in 8 lanes: a block of one law reads its parameters as
@@ -59,6 +61,7 @@ impl LawTable {
             t.mu.push(law.friction);
             t.tensile.push(tensile);
             t.shear.push(shear);
+            t.quads.push([law.kn_n_per_m, law.ks_n_per_m, tensile, shear]);
             t.rows.push(LawRows {
                 kn: [law.kn_n_per_m; CHUNK],
                 ks: [law.ks_n_per_m; CHUNK],
@@ -236,7 +239,9 @@ impl<'a> Cx<'a> {
         let t = p.laws;
         let nlaws = lay.laws;
         assert!(
-            [t.kn.len(), t.ks.len(), t.mu.len(), t.tensile.len(), t.shear.len(), t.rows.len()].iter().all(|&m| m >= nlaws)
+            [t.kn.len(), t.ks.len(), t.mu.len(), t.tensile.len(), t.shear.len(), t.rows.len(), t.quads.len()]
+                .iter()
+                .all(|&m| m >= nlaws)
         );
         assert!(lay.chunk_blocks.last().is_none_or(|&b| b as usize == lay.blocks.len()));
         Cx {
@@ -349,13 +354,14 @@ impl<V: Copy> Other<V> {
     unsafe fn gather<L: Lanes<V = V>>(l: L, cx: &Cx, idx: &[u32]) -> Self {
         // SAFETY: the caller guarantees the indices are in bounds of every ball array.
         unsafe {
+            let i = l.indices(idx);
             Other {
-                x: l.gather(cx.x, idx),
-                y: l.gather(cx.y, idx),
-                vx: l.gather(cx.vx, idx),
-                vy: l.gather(cx.vy, idx),
-                w: l.gather(cx.w, idx),
-                r: l.gather(cx.r, idx),
+                x: l.gather_at(cx.x, i),
+                y: l.gather_at(cx.y, i),
+                vx: l.gather_at(cx.vx, i),
+                vy: l.gather_at(cx.vy, i),
+                w: l.gather_at(cx.w, i),
+                r: l.gather_at(cx.r, i),
             }
         }
     }
@@ -377,10 +383,10 @@ struct Geom<V> {
 ///
 /// Per chunk: every block (slot-major), every group of `L::W` lanes of it — the geometry, then
 /// the law and the forces — and then the chunk's balls are integrated: they are complete (a
-/// contact `(i', k)` has `i' ≤ k`, so it sits in this chunk or an earlier one). Most groups on a
-/// bonded specimen are *plain*: a contiguous `j` side, one law, every lane an intact bond that
-/// neither breaks nor meets coincident centres. Those take [`plain_block`], the same IEEE
-/// operations as [`tail`] with the masks that are known to be all-true or all-false left out;
+/// contact `(i', k)` has `i' ≤ k`, so it sits in this chunk or an earlier one). Most blocks of a
+/// bonded specimen are *plain*: all 8 lanes intact bonds that neither break nor meet coincident
+/// centres. Those take [`plain_block`], the same IEEE operations as [`tail`] with the masks that
+/// are known to be all-true or all-false left out;
 /// any other block (or a plain one in which a lane breaks or is bad) takes [`tail`], which
 /// computes the whole law from the same geometry — so which of the two ran changes no bit. The
 /// out-of-order core overlaps one group's square root and division with the previous group's
@@ -426,17 +432,19 @@ fn chunk<L: Lanes, const TRACK: bool>(l: L, cx: &mut Cx, c: usize, live: usize, 
         let meta = unsafe { *cx.metas.get_unchecked(blk) };
         let contiguous = meta.flags & CONTIGUOUS != 0;
         assert!(!contiguous || meta.j0 as usize + CHUNK <= n);
-        // a contiguous block has every lane present, so the chunk is full (`live == CHUNK`)
-        if contiguous && meta.flags & UNIFORM != 0 && meta.bonded == 0xff && live == CHUNK {
+        // every lane present: the chunk is full (`live == CHUNK`)
+        let plain = meta.present == 0xff && meta.bonded == 0xff && live == CHUNK;
+        // a lattice's block, inline; any other out of line (see `Other`)
+        if plain && contiguous && meta.flags & UNIFORM != 0 {
             // SAFETY: `b0 + 8 ≤ n` (a full chunk, asserted above), `j0 + 8 ≤ n` (asserted), the
             // block's lanes `< lb·8 ≤ lanes`.
-            if unsafe { plain_block::<L>(l, cx, meta, blk, b0, &mut sums, k) } {
+            if unsafe { plain_block::<L, true, true>(l, cx, meta, blk, b0, &mut sums, k) } {
                 continue;
             }
         }
         // SAFETY: asserted above — `b0 + groups·W ≤ n`, the block's lanes `< lb·8 ≤ lanes`, and
         // for a contiguous block `j0 + 8 ≤ n`.
-        l.outline(General::<L, TRACK> { l, cx: &mut *cx, meta, blk, b0, groups, sums: &mut sums, k });
+        l.outline(General::<L, TRACK> { l, cx: &mut *cx, meta, blk, b0, groups, plain, sums: &mut sums, k });
     }
     integrate::<L, TRACK>(l, cx, c, live, &sums, k);
 }
@@ -458,8 +466,9 @@ fn prefetch_ahead(cx: &Cx, c: usize, fb: usize, lb: usize) {
     {
         use core::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
         let fetch = |a: &[f64], at: usize| {
-            // SAFETY: the offset is clamped into the array; `_mm_prefetch` only hints.
-            unsafe { _mm_prefetch::<_MM_HINT_T0>(a.as_ptr().add(at.min(a.len().saturating_sub(1))) as *const i8) }
+            // SAFETY: `_mm_prefetch` only hints: it reads nothing and never faults, so an address
+            // past the end of the array (`wrapping_add`, no dereference) is harmless.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(a.as_ptr().wrapping_add(at) as *const i8) }
         };
         let i = c * CHUNK + PREFETCH_CHUNKS * CHUNK;
         for a in [cx.th as &[f64], cx.im, cx.ii, cx.x_new, cx.y_new] {
@@ -479,8 +488,10 @@ fn prefetch_ahead(cx: &Cx, c: usize, fb: usize, lb: usize) {
     let _ = (cx, c, fb, lb);
 }
 
-/// A block that is not plain (or a plain one with an event), lane group by lane group: the
-/// geometry and [`tail`]. Run out of line ([`Lanes::outline`]).
+/// Any block but a plain lattice block (contiguous `j`, one law) — on a specimen of several
+/// phases, most of them — run out of line ([`Lanes::outline`]), so that the lattice's hot loop
+/// keeps its registers: a plain block by [`plain_block`] (gathered `j` side, or the laws of its
+/// lanes), else (or when a lane breaks) lane group by lane group, the geometry and [`tail`].
 struct General<'a, 'b, L: Lanes, const TRACK: bool> {
     l: L,
     cx: &'a mut Cx<'b>,
@@ -488,6 +499,8 @@ struct General<'a, 'b, L: Lanes, const TRACK: bool> {
     blk: usize,
     b0: usize,
     groups: usize,
+    /// Every lane present and bonded (in a full chunk): try [`plain_block`] first.
+    plain: bool,
     sums: &'a mut Sums<L>,
     k: &'a Consts<L::V>,
 }
@@ -496,8 +509,22 @@ impl<L: Lanes, const TRACK: bool> pulp::NullaryFnOnce for General<'_, '_, L, TRA
     type Output = ();
     #[inline(always)]
     fn call(self) {
-        let General { l, cx, meta, blk, b0, groups, sums, k } = self;
+        let General { l, cx, meta, blk, b0, groups, plain, sums, k } = self;
         let contiguous = meta.flags & CONTIGUOUS != 0;
+        if plain {
+            // SAFETY: `chunk`'s assertions, a full chunk.
+            let done = unsafe {
+                match (contiguous, meta.flags & UNIFORM != 0) {
+                    (true, true) => plain_block::<L, true, true>(l, cx, meta, blk, b0, sums, k),
+                    (true, false) => plain_block::<L, true, false>(l, cx, meta, blk, b0, sums, k),
+                    (false, true) => plain_block::<L, false, true>(l, cx, meta, blk, b0, sums, k),
+                    (false, false) => plain_block::<L, false, false>(l, cx, meta, blk, b0, sums, k),
+                }
+            };
+            if done {
+                return;
+            }
+        }
         for g in 0..groups {
             let bit0 = g * L::W;
             if (meta.present as u32 >> bit0) & ((1u32 << L::W) - 1) == 0 {
@@ -540,16 +567,18 @@ fn geometry<L: Lanes>(l: L, me: &Me<L::V>, o: &Other<L::V>, k: &Consts<L::V>) ->
     Geom { d, nx, ny, gap, ds, rj: o.r }
 }
 
-/// A plain block (see [`run`]): 8 intact bonds of one law, balls `b0..b0 + 8` against
-/// `j0..j0 + 8`. The operations of [`tail`] for that case — every lane present and bonded, so
-/// active and not slipping: `F_n = k_n·gap`, `F_s ← F_s + k_s·Δδ_s` — and the same sums, group
-/// by group. Returns false, having changed nothing, when a lane's bond breaks or its centres
-/// coincide (or are not finite): the caller then runs [`tail`] on each group.
+/// A plain block (see [`run`]): 8 intact bonds, balls `b0..b0 + 8`. The operations of [`tail`]
+/// for that case — every lane present and bonded, so active and not slipping: `F_n = k_n·gap`,
+/// `F_s ← F_s + k_s·Δδ_s` — and the same sums, group by group. The `j` side is one vector load
+/// when contiguous, else gathered, and its forces scattered lane by lane in lane order, as
+/// [`tail`] does; the law is one row when the block has one, else each lane's record
+/// ([`Lanes::gather4`]). Returns false, having changed nothing, when a lane's bond breaks or its
+/// centres coincide (or are not finite): the caller then runs [`tail`] on each group.
 ///
 /// # Safety
-/// `b0 + 8 ≤ n`, `j0 + 8 ≤ n`, `(blk + 1)·8 ≤ lanes`.
+/// `b0 + 8 ≤ n`, `(blk + 1)·8 ≤ lanes`, and `j0 + 8 ≤ n` if the block is contiguous.
 #[inline(always)]
-unsafe fn plain_block<L: Lanes>(
+unsafe fn plain_block<L: Lanes, const CONTIGUOUS_J: bool, const ONE_LAW: bool>(
     l: L,
     cx: &mut Cx,
     meta: Block,
@@ -560,16 +589,31 @@ unsafe fn plain_block<L: Lanes>(
 ) -> bool {
     let j0 = meta.j0 as usize;
     let lane0 = blk * CHUNK;
-    // SAFETY: every law index is below the number of laws (checked when the layout is built, and
-    // `Cx::new` checks that the table has them all); the ranges by the caller's guarantee.
+    debug_assert_eq!((CONTIGUOUS_J, ONE_LAW), (meta.flags & CONTIGUOUS != 0, meta.flags & UNIFORM != 0));
+    let (contiguous, uniform) = (CONTIGUOUS_J, ONE_LAW);
+    // SAFETY (every access below): every law index is below the number of laws (checked when the
+    // layout is built, and `Cx::new` checks that the table has them all); the ranges by the
+    // caller's guarantee; the layout holds only ids < n.
     let law = unsafe { cx.laws.rows.get_unchecked(meta.law as usize) };
-    let (kn, ks, tens, shear) = (l.load(&law.kn), l.load(&law.ks), l.load(&law.tensile), l.load(&law.shear));
     let z = l.rows(k.zero);
     let (mut f_n, mut f_s, mut nx, mut ny, mut rj) = (z, z, z, z, z);
     let mut event = l.lt(k.zero, k.zero);
     for g in 0..CHUNK / L::W {
         let at = g * L::W;
-        let geo = unsafe { geometry::<L>(l, &Me::load(l, cx, b0 + at), &Other::load(l, cx, j0 + at), k) };
+        let (other, [kn, ks, tens, shear]) = unsafe {
+            let other = if contiguous {
+                Other::load(l, cx, j0 + at)
+            } else {
+                Other::gather(l, cx, cx.j.get_unchecked(lane0 + at..lane0 + at + L::W))
+            };
+            let laws = if uniform {
+                [l.load(&law.kn), l.load(&law.ks), l.load(&law.tensile), l.load(&law.shear)]
+            } else {
+                l.gather4(&cx.laws.quads, l.indices(cx.law.get_unchecked(lane0 + at..lane0 + at + L::W)))
+            };
+            (other, laws)
+        };
+        let geo = geometry::<L>(l, &unsafe { Me::load(l, cx, b0 + at) }, &other, k);
         let fs0 = unsafe { l.load_at(cx.fs_n, lane0 + at) };
         let fn_t = l.mul(kn, geo.gap);
         let fs_t = l.add(fs0, l.mul(ks, geo.ds));
@@ -580,23 +624,33 @@ unsafe fn plain_block<L: Lanes>(
     if l.bits(event) != 0 {
         return false;
     }
+    let distinct = meta.flags & DISTINCT != 0;
     for g in 0..CHUNK / L::W {
         let at = g * L::W;
         let (fn_t, fs_t) = (f_n[g], f_s[g]);
         let (tx, ty) = (l.neg(ny[g]), nx[g]);
         let gx = l.add(l.mul(fn_t, nx[g]), l.mul(fs_t, tx));
         let gy = l.add(l.mul(fn_t, ny[g]), l.mul(fs_t, ty));
-        let jb = j0 + at;
+        let mj = l.mul(rj[g], fs_t);
         unsafe {
             l.store_at(cx.fs_n, lane0 + at, fs_t);
             sums.x[g] = l.add(sums.x[g], gx);
             sums.y[g] = l.add(sums.y[g], gy);
             sums.m[g] = l.add(sums.m[g], l.mul(l.load_at(cx.r, b0 + at), fs_t));
-            let mj = l.mul(rj[g], fs_t);
-            let (ox, oy, om) = (l.load_at(cx.fx, jb), l.load_at(cx.fy, jb), l.load_at(cx.mz, jb));
-            l.store_at(cx.fx, jb, l.sub(ox, gx));
-            l.store_at(cx.fy, jb, l.sub(oy, gy));
-            l.store_at(cx.mz, jb, l.add(om, mj));
+            if contiguous {
+                let jb = j0 + at;
+                let (ox, oy, om) = (l.load_at(cx.fx, jb), l.load_at(cx.fy, jb), l.load_at(cx.mz, jb));
+                l.store_at(cx.fx, jb, l.sub(ox, gx));
+                l.store_at(cx.fy, jb, l.sub(oy, gy));
+                l.store_at(cx.mz, jb, l.add(om, mj));
+            } else {
+                // `a − g` is `a + (−g)` exactly in IEEE, as in `tail`
+                let idx = cx.j.get_unchecked(lane0 + at..lane0 + at + L::W);
+                let all = (1u32 << L::W) - 1;
+                l.scatter_add(cx.fx, idx, all, l.neg(gx), distinct);
+                l.scatter_add(cx.fy, idx, all, l.neg(gy), distinct);
+                l.scatter_add(cx.mz, idx, all, mj, distinct);
+            }
         }
     }
     true
@@ -637,12 +691,12 @@ fn tail<L: Lanes, const TRACK: bool>(
         let law = unsafe { cx.laws.rows.get_unchecked(meta.law as usize) };
         (l.load(&law.kn), l.load(&law.ks), l.load(&law.mu), l.load(&law.tensile), l.load(&law.shear))
     } else {
-        let q = unsafe { cx.law.get_unchecked(lane0..lane0 + w) };
-        let t = cx.laws;
         // SAFETY: law indices are < the number of laws (the model's invariant; pads hold 0 or
         // the block's law).
         unsafe {
-            (l.gather(&t.kn, q), l.gather(&t.ks, q), l.gather(&t.mu, q), l.gather(&t.tensile, q), l.gather(&t.shear, q))
+            let q = l.indices(cx.law.get_unchecked(lane0..lane0 + w));
+            let [kn, ks, tens, shear] = l.gather4(&cx.laws.quads, q);
+            (kn, ks, l.gather_at(&cx.laws.mu, q), tens, shear)
         }
     };
     // trial forces, then the masks
