@@ -24,7 +24,8 @@ use super::simd::Lanes;
 use crate::contact::{BondCheck, ContactLaw};
 
 /// The laws as structure of arrays (strengths infinite for a law without a bond, which is how
-/// [`crate::contact::update_linear_bond`] treats a bonded contact of such a law).
+/// [`crate::contact::update_linear_bond`] treats a bonded contact of such a law), for the gathers
+/// of blocks with mixed laws, and as [`LawRows`] for blocks of one law.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct LawTable {
     pub kn: Vec<f64>,
@@ -32,6 +33,22 @@ pub(crate) struct LawTable {
     pub mu: Vec<f64>,
     pub tensile: Vec<f64>,
     pub shear: Vec<f64>,
+    pub rows: Vec<LawRows>,
+    /// Per law `[k_n, k_s, tensile, shear]`: one record per lane for [`Lanes::gather4`].
+    pub quads: Vec<[f64; 4]>,
+}
+
+/// One law with each parameter repeated in 8 lanes: a block of one law reads its parameters as
+/// plain vector loads (memory operands of the arithmetic) from one base address, instead of five
+/// broadcasts from five arrays.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(64))]
+pub(crate) struct LawRows {
+    pub kn: [f64; CHUNK],
+    pub ks: [f64; CHUNK],
+    pub mu: [f64; CHUNK],
+    pub tensile: [f64; CHUNK],
+    pub shear: [f64; CHUNK],
 }
 
 impl LawTable {
@@ -44,6 +61,14 @@ impl LawTable {
             t.mu.push(law.friction);
             t.tensile.push(tensile);
             t.shear.push(shear);
+            t.quads.push([law.kn_n_per_m, law.ks_n_per_m, tensile, shear]);
+            t.rows.push(LawRows {
+                kn: [law.kn_n_per_m; CHUNK],
+                ks: [law.ks_n_per_m; CHUNK],
+                mu: [law.friction; CHUNK],
+                tensile: [tensile; CHUNK],
+                shear: [shear; CHUNK],
+            });
         }
         t
     }
@@ -213,7 +238,11 @@ impl<'a> Cx<'a> {
         let nl = lay.j.len();
         let t = p.laws;
         let nlaws = lay.laws;
-        assert!([t.kn.len(), t.ks.len(), t.mu.len(), t.tensile.len(), t.shear.len()].iter().all(|&m| m >= nlaws));
+        assert!(
+            [t.kn.len(), t.ks.len(), t.mu.len(), t.tensile.len(), t.shear.len(), t.rows.len(), t.quads.len()]
+                .iter()
+                .all(|&m| m >= nlaws)
+        );
         assert!(lay.chunk_blocks.last().is_none_or(|&b| b as usize == lay.blocks.len()));
         Cx {
             x: &b.x[..n],
@@ -256,42 +285,25 @@ struct Me<V> {
     rw: V,
 }
 
-/// A chunk's own balls, one `Me` per group of lanes.
-#[derive(Clone, Copy)]
-struct Mine<L: Lanes> {
-    x: L::Rows,
-    y: L::Rows,
-    vx: L::Rows,
-    vy: L::Rows,
-    w: L::Rows,
-    r: L::Rows,
-    rw: L::Rows,
-}
-
-impl<L: Lanes> Mine<L> {
+impl<V: Copy> Me<V> {
+    /// Balls `i..i + W`, from the ball arrays (L1-resident: the chunk's blocks reuse them).
+    ///
+    /// # Safety
+    /// `i + W ≤ n`.
     #[inline(always)]
-    fn load(l: L, cx: &Cx, b0: usize, groups: usize) -> Self {
-        let z = l.rows(l.splat(0.0));
-        let mut m = Mine::<L> { x: z, y: z, vx: z, vy: z, w: z, r: z, rw: z };
-        assert!(b0 + groups * L::W <= cx.x.len());
-        for g in 0..groups {
-            let k = b0 + g * L::W;
-            // SAFETY: `k + W ≤ b0 + groups·W ≤ n`, asserted above; every ball array has length n.
-            unsafe {
-                m.x[g] = l.load_at(cx.x, k);
-                m.y[g] = l.load_at(cx.y, k);
-                m.vx[g] = l.load_at(cx.vx, k);
-                m.vy[g] = l.load_at(cx.vy, k);
-                m.w[g] = l.load_at(cx.w, k);
-                m.r[g] = l.load_at(cx.r, k);
+    unsafe fn load<L: Lanes<V = V>>(l: L, cx: &Cx, i: usize) -> Self {
+        // SAFETY: the caller guarantees `i + W ≤ n`; every ball array has length n.
+        unsafe {
+            let r = l.load_at(cx.r, i);
+            Me {
+                x: l.load_at(cx.x, i),
+                y: l.load_at(cx.y, i),
+                vx: l.load_at(cx.vx, i),
+                vy: l.load_at(cx.vy, i),
+                r,
+                rw: l.mul(r, l.load_at(cx.w, i)),
             }
-            m.rw[g] = l.mul(m.r[g], m.w[g]);
         }
-        m
-    }
-    #[inline(always)]
-    fn at(&self, g: usize) -> Me<L::V> {
-        Me { x: self.x[g], y: self.y[g], vx: self.vx[g], vy: self.vy[g], r: self.r[g], rw: self.rw[g] }
     }
 }
 
@@ -301,6 +313,58 @@ struct Sums<L: Lanes> {
     x: L::Rows,
     y: L::Rows,
     m: L::Rows,
+}
+
+/// The `j` side of a group: centre, velocity, spin, radius.
+#[derive(Clone, Copy)]
+struct Other<V> {
+    x: V,
+    y: V,
+    vx: V,
+    vy: V,
+    w: V,
+    r: V,
+}
+
+impl<V: Copy> Other<V> {
+    /// Balls `jb..jb + W` (a contiguous block).
+    ///
+    /// # Safety
+    /// `jb + W ≤ n`.
+    #[inline(always)]
+    unsafe fn load<L: Lanes<V = V>>(l: L, cx: &Cx, jb: usize) -> Self {
+        // SAFETY: the caller guarantees `jb + W ≤ n`; every ball array has length n.
+        unsafe {
+            Other {
+                x: l.load_at(cx.x, jb),
+                y: l.load_at(cx.y, jb),
+                vx: l.load_at(cx.vx, jb),
+                vy: l.load_at(cx.vy, jb),
+                w: l.load_at(cx.w, jb),
+                r: l.load_at(cx.r, jb),
+            }
+        }
+    }
+
+    /// Balls `idx[0..W]`.
+    ///
+    /// # Safety
+    /// `idx.len() ≥ W` and every `idx[l] < n`.
+    #[inline(always)]
+    unsafe fn gather<L: Lanes<V = V>>(l: L, cx: &Cx, idx: &[u32]) -> Self {
+        // SAFETY: the caller guarantees the indices are in bounds of every ball array.
+        unsafe {
+            let i = l.indices(idx);
+            Other {
+                x: l.gather_at(cx.x, i),
+                y: l.gather_at(cx.y, i),
+                vx: l.gather_at(cx.vx, i),
+                vy: l.gather_at(cx.vy, i),
+                w: l.gather_at(cx.w, i),
+                r: l.gather_at(cx.r, i),
+            }
+        }
+    }
 }
 
 /// The geometry of a group's contacts at `x_n`: centre distance, unit normal (from `i` to `j`),
@@ -315,23 +379,19 @@ struct Geom<V> {
     rj: V,
 }
 
-/// A group whose geometry is computed and whose law and forces are still to come.
-#[derive(Clone, Copy)]
-struct Pending<V> {
-    c: usize,
-    blk: usize,
-    g: usize,
-    geo: Geom<V>,
-}
-
 /// Sweep chunks `first..last`; the last one has `live_last` balls (8 unless `L::W == 1`).
 ///
-/// Software pipeline: the geometry of the next group of lanes — its square root and division —
-/// is issued before the law and the forces of the current one (across chunk boundaries too), so
-/// the divider keeps working while the current group's long dependent tail waits. A chunk is
-/// integrated as soon as its last group is finished: its balls are then complete (a contact
-/// `(i', k)` has `i' ≤ k`, so it sits in this chunk or an earlier one). Every side effect runs in
-/// the canonical order, so the pipeline changes no bit.
+/// Per chunk: every block (slot-major), every group of `L::W` lanes of it — the geometry, then
+/// the law and the forces — and then the chunk's balls are integrated: they are complete (a
+/// contact `(i', k)` has `i' ≤ k`, so it sits in this chunk or an earlier one). Most blocks of a
+/// bonded specimen are *plain*: all 8 lanes intact bonds that neither break nor meet coincident
+/// centres. Those take [`plain_block`], the same IEEE operations as [`tail`] with the masks that
+/// are known to be all-true or all-false left out;
+/// any other block (or a plain one in which a lane breaks or is bad) takes [`tail`], which
+/// computes the whole law from the same geometry — so which of the two ran changes no bit. The
+/// out-of-order core overlaps one group's square root and division with the previous group's
+/// tail (an explicit software pipeline that carried a chunk's state across chunk boundaries
+/// cost more in copies than it saved; measured in docs/performance.md).
 #[inline(always)]
 pub(crate) fn run<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, first: usize, last: usize, live_last: usize) {
     debug_assert!(live_last == CHUNK || L::W == 1);
@@ -346,128 +406,254 @@ pub(crate) fn run<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, first: usi
         damp_pos: l.splat(1.0 - alpha),
         damp_neg: l.splat(1.0 + alpha),
     };
-    let wmask = (1u32 << L::W) - 1;
-    let nl = cx.j.len();
-    let n = cx.x.len();
-    let zeros = l.rows(k.zero);
-    let mut pend: Option<Pending<L::V>> = None;
-    let mut prev: Option<(usize, usize, Mine<L>, Sums<L>)> = None;
     for c in first..last {
-        let live = if c + 1 == last { live_last } else { CHUNK };
-        let groups = live.div_ceil(L::W);
-        let mine = Mine::<L>::load(l, &cx, c * CHUNK, groups);
-        let mut sums = Sums::<L> { x: zeros, y: zeros, m: zeros };
-        let (fb, lb) = (cx.chunk_blocks[c] as usize, cx.chunk_blocks[c + 1] as usize);
-        for blk in fb..lb {
-            let meta = cx.metas[blk];
-            assert!((blk + 1) * CHUNK <= nl && (meta.flags & CONTIGUOUS == 0 || meta.j0 as usize + CHUNK <= n));
-            for g in 0..groups {
-                if (meta.present as u32 >> (g * L::W)) & wmask == 0 {
-                    continue;
-                }
-                let geo = geometry::<L>(l, &cx, meta, blk, g * L::W, &mine.at(g), &k);
-                if let Some(u) = pend.take() {
-                    if u.c == c {
-                        finish::<L, TRACK>(l, &mut cx, &u, &mine, &mut sums, &k);
-                    } else if let Some((pc, plive, pmine, mut psums)) = prev.take() {
-                        finish::<L, TRACK>(l, &mut cx, &u, &pmine, &mut psums, &k);
-                        integrate::<L, TRACK>(l, &mut cx, pc, plive, &psums, &k);
-                    }
-                }
-                pend = Some(Pending { c, blk, g, geo });
-            }
+        if c + 1 == last && live_last != CHUNK {
+            chunk::<L, TRACK>(l, &mut cx, c, live_last, &k);
+        } else {
+            // a constant group count: the group loops unroll and the sums stay in registers
+            chunk::<L, TRACK>(l, &mut cx, c, CHUNK, &k);
         }
-        // the previous chunk, if its last group was finished above or it had none
-        if let Some((pc, plive, pmine, mut psums)) = prev.take() {
-            if let Some(u) = pend.take_if(|u| u.c == pc) {
-                finish::<L, TRACK>(l, &mut cx, &u, &pmine, &mut psums, &k);
-            }
-            integrate::<L, TRACK>(l, &mut cx, pc, plive, &psums, &k);
-        }
-        prev = Some((c, live, mine, sums));
-    }
-    if let Some((pc, plive, pmine, mut psums)) = prev.take() {
-        if let Some(u) = pend.take() {
-            finish::<L, TRACK>(l, &mut cx, &u, &pmine, &mut psums, &k);
-        }
-        integrate::<L, TRACK>(l, &mut cx, pc, plive, &psums, &k);
     }
 }
 
-/// Finish a pending group from its geometry.
+/// Chunk `c` (its first `live` balls): its contacts, then its balls.
 #[inline(always)]
-fn finish<L: Lanes, const TRACK: bool>(
-    l: L,
-    cx: &mut Cx,
-    u: &Pending<L::V>,
-    mine: &Mine<L>,
-    sums: &mut Sums<L>,
-    k: &Consts<L::V>,
-) {
-    let meta = cx.metas[u.blk];
-    let bit0 = u.g * L::W;
-    let i0 = u.c * CHUNK + bit0;
-    let me = mine.at(u.g);
-    let mut s = (sums.x[u.g], sums.y[u.g], sums.m[u.g]);
-    tail::<L, TRACK>(l, cx, meta, u.blk, bit0, i0, &me, &mut s, &u.geo, k);
-    (sums.x[u.g], sums.y[u.g], sums.m[u.g]) = s;
+fn chunk<L: Lanes, const TRACK: bool>(l: L, cx: &mut Cx, c: usize, live: usize, k: &Consts<L::V>) {
+    let groups = live.div_ceil(L::W);
+    let n = cx.x.len();
+    let b0 = c * CHUNK;
+    let zeros = l.rows(k.zero);
+    let mut sums = Sums::<L> { x: zeros, y: zeros, m: zeros };
+    let (fb, lb) = (cx.chunk_blocks[c] as usize, cx.chunk_blocks[c + 1] as usize);
+    assert!(fb <= lb && lb <= cx.metas.len() && lb * CHUNK <= cx.j.len() && b0 + groups * L::W <= n);
+    prefetch_ahead(cx, c, fb, lb);
+    for blk in fb..lb {
+        // SAFETY: `blk < lb ≤ blocks`, asserted above.
+        let meta = unsafe { *cx.metas.get_unchecked(blk) };
+        let contiguous = meta.flags & CONTIGUOUS != 0;
+        assert!(!contiguous || meta.j0 as usize + CHUNK <= n);
+        // every lane present: the chunk is full (`live == CHUNK`)
+        let plain = meta.present == 0xff && meta.bonded == 0xff && live == CHUNK;
+        // a lattice's block, inline; any other out of line (see `Other`)
+        if plain && contiguous && meta.flags & UNIFORM != 0 {
+            // SAFETY: `b0 + 8 ≤ n` (a full chunk, asserted above), `j0 + 8 ≤ n` (asserted), the
+            // block's lanes `< lb·8 ≤ lanes`.
+            if unsafe { plain_block::<L, true, true>(l, cx, meta, blk, b0, &mut sums, k) } {
+                continue;
+            }
+        }
+        // SAFETY: asserted above — `b0 + groups·W ≤ n`, the block's lanes `< lb·8 ≤ lanes`, and
+        // for a contiguous block `j0 + 8 ≤ n`.
+        l.outline(General::<L, TRACK> { l, cx: &mut *cx, meta, blk, b0, groups, plain, sums: &mut sums, k });
+    }
+    integrate::<L, TRACK>(l, cx, c, live, &sums, k);
 }
 
-/// The geometry of the `L::W` lanes from bit `bit0` of block `blk` (no side effects).
+/// Chunks ahead that [`prefetch_ahead`] asks the caches for (4 and 8 measured alike on the
+/// 2-core EPYC, 16 worse: docs/performance.md).
+const PREFETCH_CHUNKS: usize = 4;
+
+/// Ask the caches for the lines the pass will touch first [`PREFETCH_CHUNKS`] chunks ahead: the
+/// arrays only a chunk's own balls read or write (rotation, inverse mass and inertia, the new
+/// positions), the shear forces of its lanes, and the `j` side of its last block (on a lattice
+/// the row above, the leading edge of every array the contacts read). A hint: it never faults and
+/// changes no value. About 16 streams advance at once, more than the hardware prefetchers follow
+/// well on the 2-core EPYC: at 100k–300k balls the pass ran 17–38% faster with it (median of 9,
+/// load ≈ 9).
 #[inline(always)]
-fn geometry<L: Lanes>(
+fn prefetch_ahead(cx: &Cx, c: usize, fb: usize, lb: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let fetch = |a: &[f64], at: usize| {
+            // SAFETY: `_mm_prefetch` only hints: it reads nothing and never faults, so an address
+            // past the end of the array (`wrapping_add`, no dereference) is harmless.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(a.as_ptr().wrapping_add(at) as *const i8) }
+        };
+        let i = c * CHUNK + PREFETCH_CHUNKS * CHUNK;
+        for a in [cx.th as &[f64], cx.im, cx.ii, cx.x_new, cx.y_new] {
+            fetch(a, i);
+        }
+        fetch(cx.fs_n, (lb + PREFETCH_CHUNKS * (lb - fb)) * CHUNK);
+        if let Some(meta) = lb.checked_sub(1).filter(|&b| b >= fb).and_then(|b| cx.metas.get(b))
+            && meta.flags & CONTIGUOUS != 0
+        {
+            let j = meta.j0 as usize + PREFETCH_CHUNKS * CHUNK;
+            for a in [cx.x, cx.y, cx.r, cx.vx as &[f64], cx.vy, cx.w, cx.fx, cx.fy, cx.mz] {
+                fetch(a, j);
+            }
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (cx, c, fb, lb);
+}
+
+/// Any block but a plain lattice block (contiguous `j`, one law) — on a specimen of several
+/// phases, most of them — run out of line ([`Lanes::outline`]), so that the lattice's hot loop
+/// keeps its registers: a plain block by [`plain_block`] (gathered `j` side, or the laws of its
+/// lanes), else (or when a lane breaks) lane group by lane group, the geometry and [`tail`].
+struct General<'a, 'b, L: Lanes, const TRACK: bool> {
     l: L,
-    cx: &Cx,
+    cx: &'a mut Cx<'b>,
     meta: Block,
     blk: usize,
-    bit0: usize,
-    me: &Me<L::V>,
-    k: &Consts<L::V>,
-) -> Geom<L::V> {
-    let w = L::W;
-    let lane0 = blk * CHUNK + bit0;
-    // SAFETY (every access below): the caller asserted `(blk + 1)·8 ≤ lanes` and, for a
-    // contiguous block, `j0 + 8 ≤ n`; the layout holds only ids < n (checked when it is built);
-    // every ball array has length n (`Cx` is built so).
-    let idx = unsafe { cx.j.get_unchecked(lane0..lane0 + w) };
-    let jb = meta.j0 as usize + bit0;
-    let (xj, yj, vxj, vyj, wj, rj) = if meta.flags & CONTIGUOUS != 0 {
-        unsafe {
-            (
-                l.load_at(cx.x, jb),
-                l.load_at(cx.y, jb),
-                l.load_at(cx.vx, jb),
-                l.load_at(cx.vy, jb),
-                l.load_at(cx.w, jb),
-                l.load_at(cx.r, jb),
-            )
+    b0: usize,
+    groups: usize,
+    /// Every lane present and bonded (in a full chunk): try [`plain_block`] first.
+    plain: bool,
+    sums: &'a mut Sums<L>,
+    k: &'a Consts<L::V>,
+}
+
+impl<L: Lanes, const TRACK: bool> pulp::NullaryFnOnce for General<'_, '_, L, TRACK> {
+    type Output = ();
+    #[inline(always)]
+    fn call(self) {
+        let General { l, cx, meta, blk, b0, groups, plain, sums, k } = self;
+        let contiguous = meta.flags & CONTIGUOUS != 0;
+        if plain {
+            // SAFETY: `chunk`'s assertions, a full chunk.
+            let done = unsafe {
+                match (contiguous, meta.flags & UNIFORM != 0) {
+                    (true, true) => plain_block::<L, true, true>(l, cx, meta, blk, b0, sums, k),
+                    (true, false) => plain_block::<L, true, false>(l, cx, meta, blk, b0, sums, k),
+                    (false, true) => plain_block::<L, false, true>(l, cx, meta, blk, b0, sums, k),
+                    (false, false) => plain_block::<L, false, false>(l, cx, meta, blk, b0, sums, k),
+                }
+            };
+            if done {
+                return;
+            }
         }
-    } else {
-        unsafe {
-            (
-                l.gather(cx.x, idx),
-                l.gather(cx.y, idx),
-                l.gather(cx.vx, idx),
-                l.gather(cx.vy, idx),
-                l.gather(cx.w, idx),
-                l.gather(cx.r, idx),
-            )
+        for g in 0..groups {
+            let bit0 = g * L::W;
+            if (meta.present as u32 >> bit0) & ((1u32 << L::W) - 1) == 0 {
+                continue;
+            }
+            let lane0 = blk * CHUNK + bit0;
+            // SAFETY (every access below): `chunk` asserted `b0 + groups·W ≤ n`, the block's lanes
+            // `≤ lanes`, and for a contiguous block `j0 + 8 ≤ n`; the layout holds only ids < n
+            // (checked when it is built); every ball array has length n (`Cx` is built so).
+            let me = unsafe { Me::load(l, cx, b0 + bit0) };
+            let other = if contiguous {
+                unsafe { Other::load(l, cx, meta.j0 as usize + bit0) }
+            } else {
+                unsafe { Other::gather(l, cx, cx.j.get_unchecked(lane0..lane0 + L::W)) }
+            };
+            let geo = geometry::<L>(l, &me, &other, k);
+            let mut s = (sums.x[g], sums.y[g], sums.m[g]);
+            tail::<L, TRACK>(l, cx, meta, blk, bit0, b0 + bit0, &me, &mut s, &geo, k);
+            (sums.x[g], sums.y[g], sums.m[g]) = s;
         }
-    };
+    }
+}
+
+/// The geometry of a group from its two sides (no side effects).
+#[inline(always)]
+fn geometry<L: Lanes>(l: L, me: &Me<L::V>, o: &Other<L::V>, k: &Consts<L::V>) -> Geom<L::V> {
     // the normal from i to j, the tangent turned 90° anticlockwise
-    let dx = l.sub(xj, me.x);
-    let dy = l.sub(yj, me.y);
+    let dx = l.sub(o.x, me.x);
+    let dy = l.sub(o.y, me.y);
     let d = l.sqrt(l.add(l.mul(dx, dx), l.mul(dy, dy)));
     let inv = l.div(k.one, d);
     let nx = l.mul(dx, inv);
     let ny = l.mul(dy, inv);
     let (tx, ty) = (l.neg(ny), nx);
-    let gap = l.sub(l.sub(d, me.r), rj);
+    let gap = l.sub(l.sub(d, me.r), o.r);
     let ds = l.mul(
-        l.sub(l.add(l.mul(l.sub(vxj, me.vx), tx), l.mul(l.sub(vyj, me.vy), ty)), l.add(me.rw, l.mul(rj, wj))),
+        l.sub(l.add(l.mul(l.sub(o.vx, me.vx), tx), l.mul(l.sub(o.vy, me.vy), ty)), l.add(me.rw, l.mul(o.r, o.w))),
         k.dt,
     );
-    Geom { d, nx, ny, gap, ds, rj }
+    Geom { d, nx, ny, gap, ds, rj: o.r }
+}
+
+/// A plain block (see [`run`]): 8 intact bonds, balls `b0..b0 + 8`. The operations of [`tail`]
+/// for that case — every lane present and bonded, so active and not slipping: `F_n = k_n·gap`,
+/// `F_s ← F_s + k_s·Δδ_s` — and the same sums, group by group. The `j` side is one vector load
+/// when contiguous, else gathered, and its forces scattered lane by lane in lane order, as
+/// [`tail`] does; the law is one row when the block has one, else each lane's record
+/// ([`Lanes::gather4`]). Returns false, having changed nothing, when a lane's bond breaks or its
+/// centres coincide (or are not finite): the caller then runs [`tail`] on each group.
+///
+/// # Safety
+/// `b0 + 8 ≤ n`, `(blk + 1)·8 ≤ lanes`, and `j0 + 8 ≤ n` if the block is contiguous.
+#[inline(always)]
+unsafe fn plain_block<L: Lanes, const CONTIGUOUS_J: bool, const ONE_LAW: bool>(
+    l: L,
+    cx: &mut Cx,
+    meta: Block,
+    blk: usize,
+    b0: usize,
+    sums: &mut Sums<L>,
+    k: &Consts<L::V>,
+) -> bool {
+    let j0 = meta.j0 as usize;
+    let lane0 = blk * CHUNK;
+    debug_assert_eq!((CONTIGUOUS_J, ONE_LAW), (meta.flags & CONTIGUOUS != 0, meta.flags & UNIFORM != 0));
+    let (contiguous, uniform) = (CONTIGUOUS_J, ONE_LAW);
+    // SAFETY (every access below): every law index is below the number of laws (checked when the
+    // layout is built, and `Cx::new` checks that the table has them all); the ranges by the
+    // caller's guarantee; the layout holds only ids < n.
+    let law = unsafe { cx.laws.rows.get_unchecked(meta.law as usize) };
+    let z = l.rows(k.zero);
+    let (mut f_n, mut f_s, mut nx, mut ny, mut rj) = (z, z, z, z, z);
+    let mut event = l.lt(k.zero, k.zero);
+    for g in 0..CHUNK / L::W {
+        let at = g * L::W;
+        let (other, [kn, ks, tens, shear]) = unsafe {
+            let other = if contiguous {
+                Other::load(l, cx, j0 + at)
+            } else {
+                Other::gather(l, cx, cx.j.get_unchecked(lane0 + at..lane0 + at + L::W))
+            };
+            let laws = if uniform {
+                [l.load(&law.kn), l.load(&law.ks), l.load(&law.tensile), l.load(&law.shear)]
+            } else {
+                l.gather4(&cx.laws.quads, l.indices(cx.law.get_unchecked(lane0 + at..lane0 + at + L::W)))
+            };
+            (other, laws)
+        };
+        let geo = geometry::<L>(l, &unsafe { Me::load(l, cx, b0 + at) }, &other, k);
+        let fs0 = unsafe { l.load_at(cx.fs_n, lane0 + at) };
+        let fn_t = l.mul(kn, geo.gap);
+        let fs_t = l.add(fs0, l.mul(ks, geo.ds));
+        // `tail`'s breaks (bonded, present: F_n > T or |F_s| > S) and bad lanes (active: ¬(d > 0))
+        event = l.or(event, l.or(l.or(l.gt(fn_t, tens), l.gt(l.abs(fs_t), shear)), l.ngt(geo.d, k.zero)));
+        (f_n[g], f_s[g], nx[g], ny[g], rj[g]) = (fn_t, fs_t, geo.nx, geo.ny, geo.rj);
+    }
+    if l.bits(event) != 0 {
+        return false;
+    }
+    let distinct = meta.flags & DISTINCT != 0;
+    for g in 0..CHUNK / L::W {
+        let at = g * L::W;
+        let (fn_t, fs_t) = (f_n[g], f_s[g]);
+        let (tx, ty) = (l.neg(ny[g]), nx[g]);
+        let gx = l.add(l.mul(fn_t, nx[g]), l.mul(fs_t, tx));
+        let gy = l.add(l.mul(fn_t, ny[g]), l.mul(fs_t, ty));
+        let mj = l.mul(rj[g], fs_t);
+        unsafe {
+            l.store_at(cx.fs_n, lane0 + at, fs_t);
+            sums.x[g] = l.add(sums.x[g], gx);
+            sums.y[g] = l.add(sums.y[g], gy);
+            sums.m[g] = l.add(sums.m[g], l.mul(l.load_at(cx.r, b0 + at), fs_t));
+            if contiguous {
+                let jb = j0 + at;
+                let (ox, oy, om) = (l.load_at(cx.fx, jb), l.load_at(cx.fy, jb), l.load_at(cx.mz, jb));
+                l.store_at(cx.fx, jb, l.sub(ox, gx));
+                l.store_at(cx.fy, jb, l.sub(oy, gy));
+                l.store_at(cx.mz, jb, l.add(om, mj));
+            } else {
+                // `a − g` is `a + (−g)` exactly in IEEE, as in `tail`
+                let idx = cx.j.get_unchecked(lane0 + at..lane0 + at + L::W);
+                let all = (1u32 << L::W) - 1;
+                l.scatter_add(cx.fx, idx, all, l.neg(gx), distinct);
+                l.scatter_add(cx.fy, idx, all, l.neg(gy), distinct);
+                l.scatter_add(cx.mz, idx, all, mj, distinct);
+            }
+        }
+    }
+    true
 }
 
 /// The contacts of one group of lanes (`L::W` lanes from bit `bit0` of block `blk`; their `i`
@@ -493,33 +679,24 @@ fn tail<L: Lanes, const TRACK: bool>(
     let zero = k.zero;
     let present_bits = (meta.present as u32 >> bit0) & wmask;
     let lane0 = blk * CHUNK + bit0;
-    // SAFETY (every unchecked access below): as in `geometry`.
+    // SAFETY (every unchecked access below): as in `chunk`.
     let idx = unsafe { cx.j.get_unchecked(lane0..lane0 + w) };
     let contiguous = meta.flags & CONTIGUOUS != 0;
     let jb = meta.j0 as usize + bit0;
     let Geom { d, nx, ny, gap, ds, rj } = *geo;
     let (tx, ty) = (l.neg(ny), nx);
     let (kn, ks, mu, tens, shear) = if meta.flags & UNIFORM != 0 {
-        let q = meta.law as usize;
-        let t = cx.laws;
         // SAFETY: every law index is below the number of laws (checked when the layout is built,
         // and `Cx::new` checks that the table has them all).
-        unsafe {
-            (
-                l.splat(*t.kn.get_unchecked(q)),
-                l.splat(*t.ks.get_unchecked(q)),
-                l.splat(*t.mu.get_unchecked(q)),
-                l.splat(*t.tensile.get_unchecked(q)),
-                l.splat(*t.shear.get_unchecked(q)),
-            )
-        }
+        let law = unsafe { cx.laws.rows.get_unchecked(meta.law as usize) };
+        (l.load(&law.kn), l.load(&law.ks), l.load(&law.mu), l.load(&law.tensile), l.load(&law.shear))
     } else {
-        let q = unsafe { cx.law.get_unchecked(lane0..lane0 + w) };
-        let t = cx.laws;
         // SAFETY: law indices are < the number of laws (the model's invariant; pads hold 0 or
         // the block's law).
         unsafe {
-            (l.gather(&t.kn, q), l.gather(&t.ks, q), l.gather(&t.mu, q), l.gather(&t.tensile, q), l.gather(&t.shear, q))
+            let q = l.indices(cx.law.get_unchecked(lane0..lane0 + w));
+            let [kn, ks, tens, shear] = l.gather4(&cx.laws.quads, q);
+            (kn, ks, l.gather_at(&cx.laws.mu, q), tens, shear)
         }
     };
     // trial forces, then the masks
