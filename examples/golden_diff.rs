@@ -9,7 +9,7 @@
 //! HCPDEM_BLESS=1 cargo test --release golden          # accept it on purpose, then commit with why
 //! ```
 //!
-//! A change at the 1e-9 level is rounding (a different CPU, a reordered sum: see the README's "Same
+//! A change at the 1e-9 level is rounding (a different CPU, a reordered sum: see docs/robustness.md, "Same
 //! bits on every machine"); a change of a paper-relevant size is a change of the model.
 
 use std::path::PathBuf;

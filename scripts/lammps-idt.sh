@@ -19,7 +19,7 @@
 #   first-break displacement): per point 50 N + 2%. Before 0.6 mm the strip's start-up rattle
 #   dominates: local damping acts on velocities half a step apart (velocity Verlet against the
 #   staggered scheme), and the rattle is that sensitive to damping in hcpdem alone (damping 0.69
-#   against 0.7 parts the curves beyond 50 N + 1% up to 0.72 mm: README "Reviewing golden-curve
+#   against 0.7 parts the curves beyond 50 N + 1% up to 0.72 mm: docs/golden-review.md, the worked example "Reviewing golden-curve
 #   diffs"). The window and the 2% were set after the first comparison (which had 19 of 1481
 #   points from 0.1 mm beyond 50 N + 5%, all before 0.55 mm); the diff from 0.1 mm is printed too.
 # - breaking (LAMMPS's BPM rule against PFC's separate tests): reported, not graded — the combined

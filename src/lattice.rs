@@ -1,7 +1,7 @@
 //! SCC (square) and HCP (triangular) ball arrays in a box, in a disc and as a periodic cell, with
 //! the contact list built exactly from the lattice indices (never by a distance search).
 //!
-//! Box conventions (used by every confined scene; see the README):
+//! Box conventions (used by every confined scene; see spec/conventions.md and docs/scenes.md):
 //! - HCP: row `j` (0 at the bottom) has its centres at `y = R + j·√3·R`; every row has `columns`
 //!   balls at `x = R + 2R·i`, odd rows shifted right by `R`. Width `W = (2·columns + 1)·R`,
 //!   height `H = 2R + (rows − 1)·√3·R`. Walls at `x = 0`, `x = W`, `y = 0`, `y = H`; a ball has a

@@ -78,7 +78,7 @@
 //! - Integration: velocity Verlet against hcpdem's staggered central difference; the Cundall
 //!   damping force uses the sign of a velocity half a step apart, which changes the strip's
 //!   start-up rattle (the first 0.1 mm of the curve) by tens of percent, as damping 0.69 against
-//!   0.7 does in hcpdem alone (README "Reviewing golden-curve diffs").
+//!   0.7 does in hcpdem alone (docs/golden-review.md, the worked example).
 //! - The stop rule is checked between chunks: LAMMPS runs up to [`IDT_CHECK_SAMPLES`] samples
 //!   past hcpdem's stop, and its peak for the stop is that of the checks (the reported peak is the
 //!   curve's).
@@ -188,7 +188,7 @@ pub enum Equilibrium {
 /// length (10 P-wave transit times). The force-ratio criterion cannot be used: the BPM shear
 /// angle's `acos` precision floor keeps the ratio at ~1.3e-4 on the 20×40 HCP `ks = kn` scene at
 /// strain 1e-4, where the wall force (in hcpdem's DEM as in LAMMPS) is still creeping by 4e-4
-/// towards equilibrium (measured, README "LAMMPS cross-run"). On that creep the remaining error
+/// towards equilibrium (measured, docs/lammps.md). On that creep the remaining error
 /// is about a third of the last window's change.
 pub const BPM_SETTLED: f64 = 3e-5;
 
