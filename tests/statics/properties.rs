@@ -518,3 +518,72 @@ fn hcp_single_column_with_shear_solves() {
     let s = scene(LatticeKind::Hcp, 1, 9, 0.01, 1.0, 1e5, 2.5e5, 2e5, LoadKind::ConfinedCompression, 1e-4, None);
     assert!(lab::run_static(&s).is_ok(), "{:?}", lab::run_static(&s).err());
 }
+
+// ---------------------------------------------------------------- the contact law both solvers use
+// `hcpdem::contact` (src/contact.rs) on what its unit tests leave open, found by cargo-mutants
+// (docs/mutants.md): a geometry in which no coordinate difference is 0 or 2 (the unit tests' axis-
+// aligned pair cannot tell `xj − xi` from `xj + xi` with xi = 0, nor `dx·dx` from `dx + dx` with
+// dx = 2), a normal force other than 1 N under the friction cap, and the rule at a strength or cap
+// exactly: PFC's criteria are strict (`F_n > T_f`, `|F_s| > S_f`, slip when `|F_s| > μ|F_n|`), and
+// a contact is active at gap 0. All inputs are chosen exact in binary floating point, so the
+// expected values are exact unless a tolerance is stated.
+
+use hcpdem::contact::{self, BondCheck, BondStrength, ContactEvent, ContactLaw, ContactState};
+
+#[test]
+fn contact_law_kinematics_on_a_3_4_5_triangle() {
+    // centres (0.25, −0.5) and (3.25, 3.5): d = (3, 4), |d| = 5; 3/5 and 4/5 are correctly
+    // rounded divisions, so they equal the literals 0.6 and 0.8.
+    let c = contact::ball_ball(0.25, -0.5, 1.5, 3.25, 3.5, 2.25).expect("distinct centres");
+    assert_eq!(c.distance_m, 5.0);
+    assert_eq!(c.normal, [0.6, 0.8]);
+    assert_eq!(c.tangent, [-0.8, 0.6], "t = n turned 90° anticlockwise");
+    assert_eq!(c.gap_m, 1.25, "5 − 1.5 − 2.25");
+    // seen from the other ball: the normal and the tangent reverse, the gap does not
+    let d = contact::ball_ball(3.25, 3.5, 2.25, 0.25, -0.5, 1.5).expect("distinct centres");
+    assert_eq!((d.normal, d.tangent, d.gap_m), ([-0.6, -0.8], [0.8, -0.6], 1.25));
+    // overlap is a negative gap
+    assert_eq!(contact::ball_ball(0.25, -0.5, 3.0, 3.25, 3.5, 2.5).expect("distinct").gap_m, -0.5);
+}
+
+#[test]
+fn contact_law_wall_gap_on_an_inclined_wall() {
+    // (x − p)·m − r = (2, 4)·(0.6, 0.8) − 0.5 = 1.2 + 3.2 − 0.5 = 3.9; the two products and the sum
+    // round, so 4 ulp of 4.4 (≈ 3.6e-15) is allowed.
+    let g = contact::ball_wall([2.5, 3.0], 0.5, [0.5, -1.0], [0.6, 0.8]);
+    assert!((g - 3.9).abs() < 4e-15, "gap {g}");
+    // a ball behind the wall (negative gap) and one just touching it
+    assert_eq!(contact::ball_wall([0.5, -3.0], 1.0, [0.5, -1.0], [0.0, 1.0]), -3.0);
+    assert_eq!(contact::ball_wall([-1.5, 7.0], 2.0, [0.5, -1.0], [-1.0, 0.0]), 0.0);
+}
+
+#[test]
+fn contact_law_strengths_are_strict() {
+    let b = BondStrength { tensile_n: 1.0, shear_n: 2.0 };
+    let above = |v: f64| f64::from_bits(v.to_bits() + 1);
+    assert_eq!(contact::check_bond(1.0, 0.0, &b), BondCheck::Intact, "F_n = T_f holds");
+    assert_eq!(contact::check_bond(above(1.0), 0.0, &b), BondCheck::TensileBreak);
+    assert_eq!(contact::check_bond(0.0, 2.0, &b), BondCheck::Intact, "F_s = S_f holds");
+    assert_eq!(contact::check_bond(0.0, -2.0, &b), BondCheck::Intact, "F_s = −S_f holds");
+    assert_eq!(contact::check_bond(0.0, -above(2.0), &b), BondCheck::ShearBreak);
+    // a zero normal force of either sign never breaks a bond in tension: only the shear can
+    assert_eq!(contact::break_factor(-0.0, 1.0, &b), (2.0, BondCheck::ShearBreak));
+    assert_eq!(contact::break_factor(0.0, 1.0, &b), (2.0, BondCheck::ShearBreak));
+}
+
+#[test]
+fn contact_law_unbonded_friction_cap() {
+    // k_n = 64 N/m and gaps of −1/64, −1/32 m give F_n = −1, −2 N exactly; μ = 0.5
+    let law = ContactLaw { kn_n_per_m: 64.0, ks_n_per_m: 32.0, friction: 0.5, bond: None };
+    // touching at gap 0 is an active contact (no force yet), not a separated one
+    let mut s = ContactState::default();
+    assert_eq!(contact::update_linear_bond(&law, &mut s, 0.0, 0.0), ContactEvent::None);
+    // exactly at the cap μ|F_n| = 0.5 N the contact sticks
+    let mut s = ContactState::default();
+    assert_eq!(contact::update_linear_bond(&law, &mut s, -1.0 / 64.0, 1.0 / 64.0), ContactEvent::None);
+    assert_eq!((s.fn_n, s.fs_n), (-1.0, 0.5));
+    // F_n = −2 N: cap 1 N; a trial shear of −1.5 N slips back to −1 N
+    let mut s = ContactState::default();
+    assert_eq!(contact::update_linear_bond(&law, &mut s, -1.0 / 32.0, -3.0 / 64.0), ContactEvent::Slip);
+    assert_eq!((s.fn_n, s.fs_n), (-2.0, -1.0));
+}
