@@ -20,19 +20,18 @@
 # a mutant that makes the test subset run past --timeout (see below) hangs the test suite, which fails CI; every timeout is listed in docs/mutants.md
 # with what it does. The score with timeouts excluded is printed too.
 #
-# How: cargo-mutants copies the source tree (not target/) to a temporary directory and builds each
-# mutant there with the `iter` profile of Cargo.toml (release optimisation, debug = 0, incremental,
-# 256 codegen units: seconds to rebuild hcpdem after a one-line change; the release and test
-# profiles are untouched), one mutant at a time (-j 1), building only the library's unit tests and
-# the integration-test crate (-C --lib -C --test=lib: no examples, benches, binaries), and runs the
-# module's test subset below. The builds go to their own target directory, target/mutants/
-# (CARGO_TARGET_DIR), seeded once from target/iter so that the dependencies are not rebuilt; only
-# hcpdem itself is compiled once in full (its path differs) and then incrementally. The worktree
-# and its target/iter are not touched, so the worktree can be edited and tested while a run goes on
-# (the copy is taken at the start of each module's run).
+# How: cargo-mutants mutates the worktree in place (--in-place: one mutant at a time, the source
+# restored after each; DO NOT edit the tree while a run goes on) and builds each mutant with the
+# `iter` profile of Cargo.toml (release optimisation, debug = 0, incremental, 256 codegen units:
+# seconds to rebuild hcpdem after a one-line change on an idle machine; the release and test
+# profiles are untouched) into the worktree's own target/iter, so nothing is rebuilt from scratch
+# (a copy of the tree would have another path and rebuild hcpdem in full: ~20 min at load 14). It
+# builds only the library's unit tests and the integration-test crate (-C --lib -C --test=lib: no
+# examples, benches, binaries) and runs the module's test subset below.
 #
 # Timeouts: --timeout $MUTANTS_TIMEOUT_S (default 180 s) per test run, over 4x the subset's wall
-# time on this machine at load ~15 (2 cores shared with other jobs; the subset takes ~15 s unloaded).
+# time on this machine at load ~15 (2 cores shared with other jobs).
+# MUTANTS_TESTS="filter ..." replaces the module's test subset (e.g. a targeted rerun).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -177,33 +176,31 @@ for m in "${modules[@]}"; do module_files "$m" > /dev/null; done
 
 if [ "$only_score" = 0 ]; then
   cargo mutants --version
-  target="$PWD/target/mutants"
   timeout="${MUTANTS_TIMEOUT_S:-180}"
-  if [ ! -d "$target/iter" ] && [ -d target/iter ]; then
-    echo "   seeding $target from target/iter (the built dependencies)"
-    mkdir -p "$target"
-    cp -a target/iter "$target/iter"
-  fi
   for m in "${modules[@]}"; do
     mkdir -p "mutants.out/$m"
     files=()
     for f in $(module_files "$m"); do files+=(-f "$f"); done
-    mapfile -t test_args < <(module_test_args "$m")
+    if [ -n "${MUTANTS_TESTS:-}" ]; then
+      read -r -a test_args <<< "$MUTANTS_TESTS"
+    else
+      mapfile -t test_args < <(module_test_args "$m")
+    fi
     echo "== $m: ${files[*]}; tests: ${test_args[*]}"
     echo "   started $(date -u +%FT%TZ), load: $(cut -d' ' -f1-3 /proc/loadavg)"
     start=$(date +%s)
     # exit status 2 = some mutants missed, 3 = some timed out: results, not failures of the run
     status=0
-    CARGO_TARGET_DIR="$target" CARGO_MUTANTS_MINIMUM_TEST_TIMEOUT=30 cargo mutants "${files[@]}" "${iterate[@]}" \
-      --output "mutants.out/$m" --profile iter -j 1 --copy-target false --no-shuffle \
+    CARGO_INCREMENTAL=1 CARGO_MUTANTS_MINIMUM_TEST_TIMEOUT=30 cargo mutants "${files[@]}" "${iterate[@]}" \
+      --output "mutants.out/$m" --profile iter --in-place --no-shuffle \
       --timeout "$timeout" --build-timeout 1800 \
       -C --lib -C --test=lib "${extra[@]}" -- -- "${test_args[@]}" || status=$?
     echo "   cargo mutants exit status $status after $(( $(date +%s) - start )) s"
+    merge "$m" # also after an interrupted run: the outcomes it has are kept
     if [ "$status" -ne 0 ] && [ "$status" -ne 2 ] && [ "$status" -ne 3 ]; then
       echo "mutants.sh: cargo mutants failed on $m (status $status)" >&2
       exit "$status"
     fi
-    merge "$m"
   done
 fi
 for m in "${modules[@]}"; do score "$m"; done

@@ -384,3 +384,48 @@ fn table2_failure_modes() {
         assert!(tension_vertical > vertical.unwrap());
     }
 }
+
+// ---------------------------------------------------------------- media without shear stiffness
+// `Stiffness2d::young_pa` and `poisson` fall back, when the compliance does not exist, to the 2×2
+// normal block if the load's direction decouples shear; every spec vector has an invertible
+// tensor, so cargo-mutants (docs/mutants.md) found that branch unchecked. Expected values are
+// hand computations stated beside each case; the scales are powers of two, so a scaled medium must
+// give exactly the scaled answer (the fallback's thresholds are relative to the largest entry).
+
+#[test]
+fn media_without_shear_stiffness_young_and_poisson() {
+    // SCC with k_s = 0 (C = diag(k_n, k_n, 0)/t) along an axis is a bar: E = k_n/t = 4e5 Pa, ν = 0
+    let scc = theory::exact_stiffness(LatticeKind::Scc, 2.0e5, 0.0, 0.5);
+    assert!((scc.young_pa(0.0) / 4.0e5 - 1.0).abs() < 4.0 * f64::EPSILON, "{}", scc.young_pa(0.0));
+    assert_eq!(scc.poisson(0.0), 0.0);
+    // no shear stiffness, normal block [[3, 1/2], [1/2, 2]] Pa: its inverse is
+    // [[2, −1/2], [−1/2, 3]]/5.75, so along x E = 5.75/2 = 2.875 Pa and ν = (1/2)/2 = 0.25
+    let coupled = [[3.0, 0.5, 0.0], [0.5, 2.0, 0.0], [0.0, 0.0, 0.0]];
+    // shear coupled to ε_yy only (rows 2 and 3 equal): under σ_xx alone ε_yy and γ are undetermined,
+    // a mechanism under that load: E = 0, ν = NaN; likewise with shear coupled to ε_xx only
+    let shear_with_y = [[1.0, 0.0, 0.0], [0.0, 1.0, 1.0], [0.0, 1.0, 1.0]];
+    let shear_with_x = [[1.0, 0.0, 1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 1.0]];
+    for scale in [1.0, 2f64.powi(-66), 2f64.powi(66)] {
+        let medium = |c: [[f64; 3]; 3]| theory::Stiffness2d { c: c.map(|row| row.map(|v| v * scale)) };
+        let m = medium(coupled);
+        // a 2×2 solve and a reciprocal: 4 ulp
+        assert!((m.young_pa(0.0) / (2.875 * scale) - 1.0).abs() < 4.0 * f64::EPSILON, "scale {scale}");
+        assert!((m.poisson(0.0) - 0.25).abs() < 4.0 * f64::EPSILON, "scale {scale}: {}", m.poisson(0.0));
+        for c in [shear_with_y, shear_with_x] {
+            assert_eq!(medium(c).young_pa(0.0), 0.0, "scale {scale}: {c:?}");
+            assert!(medium(c).poisson(0.0).is_nan(), "scale {scale}: {c:?}");
+        }
+    }
+}
+
+#[test]
+fn confined_first_break_beyond_the_largest_stress_is_none() {
+    // T_f = 1e308 N on bonds of R = 1e-5 m: the confined HCP lattice (k_s = 0) first breaks at
+    // σ* = √3·T_f/(2Rt) ≈ 8.7e312 Pa (Paper Eq. (21)), beyond f64: no finite stress, so None
+    let s = theory::confined_first_break_pa(LatticeKind::Hcp, 1e5, 0.0, 1e-5, 1.0, 1e308, f64::INFINITY, true);
+    assert_eq!(s, None);
+    // 1e8 times weaker bonds break at a finite stress: Eq. (21) to round-off (1e-12)
+    let s = theory::confined_first_break_pa(LatticeKind::Hcp, 1e5, 0.0, 1e-5, 1.0, 1e300, f64::INFINITY, true);
+    let eq21 = theory::eq21_hcp_tensile_strength_pa(1e300, 1e-5, 1.0);
+    assert!((s.expect("finite") / eq21 - 1.0).abs() < 1e-12);
+}
