@@ -587,3 +587,15 @@ fn contact_law_unbonded_friction_cap() {
     assert_eq!(contact::update_linear_bond(&law, &mut s, -1.0 / 32.0, -3.0 / 64.0), ContactEvent::Slip);
     assert_eq!((s.fn_n, s.fs_n), (-2.0, -1.0));
 }
+
+#[test]
+fn contact_law_shear_break_in_compression_below_the_cap() {
+    // bonded, F_n = −10 N (gap −10/64 m), F_s = 2.5 N > S_f = 2 N: the bond breaks in shear; the
+    // Coulomb cap μ·|F_n| = 5 N is not reached, so F_s stays 2.5 N (the unit tests only check a
+    // shear force above its cap, where `μ·F_n` and `μ·|F_n|` give the same capped value)
+    let strength = BondStrength { tensile_n: 1.0, shear_n: 2.0 };
+    let law = ContactLaw { kn_n_per_m: 64.0, ks_n_per_m: 32.0, friction: 0.5, bond: Some(strength) };
+    let mut s = ContactState { bonded: true, ..Default::default() };
+    assert_eq!(contact::update_linear_bond(&law, &mut s, -10.0 / 64.0, 2.5 / 32.0), ContactEvent::ShearBreak);
+    assert_eq!((s.fn_n, s.fs_n, s.bonded), (-10.0, 2.5, false));
+}
