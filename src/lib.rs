@@ -80,6 +80,7 @@
 
 pub mod budget;
 pub mod calibrate;
+pub mod campaign;
 pub mod cases;
 pub mod conformance;
 pub mod contact;

@@ -1036,3 +1036,151 @@ pub fn idt_tradeoff_svg(rows: &[crate::lab::IdtTradeoffRow]) -> Result<String> {
     }
     Ok(svg)
 }
+
+// ------------------------------------------------------------ command-line tables
+
+/// The table of `hcpdem idt --strip-sensitivity`: one row per run of
+/// [`crate::campaign::strip_sensitivity`] (strip, width, first break, peak, `S_t`, bonds broken,
+/// stop), under a line naming the mix, seed, radius and rate of the first.
+pub fn strip_sensitivity_text(rows: &[crate::lab::IdtSummary]) -> String {
+    let mut o = String::new();
+    let Some(first) = rows.first() else {
+        return "strip sensitivity: no run\n".into();
+    };
+    let _ = writeln!(
+        o,
+        "strip sensitivity: {} seed {}, R = {:.4e} m, {} mm/s",
+        first.mix,
+        first.seed,
+        first.ball_radius_m,
+        first.rate.rate_m_per_s * 1e3
+    );
+    let _ = writeln!(
+        o,
+        "{:>7} {:>9} {:>15} {:>14} {:>13} {:>14} {:>9} {:>9} {:>18}",
+        "strip", "width mm", "first break N", "δ first m", "peak N", "δ peak m", "S_t MPa", "broken", "stop"
+    );
+    for r in rows {
+        let (fb, fd) = r.first_break.as_ref().map_or(("-".to_string(), "-".to_string()), |f| {
+            (format!("{:.6e}", f.load_n), format!("{:.6e}", f.displacement_m))
+        });
+        let _ = writeln!(
+            o,
+            "{:>7} {:>9.2} {:>15} {:>14} {:>13.6e} {:>14.6e} {:>9.4} {:>9} {:>18}",
+            r.strip,
+            r.strip_width_m * 1e3,
+            fb,
+            fd,
+            r.peak_force_n,
+            r.displacement_at_peak_m,
+            r.indirect_tensile_strength_pa * 1e-6,
+            r.bonds_broken[0] + r.bonds_broken[1],
+            r.stop
+        );
+    }
+    o
+}
+
+/// The table of `hcpdem idt --sla-rates`: the rate-free static curve of test `name` against the
+/// DEM, one row per run of [`crate::lab::idt_sla_comparison`].
+pub fn sla_text(name: &str, runs: &[crate::lab::SlaRun]) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "{name}: rate-free static curve against the DEM (same supports, frictionless contacts)");
+    let _ = writeln!(
+        o,
+        "{:<30} {:>13} {:>13} {:>8} {:>18} {:>10} {:>9}",
+        "run", "peak N", "δ at peak m", "broken", "stop", "work", "wall s"
+    );
+    for r in runs {
+        let _ = writeln!(
+            o,
+            "{:<30} {:>13.6e} {:>13.6e} {:>8} {:>18} {:>10} {:>9.2}",
+            r.label, r.peak_load_n, r.displacement_at_peak_m, r.bonds_broken, r.stop, r.work, r.wall_s
+        );
+    }
+    let _ = writeln!(o, "work: linear solves (static) or DEM steps");
+    o
+}
+
+/// The DEM column of `validate --dem`: the static oracle, this crate's DEM and the paper's DEM.
+pub fn validation_dem_table(v: &Validation) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<34} {:>14} {:>14} {:>14} {:>12} {:>14}",
+        "case (DEM column)", "static", "dem", "paper DEM", "dem/static-1", "dem/paper DEM"
+    );
+    for r in v.rows.iter().filter(|r| r.dem.is_some()) {
+        let d = r.dem.unwrap_or(f64::NAN);
+        let _ = writeln!(
+            s,
+            "{:<34} {:>14.6e} {:>14.6e} {:>14} {:>+12.3e} {:>14}",
+            r.case,
+            r.static_oracle,
+            d,
+            r.paper_dem.map_or("-".to_string(), |p| format!("{p:.6e}")),
+            d / r.static_oracle - 1.0,
+            r.paper_dem.map_or("-".to_string(), |p| format!("{:.4}", d / p)),
+        );
+    }
+    s
+}
+
+/// `hcpdem calibrate --table2`: `R·t` implied by the strength rows, then every row of Table 2
+/// printed against its recomputation.
+pub fn table2_text(radius_times_thickness_m2: f64, rows: &[crate::calibrate::Table2Row]) -> String {
+    let (rt, t) = (radius_times_thickness_m2, crate::calibrate::PAPER_THICKNESS_M);
+    let mut o = String::new();
+    let _ = writeln!(o, "R·t implied by the strength rows: {rt:.6e} m²; with t = {t} m, R = {:.6e} m", rt / t);
+    let _ =
+        writeln!(o, "{:<10} {:<20} {:>12} {:>12} {:>8}  how", "material", "quantity", "printed", "recomputed", "ratio");
+    for r in rows {
+        let _ = writeln!(
+            o,
+            "{:<10} {:<20} {:>12.5e} {:>12.5e} {:>8.4}  {}",
+            r.material, r.quantity, r.printed, r.recomputed, r.ratio, r.how
+        );
+    }
+    o
+}
+
+/// `hcpdem calibrate`: the micro-parameters and what the lattice then has.
+pub fn calibrate_text(micro: &crate::calibrate::Micro) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "kn = {:.6e} N/m, ks = {:.6e} N/m, T_f = {:.6e} N, S_f = {:.6e} N, μ = {}",
+        micro.kn_n_per_m, micro.ks_n_per_m, micro.tensile_n, micro.shear_n, micro.friction
+    );
+    let _ = writeln!(
+        o,
+        "the lattice then has: E = {:.6e} Pa, ν = {:.6}, constrained modulus {:.6e} Pa",
+        micro.achieved_young_pa, micro.achieved_poisson, micro.achieved_constrained_pa
+    );
+    let _ = writeln!(
+        o,
+        "first bond break: uniaxial tension at {:.6e} Pa, pure shear at {:.6e} Pa (worst direction)",
+        micro.achieved_tensile_strength_pa, micro.achieved_shear_strength_pa
+    );
+    o
+}
+
+/// `hcpdem check SCENE` of a box scene: the two oracles' moduli, their difference against the
+/// tolerance and the verdict; the first-break stresses when both have one.
+pub fn twin_check_text(c: &crate::lab::TwinCheck) -> String {
+    let mut text = format!(
+        "{}: static {:.9e} Pa, dem {:.9e} Pa, difference {:+.3e} (tolerance {:.1e}) {}  [{} steps, {:.2} s]\n",
+        c.scene,
+        c.static_modulus_pa,
+        c.dem_modulus_pa,
+        c.relative_difference,
+        c.tolerance,
+        if c.pass { "PASS" } else { "FAIL" },
+        c.dem.steps,
+        c.dem.wall_s
+    );
+    if let (Some(a), Some(b)) = (c.static_first_break_stress_pa, c.dem_first_break_stress_pa) {
+        text += &format!("  first break: static {a:.6e} Pa, dem {b:.6e} Pa, difference {:+.3e}\n", b / a - 1.0);
+    }
+    text
+}

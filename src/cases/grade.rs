@@ -327,6 +327,15 @@ pub fn grade_with(results: &Results, options: &GradeOptions) -> Result<Grade> {
     grade_prepared(results, &suite, &|id| neutral.get(id), options)
 }
 
+/// Grade the results files `paths` (read and merged by [`super::read_results`]) against the
+/// oracle with `options` ([`grade_with`]): the library entry point of `hcpdem grade` (and of its
+/// alias `hcpdem check --results`). The outcome's [`Grade::verdict`] says pass, fail or
+/// incomplete ([`Overall::exit_status`]); an `Err` is a file that could not be read or a bad
+/// selection.
+pub fn grade_files(paths: &[&std::path::Path], options: &GradeOptions) -> Result<Grade> {
+    grade_with(&super::read_results(paths)?, options)
+}
+
 /// [`grade`] against a given list of cases.
 pub fn grade_against(results: &Results, cases: &[SuiteCase]) -> Result<Grade> {
     grade_against_with(results, cases, &GradeOptions::default())

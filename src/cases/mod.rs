@@ -37,7 +37,7 @@ pub(crate) use self::grade::boundary_digits;
 pub use self::grade::{
     ContactSummary, DYNAMIC_CONTACT_REL, Grade, GradeOptions, GradedRow, MAX_CONTACT_ROWS, Method, Overall, Quantity,
     ResultRow, Results, STATIC_CONTACT_REL, STATIC_REL, Scale, Tolerance, Verdict, grade, grade_against,
-    grade_against_with, grade_neutral, grade_with, matches_pattern, tolerance,
+    grade_against_with, grade_files, grade_neutral, grade_with, matches_pattern, tolerance,
 };
 pub use self::neutral::{
     CASE_SCHEMA, EXPORT_KIND, INDEX_SCHEMA, Index, IndexEntry, NeutralBalls, NeutralCase, NeutralContact,

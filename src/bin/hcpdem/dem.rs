@@ -9,13 +9,14 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use hcpdem::lab::{self, HistorySample};
 use hcpdem::report;
-use hcpdem::scene::{AnyScene, Scene};
+use hcpdem::scene::Scene;
 
 /// DEM subcommands.
 #[derive(Subcommand)]
 pub enum DemCommand {
     /// Run a scene with both oracles and print their difference against the stated tolerance
-    /// (exit status 1 when it fails); or, with --results, grade another code's results file.
+    /// (exit status 1 when it fails); or, with --results, grade another code's results file
+    /// (the same as `hcpdem grade FILE`).
     Check {
         /// Scene files (TOML).
         #[arg(required_unless_present = "results")]
@@ -267,71 +268,21 @@ pub fn run(cmd: DemCommand) -> Result<()> {
     }
 }
 
+/// `check SCENE…`: the twin check of every scene ([`hcpdem::campaign::check_scenes`]); exit
+/// status 1 when any fails.
 fn check(paths: &[PathBuf], json: bool) -> Result<()> {
-    let mut all = true;
-    let mut results: Vec<serde_json::Value> = Vec::new();
+    let refs: Vec<&Path> = paths.iter().map(PathBuf::as_path).collect();
+    let checks = hcpdem::campaign::check_scenes(&refs);
     let mut out = std::io::stdout().lock();
-    for path in paths {
-        // every scene is checked and reported, whatever happened to the others
-        let outcome = (|| -> Result<(bool, serde_json::Value, String)> {
-            match AnyScene::from_file(path)? {
-                AnyScene::Box(scene) => {
-                    let c = lab::twin_check(&scene)?;
-                    let mut text = format!(
-                        "{}: static {:.9e} Pa, dem {:.9e} Pa, difference {:+.3e} (tolerance {:.1e}) {}  [{} steps, {:.2} s]\n",
-                        c.scene,
-                        c.static_modulus_pa,
-                        c.dem_modulus_pa,
-                        c.relative_difference,
-                        c.tolerance,
-                        if c.pass { "PASS" } else { "FAIL" },
-                        c.dem.steps,
-                        c.dem.wall_s
-                    );
-                    if let (Some(a), Some(b)) = (c.static_first_break_stress_pa, c.dem_first_break_stress_pa) {
-                        text += &format!(
-                            "  first break: static {a:.6e} Pa, dem {b:.6e} Pa, difference {:+.3e}\n",
-                            b / a - 1.0
-                        );
-                    }
-                    Ok((c.pass, serde_json::to_value(&c)?, text))
-                }
-                AnyScene::Idt(scene) => {
-                    let test = lab::IdtTest::from_scene(&scene)?;
-                    let setup = test.setup(|_| {})?;
-                    let rates = &scene.check.rates_mm_per_s;
-                    let words: Vec<(String, String)> = (0..rates.len())
-                        .map(|k| (format!("rates_mm_per_s[{k}]"), format!("check.rates_mm_per_s (value {})", k + 1)))
-                        .chain([("strength_scale".to_string(), "check.strength_scale".to_string())])
-                        .collect();
-                    let words: Vec<(&str, &str)> = words.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
-                    let t = lab::idt_twin(&test, &setup, rates, scene.check.strength_scale)
-                        .map_err(|e| e.renamed(&words))?;
-                    Ok((t.pass, serde_json::to_value(&t)?, report::idt_twin_text(&t)))
-                }
-            }
-        })();
-        match outcome {
-            Ok((pass, value, text)) => {
-                all &= pass;
-                if !json {
-                    write!(out, "{text}")?;
-                }
-                results.push(value);
-            }
-            Err(e) => {
-                all = false;
-                if !json {
-                    writeln!(out, "{}: ERROR {e:#}", path.display())?;
-                }
-                results.push(serde_json::json!({ "scene": path.display().to_string(), "error": format!("{e:#}"), "pass": false }));
-            }
+    if json {
+        let values: Vec<&serde_json::Value> = checks.iter().map(|c| &c.json).collect();
+        writeln!(out, "{}", serde_json::to_string_pretty(&values)?)?;
+    } else {
+        for c in &checks {
+            write!(out, "{}", c.text)?;
         }
     }
-    if json {
-        writeln!(out, "{}", serde_json::to_string_pretty(&results)?)?;
-    }
-    if !all {
+    if !checks.iter().all(|c| c.pass) {
         bail!("twin check failed");
     }
     Ok(())
@@ -351,29 +302,4 @@ fn tradeoff(dir: &Path, quick: bool) -> Result<()> {
     set.commit()?;
     crate::note!("wrote {}/tradeoff.csv and tradeoff.svg", dir.display());
     Ok(())
-}
-
-/// The DEM column of `validate --dem`: the static oracle, this crate's DEM and the paper's DEM.
-pub fn validation_dem_table(v: &lab::Validation) -> String {
-    use std::fmt::Write as _;
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "{:<34} {:>14} {:>14} {:>14} {:>12} {:>14}",
-        "case (DEM column)", "static", "dem", "paper DEM", "dem/static-1", "dem/paper DEM"
-    );
-    for r in v.rows.iter().filter(|r| r.dem.is_some()) {
-        let d = r.dem.unwrap_or(f64::NAN);
-        let _ = writeln!(
-            s,
-            "{:<34} {:>14.6e} {:>14.6e} {:>14} {:>+12.3e} {:>14}",
-            r.case,
-            r.static_oracle,
-            d,
-            r.paper_dem.map_or("-".to_string(), |p| format!("{p:.6e}")),
-            d / r.static_oracle - 1.0,
-            r.paper_dem.map_or("-".to_string(), |p| format!("{:.4}", d / p)),
-        );
-    }
-    s
 }

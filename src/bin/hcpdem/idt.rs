@@ -7,6 +7,7 @@ use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use hcpdem::campaign;
 use hcpdem::lab::{self, BondBreak, IdtRun, IdtTest, Observer, Sample};
 use hcpdem::report;
 use hcpdem::scene::{IdtScene, IdtSpec, SpecimenSpec, StripShape};
@@ -268,10 +269,8 @@ pub fn run_scene(scene: &IdtScene, out: Option<&Path>, json: bool, allow_unconve
 }
 
 /// The files of an IDT output set (`idt --out`, `run idt.toml --out`, each run of `--paper`).
-pub const IDT_FILES: [&str; 4] = ["curve.csv", "summary.json", "curve.svg", "cracks.svg"];
-
-/// The files of `idt --sla-rates … --out`.
-const SLA_FILES: [&str; 2] = ["sla.csv", "sla.svg"];
+pub use hcpdem::campaign::IDT_FILES;
+use hcpdem::campaign::SLA_FILES;
 
 /// `hcpdem idt ...`: every error in the words of its flags.
 pub fn run(args: &IdtArgs) -> Result<()> {
@@ -318,65 +317,14 @@ fn run_mode(args: &IdtArgs) -> Result<()> {
     run_scene(&args.scene(), args.out.as_deref(), args.json, args.allow_unconverged)
 }
 
-/// The IDT with curved and flat strips at each of `widths_m`.
+/// The IDT with curved and flat strips at each of `widths_m` ([`campaign::strip_sensitivity`]).
 fn strip_sensitivity(base: &IdtScene, widths_m: &[f64], json: bool) -> Result<()> {
-    // every width is checked (both shapes) before the first run
-    let mut tests = Vec::new();
-    for shape in [StripShape::Curved, StripShape::Flat] {
-        for (k, &w) in widths_m.iter().enumerate() {
-            let mut scene = base.clone();
-            scene.idt.strip = shape;
-            scene.idt.strip_width_m = w;
-            let test = IdtTest::from_scene(&scene).map_err(|e| {
-                e.renamed(&[(
-                    "idt.strip_width_m",
-                    &format!("--strip-sensitivity (value {}, {} strip)", k + 1, shape.name()),
-                )])
-            })?;
-            tests.push(test);
-        }
-    }
-    let mut rows = Vec::new();
-    for test in &tests {
-        let setup = test.setup(|_| {})?;
-        let run = lab::run_idt(test, setup, &mut lab::Quiet)?;
-        rows.push(run.summary);
-    }
+    let rows = campaign::strip_sensitivity(base, widths_m, "--strip-sensitivity")?;
     let mut o = std::io::stdout().lock();
     if json {
         writeln!(o, "{}", serde_json::to_string_pretty(&rows)?)?;
-        return Ok(());
-    }
-    writeln!(
-        o,
-        "strip sensitivity: {} seed {}, R = {:.4e} m, {} mm/s",
-        rows[0].mix,
-        rows[0].seed,
-        rows[0].ball_radius_m,
-        rows[0].rate.rate_m_per_s * 1e3
-    )?;
-    writeln!(
-        o,
-        "{:>7} {:>9} {:>15} {:>14} {:>13} {:>14} {:>9} {:>9} {:>18}",
-        "strip", "width mm", "first break N", "δ first m", "peak N", "δ peak m", "S_t MPa", "broken", "stop"
-    )?;
-    for r in &rows {
-        let (fb, fd) = r.first_break.as_ref().map_or(("-".to_string(), "-".to_string()), |f| {
-            (format!("{:.6e}", f.load_n), format!("{:.6e}", f.displacement_m))
-        });
-        writeln!(
-            o,
-            "{:>7} {:>9.2} {:>15} {:>14} {:>13.6e} {:>14.6e} {:>9.4} {:>9} {:>18}",
-            r.strip,
-            r.strip_width_m * 1e3,
-            fb,
-            fd,
-            r.peak_force_n,
-            r.displacement_at_peak_m,
-            r.indirect_tensile_strength_pa * 1e-6,
-            r.bonds_broken[0] + r.bonds_broken[1],
-            r.stop
-        )?;
+    } else {
+        write!(o, "{}", report::strip_sensitivity_text(&rows))?;
     }
     Ok(())
 }
@@ -390,42 +338,10 @@ fn sla(scene: &IdtScene, rates: &[f64], out: Option<&Path>, json: bool) -> Resul
     if json {
         writeln!(o, "{}", serde_json::to_string_pretty(&runs)?)?;
     } else {
-        writeln!(o, "{}: rate-free static curve against the DEM (same supports, frictionless contacts)", test.name)?;
-        writeln!(
-            o,
-            "{:<30} {:>13} {:>13} {:>8} {:>18} {:>10} {:>9}",
-            "run", "peak N", "δ at peak m", "broken", "stop", "work", "wall s"
-        )?;
-        for r in &runs {
-            writeln!(
-                o,
-                "{:<30} {:>13.6e} {:>13.6e} {:>8} {:>18} {:>10} {:>9.2}",
-                r.label, r.peak_load_n, r.displacement_at_peak_m, r.bonds_broken, r.stop, r.work, r.wall_s
-            )?;
-        }
-        writeln!(o, "work: linear solves (static) or DEM steps")?;
+        write!(o, "{}", report::sla_text(&test.name, &runs))?;
     }
     if let Some(dir) = out {
-        let mut csv = String::from("run,strip_displacement_m,load_n\n");
-        for r in &runs {
-            for (d, p) in &r.curve {
-                csv.push_str(&format!("{},{:.8e},{:.8e}\n", r.label, d, p));
-            }
-        }
-        let series: Vec<(String, Vec<(f64, f64)>)> = runs
-            .iter()
-            .map(|r| (r.label.clone(), r.curve.iter().map(|&(d, p)| (d * 1e3, p * 1e-3)).collect()))
-            .collect();
-        let svg = report::xy_svg(
-            "IDT: rate-free static path against the DEM",
-            "strip displacement, mm",
-            "load, kN",
-            &series,
-        )?;
-        let mut set = hcpdem::fsio::OutputSet::create(dir, &SLA_FILES)?;
-        set.write("sla.csv", csv.as_bytes())?;
-        set.write("sla.svg", svg.as_bytes())?;
-        set.commit()?;
+        campaign::write_sla_outputs(&runs, dir)?;
     }
     Ok(())
 }
@@ -444,26 +360,7 @@ pub fn twin(scene: &IdtScene, rates: &[f64], strength_scale: f64, json: bool) ->
     Ok(t.pass)
 }
 
-/// Write curve.csv, summary.json, curve.svg and cracks.svg into `dir` as one set
-/// ([`hcpdem::fsio::OutputSet`]): everything is written into a staging directory first and then
-/// swapped in, so a failed run leaves the previous set intact.
+/// Write the IDT output set of `run` into `dir` ([`campaign::write_idt_outputs`]).
 pub fn write_outputs(run: &IdtRun, dir: &Path) -> Result<()> {
-    let mut set = hcpdem::fsio::OutputSet::create(dir, &IDT_FILES)?;
-    set.write("curve.csv", curve_csv(run).as_bytes())?;
-    set.write("summary.json", (serde_json::to_string_pretty(&run.summary)? + "\n").as_bytes())?;
-    let svg = report::idt_curve_svg(std::slice::from_ref(&run.summary.name), &[&run.curve])?;
-    set.write("curve.svg", svg.as_bytes())?;
-    set.write("cracks.svg", report::cracks_svg(&run.setup, &run.measurements).as_bytes())?;
-    set.commit().with_context(|| format!("writing the IDT output set {}", dir.display()))?;
-    Ok(())
-}
-
-fn curve_csv(run: &IdtRun) -> String {
-    let mut s = String::from(lab::CurvePoint::CSV_HEADER);
-    s.push('\n');
-    for p in &run.curve {
-        s.push_str(&p.csv_row());
-        s.push('\n');
-    }
-    s
+    campaign::write_idt_outputs(run, dir).with_context(|| format!("writing the IDT output set {}", dir.display()))
 }

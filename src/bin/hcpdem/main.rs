@@ -234,7 +234,7 @@ fn run(cli: Cli) -> Result<()> {
                 write!(out, "{}", report::finite_size_table(&v))?;
                 if with_dem {
                     writeln!(out)?;
-                    write!(out, "{}", dem::validation_dem_table(&v))?;
+                    write!(out, "{}", report::validation_dem_table(&v))?;
                 }
             }
             if let Some(dir) = plots {
@@ -357,24 +357,7 @@ fn run(cli: Cli) -> Result<()> {
                         serde_json::json!({ "radius_times_thickness_m2": rt, "thickness_m": calibrate::PAPER_THICKNESS_M, "radius_m": rt / calibrate::PAPER_THICKNESS_M, "rows": rows })
                     )?;
                 } else {
-                    writeln!(
-                        out,
-                        "R·t implied by the strength rows: {rt:.6e} m²; with t = {} m, R = {:.6e} m",
-                        calibrate::PAPER_THICKNESS_M,
-                        rt / calibrate::PAPER_THICKNESS_M
-                    )?;
-                    writeln!(
-                        out,
-                        "{:<10} {:<20} {:>12} {:>12} {:>8}  how",
-                        "material", "quantity", "printed", "recomputed", "ratio"
-                    )?;
-                    for r in rows {
-                        writeln!(
-                            out,
-                            "{:<10} {:<20} {:>12.5e} {:>12.5e} {:>8.4}  {}",
-                            r.material, r.quantity, r.printed, r.recomputed, r.ratio, r.how
-                        )?;
-                    }
+                    write!(out, "{}", report::table2_text(rt, &rows))?;
                 }
                 return Ok(());
             }
@@ -404,21 +387,7 @@ fn run(cli: Cli) -> Result<()> {
                     )?
                 )?;
             } else {
-                writeln!(
-                    out,
-                    "kn = {:.6e} N/m, ks = {:.6e} N/m, T_f = {:.6e} N, S_f = {:.6e} N, μ = {}",
-                    micro.kn_n_per_m, micro.ks_n_per_m, micro.tensile_n, micro.shear_n, micro.friction
-                )?;
-                writeln!(
-                    out,
-                    "the lattice then has: E = {:.6e} Pa, ν = {:.6}, constrained modulus {:.6e} Pa",
-                    micro.achieved_young_pa, micro.achieved_poisson, micro.achieved_constrained_pa
-                )?;
-                writeln!(
-                    out,
-                    "first bond break: uniaxial tension at {:.6e} Pa, pure shear at {:.6e} Pa (worst direction)",
-                    micro.achieved_tensile_strength_pa, micro.achieved_shear_strength_pa
-                )?;
+                write!(out, "{}", report::calibrate_text(&micro))?;
             }
         }
         Command::Idt(args) => idt::run(&args)?,
