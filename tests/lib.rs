@@ -2,6 +2,7 @@
 
 mod accept;
 mod budget;
+mod campaign;
 mod cases;
 mod cases_fuzz;
 mod conformance;

@@ -19,7 +19,7 @@ pub use self::idt_set::{
     IDT_FILES, SLA_FILES, TRADEOFF_FILES, idt_curve_csv, write_idt_outputs, write_idt_tradeoff, write_sla_outputs,
 };
 pub use self::paper::{
-    BAND_STEP_M, FailedRun, MAX_SEEDS, PAPER_FILES, PaperCampaign, PaperReport, QUICK_RADIUS_M, RUN_FILES, run_dir,
-    run_paper,
+    BAND_STEP_M, FailedRun, MAX_SEEDS, PAPER_FILES, PaperCampaign, PaperReport, PaperRunner, QUICK_RADIUS_M, RUN_FILES,
+    run_dir, run_paper, run_paper_with,
 };
 pub use self::strips::{strip_sensitivity, strip_sensitivity_tests};

@@ -10,7 +10,7 @@ use serde::Serialize;
 use super::idt_set::{json_pretty, write_idt_outputs};
 use crate::error::{Error, Result};
 use crate::fsio::{self, Guard, OutputSet};
-use crate::lab::{self, IdtTest, PaperRun, PaperStat};
+use crate::lab::{self, IdtRun, IdtTest, PaperRun, PaperStat};
 use crate::report;
 use crate::scene::IdtScene;
 use crate::specimen::{self, Calibration, ExactPhase};
@@ -161,6 +161,20 @@ impl PaperCampaign {
 /// written into one [`OutputSet`], committed after the last run: a failed or interrupted campaign
 /// leaves an earlier one whole. `log` receives one line per run and one for the files written.
 pub fn run_paper(campaign: &PaperCampaign, words: &[(&str, &str)], log: &mut dyn FnMut(&str)) -> Result<PaperReport> {
+    run_paper_with(campaign, words, log, &mut |c, mix, test| lab::run_paper_test(c, mix, test, &mut lab::Quiet))
+}
+
+/// How [`run_paper_with`] runs one test (by default [`lab::run_paper_test`]).
+pub type PaperRunner<'a> = dyn FnMut(Calibration, u32, &IdtTest) -> Result<(IdtRun, PaperRun)> + 'a;
+
+/// [`run_paper`] with the runs made by `run` (a test of the bookkeeping runs a failing or
+/// counting runner; every other step is the campaign's).
+pub fn run_paper_with(
+    campaign: &PaperCampaign,
+    words: &[(&str, &str)],
+    log: &mut dyn FnMut(&str),
+    run: &mut PaperRunner<'_>,
+) -> Result<PaperReport> {
     campaign.check()?;
     let base = &campaign.conditions;
     let tests = lab::paper_tests(base, &campaign.calibrations, &campaign.mixes, &campaign.seeds)?;
@@ -203,7 +217,7 @@ pub fn run_paper(campaign: &PaperCampaign, words: &[(&str, &str)], log: &mut dyn
                 reused += 1;
                 r
             }
-            None => match lab::run_paper_test(*c, *mix, test, &mut lab::Quiet) {
+            None => match run(*c, *mix, test) {
                 Ok((run, row)) => {
                     if let Some(set) = &set {
                         write_idt_outputs(&run, &set.staging_dir().join(&rel))?;
