@@ -72,22 +72,12 @@ pub(crate) trait Lanes: Copy {
     /// # Safety
     /// `i[l] < rows.len()` for every `l < W`.
     unsafe fn gather4(self, rows: &[[f64; 4]], i: Self::Idx) -> [Self::V; 4];
-    /// `s[idx[l]] += v[l]` for the lanes set in `bits`, in lane order (when `distinct`, the set
+    /// `s[i[l]] += v[l]` for the lanes set in `bits`, in lane order (when `distinct`, the set
     /// lanes' indices are pairwise different and any order gives the same result).
     ///
     /// # Safety
-    /// `idx.len() ≥ W` and `idx[l] < s.len()` for every lane set in `bits`.
-    unsafe fn scatter_add(self, s: &mut [f64], idx: &[u32], bits: u32, v: Self::V, distinct: bool) {
-        let _ = distinct;
-        let a = self.unpack(v);
-        for (l, &value) in a.iter().enumerate().take(Self::W) {
-            if bits >> l & 1 != 0 {
-                // SAFETY: the caller guarantees `idx[l] < s.len()` for set lanes.
-                let slot = unsafe { s.get_unchecked_mut(*idx.get_unchecked(l) as usize) };
-                *slot += value;
-            }
-        }
-    }
+    /// `i[l] < s.len()` for every lane set in `bits`.
+    unsafe fn scatter_add(self, s: &mut [f64], i: Self::Idx, bits: u32, v: Self::V, distinct: bool);
     /// `a + b`.
     fn add(self, a: Self::V, b: Self::V) -> Self::V;
     /// `a − b`.
@@ -169,6 +159,14 @@ impl Lanes for Scalar {
     unsafe fn gather_at(self, s: &[f64], i: usize) -> f64 {
         // SAFETY: the caller guarantees `i < s.len()`.
         unsafe { *s.get_unchecked(i) }
+    }
+    #[inline(always)]
+    unsafe fn scatter_add(self, s: &mut [f64], i: usize, bits: u32, v: f64, distinct: bool) {
+        let _ = distinct;
+        if bits & 1 != 0 {
+            // SAFETY: the caller guarantees `i < s.len()` when the lane is set.
+            unsafe { *s.get_unchecked_mut(i) += v };
+        }
     }
     #[inline(always)]
     unsafe fn gather4(self, rows: &[[f64; 4]], i: usize) -> [f64; 4] {
@@ -324,6 +322,25 @@ impl Lanes for Avx2 {
             let lo = sse2._mm_loadh_pd(sse2._mm_load_sd(p.add(i[0])), p.add(i[1]));
             let hi = sse2._mm_loadh_pd(sse2._mm_load_sd(p.add(i[2])), p.add(i[3]));
             avx._mm256_insertf128_pd::<1>(avx._mm256_castpd128_pd256(lo), hi)
+        }
+    }
+    /// Lane by lane in lane order, the lanes taken from the register (not through memory).
+    #[inline(always)]
+    unsafe fn scatter_add(self, s: &mut [f64], i: [usize; 4], bits: u32, v: __m256d, distinct: bool) {
+        let _ = distinct;
+        let (sse2, avx) = (self.0.sse2, self.0.avx);
+        let (lo, hi) = (avx._mm256_castpd256_pd128(v), avx._mm256_extractf128_pd::<1>(v));
+        let lanes = [
+            sse2._mm_cvtsd_f64(lo),
+            sse2._mm_cvtsd_f64(sse2._mm_unpackhi_pd(lo, lo)),
+            sse2._mm_cvtsd_f64(hi),
+            sse2._mm_cvtsd_f64(sse2._mm_unpackhi_pd(hi, hi)),
+        ];
+        for (l, &value) in lanes.iter().enumerate() {
+            if bits >> l & 1 != 0 {
+                // SAFETY: the caller guarantees `i[l] < s.len()` for set lanes.
+                unsafe { *s.get_unchecked_mut(i[l]) += value };
+            }
         }
     }
     #[inline(always)]
@@ -509,23 +526,24 @@ impl Lanes for Avx512 {
         }
     }
     #[inline(always)]
-    unsafe fn scatter_add(self, s: &mut [f64], idx: &[u32], bits: u32, v: __m512d, distinct: bool) {
+    unsafe fn scatter_add(self, s: &mut [f64], i: __m256i, bits: u32, v: __m512d, distinct: bool) {
         if !distinct {
             let a = self.unpack(v);
+            let mut idx = [0u32; 8];
+            // SAFETY: `idx` has eight u32.
+            unsafe { self.0.avx._mm256_storeu_si256(idx.as_mut_ptr() as *mut __m256i, i) };
             for (l, &value) in a.iter().enumerate() {
                 if bits >> l & 1 != 0 {
-                    // SAFETY: the caller guarantees `idx[l] < s.len()` for set lanes.
-                    let slot = unsafe { s.get_unchecked_mut(*idx.get_unchecked(l) as usize) };
-                    *slot += value;
+                    // SAFETY: the caller guarantees `i[l] < s.len()` for set lanes.
+                    unsafe { *s.get_unchecked_mut(idx[l] as usize) += value };
                 }
             }
             return;
         }
-        // SAFETY: eight indices; the set lanes' are in bounds and pairwise distinct, so the
+        // SAFETY: the set lanes' indices are in bounds and pairwise distinct, so the
         // gather–add–scatter of those lanes equals the lane-by-lane update.
         unsafe {
             let k = bits as __mmask8;
-            let i = self.0.avx._mm256_loadu_si256(idx.as_ptr() as *const __m256i);
             let old = self.0.avx512f._mm512_mask_i32gather_pd::<8>(self.splat(0.0), k, i, s.as_ptr());
             let new = self.add(old, v);
             self.0.avx512f._mm512_mask_i32scatter_pd::<8>(s.as_mut_ptr(), k, i, new);
@@ -726,7 +744,7 @@ mod tests {
         let mut dst = vec![0.0; 20];
         // SAFETY: eight indices, all < 20.
         let g = l.unpack(unsafe { l.gather_at(&src, l.indices(&idx)) });
-        unsafe { l.scatter_add(&mut dst, &idx, bits, l.pack(&g), true) };
+        unsafe { l.scatter_add(&mut dst, l.indices(&idx), bits, l.pack(&g), true) };
         for k in 0..L::W {
             let i = idx[k] as usize;
             assert_eq!(g[k], src[i]);

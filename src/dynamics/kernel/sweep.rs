@@ -406,47 +406,84 @@ pub(crate) fn run<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, first: usi
         damp_pos: l.splat(1.0 - alpha),
         damp_neg: l.splat(1.0 + alpha),
     };
-    for c in first..last {
-        if c + 1 == last && live_last != CHUNK {
-            chunk::<L, TRACK>(l, &mut cx, c, live_last, &k);
-        } else {
-            // a constant group count: the group loops unroll and the sums stay in registers
-            chunk::<L, TRACK>(l, &mut cx, c, CHUNK, &k);
+    let mut c = first;
+    while c < last {
+        if c + 1 < last || live_last == CHUNK {
+            if lattice_chunk(&cx, c) {
+                lattice::<L, TRACK>(l, &mut cx, c, &k);
+                c += 1;
+                continue;
+            }
         }
+        // the run of chunks up to the next lattice chunk, out of line
+        let mut end = c + 1;
+        while end < last && !((end + 1 < last || live_last == CHUNK) && lattice_chunk(&cx, end)) {
+            end += 1;
+        }
+        l.outline(Chunks::<L, TRACK> { l, cx: &mut cx, chunks: (c, end), last, live_last, k: &k });
+        c = end;
     }
 }
 
-/// Chunk `c` (its first `live` balls): its contacts, then its balls.
+/// Is chunk `c` (a full one) a lattice's: every block plain, contiguous, of one law?
 #[inline(always)]
-fn chunk<L: Lanes, const TRACK: bool>(l: L, cx: &mut Cx, c: usize, live: usize, k: &Consts<L::V>) {
-    let groups = live.div_ceil(L::W);
+fn lattice_chunk(cx: &Cx, c: usize) -> bool {
+    let (fb, lb) = (cx.chunk_blocks[c] as usize, cx.chunk_blocks[c + 1] as usize);
     let n = cx.x.len();
+    (c + 1) * CHUNK <= n
+        && cx.metas.get(fb..lb).is_some_and(|m| m.iter().all(|m| lattice_plain(m) && m.j0 as usize + CHUNK <= n))
+}
+
+/// A lattice chunk `c` (see [`lattice_chunk`]), inline: its plain blocks, then its balls.
+#[inline(always)]
+fn lattice<L: Lanes, const TRACK: bool>(l: L, cx: &mut Cx, c: usize, k: &Consts<L::V>) {
     let b0 = c * CHUNK;
     let zeros = l.rows(k.zero);
     let mut sums = Sums::<L> { x: zeros, y: zeros, m: zeros };
     let (fb, lb) = (cx.chunk_blocks[c] as usize, cx.chunk_blocks[c + 1] as usize);
-    assert!(fb <= lb && lb <= cx.metas.len() && lb * CHUNK <= cx.j.len() && b0 + groups * L::W <= n);
+    assert!(fb <= lb && lb <= cx.metas.len() && lb * CHUNK <= cx.j.len() && b0 + CHUNK <= cx.x.len());
     prefetch_ahead(cx, c, fb, lb);
     for blk in fb..lb {
         // SAFETY: `blk < lb ≤ blocks`, asserted above.
         let meta = unsafe { *cx.metas.get_unchecked(blk) };
-        let contiguous = meta.flags & CONTIGUOUS != 0;
-        assert!(!contiguous || meta.j0 as usize + CHUNK <= n);
-        // every lane present: the chunk is full (`live == CHUNK`)
-        let plain = meta.present == 0xff && meta.bonded == 0xff && live == CHUNK;
-        // a lattice's block, inline; any other out of line (see `Other`)
-        if plain && contiguous && meta.flags & UNIFORM != 0 {
-            // SAFETY: `b0 + 8 ≤ n` (a full chunk, asserted above), `j0 + 8 ≤ n` (asserted), the
-            // block's lanes `< lb·8 ≤ lanes`.
-            if unsafe { plain_block::<L, true, true>(l, cx, meta, blk, b0, &mut sums, k) } {
-                continue;
-            }
+        // SAFETY: `b0 + 8 ≤ n` (asserted above), `j0 + 8 ≤ n` (`lattice_chunk`), the block's lanes
+        // `< lb·8 ≤ lanes`.
+        if !unsafe { plain_block::<L, true, true, false>(l, cx, meta, blk, b0, &mut sums, k) } {
+            // a lane breaks or is bad
+            l.outline(Blocks::<L, TRACK> { l, cx: &mut *cx, c, live: CHUNK, blocks: (blk, blk + 1), sums: &mut sums, k });
         }
-        // SAFETY: asserted above — `b0 + groups·W ≤ n`, the block's lanes `< lb·8 ≤ lanes`, and
-        // for a contiguous block `j0 + 8 ≤ n`.
-        l.outline(General::<L, TRACK> { l, cx: &mut *cx, meta, blk, b0, groups, plain, sums: &mut sums, k });
     }
-    integrate::<L, TRACK>(l, cx, c, live, &sums, k);
+    integrate::<L, TRACK>(l, cx, c, CHUNK, &sums, k);
+}
+
+/// Chunks `chunks.0..chunks.1` (of a sweep that ends at `last`, whose last chunk has `live_last`
+/// balls) out of line ([`Lanes::outline`]): a run of chunks with any block but a lattice's plain
+/// one — on a specimen of several phases, nearly all of them — kept out of the lattice's hot loop
+/// and its registers, one call for the run.
+struct Chunks<'a, 'b, L: Lanes, const TRACK: bool> {
+    l: L,
+    cx: &'a mut Cx<'b>,
+    chunks: (usize, usize),
+    last: usize,
+    live_last: usize,
+    k: &'a Consts<L::V>,
+}
+
+impl<L: Lanes, const TRACK: bool> pulp::NullaryFnOnce for Chunks<'_, '_, L, TRACK> {
+    type Output = ();
+    #[inline(always)]
+    fn call(self) {
+        let Chunks { l, cx, chunks, last, live_last, k } = self;
+        for c in chunks.0..chunks.1 {
+            let live = if c + 1 == last { live_last } else { CHUNK };
+            let zeros = l.rows(k.zero);
+            let mut sums = Sums::<L> { x: zeros, y: zeros, m: zeros };
+            let (fb, lb) = (cx.chunk_blocks[c] as usize, cx.chunk_blocks[c + 1] as usize);
+            prefetch_ahead(cx, c, fb, lb);
+            Blocks::<L, TRACK> { l, cx: &mut *cx, c, live, blocks: (fb, lb), sums: &mut sums, k }.call();
+            integrate::<L, TRACK>(l, cx, c, live, &sums, k);
+        }
+    }
 }
 
 /// Chunks ahead that [`prefetch_ahead`] asks the caches for (4 and 8 measured alike on the
@@ -488,62 +525,78 @@ fn prefetch_ahead(cx: &Cx, c: usize, fb: usize, lb: usize) {
     let _ = (cx, c, fb, lb);
 }
 
-/// Any block but a plain lattice block (contiguous `j`, one law) — on a specimen of several
-/// phases, most of them — run out of line ([`Lanes::outline`]), so that the lattice's hot loop
-/// keeps its registers: a plain block by [`plain_block`] (gathered `j` side, or the laws of its
-/// lanes), else (or when a lane breaks) lane group by lane group, the geometry and [`tail`].
-struct General<'a, 'b, L: Lanes, const TRACK: bool> {
+/// A plain block of a lattice: every lane present and an intact bond, `j` contiguous, one law.
+#[inline(always)]
+fn lattice_plain(m: &Block) -> bool {
+    m.present == 0xff && m.bonded == 0xff && m.flags & (CONTIGUOUS | UNIFORM) == CONTIGUOUS | UNIFORM
+}
+
+/// Blocks `blocks.0..blocks.1` of chunk `c` (its first `live` balls): a plain block — every
+/// present lane an intact bond — by [`plain_block`] (contiguous or gathered `j` side, one law or
+/// each lane's, with pads or not), any other (or a plain one in which a lane breaks) lane group by
+/// lane group: the geometry and [`tail`]. Runs inline in [`Chunks`], or out of line
+/// ([`Lanes::outline`]) for a lattice block with an event.
+struct Blocks<'a, 'b, L: Lanes, const TRACK: bool> {
     l: L,
     cx: &'a mut Cx<'b>,
-    meta: Block,
-    blk: usize,
-    b0: usize,
-    groups: usize,
-    /// Every lane present and bonded (in a full chunk): try [`plain_block`] first.
-    plain: bool,
+    c: usize,
+    live: usize,
+    blocks: (usize, usize),
     sums: &'a mut Sums<L>,
     k: &'a Consts<L::V>,
 }
 
-impl<L: Lanes, const TRACK: bool> pulp::NullaryFnOnce for General<'_, '_, L, TRACK> {
+impl<L: Lanes, const TRACK: bool> pulp::NullaryFnOnce for Blocks<'_, '_, L, TRACK> {
     type Output = ();
     #[inline(always)]
     fn call(self) {
-        let General { l, cx, meta, blk, b0, groups, plain, sums, k } = self;
-        let contiguous = meta.flags & CONTIGUOUS != 0;
-        if plain {
-            // SAFETY: `chunk`'s assertions, a full chunk.
-            let done = unsafe {
-                match (contiguous, meta.flags & UNIFORM != 0) {
-                    (true, true) => plain_block::<L, true, true>(l, cx, meta, blk, b0, sums, k),
-                    (true, false) => plain_block::<L, true, false>(l, cx, meta, blk, b0, sums, k),
-                    (false, true) => plain_block::<L, false, true>(l, cx, meta, blk, b0, sums, k),
-                    (false, false) => plain_block::<L, false, false>(l, cx, meta, blk, b0, sums, k),
+        let Blocks { l, cx, c, live, blocks, sums, k } = self;
+        let (groups, n, b0) = (live.div_ceil(L::W), cx.x.len(), c * CHUNK);
+        assert!(blocks.0 <= blocks.1 && blocks.1 <= cx.metas.len() && blocks.1 * CHUNK <= cx.j.len());
+        assert!(b0 + groups * L::W <= n);
+        for blk in blocks.0..blocks.1 {
+            // SAFETY: `blk < blocks ≤ metas`, asserted above.
+            let meta = unsafe { *cx.metas.get_unchecked(blk) };
+            let contiguous = meta.flags & CONTIGUOUS != 0;
+            assert!(!contiguous || meta.j0 as usize + CHUNK <= n);
+            // every present lane bonded, in a full chunk (pads only in gathered blocks)
+            if meta.bonded == meta.present && live == CHUNK {
+                // SAFETY: asserted above: a full chunk, the block's lanes `≤ lanes`, `j0 + 8 ≤ n`
+                // if contiguous.
+                let done = unsafe {
+                    match (contiguous, meta.flags & UNIFORM != 0, meta.present != 0xff) {
+                        (true, true, _) => plain_block::<L, true, true, false>(l, cx, meta, blk, b0, sums, k),
+                        (true, false, _) => plain_block::<L, true, false, false>(l, cx, meta, blk, b0, sums, k),
+                        (false, true, false) => plain_block::<L, false, true, false>(l, cx, meta, blk, b0, sums, k),
+                        (false, false, false) => plain_block::<L, false, false, false>(l, cx, meta, blk, b0, sums, k),
+                        (false, true, true) => plain_block::<L, false, true, true>(l, cx, meta, blk, b0, sums, k),
+                        (false, false, true) => plain_block::<L, false, false, true>(l, cx, meta, blk, b0, sums, k),
+                    }
+                };
+                if done {
+                    continue;
                 }
-            };
-            if done {
-                return;
             }
-        }
-        for g in 0..groups {
-            let bit0 = g * L::W;
-            if (meta.present as u32 >> bit0) & ((1u32 << L::W) - 1) == 0 {
-                continue;
+            for g in 0..groups {
+                let bit0 = g * L::W;
+                if (meta.present as u32 >> bit0) & ((1u32 << L::W) - 1) == 0 {
+                    continue;
+                }
+                let lane0 = blk * CHUNK + bit0;
+                // SAFETY (every access below): asserted above — `b0 + groups·W ≤ n`, the block's
+                // lanes `≤ lanes`, and for a contiguous block `j0 + 8 ≤ n`; the layout holds only
+                // ids < n (checked when it is built); every ball array has length n.
+                let me = unsafe { Me::load(l, cx, b0 + bit0) };
+                let other = if contiguous {
+                    unsafe { Other::load(l, cx, meta.j0 as usize + bit0) }
+                } else {
+                    unsafe { Other::gather(l, cx, cx.j.get_unchecked(lane0..lane0 + L::W)) }
+                };
+                let geo = geometry::<L>(l, &me, &other, k);
+                let mut s = (sums.x[g], sums.y[g], sums.m[g]);
+                tail::<L, TRACK>(l, cx, meta, blk, bit0, b0 + bit0, &me, &mut s, &geo, k);
+                (sums.x[g], sums.y[g], sums.m[g]) = s;
             }
-            let lane0 = blk * CHUNK + bit0;
-            // SAFETY (every access below): `chunk` asserted `b0 + groups·W ≤ n`, the block's lanes
-            // `≤ lanes`, and for a contiguous block `j0 + 8 ≤ n`; the layout holds only ids < n
-            // (checked when it is built); every ball array has length n (`Cx` is built so).
-            let me = unsafe { Me::load(l, cx, b0 + bit0) };
-            let other = if contiguous {
-                unsafe { Other::load(l, cx, meta.j0 as usize + bit0) }
-            } else {
-                unsafe { Other::gather(l, cx, cx.j.get_unchecked(lane0..lane0 + L::W)) }
-            };
-            let geo = geometry::<L>(l, &me, &other, k);
-            let mut s = (sums.x[g], sums.y[g], sums.m[g]);
-            tail::<L, TRACK>(l, cx, meta, blk, bit0, b0 + bit0, &me, &mut s, &geo, k);
-            (sums.x[g], sums.y[g], sums.m[g]) = s;
         }
     }
 }
@@ -567,18 +620,21 @@ fn geometry<L: Lanes>(l: L, me: &Me<L::V>, o: &Other<L::V>, k: &Consts<L::V>) ->
     Geom { d, nx, ny, gap, ds, rj: o.r }
 }
 
-/// A plain block (see [`run`]): 8 intact bonds, balls `b0..b0 + 8`. The operations of [`tail`]
-/// for that case — every lane present and bonded, so active and not slipping: `F_n = k_n·gap`,
-/// `F_s ← F_s + k_s·Δδ_s` — and the same sums, group by group. The `j` side is one vector load
-/// when contiguous, else gathered, and its forces scattered lane by lane in lane order, as
-/// [`tail`] does; the law is one row when the block has one, else each lane's record
-/// ([`Lanes::gather4`]). Returns false, having changed nothing, when a lane's bond breaks or its
-/// centres coincide (or are not finite): the caller then runs [`tail`] on each group.
+/// A plain block (see [`run`]): balls `b0..b0 + 8`, every present lane an intact bond. The
+/// operations of [`tail`] for that case — present and bonded lanes are active and do not slip:
+/// `F_n = k_n·gap`, `F_s ← F_s + k_s·Δδ_s` — and the same sums, group by group. The `j` side is one
+/// vector load when contiguous, else gathered, and its forces scattered lane by lane in lane
+/// order, as [`tail`] does; the law is one row when the block has one, else each lane's record
+/// ([`Lanes::gather4`]). With `PADS` (a gathered block whose present lanes are not all 8) the pads
+/// get [`tail`]'s zeros: no event, a zero shear force, `+0` added to the sums, nothing scattered,
+/// and a group without a present lane is skipped as [`tail`]'s caller skips it. The const
+/// parameters are the block's flags. Returns false, having changed nothing, when a lane's bond
+/// breaks or its centres coincide (or are not finite): the caller then runs [`tail`] on each group.
 ///
 /// # Safety
 /// `b0 + 8 ≤ n`, `(blk + 1)·8 ≤ lanes`, and `j0 + 8 ≤ n` if the block is contiguous.
 #[inline(always)]
-unsafe fn plain_block<L: Lanes, const CONTIGUOUS_J: bool, const ONE_LAW: bool>(
+unsafe fn plain_block<L: Lanes, const CONTIGUOUS_J: bool, const ONE_LAW: bool, const PADS: bool>(
     l: L,
     cx: &mut Cx,
     meta: Block,
@@ -590,23 +646,29 @@ unsafe fn plain_block<L: Lanes, const CONTIGUOUS_J: bool, const ONE_LAW: bool>(
     let j0 = meta.j0 as usize;
     let lane0 = blk * CHUNK;
     debug_assert_eq!((CONTIGUOUS_J, ONE_LAW), (meta.flags & CONTIGUOUS != 0, meta.flags & UNIFORM != 0));
-    let (contiguous, uniform) = (CONTIGUOUS_J, ONE_LAW);
+    debug_assert!(PADS == (meta.present != 0xff) && !(PADS && CONTIGUOUS_J) && meta.bonded == meta.present);
+    let wmask = (1u32 << L::W) - 1;
+    let bits = |g: usize| (meta.present as u32 >> (g * L::W)) & wmask;
     // SAFETY (every access below): every law index is below the number of laws (checked when the
-    // layout is built, and `Cx::new` checks that the table has them all); the ranges by the
-    // caller's guarantee; the layout holds only ids < n.
+    // layout is built, and `Cx::new` checks that the table has them all; pads hold 0 or the
+    // block's law); the ranges by the caller's guarantee; the layout holds only ids < n (a pad
+    // its own ball).
     let law = unsafe { cx.laws.rows.get_unchecked(meta.law as usize) };
     let z = l.rows(k.zero);
     let (mut f_n, mut f_s, mut nx, mut ny, mut rj) = (z, z, z, z, z);
     let mut event = l.lt(k.zero, k.zero);
     for g in 0..CHUNK / L::W {
+        if PADS && bits(g) == 0 {
+            continue;
+        }
         let at = g * L::W;
         let (other, [kn, ks, tens, shear]) = unsafe {
-            let other = if contiguous {
+            let other = if CONTIGUOUS_J {
                 Other::load(l, cx, j0 + at)
             } else {
                 Other::gather(l, cx, cx.j.get_unchecked(lane0 + at..lane0 + at + L::W))
             };
-            let laws = if uniform {
+            let laws = if ONE_LAW {
                 [l.load(&law.kn), l.load(&law.ks), l.load(&law.tensile), l.load(&law.shear)]
             } else {
                 l.gather4(&cx.laws.quads, l.indices(cx.law.get_unchecked(lane0 + at..lane0 + at + L::W)))
@@ -618,7 +680,8 @@ unsafe fn plain_block<L: Lanes, const CONTIGUOUS_J: bool, const ONE_LAW: bool>(
         let fn_t = l.mul(kn, geo.gap);
         let fs_t = l.add(fs0, l.mul(ks, geo.ds));
         // `tail`'s breaks (bonded, present: F_n > T or |F_s| > S) and bad lanes (active: ¬(d > 0))
-        event = l.or(event, l.or(l.or(l.gt(fn_t, tens), l.gt(l.abs(fs_t), shear)), l.ngt(geo.d, k.zero)));
+        let ev = l.or(l.or(l.gt(fn_t, tens), l.gt(l.abs(fs_t), shear)), l.ngt(geo.d, k.zero));
+        event = l.or(event, if PADS { l.and(ev, l.mask(bits(g))) } else { ev });
         (f_n[g], f_s[g], nx[g], ny[g], rj[g]) = (fn_t, fs_t, geo.nx, geo.ny, geo.rj);
     }
     if l.bits(event) != 0 {
@@ -626,18 +689,24 @@ unsafe fn plain_block<L: Lanes, const CONTIGUOUS_J: bool, const ONE_LAW: bool>(
     }
     let distinct = meta.flags & DISTINCT != 0;
     for g in 0..CHUNK / L::W {
+        if PADS && bits(g) == 0 {
+            continue;
+        }
         let at = g * L::W;
-        let (fn_t, fs_t) = (f_n[g], f_s[g]);
+        let present = l.mask(bits(g));
+        // `tail`'s zeros in the pads (`select(active, …, 0)`)
+        let keep = |v: L::V| if PADS { l.select(present, v, k.zero) } else { v };
+        let (fn_t, fs_t) = (keep(f_n[g]), keep(f_s[g]));
         let (tx, ty) = (l.neg(ny[g]), nx[g]);
-        let gx = l.add(l.mul(fn_t, nx[g]), l.mul(fs_t, tx));
-        let gy = l.add(l.mul(fn_t, ny[g]), l.mul(fs_t, ty));
+        let gx = keep(l.add(l.mul(fn_t, nx[g]), l.mul(fs_t, tx)));
+        let gy = keep(l.add(l.mul(fn_t, ny[g]), l.mul(fs_t, ty)));
         let mj = l.mul(rj[g], fs_t);
         unsafe {
             l.store_at(cx.fs_n, lane0 + at, fs_t);
             sums.x[g] = l.add(sums.x[g], gx);
             sums.y[g] = l.add(sums.y[g], gy);
             sums.m[g] = l.add(sums.m[g], l.mul(l.load_at(cx.r, b0 + at), fs_t));
-            if contiguous {
+            if CONTIGUOUS_J {
                 let jb = j0 + at;
                 let (ox, oy, om) = (l.load_at(cx.fx, jb), l.load_at(cx.fy, jb), l.load_at(cx.mz, jb));
                 l.store_at(cx.fx, jb, l.sub(ox, gx));
@@ -645,11 +714,11 @@ unsafe fn plain_block<L: Lanes, const CONTIGUOUS_J: bool, const ONE_LAW: bool>(
                 l.store_at(cx.mz, jb, l.add(om, mj));
             } else {
                 // `a − g` is `a + (−g)` exactly in IEEE, as in `tail`
-                let idx = cx.j.get_unchecked(lane0 + at..lane0 + at + L::W);
-                let all = (1u32 << L::W) - 1;
-                l.scatter_add(cx.fx, idx, all, l.neg(gx), distinct);
-                l.scatter_add(cx.fy, idx, all, l.neg(gy), distinct);
-                l.scatter_add(cx.mz, idx, all, mj, distinct);
+                let i = l.indices(cx.j.get_unchecked(lane0 + at..lane0 + at + L::W));
+                let set = if PADS { bits(g) } else { wmask };
+                l.scatter_add(cx.fx, i, set, l.neg(gx), distinct);
+                l.scatter_add(cx.fy, i, set, l.neg(gy), distinct);
+                l.scatter_add(cx.mz, i, set, mj, distinct);
             }
         }
     }
@@ -756,9 +825,10 @@ fn tail<L: Lanes, const TRACK: bool>(
         let distinct = meta.flags & DISTINCT != 0;
         // SAFETY: as for the gathers above. `a − g` is `a + (−g)` exactly in IEEE.
         unsafe {
-            l.scatter_add(cx.fx, idx, present_bits, l.neg(gx), distinct);
-            l.scatter_add(cx.fy, idx, present_bits, l.neg(gy), distinct);
-            l.scatter_add(cx.mz, idx, present_bits, mj, distinct);
+            let i = l.indices(idx);
+            l.scatter_add(cx.fx, i, present_bits, l.neg(gx), distinct);
+            l.scatter_add(cx.fy, i, present_bits, l.neg(gy), distinct);
+            l.scatter_add(cx.mz, i, present_bits, mj, distinct);
         }
     }
 }
