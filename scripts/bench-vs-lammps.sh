@@ -27,6 +27,8 @@ hcpdem_binary
 export OMP_NUM_THREADS=1
 WORK=target/bench-vs-lammps
 mkdir -p "$WORK"
+# the decks are re-exported each run; LAMMPS's logs in them make hcpdem refuse to replace them
+rm -rf "$WORK/bpm" "$WORK/harmonic"
 "$HCPDEM" export-lammps --bench-balls "$BALLS" --bench-steps "$BPM_STEPS" --bonds bpm --out "$WORK/bpm" > /dev/null
 "$HCPDEM" export-lammps --bench-balls "$BALLS" --bench-steps "$HARMONIC_STEPS" --bonds harmonic --out "$WORK/harmonic" > /dev/null
 

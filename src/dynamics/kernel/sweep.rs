@@ -450,7 +450,15 @@ fn lattice<L: Lanes, const TRACK: bool>(l: L, cx: &mut Cx, c: usize, k: &Consts<
         // `< lb·8 ≤ lanes`.
         if !unsafe { plain_block::<L, true, true, false>(l, cx, meta, blk, b0, &mut sums, k) } {
             // a lane breaks or is bad
-            l.outline(Blocks::<L, TRACK> { l, cx: &mut *cx, c, live: CHUNK, blocks: (blk, blk + 1), sums: &mut sums, k });
+            l.outline(Blocks::<L, TRACK> {
+                l,
+                cx: &mut *cx,
+                c,
+                live: CHUNK,
+                blocks: (blk, blk + 1),
+                sums: &mut sums,
+                k,
+            });
         }
     }
     integrate::<L, TRACK>(l, cx, c, CHUNK, &sums, k);
