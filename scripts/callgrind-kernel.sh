@@ -9,7 +9,8 @@
 # Cases: the bench lattice (`bench-dem --balls 100000`, steps 2 and 12, path $PATH_SIMD, default
 # avx2; callgrind runs AVX2 but not AVX-512) and the CI-size IDT specimen of Mix 1
 # (`idt --ball-radius-m 0.0015 --max-steps 1000` and 11000: 912 balls of mastic, aggregate and rubber
-# with several laws, strips approaching and loading, no bond broken yet). Environment: PATH_SIMD.
+# with several laws, strips approaching and loading, no bond broken yet; the default path, the
+# widest the CPU reports to valgrind). Environment: PATH_SIMD (the bench lattice only), WORK.
 set -euo pipefail
 PATH_SIMD=${PATH_SIMD:-avx2}
 WORK=${WORK:-target/callgrind}
@@ -26,8 +27,8 @@ for bin in "$@"; do
     a=$(ir "$WORK/$tag-bench-2.out" "$bin" bench-dem --balls 100000 --steps 2 --path "$PATH_SIMD")
     b=$(ir "$WORK/$tag-bench-12.out" "$bin" bench-dem --balls 100000 --steps 12 --path "$PATH_SIMD")
     balls=$("$bin" bench-dem --balls 100000 --steps 1 --path "$PATH_SIMD" --json | python3 -c 'import json,sys; print(json.load(sys.stdin)["balls"])')
-    c=$(HCPDEM_SIMD="$PATH_SIMD" ir "$WORK/$tag-idt-1000.out" "$bin" idt --ball-radius-m 0.0015 --max-steps 1000 --allow-unconverged --out "$WORK/$tag-idt-1000")
-    d=$(HCPDEM_SIMD="$PATH_SIMD" ir "$WORK/$tag-idt-11000.out" "$bin" idt --ball-radius-m 0.0015 --max-steps 11000 --allow-unconverged --out "$WORK/$tag-idt-11000")
+    c=$(ir "$WORK/$tag-idt-1000.out" "$bin" idt --ball-radius-m 0.0015 --max-steps 1000 --allow-unconverged --out "$WORK/$tag-idt-1000")
+    d=$(ir "$WORK/$tag-idt-11000.out" "$bin" idt --ball-radius-m 0.0015 --max-steps 11000 --allow-unconverged --out "$WORK/$tag-idt-11000")
     n=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["balls"])' "$WORK/$tag-idt-1000/summary.json")
     printf '%-40s %-22s %-22s\n' "$bin" \
         "$(python3 -c "print('%.2f' % ((${b//,/} - ${a//,/}) / ($balls * 10)))")" \
