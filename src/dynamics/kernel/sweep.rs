@@ -408,12 +408,10 @@ pub(crate) fn run<L: Lanes, const TRACK: bool>(l: L, pass: &mut Pass, first: usi
     };
     let mut c = first;
     while c < last {
-        if c + 1 < last || live_last == CHUNK {
-            if lattice_chunk(&cx, c) {
-                lattice::<L, TRACK>(l, &mut cx, c, &k);
-                c += 1;
-                continue;
-            }
+        if (c + 1 < last || live_last == CHUNK) && lattice_chunk(&cx, c) {
+            lattice::<L, TRACK>(l, &mut cx, c, &k);
+            c += 1;
+            continue;
         }
         // the run of chunks up to the next lattice chunk, out of line
         let mut end = c + 1;
