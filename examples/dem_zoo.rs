@@ -148,6 +148,12 @@ impl Solver for ZooDem {
         Err("the zoo DEM runs only the dynamic cases".into())
     }
     fn run_dynamic(&mut self, p: &DynamicProblem) -> Result<DynamicRun, SolveError> {
+        // the IDT case's features (spec/cases-dynamic.md Sec. 9) are not implemented here: refuse
+        // rather than run something else
+        let velocity = p.walls.iter().any(|w| matches!(w.motion, Some(WallMotion::Velocity { .. })));
+        if p.contact_detection.is_some() || velocity || p.walls.iter().any(|w| w.segment_m.is_some()) {
+            return Err("the zoo DEM has no contact detection, segment walls or velocity drive (the heavy IDT case)".into());
+        }
         Ok(self.run(p))
     }
 }
@@ -258,7 +264,8 @@ impl ZooDem {
                         let f = 0.5 * (1.0 - (std::f64::consts::PI * k / ramp_steps as f64).cos());
                         [wl.point_m[0] + d[0] * f, wl.point_m[1] + d[1] * f]
                     }
-                    None => wl.point_m,
+                    // refused in run_dynamic
+                    Some(WallMotion::Velocity { .. }) | None => wl.point_m,
                 })
                 .collect();
             // prescribed velocities of step n
@@ -514,7 +521,8 @@ pub struct KillRow {
 pub fn kill_row(variant: Variant) -> KillRow {
     let mut solver = ZooDem::new(variant);
     let mut row = KillRow { variant, killed_by: Vec::new(), closest_pass: 0.0 };
-    for case in dynamic_suite().expect("the dynamic suite builds") {
+    // the heavy IDT case needs what this DEM does not implement; its strip variants are below
+    for case in dynamic_suite().expect("the dynamic suite builds").into_iter().filter(|c| !c.heavy) {
         let report = conformance::run_dynamic_case(&mut solver, &case);
         if report.pass() {
             row.closest_pass = row.closest_pass.max(report.worst_ratio());
@@ -559,22 +567,39 @@ pub fn format_table(rows: &[KillRow]) -> String {
     s
 }
 
+/// The strip variants of hcpdem's DEM (`conformance::StripMutant`) on the IDT case, the one case
+/// with segment walls (a CI-size run each, ≈ 6 CPU-s): one line per variant, as the table.
+pub fn strip_kills() -> String {
+    let case = hcpdem::cases::dynamic_case(hcpdem::cases::IDT_CASE).expect("the IDT case builds");
+    let mut s = String::new();
+    for d in conformance::StripDefect::ALL {
+        let report = conformance::run_dynamic_case(&mut conformance::StripMutant(d), &case);
+        let worst = report.worst_ratio();
+        let what = if worst.is_finite() { format!("{worst:.1e}") } else { "unreadable".into() };
+        let verdict = if report.pass() { "no" } else { "yes" };
+        s.push_str(&format!("{:<32} {verdict:>6}  idt_ci_mix1_seed7_regression: {what}\n", format!("(hcpdem DEM) {}", d.name())));
+    }
+    s
+}
+
 fn main() {
     let rows = kill_table();
     print!("{}", format_table(&rows));
+    print!("{}", strip_kills());
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    hcpdem::dynamic_conformance_tests!(ZooDem::new(Variant::Correct));
+    // the heavy IDT case is refused by this DEM (no contact detection or segment walls)
+    hcpdem::dynamic_conformance_tests!(ZooDem::new(Variant::Correct), heavy: #[ignore]);
 
     /// The correct zoo DEM's worst |error|/tolerance on every case (printed with --nocapture).
     #[test]
     fn correct_zoo_errors() {
         let mut solver = ZooDem::new(Variant::Correct);
-        for case in dynamic_suite().unwrap() {
+        for case in dynamic_suite().unwrap().into_iter().filter(|c| !c.heavy) {
             let report = conformance::run_dynamic_case(&mut solver, &case);
             for r in &report.rows {
                 eprintln!(

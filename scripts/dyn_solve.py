@@ -213,7 +213,16 @@ def main():
         if case.get("schema") != "hcpdem-dynamic-case/1":
             print(f"{path}: not a dynamic case, skipped", file=sys.stderr)
             continue
-        series, breaks = run(case["problem"])
+        p = case["problem"]
+        # the IDT case (spec/cases-dynamic.md Sec. 9): segment walls, a velocity drive and contact
+        # detection are not implemented here (and 2e8 ball-steps are hours of pure Python)
+        if p.get("contact_detection") is not None or any(
+                w.get("segment_m") is not None or (w.get("motion") or {}).get("kind") == "velocity"
+                for w in p["walls"]):
+            print(f"{path}: {case['id']} needs segment walls, a velocity drive or contact detection, "
+                  "which this script does not implement: skipped", file=sys.stderr)
+            continue
+        series, breaks = run(p)
         for r in case["problem"]["records"]:
             for n, v in zip(r["steps"], series[r["name"]]):
                 results.append({"case": case["id"], "quantity": f"{r['name']}@{n}", "value": v})

@@ -9,7 +9,16 @@ use hcpdem::conformance::{self, DemOracle, StaticOracle};
 use proptest::prelude::*;
 
 mod dem {
-    hcpdem::dynamic_conformance_tests!(hcpdem::conformance::DemOracle);
+    // The heavy case (the CI-size IDT, one run ≈ 6 CPU-s) is ignored here: `idt_case_through_export_and_check`
+    // runs it once through the same grader and `check --results`. Run it here too with
+    // `cargo test --release --test lib dynamic_cases::dem -- --ignored`.
+    hcpdem::dynamic_conformance_tests!(hcpdem::conformance::DemOracle, heavy: #[ignore]);
+}
+
+/// The light dynamic cases (every one but [`cases::HEAVY_DYNAMIC_CASES`]).
+fn light_suite() -> Vec<DynamicCase> {
+    let ids = cases::DYNAMIC_CASES.iter().filter(|id| !cases::HEAVY_DYNAMIC_CASES.contains(id));
+    ids.map(|id| cases::dynamic_case(id).expect("case")).collect()
 }
 
 fn temp_dir(name: &str) -> std::path::PathBuf {
@@ -22,7 +31,8 @@ fn temp_dir(name: &str) -> std::path::PathBuf {
 /// (printed with --nocapture; these are the figures of spec/cases-dynamic.md).
 #[test]
 fn hcpdem_errors_on_every_dynamic_case() {
-    for case in conformance::dynamic_suite().expect("suite") {
+    // the heavy IDT case: idt_case_through_export_and_check
+    for case in light_suite() {
         let report = conformance::run_dynamic_case(&mut DemOracle, &case);
         for r in &report.rows {
             eprintln!(
@@ -74,7 +84,7 @@ fn json_of(rows: &[ResultRow]) -> String {
 /// grader; every dynamic case is graded and the static cases are listed as not in the results.
 #[test]
 fn results_files_of_hcpdem_runs_pass_the_grader() {
-    let suite = conformance::dynamic_suite().expect("suite");
+    let suite = light_suite();
     let mut rows = Vec::new();
     for case in &suite {
         let run = conformance::run_hcpdem(&case.problem).expect("run");
@@ -84,8 +94,9 @@ fn results_files_of_hcpdem_runs_pass_the_grader() {
     assert_eq!(results.method, Method::Dynamic);
     let grade = cases::grade(&results).expect("grade");
     assert!(grade.pass, "{grade}");
-    assert_eq!(grade.not_run.len(), cases::suite().expect("suite").len(), "{:?}", grade.not_run);
-    assert!(grade.not_run.iter().all(|id| !id.starts_with("dyn.")));
+    let heavy = cases::HEAVY_DYNAMIC_CASES.len();
+    assert_eq!(grade.not_run.len(), cases::suite().expect("suite").len() + heavy, "{:?}", grade.not_run);
+    assert!(grade.not_run.iter().filter(|id| id.starts_with("dyn.")).all(|id| cases::HEAVY_DYNAMIC_CASES.contains(&id.as_str())));
     // one summary row per series and one row per read-off, nothing else
     let want: usize = suite.iter().map(|c| c.problem.records.len() + c.read_offs.len()).sum();
     assert_eq!(grade.rows.len(), want, "{grade}");
@@ -97,7 +108,7 @@ fn results_files_of_hcpdem_runs_pass_the_grader() {
     }
     let grade = cases::grade(&cases::parse_results(&csv).expect("csv")).expect("grade");
     assert!(grade.pass, "{grade}");
-    assert_eq!(grade.not_run.len(), cases::suite().unwrap().len() + suite.len() - 1);
+    assert_eq!(grade.not_run.len(), cases::suite().unwrap().len() + suite.len() - 1 + heavy);
 }
 
 fn grade_rows(rows: Vec<ResultRow>) -> cases::Grade {
@@ -324,7 +335,8 @@ fn results_of_an_independent_python_dem_pass() {
         return;
     }
     let dir = temp_dir("python");
-    let suite = cases::dynamic_suite().unwrap();
+    // the heavy IDT case is not for a pure-Python DEM (2e8 ball-steps; dyn_solve.py refuses it)
+    let suite = light_suite();
     cases::export_all(&dir, &[], &suite).expect("export");
     let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/dyn_solve.py");
     let out = dir.join("results.json");
@@ -371,4 +383,188 @@ fn dynamic_cases_are_required_from_dynamic_results_only() {
     let options = cases::GradeOptions { cases: Some(vec!["dyn.tension_break".into()]), allow_incomplete: false };
     let grade = cases::grade_with(&Results { method: Method::Dynamic, rows }, &options).unwrap();
     assert_eq!(grade.verdict, cases::Overall::Pass, "{grade}");
+}
+
+/// The CI-size IDT case (spec/cases-dynamic.md Sec. 9) on hcpdem's DEM — one run (≈ 6 CPU-s), used
+/// three ways: (1) its series are the stored regression file, bit for bit (the accept flow:
+/// `HCPDEM_BLESS=1 cargo test --release --test lib dynamic_cases::idt_case`, then rebuild: the file
+/// is compiled in); (2) `hcpdem cases export` writes the case, whose case.json reads back as the
+/// problem that was run (so the exported files alone are the run); (3) the run graded in-process
+/// (`conformance::grade_run`, the grader of `dynamic_conformance_tests!`) and as a results file by
+/// `hcpdem check --results` passes. (Before the file is blessed, (2) and (3) cannot build the case.)
+#[test]
+fn idt_case_through_export_and_check() {
+    let problem = cases::idt_problem().expect("the IDT problem");
+    let run = conformance::run_hcpdem(&problem).expect("hcpdem DEM");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(cases::IDT_REGRESSION_FILE);
+    let text = cases::regression_csv_of(&problem, &run);
+    if let crate::accept::Outcome::Differs(message) =
+        crate::accept::compare_text_at(&path, &text, crate::accept::accepting())
+    {
+        panic!("{message}");
+    }
+    let dir = temp_dir("idt-export");
+    let exe = env!("CARGO_BIN_EXE_hcpdem");
+    let out = std::process::Command::new(exe).args(["cases", "export", "--out"]).arg(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let case = DynamicCase::read(&dir.join(cases::IDT_CASE).join("case.json")).expect("read the exported case");
+    assert!(case.heavy);
+    assert_eq!(case.problem, problem, "the exported case.json reads back as the problem that was run");
+    let rows = conformance::grade_run(&case, &run);
+    let failing: Vec<_> = rows.iter().filter(|r| r.verdict != Verdict::Pass).collect();
+    assert!(failing.is_empty() && !rows.is_empty(), "{failing:#?}");
+    for r in &rows {
+        eprintln!("{:<24} error {:>10}", r.quantity, r.error.map_or("-".into(), |e| format!("{e:+.2e}")));
+    }
+    let results = dir.join("results.json");
+    std::fs::write(&results, json_of(&case.rows_of(&run))).unwrap();
+    let out = std::process::Command::new(exe)
+        .args(["check", "--results"])
+        .arg(&results)
+        .args(["--cases", cases::IDT_CASE])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("peak_top_load_n") && text.contains("top_load_n@*"), "{text}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// The IDT problem under a rounding-level change that leaves its physics alone: `mirror` (x → −x:
+/// another summation order and other signs), `shift` (every point moved by a few cm: other
+/// rounding of every position), `ulp<seed>` (every ball centre ±1 ulp, signs from `seed`).
+fn idt_perturbed(p: &cases::DynamicProblem, how: &str) -> cases::DynamicProblem {
+    let mut q = p.clone();
+    let b = &mut q.balls;
+    match how {
+        "mirror" => {
+            b.x_m.iter_mut().for_each(|x| *x = -*x);
+            for w in &mut q.walls {
+                w.point_m[0] = -w.point_m[0];
+                w.normal[0] = -w.normal[0];
+                if let Some(s) = w.segment_m.as_mut() {
+                    *s = [[-s[1][0], s[1][1]], [-s[0][0], s[0][1]]];
+                }
+            }
+        }
+        "shift" => {
+            let d = [0.0371, 0.0213];
+            b.x_m.iter_mut().for_each(|x| *x += d[0]);
+            b.y_m.iter_mut().for_each(|y| *y += d[1]);
+            for w in &mut q.walls {
+                w.point_m = [w.point_m[0] + d[0], w.point_m[1] + d[1]];
+                if let Some(s) = w.segment_m.as_mut() {
+                    *s = [[s[0][0] + d[0], s[0][1] + d[1]], [s[1][0] + d[0], s[1][1] + d[1]]];
+                }
+            }
+        }
+        _ => {
+            let mut state: u64 = how.trim_start_matches("ulp").parse::<u64>().unwrap() * 0x9E37_79B9_7F4A_7C15 + 1;
+            let mut ulp = |v: &mut f64| {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                let bits = v.to_bits();
+                *v = f64::from_bits(if (state >> 33) & 1 == 0 { bits + 1 } else { bits - 1 });
+            };
+            b.x_m.iter_mut().for_each(&mut ulp);
+            b.y_m.iter_mut().for_each(&mut ulp);
+        }
+    }
+    q
+}
+
+/// The evidence for the IDT case's tolerance band (spec/cases-dynamic.md Sec. 9): hcpdem's own curve
+/// under rounding-level changes of the problem (`idt_perturbed`), against the case's expected
+/// series — the largest `|Δload|/peak` before and after the peak, `|Δpeak|/peak`, and the whole
+/// grade (every perturbed run must pass the case). About 6 CPU-s a run:
+/// `cargo test --release --test lib dynamic_cases::idt_rounding_spread -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn idt_rounding_spread() {
+    let case = cases::dynamic_case(cases::IDT_CASE).expect("case");
+    let steps = &case.record("top_load_n").unwrap().steps;
+    let base = &case.expected.series["top_load_n"];
+    let peak = case.expected.read_offs["peak_top_load_n"];
+    let at_peak = base.iter().position(|&v| v == peak).unwrap();
+    eprintln!("peak {peak:.6e} N at step {} of {}", steps[at_peak], case.problem.steps);
+    let mut worst = [0.0f64; 4];
+    let mut failed = Vec::new();
+    for how in ["mirror", "shift", "ulp1", "ulp2", "ulp3"] {
+        let run = conformance::run_hcpdem(&idt_perturbed(&case.problem, how)).expect("run");
+        let top = &run.series["top_load_n"];
+        let bottom = &run.series["bottom_load_n"];
+        let dev = |s: &[f64], e: &[f64], r: std::ops::Range<usize>| {
+            r.map(|k| (s[k] - e[k]).abs() / peak).fold(0.0f64, f64::max)
+        };
+        let n = top.len();
+        let pre = dev(top, base, 0..at_peak + 1);
+        let post = dev(top, base, at_peak + 1..n);
+        let bot = dev(bottom, &case.expected.series["bottom_load_n"], 0..n);
+        let got_peak = top.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let dpeak = (got_peak - peak).abs() / peak;
+        let first = (0..n).find(|&k| (top[k] - base[k]).abs() > 1e-6 * peak).map_or(u64::MAX, |k| steps[k]);
+        eprintln!(
+            "{how:<7} top load to the peak {pre:.2e}, after {post:.2e}; bottom {bot:.2e}; peak {dpeak:.2e} \
+             ({got_peak:.6e} N); first sample off by > 1e-6 of the peak at step {first}"
+        );
+        for (w, v) in worst.iter_mut().zip([pre, post, bot, dpeak]) {
+            *w = w.max(v);
+        }
+        let rows = conformance::grade_run(&case, &run);
+        failed.extend(rows.into_iter().filter(|r| r.verdict != Verdict::Pass).map(|r| format!("{how}: {r:?}")));
+    }
+    eprintln!(
+        "worst: top load to the peak {:.2e}, after {:.2e}; bottom {:.2e}; peak {:.2e} (bands: curve {:.0e}, peak {:.0e})",
+        worst[0],
+        worst[1],
+        worst[2],
+        worst[3],
+        cases::IDT_CURVE_REL,
+        cases::IDT_PEAK_REL
+    );
+    assert!(failed.is_empty(), "a rounding-level change fails the case:\n{}", failed.join("\n"));
+}
+
+/// The IDT case kills the strip variants of the dynamic zoo (`conformance::StripMutant`), which
+/// pass every other case (no other case has a segment wall: on those they are hcpdem's DEM).
+/// The full kill: `cargo test --release --test lib dynamic_cases::idt_kills -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn idt_kills_the_strip_variants() {
+    let case = cases::dynamic_case(cases::IDT_CASE).expect("case");
+    for d in conformance::StripDefect::ALL {
+        let report = conformance::run_dynamic_case(&mut conformance::StripMutant(d), &case);
+        eprintln!("{:<16} killed {:<5} worst |error|/tolerance {:.2e}", d.name(), !report.pass(), report.worst_ratio());
+        assert!(!report.pass(), "{report}");
+    }
+}
+
+/// The first `steps` steps of `case`: its series up to there, no read-off (a peak needs the whole
+/// curve).
+fn idt_prefix(case: &DynamicCase, steps: u64) -> DynamicCase {
+    let mut c = case.clone();
+    c.problem.steps = steps;
+    for r in &mut c.problem.records {
+        let keep = r.steps.iter().take_while(|&&n| n < steps).count();
+        r.steps.truncate(keep);
+        c.expected.series.get_mut(&r.name).unwrap().truncate(keep);
+    }
+    c.read_offs.clear();
+    c.expected.read_offs.clear();
+    c.required.retain(|q| q.ends_with("@*"));
+    c
+}
+
+/// Within the CI budget, the kill on the first [`IDT_KILL_STEPS`] steps of the IDT case (0.6 CPU-s
+/// a variant): every strip variant's top-strip load leaves the case's band there already (the full
+/// kill: `idt_kills_the_strip_variants`).
+const IDT_KILL_STEPS: u64 = 20_000;
+
+#[test]
+fn idt_prefix_kills_the_strip_variants() {
+    let case = idt_prefix(&cases::dynamic_case(cases::IDT_CASE).expect("case"), IDT_KILL_STEPS);
+    for d in conformance::StripDefect::ALL {
+        let report = conformance::run_dynamic_case(&mut conformance::StripMutant(d), &case);
+        eprintln!("{:<16} killed {:<5} worst |error|/tolerance {:.2e}", d.name(), !report.pass(), report.worst_ratio());
+        assert!(!report.pass(), "{report}");
+    }
 }

@@ -54,6 +54,13 @@ pub enum WallMotion {
         /// Ramp length, steps (≥ 1).
         ramp_steps: u64,
     },
+    /// A constant velocity: in step `n` the wall's point is `p_n`, with `p_0 = point_m` and
+    /// `p_{n+1} = p_n + dt·velocity_m_per_s` (accumulated step by step, in that order: the IDT's
+    /// loading strip).
+    Velocity {
+        /// m/s.
+        velocity_m_per_s: [f64; 2],
+    },
 }
 
 /// A rigid, frictionless, infinite straight wall.
@@ -69,6 +76,83 @@ pub struct DynamicWall {
     pub kn_n_per_m: f64,
     /// How it moves (`null`: it does not).
     pub motion: Option<WallMotion>,
+    /// A finite segment `[a, b]` of the wall line at the start, m (absent: an infinite line). It
+    /// moves with the wall's point. A segment wall is a **detected, compression-only, frictionless**
+    /// wall: every ball is in contact with it whenever its gap is negative, the gap being the
+    /// distance from the ball's centre to the closest point `c` of the closed segment minus the
+    /// radius, the contact normal `(x − c)/|x − c|` (from the wall towards the ball). Listed
+    /// [`DynamicProblem::wall_contacts`] never name a segment wall.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub segment_m: Option<[[f64; 2]; 2]>,
+}
+
+/// The law of a ball–ball contact that forms during the run, for one pair of groups.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GroupLaw {
+    /// The two groups, `groups[0] ≤ groups[1]`.
+    pub groups: [u32; 2],
+    /// Normal stiffness, N/m.
+    pub kn_n_per_m: f64,
+    /// Shear stiffness, N/m.
+    pub ks_n_per_m: f64,
+    /// Coulomb friction μ.
+    pub friction: f64,
+}
+
+/// Ball–ball contact detection (absent: the balls touch no other ball than their listed
+/// contacts). Every pair `(i, j)` that is not a listed contact is an **unbonded** contact from
+/// step 0 on, with the law of its groups: it carries no force while its gap `g = d − R_i − R_j`
+/// is positive (its stored shear force 0), and Coulomb slip when `g ≤ 0` — the step-2 rules of an
+/// unbonded contact, so a contact that forms starts from `F_s = k_s·Δδ_s` of its first closed
+/// step. (An explicit code only has to find the pairs with `g ≤ 0`: the others contribute nothing.)
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContactDetection {
+    /// Each ball's group (index into `group_names`).
+    pub ball_groups: Vec<u32>,
+    /// Group names (information).
+    pub group_names: Vec<String>,
+    /// One law per unordered pair of groups.
+    pub laws: Vec<GroupLaw>,
+}
+
+impl ContactDetection {
+    /// Check against `balls` balls: one group per ball, every group named, one law per unordered
+    /// pair of groups (`groups[0] ≤ groups[1]`), finite stiffnesses > 0 and friction ≥ 0.
+    pub fn validate(&self, balls: usize) -> Result<()> {
+        let bad = |what: String| Err(Error::Invalid(format!("dynamic problem: contact_detection.{what}")));
+        let ng = self.group_names.len() as u32;
+        if self.ball_groups.len() != balls || self.ball_groups.iter().any(|&g| g >= ng) {
+            return bad(format!("ball_groups: one group < {ng} (group_names) per ball ({balls} balls) required"));
+        }
+        for a in 0..ng {
+            for b in a..ng {
+                let count = self.laws.iter().filter(|l| l.groups == [a, b]).count();
+                if count != 1 {
+                    return bad(format!("laws: groups [{a}, {b}] have {count} laws, exactly 1 required"));
+                }
+            }
+        }
+        if let Some(l) = self.laws.iter().find(|l| {
+            l.groups[0] > l.groups[1]
+                || l.groups[1] >= ng
+                || !(l.kn_n_per_m.is_finite() && l.kn_n_per_m > 0.0)
+                || !(l.ks_n_per_m.is_finite() && l.ks_n_per_m >= 0.0)
+                || !(l.friction.is_finite() && l.friction >= 0.0)
+        }) {
+            return bad(format!(
+                "laws: groups {:?}: need groups[0] ≤ groups[1] < {ng}, kn_n_per_m > 0, ks_n_per_m ≥ 0, friction ≥ 0",
+                l.groups
+            ));
+        }
+        Ok(())
+    }
+
+    /// The law of a contact between balls `i` and `j`.
+    pub fn law(&self, i: u32, j: u32) -> Option<&GroupLaw> {
+        let (a, b) = (self.ball_groups.get(i as usize)?, self.ball_groups.get(j as usize)?);
+        let key = [*a.min(b), *a.max(b)];
+        self.laws.iter().find(|l| l.groups == key)
+    }
 }
 
 /// The velocity `v_{−½}` of a ball at the start (every other ball starts at rest).
@@ -169,6 +253,23 @@ pub enum Recorded {
         /// Unit direction.
         direction: [f64; 2],
     },
+    /// The load on the walls `first_wall … first_wall + wall_count − 1` in step `n` (a loading
+    /// strip made of segment walls): `−Σ F_w·d`, N, as [`Recorded::WallLoad`].
+    WallsLoad {
+        /// First wall index.
+        first_wall: u32,
+        /// Number of walls (≥ 1).
+        wall_count: u32,
+        /// Unit direction.
+        direction: [f64; 2],
+    },
+    /// The displacement of `wall` at which step `n`'s forces are evaluated: `(p_n − p_0)·d`, m.
+    WallDisplacement {
+        /// Wall index.
+        wall: u32,
+        /// Unit direction.
+        direction: [f64; 2],
+    },
 }
 
 /// A series to record: `what` at each of `steps` (ascending, `< steps` of the problem).
@@ -210,6 +311,9 @@ pub struct DynamicProblem {
     pub local_damping: f64,
     /// What to record.
     pub records: Vec<Record>,
+    /// Ball–ball contact detection (absent: none; see [`ContactDetection`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_detection: Option<ContactDetection>,
 }
 
 /// How a scalar read-off is computed from the recorded series (and breaks).
@@ -385,6 +489,41 @@ impl DynamicProblem {
         let ball_ok = |k: u32| (k as usize) < n;
         if let Some(w) = self.wall_contacts.iter().find(|w| w.wall as usize >= self.walls.len() || !ball_ok(w.ball)) {
             return bad(format!("wall_contacts: (wall {}, ball {}) is out of range", w.wall, w.ball));
+        }
+        if let Some(w) = self.wall_contacts.iter().find(|w| self.walls[w.wall as usize].segment_m.is_some()) {
+            return bad(format!(
+                "wall_contacts: (wall {}, ball {}): wall {} is a segment wall (segment_m), whose contacts are detected, \
+                 not listed",
+                w.wall, w.ball, w.wall
+            ));
+        }
+        for (k, w) in self.walls.iter().enumerate() {
+            if let Some([a, b]) = w.segment_m
+                && (!a.iter().chain(&b).all(|v| v.is_finite()) || a == b)
+            {
+                return bad(format!("walls[{k}].segment_m: two distinct finite end points required"));
+            }
+            if let Some(WallMotion::Velocity { velocity_m_per_s: v }) = w.motion
+                && !v.iter().all(|c| c.is_finite())
+            {
+                return bad(format!("walls[{k}].motion.velocity_m_per_s: finite components required"));
+            }
+        }
+        if let Some(d) = &self.contact_detection {
+            d.validate(n)?;
+        }
+        for r in &self.records {
+            let nw = self.walls.len() as u64;
+            let ok = match r.what {
+                Recorded::WallsLoad { first_wall, wall_count, .. } => {
+                    wall_count >= 1 && first_wall as u64 + wall_count as u64 <= nw
+                }
+                Recorded::WallDisplacement { wall, .. } => (wall as u64) < nw,
+                _ => true,
+            };
+            if !ok {
+                return bad(format!("records `{}`: the walls it names do not exist ({nw} walls)", r.name));
+            }
         }
         if let Some(f) = self.fixed.iter().find(|f| !ball_ok(f.ball)) {
             return bad(format!("fixed: ball {} does not exist", f.ball));

@@ -15,7 +15,7 @@ use crate::error::{Error, Result};
 use crate::model::BallFix;
 
 /// The dynamic cases' ids, in suite order.
-pub const DYNAMIC_CASES: [&str; 9] = [
+pub const DYNAMIC_CASES: [&str; 10] = [
     "dyn.normal_period_pair",
     "dyn.normal_period_wall",
     "dyn.rotation_period",
@@ -25,7 +25,11 @@ pub const DYNAMIC_CASES: [&str; 9] = [
     "dyn.objectivity_rigid_rotation",
     "dyn.local_damping_2d",
     BOX_CASE,
+    IDT_CASE,
 ];
+
+/// The heavy dynamic cases ([`DynamicCase::heavy`]): long runs for an explicit code.
+pub const HEAVY_DYNAMIC_CASES: [&str; 1] = [IDT_CASE];
 
 /// The regression case: the CI-size box of a spec scene run in time by hcpdem's DEM.
 pub const BOX_CASE: &str = "dyn.box_hcp_ks_eq_kn_5x10_regression";
@@ -78,6 +82,7 @@ pub fn dynamic_case(id: &str) -> Result<DynamicCase> {
         "dyn.objectivity_rigid_rotation" => Ok(objectivity_rigid_rotation()),
         "dyn.local_damping_2d" => Ok(local_damping_2d()),
         BOX_CASE => box_regression(),
+        IDT_CASE => idt_regression(),
         _ => Err(Error::Invalid(format!("no dynamic case `{id}` (the dynamic cases: {})", DYNAMIC_CASES.join(", ")))),
     }
 }
@@ -155,6 +160,7 @@ struct Draft {
     information: BTreeMap<String, f64>,
     source: BTreeMap<String, String>,
     tolerances: Vec<DynamicTolerance>,
+    heavy: bool,
 }
 
 impl Draft {
@@ -171,6 +177,7 @@ impl Draft {
             information: BTreeMap::new(),
             source: BTreeMap::new(),
             tolerances: Vec::new(),
+            heavy: false,
         }
     }
 
@@ -242,7 +249,7 @@ impl Draft {
                 source: self.source,
             },
             tolerances: self.tolerances,
-            heavy: false,
+            heavy: self.heavy,
         }
     }
 }
@@ -267,6 +274,7 @@ fn problem(
         steps,
         local_damping: 0.0,
         records: Vec::new(),
+        contact_detection: None,
     }
 }
 
@@ -327,7 +335,7 @@ fn normal_period_wall() -> DynamicCase {
     let b = balls(&[(centre, r, rho)], t);
     let m = b.mass_kg[0];
     let mut p = problem(t, b, Vec::new(), dt, steps);
-    p.walls.push(DynamicWall { name: "inclined".into(), point_m: [0.0, 0.0], normal, kn_n_per_m: kw, motion: None });
+    p.walls.push(DynamicWall { name: "inclined".into(), point_m: [0.0, 0.0], normal, kn_n_per_m: kw, motion: None, segment_m: None });
     p.wall_contacts.push(NeutralWallContact { wall: 0, ball: 0, bilateral: true });
     let mut d = Draft::new(
         "dyn.normal_period_wall",
@@ -759,6 +767,7 @@ fn local_damping_2d() -> DynamicCase {
         normal: [1.0, 0.0],
         kn_n_per_m: kx,
         motion: None,
+        segment_m: None,
     });
     p.walls.push(DynamicWall {
         name: "bottom".into(),
@@ -766,6 +775,7 @@ fn local_damping_2d() -> DynamicCase {
         normal: [0.0, 1.0],
         kn_n_per_m: ky,
         motion: None,
+        segment_m: None,
     });
     p.wall_contacts = vec![
         NeutralWallContact { wall: 0, ball: 0, bilateral: true },
@@ -865,6 +875,7 @@ pub fn box_problem() -> Result<DynamicProblem> {
                 displacement_m: [0.0, -scene.load.strain * lattice.height_m],
                 ramp_steps: ramp,
             }),
+            segment_m: None,
         })
         .collect();
     p.wall_contacts = model
@@ -965,6 +976,241 @@ fn box_regression() -> Result<DynamicCase> {
         scale: top_peak,
         scale_is: "the expected value".into(),
         why: WHY_REGRESSION.into(),
+    });
+    Ok(d.finish())
+}
+
+/// The CI-size IDT as a dynamic case (`spec/cases-dynamic.md` Sec. 9): a regression of hcpdem's DEM
+/// graded with a tolerance band.
+pub const IDT_CASE: &str = "dyn.idt_ci_mix1_seed7_regression";
+
+/// The IDT scene of [`IDT_CASE`] (the CI golden's scene, `golden/idt/ci_mix1_seed7.csv`).
+const IDT_SCENE_TOML: &str = include_str!("../../spec/scenes/idt/idt_ci_mix1_seed7.toml");
+
+/// Where [`IDT_CASE`]'s expected series are stored, written by hcpdem's DEM: `HCPDEM_BLESS=1
+/// cargo test --release --test lib dynamic_cases::idt_case` rewrites it (review it like a golden
+/// file).
+pub const IDT_REGRESSION_FILE: &str = "spec/dynamic/idt_ci_mix1_seed7.csv";
+
+const IDT_REGRESSION_CSV: &str = include_str!("../../spec/dynamic/idt_ci_mix1_seed7.csv");
+
+/// Steps of [`IDT_CASE`]: past the CI golden run's post-peak stop (199,128 steps, the load 0.27 of
+/// its peak).
+pub const IDT_STEPS: u64 = 200_000;
+
+/// [`IDT_CASE`]'s sample interval, steps (9 µm of strip travel).
+pub const IDT_RECORD_EVERY: u64 = 500;
+
+/// [`IDT_CASE`]'s band on the load series, relative to the expected peak load (measured spread of
+/// hcpdem's own curve under rounding-level perturbations: `spec/cases-dynamic.md` Sec. 9).
+pub const IDT_CURVE_REL: f64 = 0.05;
+
+/// [`IDT_CASE`]'s band on the peak load, relative to it (measured: Sec. 9).
+pub const IDT_PEAK_REL: f64 = 0.02;
+
+/// [`IDT_CASE`]'s tolerance on the strip displacement, relative to its final value (it is
+/// prescribed: rounding only; one step early or late is 5e-6 of it).
+pub const IDT_DISPLACEMENT_REL: f64 = 1e-9;
+
+/// The problem of [`IDT_CASE`], built once per process (the specimen takes a CPU-second).
+pub fn idt_problem() -> Result<DynamicProblem> {
+    static PROBLEM: std::sync::OnceLock<std::result::Result<DynamicProblem, String>> = std::sync::OnceLock::new();
+    PROBLEM.get_or_init(|| build_idt_problem().map_err(|e| e.to_string())).clone().map_err(Error::Invalid)
+}
+
+/// [`idt_problem`], built: the specimen and strips of the CI scene (`lab::IdtTest::setup`), its
+/// densities, damping and time step, the top strip driven down at the scene's rate.
+fn build_idt_problem() -> Result<DynamicProblem> {
+    let scene = crate::scene::IdtScene::from_toml(IDT_SCENE_TOML)?;
+    let test = crate::lab::IdtTest::from_scene(&scene)?;
+    let setup = test.setup(|_| {})?;
+    let model = &setup.model;
+    let b = &model.balls;
+    let density = |k: usize| {
+        let name = &model.group_names[b.group[k] as usize];
+        setup.dem.density_by_group_kg_per_m3.get(name).copied().unwrap_or(setup.dem.density_kg_per_m3)
+    };
+    let list: Vec<([f64; 2], f64, f64)> = (0..b.len()).map(|k| ([b.x_m[k], b.y_m[k]], b.radius_m[k], density(k))).collect();
+    let ng = model.group_names.len();
+    let law_of = |c: &crate::model::BallContact| model.laws[c.law as usize];
+    let mut contacts = Vec::with_capacity(model.contacts.len());
+    for c in &model.contacts {
+        let law = law_of(c);
+        let group_law = model.laws[model.group_laws[b.group[c.i as usize] as usize * ng + b.group[c.j as usize] as usize] as usize];
+        if (law.kn_n_per_m, law.ks_n_per_m, law.friction) != (group_law.kn_n_per_m, group_law.ks_n_per_m, group_law.friction) {
+            // the format gives a listed contact its own law for the whole run; hcpdem re-detects a
+            // broken contact that opened beyond its search skin with the law of its groups
+            return Err(Error::Invalid(format!(
+                "{IDT_CASE}: contact ({}, {}) has another law than its groups' (the case would not be hcpdem's run)",
+                c.i, c.j
+            )));
+        }
+        contacts.push(contact(c.i, c.j, law.kn_n_per_m, law.ks_n_per_m, law.friction, c.bonded, law.bond.map(|s| (s.tensile_n, s.shear_n))));
+    }
+    let mut laws = Vec::new();
+    for a in 0..ng {
+        for g in a..ng {
+            let l = model.laws[model.group_laws[a * ng + g] as usize];
+            laws.push(super::dynamic::GroupLaw {
+                groups: [a as u32, g as u32],
+                kn_n_per_m: l.kn_n_per_m,
+                ks_n_per_m: l.ks_n_per_m,
+                friction: l.friction,
+            });
+        }
+    }
+    let mut p = problem(model.thickness_m, balls(&list, model.thickness_m), contacts, setup.dt_s, IDT_STEPS);
+    p.local_damping = setup.dem.local_damping;
+    p.contact_detection = Some(super::dynamic::ContactDetection {
+        ball_groups: b.group.clone(),
+        group_names: model.group_names.clone(),
+        laws,
+    });
+    let v = test.rate_m_per_s();
+    for (k, w) in model.walls.iter().enumerate() {
+        if w.friction != 0.0 || w.segment_m.is_none() {
+            return Err(Error::Invalid(format!("{IDT_CASE}: wall {} is not a frictionless segment", w.name)));
+        }
+        let top = setup.top_walls.contains(&(k as u32));
+        p.walls.push(DynamicWall {
+            name: w.name.clone(),
+            point_m: w.point_m,
+            normal: w.normal,
+            kn_n_per_m: w.kn_n_per_m,
+            motion: top.then_some(super::dynamic::WallMotion::Velocity { velocity_m_per_s: [0.0, -v] }),
+            segment_m: w.segment_m,
+        });
+    }
+    let range = |walls: &[u32]| -> Result<(u32, u32)> {
+        let first = *walls.first().ok_or_else(|| Error::Invalid(format!("{IDT_CASE}: a strip without walls")))?;
+        if walls.iter().enumerate().any(|(k, &w)| w != first + k as u32) {
+            return Err(Error::Invalid(format!("{IDT_CASE}: a strip's walls are not consecutive")));
+        }
+        Ok((first, walls.len() as u32))
+    };
+    let ((top0, top_n), (bottom0, bottom_n)) = (range(&setup.top_walls)?, range(&setup.bottom_walls)?);
+    if !(model.wall_contacts.is_empty() && model.fixed.is_empty()) {
+        return Err(Error::Invalid(format!("{IDT_CASE}: the IDT model has listed wall contacts or supports")));
+    }
+    let rec = every(IDT_STEPS, IDT_RECORD_EVERY, &[IDT_STEPS - 1]);
+    p.records = vec![
+        Record {
+            name: "top_load_n".into(),
+            what: Recorded::WallsLoad { first_wall: top0, wall_count: top_n, direction: [0.0, -1.0] },
+            steps: rec.clone(),
+        },
+        Record {
+            name: "bottom_load_n".into(),
+            what: Recorded::WallsLoad { first_wall: bottom0, wall_count: bottom_n, direction: [0.0, 1.0] },
+            steps: rec.clone(),
+        },
+        Record {
+            name: "strip_displacement_m".into(),
+            what: Recorded::WallDisplacement { wall: top0, direction: [0.0, -1.0] },
+            steps: rec,
+        },
+    ];
+    p.validate()?;
+    Ok(p)
+}
+
+/// The text of a regression file of `p` (`series,step,value`, shortest round-trip decimals) from
+/// the run `run`.
+pub fn regression_csv_of(p: &DynamicProblem, run: &super::DynamicRun) -> String {
+    let mut out = String::from("series,step,value\n");
+    for r in &p.records {
+        for (n, v) in r.steps.iter().zip(run.series.get(&r.name).into_iter().flatten()) {
+            out.push_str(&format!("{},{n},{v:e}\n", r.name));
+        }
+    }
+    out
+}
+
+/// The series of a regression file `text` (`file`: its name) of problem `p`, with `bless`: the
+/// command that rewrites it.
+fn regression_series(p: &DynamicProblem, text: &str, file: &str, bless: &str) -> Result<BTreeMap<String, Vec<f64>>> {
+    let mut series: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    for (k, line) in text.lines().enumerate().skip(1) {
+        let bad = || Error::Invalid(format!("{file}: line {}: `{line}`", k + 1));
+        let mut f = line.split(',');
+        let (Some(name), Some(_), Some(v), None) = (f.next(), f.next(), f.next(), f.next()) else { return Err(bad()) };
+        series.entry(name.to_string()).or_default().push(v.parse().map_err(|_| bad())?);
+    }
+    for r in &p.records {
+        if series.get(&r.name).map(Vec::len) != Some(r.steps.len()) {
+            return Err(Error::Invalid(format!(
+                "{file}: series `{}` does not have one value per recorded step ({}); regenerate it with {bless}",
+                r.name,
+                r.steps.len()
+            )));
+        }
+    }
+    Ok(series)
+}
+
+const WHY_IDT_LOAD: &str = "a regression of hcpdem's DEM, graded with a band: the run is damped (α = 0.7) \
+    and breaks bonds, and a damped transient is rounding-sensitive (Sec. 8), so two conforming codes that sum \
+    forces in another order do not agree to rounding. The band is set from the measured spread of hcpdem's own \
+    curve under rounding-level perturbations of the same problem (a mirror image, translations, ±1 ulp of the \
+    centres: spec/cases-dynamic.md Sec. 9), with a margin, and is far below what frictional, tension-carrying or \
+    infinite strips move";
+
+fn idt_regression() -> Result<DynamicCase> {
+    static CASE: std::sync::OnceLock<std::result::Result<DynamicCase, String>> = std::sync::OnceLock::new();
+    CASE.get_or_init(|| build_idt_regression().map_err(|e| e.to_string())).clone().map_err(Error::Invalid)
+}
+
+fn build_idt_regression() -> Result<DynamicCase> {
+    let p = idt_problem()?;
+    let bless = "HCPDEM_BLESS=1 cargo test --release --test lib dynamic_cases::idt_case";
+    let series = regression_series(&p, IDT_REGRESSION_CSV, IDT_REGRESSION_FILE, bless)?;
+    let peak = series["top_load_n"].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let travel = series["strip_displacement_m"].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut d = Draft::new(
+        IDT_CASE,
+        "the CI-size IDT (Mix 1, seed 7, R = 1.5 mm, 912 balls): the strips' load against the strip's travel, and \
+         the peak load",
+        "segment walls (concave loading strips as polylines), compression-only frictionless strip contacts, ball–ball \
+         contact detection with per-group laws, broken bonds as frictional no-tension contacts, a velocity-driven \
+         strip and local damping α = 0.7 on a real specimen, against hcpdem's own DEM with a measured tolerance band \
+         (a regression, Sec. 9)",
+        p,
+    );
+    d.heavy = true;
+    let src = format!("regression: hcpdem's DEM ({IDT_REGRESSION_FILE})");
+    for (name, tolerance, scale, scale_is, why) in [
+        ("top_load_n", IDT_CURVE_REL, peak, "the expected peak of top_load_n", WHY_IDT_LOAD),
+        ("bottom_load_n", IDT_CURVE_REL, peak, "the expected peak of top_load_n", WHY_IDT_LOAD),
+        (
+            "strip_displacement_m",
+            IDT_DISPLACEMENT_REL,
+            travel,
+            "the strip's largest displacement",
+            "prescribed (n·dt·v accumulated): rounding only; a strip one step early or late is 5e-6 off",
+        ),
+    ] {
+        d.series.insert(name.into(), series[name].clone());
+        d.source.insert(name.into(), src.clone());
+        d.tolerances.push(DynamicTolerance {
+            quantity: name.into(),
+            tolerance,
+            scale,
+            scale_is: scale_is.into(),
+            why: why.into(),
+        });
+    }
+    d.read_offs.push(ReadOff {
+        quantity: "peak_top_load_n".into(),
+        estimator: Estimator::MaxAbs { series: "top_load_n".into(), from_step: 0 },
+    });
+    d.values.insert("peak_top_load_n".into(), peak);
+    d.source.insert("peak_top_load_n".into(), src);
+    d.tolerances.push(DynamicTolerance {
+        quantity: "peak_top_load_n".into(),
+        tolerance: IDT_PEAK_REL,
+        scale: peak,
+        scale_is: "the expected value".into(),
+        why: WHY_IDT_LOAD.into(),
     });
     Ok(d.finish())
 }

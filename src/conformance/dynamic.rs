@@ -34,20 +34,41 @@ pub use crate::cases::{DYNAMIC_CASES, dynamic_case, dynamic_suite};
 
 /// hcpdem's model of a dynamic problem: one group per distinct density (named `density_<k>`),
 /// one law per distinct contact law, the walls as infinite frictionless lines.
+///
+/// With [`contact_detection`](DynamicProblem::contact_detection) the groups are its groups (one
+/// density each: an error otherwise), and the laws of contacts that form are its group laws.
 pub fn model_of(p: &DynamicProblem) -> Result<Model> {
     p.validate()?;
     let b = &p.balls;
     let mut densities: Vec<f64> = Vec::new();
-    let group: Vec<u32> = b
-        .density_kg_per_m3
-        .iter()
-        .map(|&rho| {
-            densities.iter().position(|&d| d == rho).unwrap_or_else(|| {
-                densities.push(rho);
-                densities.len() - 1
-            }) as u32
-        })
-        .collect();
+    let group: Vec<u32> = match &p.contact_detection {
+        Some(d) => {
+            densities = vec![f64::NAN; d.group_names.len()];
+            for (k, &g) in d.ball_groups.iter().enumerate() {
+                let rho = b.density_kg_per_m3[k];
+                if densities[g as usize].is_nan() {
+                    densities[g as usize] = rho;
+                } else if densities[g as usize] != rho {
+                    return Err(Error::Invalid(format!(
+                        "dynamic problem: ball {k} of group {g} has density_kg_per_m3 {rho}, another ball of the group {} \
+                         (hcpdem's model has one density per group of contact_detection.ball_groups)",
+                        densities[g as usize]
+                    )));
+                }
+            }
+            d.ball_groups.clone()
+        }
+        None => b
+            .density_kg_per_m3
+            .iter()
+            .map(|&rho| {
+                densities.iter().position(|&d| d == rho).unwrap_or_else(|| {
+                    densities.push(rho);
+                    densities.len() - 1
+                }) as u32
+            })
+            .collect(),
+    };
     let ng = densities.len();
     let mut laws: Vec<ContactLaw> = Vec::new();
     let mut contacts = Vec::new();
@@ -73,13 +94,28 @@ pub fn model_of(p: &DynamicProblem) -> Result<Model> {
         let (gi, gj) = (group[c.i as usize] as usize, group[c.j as usize] as usize);
         (group_laws[gi * ng + gj], group_laws[gj * ng + gi]) = (c.law, c.law);
     }
+    if let Some(d) = &p.contact_detection {
+        for l in &d.laws {
+            let law =
+                ContactLaw { kn_n_per_m: l.kn_n_per_m, ks_n_per_m: l.ks_n_per_m, friction: l.friction, bond: None };
+            let k = laws.iter().position(|m| *m == law).unwrap_or_else(|| {
+                laws.push(law);
+                laws.len() - 1
+            }) as u32;
+            let (a, b) = (l.groups[0] as usize, l.groups[1] as usize);
+            (group_laws[a * ng + b], group_laws[b * ng + a]) = (k, k);
+        }
+    }
     let mut wall_contacts: Vec<WallContact> =
         p.wall_contacts.iter().map(|w| WallContact { wall: w.wall, ball: w.ball, bilateral: w.bilateral }).collect();
     wall_contacts.sort_unstable();
     Ok(Model {
         thickness_m: p.thickness_m,
         balls: Balls { x_m: b.x_m.clone(), y_m: b.y_m.clone(), radius_m: b.radius_m.clone(), group },
-        group_names: (0..ng).map(|k| format!("density_{k}")).collect(),
+        group_names: match &p.contact_detection {
+            Some(d) => d.group_names.clone(),
+            None => (0..ng).map(|k| format!("density_{k}")).collect(),
+        },
         laws,
         group_laws,
         contacts,
@@ -91,7 +127,7 @@ pub fn model_of(p: &DynamicProblem) -> Result<Model> {
                 point_m: w.point_m,
                 normal: w.normal,
                 kn_n_per_m: w.kn_n_per_m,
-                segment_m: None,
+                segment_m: w.segment_m,
                 ks_n_per_m: 0.0,
                 friction: 0.0,
             })
@@ -106,7 +142,12 @@ pub fn model_of(p: &DynamicProblem) -> Result<Model> {
 /// [`Simulation::prescribe_motion`], the wall ramps through [`Simulation::set_wall_displacement`];
 /// positions recorded before each step, forces after it.
 pub fn run_hcpdem(p: &DynamicProblem) -> Result<DynamicRun> {
-    let model = model_of(p)?;
+    run_hcpdem_model(p, &model_of(p)?)
+}
+
+/// [`run_hcpdem`] on a `model` of `p` (its [`model_of`], possibly edited: the wrong variants of
+/// [`super::StripMutant`]). Velocity-driven walls move by [`Simulation::set_wall_velocity`].
+pub fn run_hcpdem_model(p: &DynamicProblem, model: &Model) -> Result<DynamicRun> {
     let mut densities = BTreeMap::new();
     for (k, name) in model.group_names.iter().enumerate() {
         let ball = model.balls.group.iter().position(|&g| g as usize == k).unwrap_or(0);
@@ -119,7 +160,12 @@ pub fn run_hcpdem(p: &DynamicProblem) -> Result<DynamicRun> {
         track_energy: false,
         ..DemParams::default()
     };
-    let mut sim = Simulation::new(&model, &params)?;
+    let mut sim = Simulation::new(model, &params)?;
+    for (w, wall) in p.walls.iter().enumerate() {
+        if let Some(WallMotion::Velocity { velocity_m_per_s }) = wall.motion {
+            sim.set_wall_velocity(w, velocity_m_per_s)?;
+        }
+    }
     for v in &p.initial_velocities {
         sim.set_velocity(v.ball as usize, v.velocity_m_per_s, v.omega_rad_per_s);
     }
@@ -166,8 +212,10 @@ fn record(p: &DynamicProblem, sim: &Simulation, n: u64, cursor: &mut [usize], ru
         if r.steps.get(cursor[k]) != Some(&n) {
             continue;
         }
-        let position =
-            matches!(r.what, Recorded::BallX { .. } | Recorded::BallY { .. } | Recorded::BallRotation { .. });
+        let position = matches!(
+            r.what,
+            Recorded::BallX { .. } | Recorded::BallY { .. } | Recorded::BallRotation { .. } | Recorded::WallDisplacement { .. }
+        );
         if position != before {
             continue;
         }
@@ -185,6 +233,14 @@ fn record(p: &DynamicProblem, sim: &Simulation, n: u64, cursor: &mut [usize], ru
             Recorded::WallLoad { wall, direction: d } => {
                 let f = sim.walls[wall as usize].force_n;
                 -(f[0] * d[0] + f[1] * d[1])
+            }
+            Recorded::WallsLoad { first_wall, wall_count, direction: d } => {
+                let walls = &sim.walls[first_wall as usize..(first_wall + wall_count) as usize];
+                -walls.iter().map(|w| w.force_n[0] * d[0] + w.force_n[1] * d[1]).sum::<f64>()
+            }
+            Recorded::WallDisplacement { wall, direction: d } => {
+                let w = &sim.walls[wall as usize];
+                (w.point_m[0] - w.initial_point_m[0]) * d[0] + (w.point_m[1] - w.initial_point_m[1]) * d[1]
             }
         };
         if let Some(s) = run.series.get_mut(&r.name) {
@@ -316,6 +372,8 @@ pub(super) fn not_dynamic(name: &str) -> Error {
 /// ```ignore
 /// // tests/conformance.rs of another explicit code, next to `hcpdem::conformance_tests!(MyDem::new());`
 /// hcpdem::dynamic_conformance_tests!(MyDem::new());
+/// // the heavy cases (`DynamicCase::heavy`: the CI-size IDT, some 2e8 ball-steps) get extra attributes
+/// hcpdem::dynamic_conformance_tests!(MyDem::new(), heavy: #[ignore]);
 /// ```
 ///
 /// Each test is named `dyn_<case>` (non-alphanumeric characters as `_`) and calls
@@ -323,17 +381,21 @@ pub(super) fn not_dynamic(name: &str) -> Error {
 #[macro_export]
 macro_rules! dynamic_conformance_tests {
     ($solver:expr $(,)?) => {
-        $crate::__dynamic_conformance_cases!(emit($solver));
+        $crate::__dynamic_conformance_cases!(emit ($solver) ());
+    };
+    ($solver:expr, heavy: $(#[$attr:meta])+ $(,)?) => {
+        $crate::__dynamic_conformance_cases!(emit ($solver) ($(#[$attr])+));
     };
 }
 
-/// The dynamic case ids as test names (checked against [`DYNAMIC_CASES`] by a unit test).
+/// The dynamic case ids as test names, light and heavy (checked against [`DYNAMIC_CASES`] and
+/// `DynamicCase::heavy` by a unit test).
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __dynamic_conformance_cases {
     ($mode:ident $($args:tt)*) => {
         $crate::__dynamic_conformance_cases! { @with $mode ($($args)*)
-            [
+            light: [
                 dyn_normal_period_pair => "dyn.normal_period_pair",
                 dyn_normal_period_wall => "dyn.normal_period_wall",
                 dyn_rotation_period => "dyn.rotation_period",
@@ -344,18 +406,37 @@ macro_rules! __dynamic_conformance_cases {
                 dyn_local_damping_2d => "dyn.local_damping_2d",
                 dyn_box_hcp_ks_eq_kn_5x10_regression => "dyn.box_hcp_ks_eq_kn_5x10_regression",
             ]
+            heavy: [
+                dyn_idt_ci_mix1_seed7_regression => "dyn.idt_ci_mix1_seed7_regression",
+            ]
         }
     };
-    (@with emit (($solver:expr)) [$($name:ident => $id:literal),* $(,)?]) => {
+    (@with emit (($solver:expr) $heavy:tt)
+        light: [$($l:ident => $lid:literal),* $(,)?] heavy: [$($h:ident => $hid:literal),* $(,)?]) => {
         $(
             #[test]
-            fn $name() {
-                $crate::conformance::assert_dynamic_case($solver, $id);
+            fn $l() {
+                $crate::conformance::assert_dynamic_case($solver, $lid);
             }
         )*
+        $(
+            $crate::__dynamic_conformance_heavy!($heavy $h $hid $solver);
+        )*
     };
-    (@with list () [$($name:ident => $id:literal),* $(,)?]) => {
-        vec![$((stringify!($name), $id)),*]
+    (@with list () light: [$($l:ident => $lid:literal),* $(,)?] heavy: [$($h:ident => $hid:literal),* $(,)?]) => {
+        (vec![$((stringify!($l), $lid)),*], vec![$((stringify!($h), $hid)),*])
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __dynamic_conformance_heavy {
+    (($(#[$attr:meta])*) $name:ident $id:literal $solver:expr) => {
+        #[test]
+        $(#[$attr])*
+        fn $name() {
+            $crate::conformance::assert_dynamic_case($solver, $id);
+        }
     };
 }
 
@@ -365,10 +446,12 @@ mod tests {
 
     #[test]
     fn macro_lists_every_dynamic_case_once() {
-        let listed: Vec<(&str, &str)> = crate::__dynamic_conformance_cases!(list);
-        let ids: Vec<&str> = listed.iter().map(|(_, id)| *id).collect();
+        type Listed = Vec<(&'static str, &'static str)>;
+        let (light, heavy): (Listed, Listed) = crate::__dynamic_conformance_cases!(list);
+        let ids: Vec<&str> = light.iter().chain(&heavy).map(|(_, id)| *id).collect();
         assert_eq!(ids, DYNAMIC_CASES.to_vec());
-        for (name, id) in listed {
+        assert_eq!(heavy.iter().map(|(_, id)| *id).collect::<Vec<_>>(), crate::cases::HEAVY_DYNAMIC_CASES.to_vec());
+        for (name, id) in light.into_iter().chain(heavy) {
             let expect: String = id.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect();
             assert_eq!(name, expect);
         }

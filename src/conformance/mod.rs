@@ -92,6 +92,7 @@ mod case;
 mod check;
 mod dynamic;
 mod solver;
+mod strip_zoo;
 pub mod zoo;
 
 pub use self::case::{
@@ -101,8 +102,9 @@ pub use self::case::{
 pub use self::check::{CaseReport, Check, Report, assert_case, grade, run, run_case};
 pub use self::dynamic::{
     DYNAMIC_CASES, DynamicReport, assert_dynamic_case, dynamic_case, dynamic_suite, grade_run, model_of,
-    run_dynamic_case, run_hcpdem,
+    run_dynamic_case, run_hcpdem, run_hcpdem_model,
 };
+pub use self::strip_zoo::{StripDefect, StripMutant};
 pub use self::solver::{
     ContactForce, DemOracle, FirstBreak, GaugePoint, Problem, Response, SolveError, Solver, StaticOracle,
 };
