@@ -152,7 +152,9 @@ impl Solver for ZooDem {
         // rather than run something else
         let velocity = p.walls.iter().any(|w| matches!(w.motion, Some(WallMotion::Velocity { .. })));
         if p.contact_detection.is_some() || velocity || p.walls.iter().any(|w| w.segment_m.is_some()) {
-            return Err("the zoo DEM has no contact detection, segment walls or velocity drive (the heavy IDT case)".into());
+            return Err(
+                "the zoo DEM has no contact detection, segment walls or velocity drive (the heavy IDT case)".into()
+            );
         }
         Ok(self.run(p))
     }
@@ -577,7 +579,10 @@ pub fn strip_kills() -> String {
         let worst = report.worst_ratio();
         let what = if worst.is_finite() { format!("{worst:.1e}") } else { "unreadable".into() };
         let verdict = if report.pass() { "no" } else { "yes" };
-        s.push_str(&format!("{:<32} {verdict:>6}  idt_ci_mix1_seed7_regression: {what}\n", format!("(hcpdem DEM) {}", d.name())));
+        s.push_str(&format!(
+            "{:<32} {verdict:>6}  idt_ci_mix1_seed7_regression: {what}\n",
+            format!("(hcpdem DEM) {}", d.name())
+        ));
     }
     s
 }

@@ -96,7 +96,13 @@ fn results_files_of_hcpdem_runs_pass_the_grader() {
     assert!(grade.pass, "{grade}");
     let heavy = cases::HEAVY_DYNAMIC_CASES.len();
     assert_eq!(grade.not_run.len(), cases::suite().expect("suite").len() + heavy, "{:?}", grade.not_run);
-    assert!(grade.not_run.iter().filter(|id| id.starts_with("dyn.")).all(|id| cases::HEAVY_DYNAMIC_CASES.contains(&id.as_str())));
+    assert!(
+        grade
+            .not_run
+            .iter()
+            .filter(|id| id.starts_with("dyn."))
+            .all(|id| cases::HEAVY_DYNAMIC_CASES.contains(&id.as_str()))
+    );
     // one summary row per series and one row per read-off, nothing else
     let want: usize = suite.iter().map(|c| c.problem.records.len() + c.read_offs.len()).sum();
     assert_eq!(grade.rows.len(), want, "{grade}");
@@ -385,6 +391,22 @@ fn dynamic_cases_are_required_from_dynamic_results_only() {
     assert_eq!(grade.verdict, cases::Overall::Pass, "{grade}");
 }
 
+/// `a` and `b` alike, numbers within 2 ulps.
+fn same_to_ulps(a: &serde_json::Value, b: &serde_json::Value) -> bool {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            (x - y).abs() <= 2.0 * f64::EPSILON * y.abs()
+        }
+        (Value::Array(x), Value::Array(y)) => x.len() == y.len() && x.iter().zip(y).all(|(p, q)| same_to_ulps(p, q)),
+        (Value::Object(x), Value::Object(y)) => {
+            x.len() == y.len() && x.iter().all(|(k, v)| y.get(k).is_some_and(|w| same_to_ulps(v, w)))
+        }
+        _ => a == b,
+    }
+}
+
 /// The CI-size IDT case (spec/cases-dynamic.md Sec. 9) on hcpdem's DEM — one run (≈ 6 CPU-s), used
 /// three ways: (1) its series are the stored regression file, bit for bit (the accept flow:
 /// `HCPDEM_BLESS=1 cargo test --release --test lib dynamic_cases::idt_case`, then rebuild: the file
@@ -409,7 +431,11 @@ fn idt_case_through_export_and_check() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let case = DynamicCase::read(&dir.join(cases::IDT_CASE).join("case.json")).expect("read the exported case");
     assert!(case.heavy);
-    assert_eq!(case.problem, problem, "the exported case.json reads back as the problem that was run");
+    // serde_json's default float parser may be one ulp off (see dynamic_export_reads_back): the
+    // problem read back is the problem that was run to 2 ulps in every number — a rounding-level
+    // change of the kind the band is measured on (`idt_rounding_spread`: ±1 ulp of every centre)
+    let (a, b) = (serde_json::to_value(&case.problem).unwrap(), serde_json::to_value(&problem).unwrap());
+    assert!(same_to_ulps(&a, &b), "the exported case.json reads back as the problem that was run");
     let rows = conformance::grade_run(&case, &run);
     let failing: Vec<_> = rows.iter().filter(|r| r.verdict != Verdict::Pass).collect();
     assert!(failing.is_empty() && !rows.is_empty(), "{failing:#?}");
@@ -555,14 +581,16 @@ fn idt_prefix(case: &DynamicCase, steps: u64) -> DynamicCase {
 }
 
 /// Within the CI budget, the kill on the first [`IDT_KILL_STEPS`] steps of the IDT case (0.6 CPU-s
-/// a variant): every strip variant's top-strip load leaves the case's band there already (the full
-/// kill: `idt_kills_the_strip_variants`).
+/// a variant): the tension-carrying and the infinite strips leave the case's band there already.
+/// Strip friction does not — it raises the load by 4.4 % of the peak at step 11,000 and 5.7 % at
+/// step 60,000, against the band of 6 % up to the peak — and is killed by the whole case only (4.9×
+/// its tolerance): `idt_kills_the_strip_variants`, ignored.
 const IDT_KILL_STEPS: u64 = 20_000;
 
 #[test]
 fn idt_prefix_kills_the_strip_variants() {
     let case = idt_prefix(&cases::dynamic_case(cases::IDT_CASE).expect("case"), IDT_KILL_STEPS);
-    for d in conformance::StripDefect::ALL {
+    for d in [conformance::StripDefect::TensionStrips, conformance::StripDefect::InfiniteStrips] {
         let report = conformance::run_dynamic_case(&mut conformance::StripMutant(d), &case);
         eprintln!("{:<16} killed {:<5} worst |error|/tolerance {:.2e}", d.name(), !report.pass(), report.worst_ratio());
         assert!(!report.pass(), "{report}");

@@ -335,7 +335,14 @@ fn normal_period_wall() -> DynamicCase {
     let b = balls(&[(centre, r, rho)], t);
     let m = b.mass_kg[0];
     let mut p = problem(t, b, Vec::new(), dt, steps);
-    p.walls.push(DynamicWall { name: "inclined".into(), point_m: [0.0, 0.0], normal, kn_n_per_m: kw, motion: None, segment_m: None });
+    p.walls.push(DynamicWall {
+        name: "inclined".into(),
+        point_m: [0.0, 0.0],
+        normal,
+        kn_n_per_m: kw,
+        motion: None,
+        segment_m: None,
+    });
     p.wall_contacts.push(NeutralWallContact { wall: 0, ball: 0, bilateral: true });
     let mut d = Draft::new(
         "dyn.normal_period_wall",
@@ -1001,12 +1008,22 @@ pub const IDT_STEPS: u64 = 200_000;
 /// [`IDT_CASE`]'s sample interval, steps (9 µm of strip travel).
 pub const IDT_RECORD_EVERY: u64 = 500;
 
-/// [`IDT_CASE`]'s band on the load series, relative to the expected peak load (measured spread of
-/// hcpdem's own curve under rounding-level perturbations: `spec/cases-dynamic.md` Sec. 9).
-pub const IDT_CURVE_REL: f64 = 0.05;
+/// [`IDT_CASE`]'s band on the whole load curves (`top_load_n`, `bottom_load_n`), relative to the
+/// expected peak load: twice the largest spread of hcpdem's own curves under five rounding-level
+/// changes of the problem (0.112, the bottom strip's post-peak load; `spec/cases-dynamic.md` Sec. 9).
+pub const IDT_CURVE_REL: f64 = 0.2;
 
-/// [`IDT_CASE`]'s band on the peak load, relative to it (measured: Sec. 9).
-pub const IDT_PEAK_REL: f64 = 0.02;
+/// The step of the expected peak of `top_load_n` (checked against the regression file): the end of
+/// the series `top_load_to_peak_n`.
+pub const IDT_PEAK_STEP: u64 = 188_000;
+
+/// [`IDT_CASE`]'s band on the top load up to the peak (`top_load_to_peak_n`), relative to the
+/// expected peak: twice the largest measured spread there (3.02e-2; Sec. 9).
+pub const IDT_TO_PEAK_REL: f64 = 0.06;
+
+/// [`IDT_CASE`]'s band on the peak load, relative to it: 2.5 times the largest measured spread
+/// (6.04e-3; Sec. 9).
+pub const IDT_PEAK_REL: f64 = 0.015;
 
 /// [`IDT_CASE`]'s tolerance on the strip displacement, relative to its final value (it is
 /// prescribed: rounding only; one step early or late is 5e-6 of it).
@@ -1030,14 +1047,18 @@ fn build_idt_problem() -> Result<DynamicProblem> {
         let name = &model.group_names[b.group[k] as usize];
         setup.dem.density_by_group_kg_per_m3.get(name).copied().unwrap_or(setup.dem.density_kg_per_m3)
     };
-    let list: Vec<([f64; 2], f64, f64)> = (0..b.len()).map(|k| ([b.x_m[k], b.y_m[k]], b.radius_m[k], density(k))).collect();
+    let list: Vec<([f64; 2], f64, f64)> =
+        (0..b.len()).map(|k| ([b.x_m[k], b.y_m[k]], b.radius_m[k], density(k))).collect();
     let ng = model.group_names.len();
     let law_of = |c: &crate::model::BallContact| model.laws[c.law as usize];
     let mut contacts = Vec::with_capacity(model.contacts.len());
     for c in &model.contacts {
         let law = law_of(c);
-        let group_law = model.laws[model.group_laws[b.group[c.i as usize] as usize * ng + b.group[c.j as usize] as usize] as usize];
-        if (law.kn_n_per_m, law.ks_n_per_m, law.friction) != (group_law.kn_n_per_m, group_law.ks_n_per_m, group_law.friction) {
+        let group_law =
+            model.laws[model.group_laws[b.group[c.i as usize] as usize * ng + b.group[c.j as usize] as usize] as usize];
+        if (law.kn_n_per_m, law.ks_n_per_m, law.friction)
+            != (group_law.kn_n_per_m, group_law.ks_n_per_m, group_law.friction)
+        {
             // the format gives a listed contact its own law for the whole run; hcpdem re-detects a
             // broken contact that opened beyond its search skin with the law of its groups
             return Err(Error::Invalid(format!(
@@ -1045,7 +1066,15 @@ fn build_idt_problem() -> Result<DynamicProblem> {
                 c.i, c.j
             )));
         }
-        contacts.push(contact(c.i, c.j, law.kn_n_per_m, law.ks_n_per_m, law.friction, c.bonded, law.bond.map(|s| (s.tensile_n, s.shear_n))));
+        contacts.push(contact(
+            c.i,
+            c.j,
+            law.kn_n_per_m,
+            law.ks_n_per_m,
+            law.friction,
+            c.bonded,
+            law.bond.map(|s| (s.tensile_n, s.shear_n)),
+        ));
     }
     let mut laws = Vec::new();
     for a in 0..ng {
@@ -1098,6 +1127,11 @@ fn build_idt_problem() -> Result<DynamicProblem> {
             name: "top_load_n".into(),
             what: Recorded::WallsLoad { first_wall: top0, wall_count: top_n, direction: [0.0, -1.0] },
             steps: rec.clone(),
+        },
+        Record {
+            name: "top_load_to_peak_n".into(),
+            what: Recorded::WallsLoad { first_wall: top0, wall_count: top_n, direction: [0.0, -1.0] },
+            steps: rec.iter().copied().filter(|&n| n <= IDT_PEAK_STEP).collect(),
         },
         Record {
             name: "bottom_load_n".into(),
@@ -1165,6 +1199,14 @@ fn build_idt_regression() -> Result<DynamicCase> {
     let bless = "HCPDEM_BLESS=1 cargo test --release --test lib dynamic_cases::idt_case";
     let series = regression_series(&p, IDT_REGRESSION_CSV, IDT_REGRESSION_FILE, bless)?;
     let peak = series["top_load_n"].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let top = &series["top_load_n"];
+    let at = p.records[0].steps.get(top.iter().position(|&v| v.abs() == peak).unwrap_or(0)).copied();
+    if at != Some(IDT_PEAK_STEP) {
+        return Err(Error::Invalid(format!(
+            "{IDT_REGRESSION_FILE}: the peak of top_load_n is at step {at:?}, not IDT_PEAK_STEP = {IDT_PEAK_STEP} (the \
+             end of top_load_to_peak_n): set it to the new peak's step"
+        )));
+    }
     let travel = series["strip_displacement_m"].iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let mut d = Draft::new(
         IDT_CASE,
@@ -1180,6 +1222,7 @@ fn build_idt_regression() -> Result<DynamicCase> {
     let src = format!("regression: hcpdem's DEM ({IDT_REGRESSION_FILE})");
     for (name, tolerance, scale, scale_is, why) in [
         ("top_load_n", IDT_CURVE_REL, peak, "the expected peak of top_load_n", WHY_IDT_LOAD),
+        ("top_load_to_peak_n", IDT_TO_PEAK_REL, peak, "the expected peak of top_load_n", WHY_IDT_LOAD),
         ("bottom_load_n", IDT_CURVE_REL, peak, "the expected peak of top_load_n", WHY_IDT_LOAD),
         (
             "strip_displacement_m",

@@ -24,15 +24,15 @@ mod results;
 mod suite;
 
 pub use self::dynamic::{
-    ContactDetection, DYNAMIC_CASE_SCHEMA, DynamicBalls, DynamicBreak, DynamicCase, DynamicExpected, DynamicIndexEntry, DynamicProblem,
-    DynamicRun, DynamicTolerance, DynamicWall, Estimator, InitialVelocity, Motion, MotionKind, ReadOff, Record,
-    GroupLaw, Recorded, WallMotion, grade_dynamic,
+    ContactDetection, DYNAMIC_CASE_SCHEMA, DynamicBalls, DynamicBreak, DynamicCase, DynamicExpected, DynamicIndexEntry,
+    DynamicProblem, DynamicRun, DynamicTolerance, DynamicWall, Estimator, GroupLaw, InitialVelocity, Motion,
+    MotionKind, ReadOff, Record, Recorded, WallMotion, grade_dynamic,
 };
 pub use self::dynamic_suite::{
     BOX_CASE, BOX_REGRESSION_FILE, BOX_REL, BOX_SCENE, DYNAMIC_CASES, HEAVY_DYNAMIC_CASES, IDT_CASE, IDT_CURVE_REL,
-    IDT_DISPLACEMENT_REL, IDT_PEAK_REL, IDT_RECORD_EVERY, IDT_REGRESSION_FILE, IDT_STEPS, SERIES_REL, box_problem,
-    damped_wall_oscillator, disc_mass_kg, dynamic_case, dynamic_suite, idt_problem, leapfrog_angle, regression_csv,
-    regression_csv_of,
+    IDT_DISPLACEMENT_REL, IDT_PEAK_REL, IDT_PEAK_STEP, IDT_RECORD_EVERY, IDT_REGRESSION_FILE, IDT_STEPS,
+    IDT_TO_PEAK_REL, SERIES_REL, box_problem, damped_wall_oscillator, disc_mass_kg, dynamic_case, dynamic_suite,
+    idt_problem, leapfrog_angle, regression_csv, regression_csv_of,
 };
 pub use self::generated::{BoxSetup, Generated, UnbondedPattern, generated_cases, scene_setup};
 pub(crate) use self::grade::boundary_digits;

@@ -214,7 +214,10 @@ fn record(p: &DynamicProblem, sim: &Simulation, n: u64, cursor: &mut [usize], ru
         }
         let position = matches!(
             r.what,
-            Recorded::BallX { .. } | Recorded::BallY { .. } | Recorded::BallRotation { .. } | Recorded::WallDisplacement { .. }
+            Recorded::BallX { .. }
+                | Recorded::BallY { .. }
+                | Recorded::BallRotation { .. }
+                | Recorded::WallDisplacement { .. }
         );
         if position != before {
             continue;

@@ -104,10 +104,10 @@ pub use self::dynamic::{
     DYNAMIC_CASES, DynamicReport, assert_dynamic_case, dynamic_case, dynamic_suite, grade_run, model_of,
     run_dynamic_case, run_hcpdem, run_hcpdem_model,
 };
-pub use self::strip_zoo::{StripDefect, StripMutant};
 pub use self::solver::{
     ContactForce, DemOracle, FirstBreak, GaugePoint, Problem, Response, SolveError, Solver, StaticOracle,
 };
+pub use self::strip_zoo::{StripDefect, StripMutant};
 
 /// One `#[test]` per case of the conformance suite, for the solver `$solver` (an expression
 /// evaluated afresh in each test, e.g. `MySolver` or `MySolver::new()`).
