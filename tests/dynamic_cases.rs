@@ -215,6 +215,12 @@ fn dynamic_export_reads_back() {
             // (the shipped template database is JSON), so it waits for its own commit
             assert!(values.iter().zip(got).all(|(a, b)| (a - b).abs() <= 2.0 * f64::EPSILON * a.abs()), "{name}");
         }
+        // the optional keys of the IDT case (spec/cases-dynamic.md, Files) appear only where used:
+        // the other cases' files are as they were before the keys existed
+        let json = std::fs::read_to_string(dir.join(&entry.dir).join("case.json")).unwrap();
+        let idt_keys =
+            ["\"segment_m\"", "\"contact_detection\"", "\"velocity\"", "\"walls_load\"", "\"wall_displacement\""];
+        assert_eq!(idt_keys.iter().any(|k| json.contains(k)), case.heavy, "{}", case.id);
         let csv = std::fs::read_to_string(dir.join(&entry.dir).join("expected_series.csv")).unwrap();
         let samples: usize = case.problem.records.iter().map(|r| r.steps.len()).sum();
         assert_eq!(csv.lines().count(), samples + 1, "{}", case.id);

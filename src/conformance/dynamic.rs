@@ -207,7 +207,12 @@ pub fn run_hcpdem_model(p: &DynamicProblem, model: &Model) -> Result<DynamicRun>
 
 /// Record the series due at step `n`: positions `before` the step, forces after it.
 fn record(p: &DynamicProblem, sim: &Simulation, n: u64, cursor: &mut [usize], run: &mut DynamicRun, before: bool) {
-    let contacts = if before { Vec::new() } else { sim.contacts() };
+    // the contact list only when a contact force is due (collecting it every step of the IDT case
+    // would cost more than the step)
+    let due = p.records.iter().enumerate().any(|(k, r)| {
+        r.steps.get(cursor[k]) == Some(&n) && matches!(r.what, Recorded::ContactFn { .. } | Recorded::ContactFs { .. })
+    });
+    let contacts = if before || !due { Vec::new() } else { sim.contacts() };
     for (k, r) in p.records.iter().enumerate() {
         if r.steps.get(cursor[k]) != Some(&n) {
             continue;
