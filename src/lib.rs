@@ -89,6 +89,7 @@ pub mod error;
 pub mod export;
 pub mod fsio;
 pub mod golden;
+pub mod grade;
 pub mod lab;
 pub mod lattice;
 pub mod model;

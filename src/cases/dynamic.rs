@@ -297,7 +297,9 @@ pub struct DynamicExpected {
     pub source: BTreeMap<String, String>,
 }
 
-/// A tolerance: pass when `|got − expected| ≤ tolerance · scale`.
+/// A tolerance as a dynamic case file states it: pass when `|got − expected| ≤ tolerance · scale`
+/// (judged as [`crate::grade::Tolerance::relative`]`(tolerance)` of `scale` by
+/// [`crate::grade::judge`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DynamicTolerance {
     /// A series name (every sample) or a read-off name.
@@ -706,8 +708,8 @@ pub fn grade_dynamic(case: &DynamicCase, given: &[&ResultRow]) -> Vec<GradedRow>
 /// or read-off name); the row's `error` is `(got − expected)/scale`.
 fn graded(case: &DynamicCase, quantity: &str, expected: f64, got: f64, tol_of: &str) -> GradedRow {
     let (tolerance, scale) = case.tolerance(tol_of).map_or((0.0, f64::NAN), |t| (t.tolerance, t.scale));
-    let error = (got - expected) / scale;
-    let ok = got.is_finite() && (got - expected).abs() <= tolerance * scale;
+    let judged = crate::grade::judge(expected, got, scale, crate::grade::Tolerance::relative(tolerance));
+    let (error, ok) = (judged.error, judged.pass);
     let note = if !got.is_finite() {
         "not a finite number".to_string()
     } else if ok {

@@ -98,27 +98,11 @@ impl Quantity {
     }
 }
 
-/// What a tolerance is relative to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Scale {
-    /// `|expected|` of the quantity itself.
-    Value,
-    /// The largest `|F_n|` or `|F_s|` of the case's expected contact forces: a small force (the
-    /// unstrained horizontal bonds of a confined box carry ~0) cannot be graded relative to itself.
-    LargestContactForce,
-}
+pub use crate::grade::Scale;
 
-/// A tolerance: pass when `|got − expected| ≤ rel · scale`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Tolerance {
-    /// Relative bound.
-    pub rel: f64,
-    /// What `rel` multiplies.
-    pub scale: Scale,
-    /// Why the bound is what it is.
-    pub why: &'static str,
-}
+/// The stated tolerance of a graded quantity ([`crate::grade::Stated`]: the bound, what it is
+/// relative to, why), under the name this module has always given it.
+pub type Tolerance = crate::grade::Stated;
 
 /// Static solvers, scalar quantities.
 pub const STATIC_REL: f64 = 1e-6;
@@ -150,18 +134,16 @@ const WHY_DYNAMIC_CONTACT: &str = "relative to the largest contact force: a sing
 /// The tolerance of `quantity` for results of `method` at nominal `strain`.
 pub fn tolerance(quantity: &Quantity, method: Method, strain: f64) -> Tolerance {
     match (method, quantity.is_contact()) {
-        (Method::Static, false) => Tolerance { rel: STATIC_REL, scale: Scale::Value, why: WHY_STATIC },
+        (Method::Static, false) => Tolerance::relative(STATIC_REL, Scale::Value, WHY_STATIC),
         (Method::Static, true) => {
-            Tolerance { rel: STATIC_CONTACT_REL, scale: Scale::LargestContactForce, why: WHY_STATIC_CONTACT }
+            Tolerance::relative(STATIC_CONTACT_REL, Scale::LargestContactForce, WHY_STATIC_CONTACT)
         }
-        (Method::Dynamic, false) => {
-            Tolerance { rel: TWIN_TOLERANCE.max(10.0 * strain), scale: Scale::Value, why: WHY_DYNAMIC }
-        }
-        (Method::Dynamic, true) => Tolerance {
-            rel: DYNAMIC_CONTACT_REL.max(100.0 * strain),
-            scale: Scale::LargestContactForce,
-            why: WHY_DYNAMIC_CONTACT,
-        },
+        (Method::Dynamic, false) => Tolerance::relative(TWIN_TOLERANCE.max(10.0 * strain), Scale::Value, WHY_DYNAMIC),
+        (Method::Dynamic, true) => Tolerance::relative(
+            DYNAMIC_CONTACT_REL.max(100.0 * strain),
+            Scale::LargestContactForce,
+            WHY_DYNAMIC_CONTACT,
+        ),
     }
 }
 
@@ -481,20 +463,6 @@ fn grade_prepared<'c>(
     })
 }
 
-/// When `|error|` is within a factor of 2 of `tolerance` (either side), the numbers that decide
-/// the verdict in full: `expected`, `got`, `|error|` and the tolerance as shortest round-trip
-/// decimals (each names its double exactly: with the 3 digits of the table a value just outside
-/// can print as equal to the bound).
-pub(crate) fn boundary_digits(expected: f64, got: f64, error: f64, tolerance: f64) -> Option<String> {
-    let e = error.abs();
-    (e.is_finite() && e >= 0.5 * tolerance && e <= 2.0 * tolerance).then(|| {
-        format!(
-            "at the tolerance boundary: |error| = {e:e} {} tolerance {tolerance:e}; expected {expected:e}, got {got:e}",
-            if e <= tolerance { "≤" } else { ">" }
-        )
-    })
-}
-
 fn unknown(r: &ResultRow, note: String) -> GradedRow {
     GradedRow {
         case: r.case.clone(),
@@ -558,20 +526,16 @@ fn grade_case(case: &NeutralCase, given: &[&ResultRow], method: Method) -> (Vec<
             Scale::Value => expected.abs(),
             Scale::LargestContactForce => largest,
         };
-        let error = (r.value - expected) / scale;
-        let ok = r.value.is_finite() && (r.value - expected).abs() <= tol.rel * scale;
-        let boundary = boundary_digits(expected, r.value, error, tol.rel);
+        let judged = crate::grade::judge(expected, r.value, scale, tol.tolerance);
+        let (error, ok) = (judged.error, judged.pass);
+        let boundary = crate::grade::boundary_digits(expected, r.value, error, tol.rel);
         let note = if !r.value.is_finite() {
             "not a finite number".to_string()
         } else if ok {
             boundary.unwrap_or_default()
         } else {
-            let head = format!(
-                "|error| {:.3e} > tolerance {:.1e} (relative to {})",
-                error.abs(),
-                tol.rel,
-                scale_name(tol.scale)
-            );
+            let head =
+                format!("|error| {:.3e} > tolerance {:.1e} (relative to {})", error.abs(), tol.rel, tol.scale.name());
             match boundary {
                 Some(b) => format!("{head}; {b}"),
                 None => head,
@@ -619,13 +583,6 @@ fn grade_case(case: &NeutralCase, given: &[&ResultRow], method: Method) -> (Vec<
         }
     }
     (rows, (summary.graded > 0).then_some(summary))
-}
-
-fn scale_name(s: Scale) -> &'static str {
-    match s {
-        Scale::Value => "the expected value",
-        Scale::LargestContactForce => "the largest contact force",
-    }
 }
 
 fn opt(v: Option<f64>, f: impl Fn(f64) -> String) -> String {

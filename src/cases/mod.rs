@@ -33,7 +33,6 @@ pub use self::dynamic_suite::{
     disc_mass_kg, dynamic_case, dynamic_suite, leapfrog_angle, regression_csv,
 };
 pub use self::generated::{BoxSetup, Generated, UnbondedPattern, generated_cases, scene_setup};
-pub(crate) use self::grade::boundary_digits;
 pub use self::grade::{
     ContactSummary, DYNAMIC_CONTACT_REL, Grade, GradeOptions, GradedRow, MAX_CONTACT_ROWS, Method, Overall, Quantity,
     ResultRow, Results, STATIC_CONTACT_REL, STATIC_REL, Scale, Tolerance, Verdict, grade, grade_against,

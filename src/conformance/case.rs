@@ -71,7 +71,7 @@ impl Quantity {
     /// (static) for the IDT ones.
     pub fn tolerance(self, method: Method, strain: f64) -> Tolerance {
         let boxed = |q: cases::Quantity| cases::tolerance(&q, method, strain);
-        let idt = |rel: f64, why: &'static str| Tolerance { rel, scale: cases::Scale::Value, why };
+        let idt = |rel: f64, why: &'static str| Tolerance::relative(rel, cases::Scale::Value, why);
         match (self, method) {
             (Quantity::ApparentModulus, _) => boxed(cases::Quantity::ApparentModulus),
             (Quantity::TopWallForce, _) => boxed(cases::Quantity::TopWallForce),

@@ -176,8 +176,9 @@ fn scalar_check(q: Quantity, expected: f64, got: Result<f64, String>, tol: Toler
         Ok(v) => (Some(v), String::new()),
         Err(why) => (None, why),
     };
-    let error = got.map(|v| (v - expected) / scale);
-    let pass = got.is_some_and(|v| v.is_finite() && (v - expected).abs() <= tol.rel * scale);
+    let judged = got.map(|v| crate::grade::judge(expected, v, scale, tol.tolerance));
+    let error = judged.map(|j| j.error);
+    let pass = judged.is_some_and(|j| j.pass);
     let detail = if got.is_some_and(|v| !v.is_finite()) { "not a finite number".into() } else { detail };
     Check { quantity: q, expected, got, error, tolerance: tol, scale, pass, source: source.into(), detail }
 }
@@ -212,7 +213,8 @@ fn contact_check(
     for k in 0..model.contacts.len() {
         for (shear, e, g) in [(false, expected.fn_n[k], fnn[k]), (true, expected.fs_n[k], fs[k])] {
             let err = if g.is_finite() { (g - e) / largest } else { f64::INFINITY };
-            if err.abs() > tol.rel || err.is_nan() {
+            // the error relative to the largest force against the relative bound: `|g − e|/largest ≤ rel`
+            if !crate::grade::within(err, tol.rel) {
                 outside += 1;
             }
             if worst.is_none_or(|(_, _, w)| err.abs() > w.abs()) {
@@ -345,7 +347,7 @@ impl fmt::Display for Check {
             write!(f, "\n{:<28}{}", "", self.detail)?;
         }
         if let (Some(got), Some(error)) = (self.got, self.error)
-            && let Some(digits) = crate::cases::boundary_digits(self.expected, got, error, self.tolerance.rel)
+            && let Some(digits) = crate::grade::boundary_digits(self.expected, got, error, self.tolerance.rel)
         {
             write!(f, "\n{:<28}{digits}", "")?;
         }

@@ -10,21 +10,9 @@ use super::table::{Entry, Table, Value, shorten};
 use crate::error::{Error, Result, check_non_negative};
 
 /// Pointwise tolerance: a point agrees when `|new − old| ≤ abs + rel·|old|` beyond the two
-/// sides' stored precision.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Tolerance {
-    /// Absolute part, in the unit of y.
-    pub abs: f64,
-    /// Relative part, of `|old|`.
-    pub rel: f64,
-}
-
-impl Tolerance {
-    /// The allowed `|new − old|` at a point whose old value is `old` (before the precision terms).
-    pub fn allowed(&self, old: f64) -> f64 {
-        self.abs + self.rel * old.abs()
-    }
-}
+/// sides' stored precision — the crate's one tolerance type, [`crate::grade::Tolerance`], with
+/// OLD's value as its scale.
+pub use crate::grade::Tolerance;
 
 /// How the samples of NEW between OLD's samples are judged.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -84,8 +72,7 @@ impl Default for DiffOptions {
 impl DiffOptions {
     /// Check the tolerances (finite, ≥ 0), naming the bad one.
     pub fn validate(&self) -> Result<()> {
-        check_non_negative("abs_tol", self.tolerance.abs)?;
-        check_non_negative("rel_tol", self.tolerance.rel)?;
+        self.tolerance.check("abs_tol", "rel_tol")?;
         check_non_negative("summary_rel_tol", self.summary_rel)?;
         check_non_negative("screen_factor", self.screen_factor)?;
         Ok(())
@@ -150,7 +137,7 @@ impl PointDelta {
     }
     /// Outside the allowed difference, or covered by one curve only.
     pub fn differs(&self) -> bool {
-        self.delta().is_none_or(|d| d.is_nan() || d.abs() > self.allowed)
+        self.delta().is_none_or(|d| !crate::grade::within(d, self.allowed))
     }
 }
 
@@ -886,12 +873,12 @@ pub fn diff_summary_entries(old: &[Entry], new: &[Entry], opts: &DiffOptions) ->
                 let (bo, bn) = (o.map_or(0.0, |e| e.bound), n.map_or(0.0, |e| e.bound));
                 // no arithmetic but the subtraction: the two decimal conversions (½ ulp each)
                 let precision = bo + bn + 4.0 * f64::EPSILON * a.abs().max(b.abs());
-                let d = (b - a).abs();
-                let tol = opts.summary_rel * a.abs() + precision;
+                let d = b - a;
+                let tol = Tolerance { abs: precision, rel: opts.summary_rel }.allowed(*a);
                 allowed = Some(tol);
-                if d <= precision {
+                if crate::grade::within(d, precision) {
                     SummaryStatus::Same
-                } else if d <= tol {
+                } else if crate::grade::within(d, tol) {
                     SummaryStatus::Within
                 } else {
                     SummaryStatus::Changed
