@@ -93,7 +93,7 @@ impl PaperReport {
             "stats": value(serde_json::to_value(&self.stats))?,
             "runs": value(serde_json::to_value(&self.runs))?,
             "failed_runs": value(serde_json::to_value(&self.failed_runs))?,
-            "exact_calibration": value(serde_json::to_value(&self.exact_calibration))?,
+            "exact_calibration": value(serde_json::to_value(self.exact_calibration))?,
         }))
     }
 }
