@@ -433,7 +433,7 @@ fn lammps_deck_maps_every_parameter() {
     assert!(deck.data.contains(&format!("{} bonds", model.contacts.len())));
     // the time step is hcpdem's DEM step
     let sim = hcpdem::dynamics::Simulation::new(&model, &s.dem.solver()).expect("sim");
-    assert_eq!(run.dt_s, sim.dt_s);
+    assert_eq!(run.dt_s, sim.dt_s());
 }
 
 #[test]

@@ -163,11 +163,41 @@ fn energy_balance_closes_damped() {
 fn dt_above_critical_is_a_clear_error() {
     let s = scene("hcp", 5, 10, 1.0e5, "confined_compression", "");
     let (_, model) = s.build().unwrap();
-    let crit = Simulation::new(&model, &DemParams::default()).unwrap().dt_crit_s;
+    let crit = Simulation::new(&model, &DemParams::default()).unwrap().dt_crit_s();
     let p = DemParams { dt_s: Some(1.01 * crit), ..DemParams::default() };
     match Simulation::new(&model, &p) {
         Err(Error::OutOfRange { field, .. }) => assert_eq!(field, "dem.dt_s"),
         other => panic!("expected an OutOfRange error, got {other:?}"),
+    }
+}
+
+/// The free `dynamics::critical_step` (what `lab` plans a run with) is, bit for bit, the critical
+/// step `Simulation::new` computes, and `DemParams::time_step_s` its step: on a box lattice with
+/// frictional walls and unbonded contacts (so that the skin search adds pairs and wall candidates
+/// the model does not list) and on the CI IDT specimen (segment strips, three phases with their
+/// densities). Exact equality: both run the same operations on the same contacts in the same
+/// order; a different contact set, order, density or damping moves the bits.
+#[test]
+fn free_critical_step_is_the_simulations_to_the_bit() {
+    let s = scene("hcp", 6, 9, 1.0e5, "confined_compression", "");
+    let (_, mut model) = s.build().unwrap();
+    for w in &mut model.walls {
+        (w.friction, w.ks_n_per_m) = (0.4, 5e4);
+    }
+    for c in model.contacts.iter_mut().step_by(3) {
+        c.bonded = false;
+    }
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/spec/scenes/idt/idt_ci_mix1_seed7.toml");
+    let idt = match hcpdem::scene::AnyScene::from_file(std::path::Path::new(path)).unwrap() {
+        hcpdem::scene::AnyScene::Idt(s) => lab::IdtTest::from_scene(&s).unwrap().setup(|_| {}).unwrap(),
+        hcpdem::scene::AnyScene::Box(_) => panic!("the CI IDT scene was read as a box scene"),
+    };
+    let params = DemParams { local_damping: 0.3, dt_factor: 0.6, ..DemParams::default() };
+    for (name, model, params) in [("lattice", &model, &params), ("CI IDT", &idt.model, &idt.dem)] {
+        let sim = Simulation::new(model, params).unwrap();
+        let crit = hcpdem::dynamics::critical_step(model, params).unwrap();
+        assert_eq!(crit.to_bits(), sim.dt_crit_s().to_bits(), "{name}: {crit:e} against {:e}", sim.dt_crit_s());
+        assert_eq!(params.time_step_s(crit).unwrap().to_bits(), sim.dt_s().to_bits(), "{name}");
     }
 }
 
@@ -182,7 +212,7 @@ fn ball_leaving_the_domain_is_reported() {
     }
     let mut sim = Simulation::new(&model, &DemParams { local_damping: 0.0, ..DemParams::default() }).unwrap();
     // interior ball 5, flung upwards: unbonded contacts cannot hold it, walls are lines it has left
-    sim.wall_links.clear();
+    sim.release_wall_contacts();
     sim.set_velocity(5, [0.0, 1e3], 0.0);
     let err = (0..100_000).try_for_each(|_| sim.step()).unwrap_err();
     match err {
@@ -222,20 +252,20 @@ fn ball_broken_loose_is_ejected_and_the_run_goes_on() {
     assert_eq!(ejected.len(), 1, "{ejected:?}");
     let e = ejected[0];
     assert_eq!(e.ball, 13, "{e:?}");
-    assert!(sim.counters.tensile_breaks > 0 && sim.counters.ejected == 1);
+    assert!(sim.counters().tensile_breaks > 0 && sim.counters().ejected == 1);
     // it kept (almost) its launch speed: a bond stretched to T_f = 1 N stores
     // T_f²/2k_n = 5e-6 J, against ½mv² ≈ 50·m (m ≈ 0.8 kg) — under 1e-6 relative
     assert!((e.speed_m_per_s / speed - 1.0).abs() < 1e-3, "{e:?}");
-    assert!((sim.energy.ejected_j - e.kinetic_j).abs() < 1e-12 * e.kinetic_j);
+    assert!((sim.energy().ejected_j - e.kinetic_j).abs() < 1e-12 * e.kinetic_j);
     // the run goes on and the ball stays where it was taken out
     for _ in 0..1000 {
         sim.step().unwrap();
     }
     assert_eq!(sim.position_m(13), [e.x_m, e.y_m]);
-    assert_eq!(sim.counters.ejected, 1);
+    assert_eq!(sim.counters().ejected, 1);
     // the energy terms stay finite and the ejected one is booked (the balance itself is not tested
     // here: a bond overshot in one step books its trial force's energy as break_j)
-    let e_now = sim.energy;
+    let e_now = sim.energy();
     assert!(e_now.kinetic_j.is_finite() && e_now.break_j.is_finite(), "{e_now:?}");
     assert_eq!(e_now.ejected_j, e.kinetic_j);
 }
@@ -304,8 +334,8 @@ fn contrast_case(contrast: f64) {
     let protocol = ramp_protocol(&model, 1, target, 20 * contrast.sqrt() as u64 * 10, 1e-7, 3_000_000);
     let (m, sim) = lab::run_dem_protocol(&model, &protocol, &DemParams::default(), &mut lab::Quiet).unwrap();
     assert!(m.converged(), "contrast {contrast}: ratio {}", m.final_ratio);
-    let (fs, fd) = (sol.wall_force_n[1][1], sim.walls[1].force_n[1]);
-    eprintln!("contrast {contrast}: rel {:e}, {} steps", fd / fs - 1.0, sim.counters.steps);
+    let (fs, fd) = (sol.wall_force_n[1][1], sim.walls()[1].force_n[1]);
+    eprintln!("contrast {contrast}: rel {:e}, {} steps", fd / fs - 1.0, sim.counters().steps);
     assert!((fd / fs - 1.0).abs() < 1e-3, "contrast {contrast}: static {fs} dem {fd}");
 }
 
@@ -434,8 +464,8 @@ fn one_ball_against_wall(x: [f64; 2], segment: Option<[[f64; 2]; 2]>) -> (f64, [
     let params = DemParams { dt_s: Some(1e-7), ..DemParams::default() };
     let mut sim = Simulation::new(&model, &params).unwrap();
     sim.step().unwrap();
-    let f = sim.wall_links.first().map_or(0.0, |l| l.fn_n);
-    (f, sim.walls[0].force_n)
+    let f = sim.wall_links().first().map_or(0.0, |l| l.fn_n);
+    (f, sim.walls()[0].force_n)
 }
 
 /// A ball pressed 1 mm into a segment's interior gets exactly the force of the infinite line
@@ -530,7 +560,7 @@ fn servo_holds_the_target_stress_at_the_static_strain() {
     assert!(stress_err.abs() <= 1e-6, "stress {} vs {target}", rep.confined.stress_pa);
     assert!(strain_err.abs() <= 1e-3, "strain {} vs 1e-4", rep.confined.strain);
     // the wall force is the servo wall's, reported every step
-    let top = &sim.walls[1];
+    let top = &sim.walls()[1];
     assert!((top.normal_stress_pa(rep.confined.width_m) / target - 1.0).abs() <= 1e-6);
 }
 
@@ -606,15 +636,15 @@ fn prescribed_wall_velocity_moves_the_wall_and_excludes_other_drives() {
     let mut sim = Simulation::new(&model, &s.dem.solver()).unwrap();
     let v = [0.0, -1e-3];
     sim.set_wall_velocity(1, v).unwrap();
-    let y0 = sim.walls[1].point_m[1];
+    let y0 = sim.walls()[1].point_m[1];
     let mut y = y0;
     for _ in 0..50 {
         sim.step().unwrap();
-        y += v[1] * sim.dt_s;
+        y += v[1] * sim.dt_s();
     }
-    assert_eq!(sim.walls[1].point_m[1].to_bits(), y.to_bits());
+    assert_eq!(sim.walls()[1].point_m[1].to_bits(), y.to_bits());
     // the balls resist the advancing wall: its force points up (against the motion)
-    assert!(sim.walls[1].force_n[1] > 0.0, "force {:?}", sim.walls[1].force_n);
+    assert!(sim.walls()[1].force_n[1] > 0.0, "force {:?}", sim.walls()[1].force_n);
     let e = sim.set_wall_displacement(1, [0.0, 0.0]).unwrap_err().to_string();
     assert!(e.contains("'top'"), "{e}");
     let servo =
@@ -659,7 +689,7 @@ fn box_of_segments_gives_the_bits_of_the_box_of_lines() {
         for _ in 0..600 {
             sim.step().unwrap();
         }
-        assert!(sim.walls[1].point_m[1] > h, "the tensile servo lifts the top wall");
+        assert!(sim.walls()[1].point_m[1] > h, "the tensile servo lifts the top wall");
         sim.digest()
     };
     assert_eq!(servo(&model), servo(&segs));
@@ -783,16 +813,16 @@ fn frictional_wall_slides_at_mu_n_and_balances_energy() {
     for _ in 0..20_000 {
         sim.step().unwrap();
     }
-    let f = sim.walls[0].force_n;
+    let f = sim.walls()[0].force_n;
     let n = -f[1];
     assert!((n / (1.0e5 * overlap) - 1.0).abs() < 1e-12, "the ball presses the wall down with k_n·overlap: {n}");
     assert_eq!(f[0], -(mu * n), "sliding: the wall is held back by exactly μN, got {f:?}");
     assert_eq!(sim.position_m(0)[0], 0.0);
     sim.update_strain_energy();
-    let e = sim.energy;
+    let e = sim.energy();
     assert!(e.slip_j > 0.0);
     let e0 = n * n / (2.0 * 1.0e5);
-    let step = v * sim.dt_s;
+    let step = v * sim.dt_s();
     assert!((e.imbalance_j() + e0).abs() <= 5.0e4 * step * step, "{e:?}, initial {e0}");
 }
 

@@ -274,9 +274,9 @@ fn prescribed_motion_is_exact_and_checked() {
         sim.step().unwrap();
     }
     let x = sim.position_m(1);
-    let want = [x0[0] + 10.0 * v[0] * sim.dt_s, x0[1] + 10.0 * v[1] * sim.dt_s];
+    let want = [x0[0] + 10.0 * v[0] * sim.dt_s(), x0[1] + 10.0 * v[1] * sim.dt_s()];
     assert!((x[0] - want[0]).abs() < 1e-15 && (x[1] - want[1]).abs() < 1e-15, "{x:?} vs {want:?}");
-    assert!((sim.rotation_rad(1) - 30.0 * sim.dt_s).abs() < 1e-15);
+    assert!((sim.rotation_rad(1) - 30.0 * sim.dt_s()).abs() < 1e-15);
     assert_eq!(sim.velocity(1), (v, 3.0));
     assert!(sim.position_m(0)[0] > 0.0, "the free ball is pulled along");
     assert!(sim.prescribe_motion(2, None).unwrap_err().to_string().contains("ball 2 does not exist"));

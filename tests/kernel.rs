@@ -46,7 +46,7 @@ fn every_path_gives_the_same_bits_on_a_bonded_lattice() {
         for _ in 0..200 {
             sim.step().unwrap();
         }
-        assert_eq!(sim.counters.tensile_breaks + sim.counters.shear_breaks, 0);
+        assert_eq!(sim.counters().tensile_breaks + sim.counters().shear_breaks, 0);
         sim.digest()
     });
     assert_ne!(digest, start, "the lattice moved");
@@ -95,7 +95,7 @@ fn every_path_gives_the_same_bits_when_contacts_form_and_slip() {
             sim.step().unwrap();
         }
         let formed = sim.contacts().iter().filter(|c| c.origin == u32::MAX && c.state.fn_n != 0.0).count();
-        (sim.digest(), sim.energy.slip_j.to_bits(), sim.counters.contact_searches, formed)
+        (sim.digest(), sim.energy().slip_j.to_bits(), sim.counters().contact_searches, formed)
     };
     let (_, slip, searches, formed) = same_on_every_path("contacts forming and slipping", run);
     assert!(searches > 3, "the contact search ran during the run ({searches})");
@@ -134,9 +134,9 @@ fn every_path_gives_the_same_bits_with_wall_friction_and_supports() {
             sim.step().unwrap();
         }
         sim.update_strain_energy();
-        let e = sim.energy;
+        let e = sim.energy();
         let energy = [e.strain_j, e.kinetic_j, e.damping_j, e.slip_j, e.break_j, e.wall_work_j].map(f64::to_bits);
-        let shear: Vec<u64> = sim.wall_links.iter().map(|l| l.fs_n.to_bits()).collect();
+        let shear: Vec<u64> = sim.wall_links().iter().map(|l| l.fs_n.to_bits()).collect();
         let held = [sim.position_m(0), [sim.position_m(1)[1], sim.rotation_rad(0)], [sim.rotation_rad(2), 0.0]];
         (sim.digest(), energy, shear, held.map(|h| h.map(f64::to_bits)))
     };
@@ -175,7 +175,7 @@ fn every_path_gives_the_same_bits_on_the_ci_idt_with_friction_supports_and_break
         let params = DemParams { simd_path: Some(p), track_energy: true, ..setup.dem.clone() };
         let (mut m, sim) = lab::run_dem_protocol(&setup.model, &protocol, &params, &mut lab::Quiet).unwrap();
         m.dem = None; // wall-clock timings
-        let shear: Vec<u64> = sim.wall_links.iter().map(|l| l.fs_n.to_bits()).collect();
+        let shear: Vec<u64> = sim.wall_links().iter().map(|l| l.fs_n.to_bits()).collect();
         (m.breaks.len(), (sim.digest(), shear, format!("{m:?}")))
     });
     assert!(breaks > 0, "bonds broke ({breaks})");
@@ -227,7 +227,7 @@ fn the_lanes_follow_update_linear_bond() {
         for p in SimdPath::supported() {
             let params = DemParams { simd_path: Some(p), local_damping: 0.0, ..DemParams::default() };
             let mut sim = Simulation::new(&model, &params).unwrap();
-            let dt = sim.dt_s;
+            let dt = sim.dt_s();
             sim.set_velocity(1, [0.0, ds / dt], 0.0);
             // the increment the kernel sees: ((v_j − v_i)·t − 0)·dt with t = (0, 1)
             let ds_run = ds / dt * dt;
@@ -368,7 +368,7 @@ fn the_ball_order_of_the_model_is_invisible() {
     let run = |m: &Model, id: &dyn Fn(usize) -> usize| {
         let mut sim = Simulation::new(m, &DemParams::default()).unwrap();
         let mut rng = Pcg64::seed_from_u64(5);
-        let v = 2e-3 * 0.01 / sim.dt_crit_s;
+        let v = 2e-3 * 0.01 / sim.dt_crit_s();
         for k in 0..n {
             let (vx, vy, w) = (rng.random_range(-v..v), rng.random_range(-v..v), rng.random_range(-v..v) / 0.01);
             sim.set_velocity(id(k), [vx, vy], w);
@@ -381,7 +381,7 @@ fn the_ball_order_of_the_model_is_invisible() {
     };
     let a = run(&model, &|k| k);
     let b = run(&shuffled, &|k| perm[k] as usize);
-    assert!(a.counters.tensile_breaks + a.counters.shear_breaks > 0, "bonds broke");
+    assert!(a.counters().tensile_breaks + a.counters().shear_breaks > 0, "bonds broke");
     for (k, &q) in perm.iter().enumerate() {
         let q = q as usize;
         assert_eq!(a.position_m(k).map(f64::to_bits), b.position_m(q).map(f64::to_bits), "ball {k}");
@@ -405,10 +405,10 @@ fn the_ball_order_of_the_model_is_invisible() {
         .map(|c| ((c.i, c.j), c.state.fn_n.to_bits(), c.state.fs_n.to_bits(), c.state.bonded, c.origin))
         .collect();
     assert_eq!(ca, cb);
-    let walls = |s: &Simulation| s.walls.iter().map(|w| w.force_n.map(f64::to_bits)).collect::<Vec<_>>();
+    let walls = |s: &Simulation| s.walls().iter().map(|w| w.force_n.map(f64::to_bits)).collect::<Vec<_>>();
     assert_eq!(walls(&a), walls(&b));
     let breaks = |s: &Simulation, map: &dyn Fn(u32) -> u32| {
-        let mut v: Vec<_> = s.breaks.iter().map(|r| (r.step, key(map(r.i), map(r.j)), r.fn_n.to_bits())).collect();
+        let mut v: Vec<_> = s.breaks().iter().map(|r| (r.step, key(map(r.i), map(r.j)), r.fn_n.to_bits())).collect();
         v.sort_unstable();
         v
     };

@@ -177,13 +177,13 @@ fn record(p: &DynamicProblem, sim: &Simulation, n: u64, cursor: &mut [usize], ru
             Recorded::ContactFs { i, j } => contact(i, j).map_or(0.0, |s| s.fs_n),
             Recorded::WallContactFn { wall, ball } => {
                 let q = sim.solver_ball(ball);
-                sim.wall_links.iter().find(|l| l.wall == wall && l.ball == q).map_or(0.0, |l| l.fn_n)
+                sim.wall_links().iter().find(|l| l.wall == wall && l.ball == q).map_or(0.0, |l| l.fn_n)
             }
             Recorded::BallX { ball } => sim.position_m(ball as usize)[0],
             Recorded::BallY { ball } => sim.position_m(ball as usize)[1],
             Recorded::BallRotation { ball } => sim.rotation_rad(ball as usize),
             Recorded::WallLoad { wall, direction: d } => {
-                let f = sim.walls[wall as usize].force_n;
+                let f = sim.walls()[wall as usize].force_n;
                 -(f[0] * d[0] + f[1] * d[1])
             }
         };

@@ -83,6 +83,29 @@ impl DemParams {
         Ok(())
     }
 
+    /// The step a run takes, s, given the model's guaranteed-stable critical step `dt_crit_s`
+    /// ([`super::critical_step`]): the fixed `dt_s` (an error above `dt_crit_s`) or
+    /// `dt_factor · dt_crit_s`; an error when nothing holds any ball (`dt_crit_s` infinite).
+    pub fn time_step_s(&self, dt_crit_s: f64) -> Result<f64> {
+        let dt_s = match self.dt_s {
+            Some(dt) if dt > dt_crit_s => {
+                return Err(Error::OutOfRange {
+                    field: "dem.dt_s".into(),
+                    value: dt,
+                    allowed: format!("0 < dt_s ≤ dt_crit = {dt_crit_s:.6e} s (the guaranteed-stable step)"),
+                });
+            }
+            Some(dt) => dt,
+            None => self.dt_factor * dt_crit_s,
+        };
+        if !dt_s.is_finite() {
+            return Err(Error::Invalid(
+                "no contact or wall holds any ball: the critical time step is undefined".into(),
+            ));
+        }
+        Ok(dt_s)
+    }
+
     /// The density of each of the model's groups, kg/m³; an error names a group given in
     /// `density_by_group_kg_per_m3` that the model does not have.
     pub fn group_densities(&self, model: &Model) -> Result<Vec<f64>> {

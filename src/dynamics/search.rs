@@ -1,6 +1,16 @@
-//! Cell-grid contact detection: a uniform grid with cell side ≥ the largest interaction range,
-//! counting-sorted, half 3×3 stencil. Run only when motion can have created a contact (Verlet
-//! skin criterion in [`super::Simulation`]); never a full pair loop.
+//! The neighbour search: cell-grid contact detection (a uniform grid with cell side ≥ the largest
+//! interaction range, counting-sorted, half 3×3 stencil; never a full pair loop) and the Verlet
+//! list built on it — the merge of the current contacts with the new candidate pairs, the ball–wall
+//! candidates, and the domain check with the ejection of loose fragments. It runs only when motion
+//! can have created a contact: when twice the largest ball travel plus the largest wall travel
+//! since the last search reaches the skin ([`super::Simulation::step`]).
+
+use super::diagnostics::EjectionRecord;
+use super::simulation::{Contact, Simulation};
+use super::timestep::{left_domain, outside};
+use super::walls::{WallBody, WallLink};
+use crate::contact::ContactState;
+use crate::error::Result;
 
 /// Reusable buffers of the grid search (allocated once, grown when needed).
 #[derive(Debug, Default, Clone)]
@@ -264,5 +274,178 @@ mod tests {
         grid.pairs_within(&x, &y, &r, skin, &skip, &mut out);
         assert_eq!(out, brute);
         assert_eq!(grid.cell_start.len(), cells_far, "the far skipped ball widened the grid");
+    }
+}
+/// Merge the current contacts `old` (canonical `(i, j)` order) with the candidate `pairs` of a
+/// grid search into `merged`: a contact still near survives with its state, a bonded one survives
+/// however far, a new pair gets the law of its groups (`group_laws[g_i·n_groups + g_j]`) and zero
+/// forces. Returns whether a pair was added.
+pub(super) fn merge_contacts(
+    old: &[Contact],
+    pairs: &[(u32, u32)],
+    group: &[u32],
+    group_laws: &[u32],
+    n_groups: usize,
+    merged: &mut Vec<Contact>,
+) -> bool {
+    merged.clear();
+    let (mut a, mut p) = (0, 0);
+    let mut added = false;
+    while a < old.len() || p < pairs.len() {
+        let ka = old.get(a).map(|c| (c.i, c.j));
+        let kp = pairs.get(p).copied();
+        match (ka, kp) {
+            (Some(x), Some(y)) if x == y => {
+                merged.push(old[a]);
+                a += 1;
+                p += 1;
+            }
+            (Some(x), Some(y)) if x < y => {
+                if old[a].state.bonded {
+                    merged.push(old[a]);
+                }
+                a += 1;
+            }
+            (Some(_), None) => {
+                if old[a].state.bonded {
+                    merged.push(old[a]);
+                }
+                a += 1;
+            }
+            (_, Some((i, j))) => {
+                let (gi, gj) = (group[i as usize] as usize, group[j as usize] as usize);
+                merged.push(Contact {
+                    i,
+                    j,
+                    law: group_laws[gi * n_groups + gj],
+                    origin: u32::MAX,
+                    state: ContactState::default(),
+                });
+                added = true;
+                p += 1;
+            }
+            (None, None) => break,
+        }
+    }
+    added
+}
+
+/// Ball–wall candidates: the glued links and the force-carrying ones stay, every other ball within
+/// the skin of a wall becomes a (compression-only) candidate; `links` sorted by `(wall, ball)`.
+/// Returns whether a link was added.
+pub(super) fn wall_candidates(
+    walls: &[WallBody],
+    links: &mut Vec<WallLink>,
+    x_m: &[f64],
+    y_m: &[f64],
+    radius_m: &[f64],
+    ejected: &[bool],
+    skin_m: f64,
+) -> bool {
+    links.retain(|l| (l.glued || l.fn_n != 0.0) && !ejected[l.ball as usize]);
+    let mut added = false;
+    let have: Vec<(u32, u32)> = links.iter().map(|l| (l.wall, l.ball)).collect();
+    for (w, wall) in walls.iter().enumerate() {
+        for k in (0..radius_m.len()).filter(|&k| !ejected[k]) {
+            let gap = wall.gap([x_m[k], y_m[k]], radius_m[k]).0;
+            if gap < skin_m && have.binary_search(&(w as u32, k as u32)).is_err() {
+                links.push(WallLink { wall: w as u32, ball: k as u32, glued: false, fn_n: 0.0, fs_n: 0.0 });
+                added = true;
+            }
+        }
+    }
+    links.sort_by_key(|l| (l.wall, l.ball));
+    added
+}
+
+impl Simulation {
+    /// Rebuild the contact lists from a cell-grid search (the Verlet list); keeps the state of
+    /// surviving contacts, keeps every bonded contact, adds touching-candidate pairs within the
+    /// skin.
+    pub(super) fn search(&mut self) -> Result<()> {
+        self.check_domain()?;
+        let s = &self.state;
+        let b = &self.bodies;
+        let ws = &mut self.ws;
+        ws.grid.pairs_within(&s.x_m, &s.y_m, &b.radius_m, self.skin_m, &self.ejected, &mut ws.pairs);
+        // the current contacts in canonical order: the layout's, or before the first search the
+        // model's (left in `scratch` by `new`)
+        let mut old = std::mem::take(&mut self.ws.scratch);
+        if self.kernel.layout.chunk_blocks.is_empty() {
+            self.kernel.layout.n = b.len();
+        } else {
+            old.clear();
+            self.collect_contacts(&mut old, false);
+        }
+        let mut merged = std::mem::take(&mut self.ws.merged);
+        let mut added = merge_contacts(&old, &self.ws.pairs, &b.group, &self.group_laws, self.n_groups, &mut merged);
+        self.kernel.layout.rebuild(b.len(), self.laws.len(), &merged);
+        old.clear();
+        self.ws.scratch = old;
+        self.ws.merged = merged;
+        added |=
+            wall_candidates(&self.walls, &mut self.wall_links, &s.x_m, &s.y_m, &b.radius_m, &self.ejected, self.skin_m);
+        self.ws.travel_m = 0.0;
+        self.ws.wall_travel_m = 0.0;
+        for (w, wall) in self.walls.iter().enumerate() {
+            self.ws.wall_at_search_m[w] = wall.point_m;
+        }
+        self.counters.contact_searches += 1;
+        if added && self.dt_s > 0.0 {
+            let crit = self.critical_step()?;
+            if self.dt_s > crit {
+                self.reduce_step(crit)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// A ball outside the domain is an error — unless it broke loose (none of its bonds left, bonds
+    /// have broken): then it is a fragment ejected from the specimen, and it is taken out of the
+    /// simulation (held where it is, in no contact, its kinetic energy booked as
+    /// [`Energy::ejected_j`](super::Energy::ejected_j)) and recorded ([`Simulation::take_ejections`]), as PFC deletes a ball
+    /// that leaves its domain.
+    fn check_domain(&mut self) -> Result<()> {
+        for k in 0..self.bodies.len() {
+            if self.ejected[k] {
+                continue;
+            }
+            let (x, y) = (self.state.x_m[k], self.state.y_m[k]);
+            if outside(self.domain, x, y) {
+                let (kk, id) = (k as u32, self.order[k]);
+                let mut held = false;
+                let lay = &self.kernel.layout;
+                lay.for_each(|i, j, lane| held |= (i == kk || j == kk) && lay.bonded(lane));
+                let broke = self.counters.tensile_breaks + self.counters.shear_breaks > 0;
+                if !held && broke {
+                    self.eject(k);
+                    continue;
+                }
+                return Err(left_domain(self.counters.steps, id, x, y));
+            }
+        }
+        Ok(())
+    }
+
+    /// Take ball `k` (solver order) out of the simulation: see [`Simulation::check_domain`].
+    fn eject(&mut self, k: usize) {
+        let (s, b) = (&mut self.state, &self.bodies);
+        let (vx, vy, w) = (s.vx_m_per_s[k], s.vy_m_per_s[k], s.omega_rad_per_s[k]);
+        let kinetic_j = 0.5 * b.mass_kg[k] * (vx * vx + vy * vy) + 0.5 * b.inertia_kg_m2[k] * w * w;
+        self.ejections.push(EjectionRecord {
+            step: self.counters.steps,
+            time_s: self.time_s,
+            ball: self.order[k],
+            x_m: s.x_m[k],
+            y_m: s.y_m[k],
+            speed_m_per_s: (vx * vx + vy * vy).sqrt(),
+            kinetic_j,
+        });
+        (s.vx_m_per_s[k], s.vy_m_per_s[k], s.omega_rad_per_s[k]) = (0.0, 0.0, 0.0);
+        // held where it is, as a support is (in no contact, it feels no force either)
+        self.fixed.push((k, true, true, true, s.x_m[k], s.y_m[k]));
+        self.ejected[k] = true;
+        self.energy.ejected_j += kinetic_j;
+        self.counters.ejected += 1;
     }
 }

@@ -297,12 +297,12 @@ pub fn scene_run(scene: &Scene, case_id: &str, style: BondStyle) -> Result<(Mode
     let sim = Simulation::new(&model, &p.solver())?;
     let top = model.wall_index("top").unwrap_or(1);
     let ramp_steps = match protocol.drives[top] {
-        lab::Drive::Ramp { duration, .. } => duration.steps(sim.dt_s),
+        lab::Drive::Ramp { duration, .. } => duration.steps(sim.dt_s()),
         _ => 1,
     };
     // the budget hcpdem's own run would check (lab::run_dem), before any arithmetic on it
     crate::budget::check_steps(
-        &format!("the ramp of the top wall (dt = {} s)", crate::error::num(sim.dt_s)),
+        &format!("the ramp of the top wall (dt = {} s)", crate::error::num(sim.dt_s())),
         if ramp_steps == u64::MAX { f64::INFINITY } else { ramp_steps as f64 },
         p.max_steps,
         "dem.max_steps",
@@ -328,7 +328,7 @@ pub fn scene_run(scene: &Scene, case_id: &str, style: BondStyle) -> Result<(Mode
         load: Some(load),
         density_kg_per_m3: p.density_kg_per_m3,
         local_damping: p.local_damping,
-        dt_s: sim.dt_s,
+        dt_s: sim.dt_s(),
         equilibrium,
         check_every: lab::CHECK_EVERY,
         max_steps: p.max_steps.min(ramp_steps.saturating_mul(1 + MAX_HOLD_RAMPS)),
@@ -350,7 +350,7 @@ pub fn unloaded_run(model: &Model, case_id: &str, title: &str) -> Result<LammpsR
         load: None,
         density_kg_per_m3: p.density_kg_per_m3,
         local_damping: p.local_damping,
-        dt_s: sim.dt_s,
+        dt_s: sim.dt_s(),
         equilibrium: Equilibrium::ForceRatio(p.unbalanced_ratio),
         check_every: lab::CHECK_EVERY,
         max_steps: p.max_steps,

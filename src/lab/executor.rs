@@ -32,7 +32,7 @@ fn gauge_displacement(protocol: &Protocol, disp: impl Fn(usize) -> [f64; 2]) -> 
 }
 
 fn dem_walls(sim: &Simulation) -> Vec<WallSample> {
-    sim.walls
+    sim.walls()
         .iter()
         .map(|w| WallSample {
             displacement_m: [w.point_m[0] - w.initial_point_m[0], w.point_m[1] - w.initial_point_m[1]],
@@ -94,7 +94,7 @@ pub fn run_dem(
     for (w, drive) in protocol.drives.iter().enumerate() {
         match drive {
             Drive::Fixed => {}
-            Drive::Ramp { displacement_m, duration } => ramps.push((w, *displacement_m, duration.steps(sim.dt_s))),
+            Drive::Ramp { displacement_m, duration } => ramps.push((w, *displacement_m, duration.steps(sim.dt_s()))),
             Drive::Velocity { velocity_m_per_s } => sim.set_wall_velocity(w, *velocity_m_per_s)?,
             Drive::Servo(s) => sim.set_servo(w, *s)?,
         }
@@ -104,24 +104,24 @@ pub fn run_dem(
     let term = protocol.termination;
     if let Some((w, _, steps)) = ramps.iter().max_by_key(|r| r.2) {
         crate::budget::check_steps(
-            &format!("the ramp of wall '{}' (dt = {:.4e} s)", model.walls[*w].name, sim.dt_s),
+            &format!("the ramp of wall '{}' (dt = {:.4e} s)", model.walls[*w].name, sim.dt_s()),
             *steps as f64,
             term.max_steps,
             "max_steps",
             "raise the step budget, shorten the ramp, or use a larger time step",
         )?;
     }
-    let mut every = protocol.sampling.every(sim.dt_s);
+    let mut every = protocol.sampling.every(sim.dt_s());
     // the step budget, and the sample interval, are in steps of the initial time step; when the
     // solver reduces its step (new contacts stiffened the assembly, see `Simulation::dt_s`), the
     // remaining budget and the interval are stretched by the ratio, so that they still cover the
     // same simulated time (checked arithmetic: a budget that no longer fits `u64` is `u64::MAX`)
     let mut budget = term.max_steps;
-    let mut dt_now = sim.dt_s;
-    let load_of = |sim: &Simulation| gauge_load(protocol, |w| sim.walls[w].force_n);
+    let mut dt_now = sim.dt_s();
+    let load_of = |sim: &Simulation| gauge_load(protocol, |w| sim.walls()[w].force_n);
     let disp_of = |sim: &Simulation| {
         gauge_displacement(protocol, |w| {
-            let wall = &sim.walls[w];
+            let wall = &sim.walls()[w];
             [wall.point_m[0] - wall.initial_point_m[0], wall.point_m[1] - wall.initial_point_m[1]]
         })
     };
@@ -136,29 +136,29 @@ pub fn run_dem(
     let mut history: Vec<Sample> = Vec::new();
     let mut stop = StopReason::MaxSteps;
     let started = Instant::now();
-    while sim.counters.steps < budget {
-        let n = sim.counters.steps;
+    while sim.counters().steps < budget {
+        let n = sim.counters().steps;
         for &(w, d, steps) in &ramps {
             let f = ramp_fraction(n + 1, steps);
             sim.set_wall_displacement(w, [d[0] * f, d[1] * f])?;
         }
         sim.step()?;
-        if sim.dt_s != dt_now {
-            let stretch = dt_now / sim.dt_s;
+        if sim.dt_s() != dt_now {
+            let stretch = dt_now / sim.dt_s();
             let remaining = (budget - n) as f64 * stretch;
             budget = n.saturating_add(if remaining < u64::MAX as f64 { remaining.ceil() as u64 } else { u64::MAX });
             every = ((every as f64 * stretch).round() as u64).max(1);
-            dt_now = sim.dt_s;
+            dt_now = sim.dt_s();
         }
         let load = load_of(&sim);
         let disp = disp_of(&sim);
         if load > peak {
-            (peak, peak_step, peak_disp) = (load, sim.counters.steps, disp);
+            (peak, peak_step, peak_disp) = (load, sim.counters().steps, disp);
         }
-        if !sim.ejections.is_empty() {
+        if !sim.ejections().is_empty() {
             ejections.append(&mut sim.take_ejections());
         }
-        if !sim.breaks.is_empty() {
+        if !sim.breaks().is_empty() {
             for b in sim.take_breaks() {
                 let e = BondBreak {
                     step: b.step,
@@ -177,7 +177,7 @@ pub fn run_dem(
                 breaks.push(e);
             }
         }
-        let done = sim.counters.steps;
+        let done = sim.counters().steps;
         let within = match servo {
             Some((_, s)) => {
                 // the servo's stress is the gauge load over its area (compression positive)
@@ -236,7 +236,7 @@ pub fn run_dem(
             (stop, stopping) = (StopReason::DisplacementLimit, true);
         }
         if done % every == 0 || stopping {
-            if sim.track_energy {
+            if sim.track_energy() {
                 sim.update_strain_energy();
                 sim.check_energy()?;
             }
@@ -251,7 +251,7 @@ pub fn run_dem(
     }
     sim.update_strain_energy();
     let wall_s = started.elapsed().as_secs_f64();
-    let steps = sim.counters.steps;
+    let steps = sim.counters().steps;
     let hold_from = if servo.is_some() { reached.unwrap_or(steps) } else { settle_from };
     let load = load_of(&sim);
     let disp = disp_of(&sim);
@@ -271,18 +271,18 @@ pub fn run_dem(
         breaks,
         ejections,
         contacts: dem_contacts(&sim),
-        energy: sim.track_energy.then_some(sim.energy),
+        energy: sim.track_energy().then_some(*sim.energy()),
         dem: Some(DemRun {
-            dt_s: sim.dt_s,
-            dt_crit_s: sim.dt_crit_s,
+            dt_s: sim.dt_s(),
+            dt_crit_s: sim.dt_crit_s(),
             hold_steps: steps.saturating_sub(hold_from),
-            contact_searches: sim.counters.contact_searches,
+            contact_searches: sim.counters().contact_searches,
             wall_s,
             ball_steps_per_s: (steps as f64 * model.balls.len() as f64) / wall_s.max(1e-12),
             servo_reached_step: reached,
-            profile: sim.profile,
-            dt_reductions: sim.counters.dt_reductions,
-            initial_dt_s: (sim.counters.dt_reductions > 0).then_some(sim.initial_dt_s),
+            profile: sim.profile(),
+            dt_reductions: sim.counters().dt_reductions,
+            initial_dt_s: (sim.counters().dt_reductions > 0).then_some(sim.initial_dt_s()),
             max_steps: budget,
         }),
     };
@@ -291,14 +291,14 @@ pub fn run_dem(
 
 fn sample(sim: &Simulation, load: f64, disp: f64, ratio: f64) -> Sample {
     Sample {
-        step: sim.counters.steps,
+        step: sim.counters().steps,
         time_s: sim.time_s(),
         load_n: load,
         displacement_m: disp,
         walls: dem_walls(sim),
-        bonds_broken: [sim.counters.tensile_breaks, sim.counters.shear_breaks],
+        bonds_broken: [sim.counters().tensile_breaks, sim.counters().shear_breaks],
         unbalanced_ratio: ratio,
-        energy: sim.track_energy.then_some(sim.energy),
+        energy: sim.track_energy().then_some(*sim.energy()),
     }
 }
 

@@ -35,8 +35,8 @@ use serde::Serialize;
 use super::executor::run_dem;
 use super::measure::{Measurements, Observer};
 use super::protocol::{Drive, LoadGauge, Protocol, Sampling, Termination};
-use crate::contact::BondCheck;
-use crate::dynamics::{DemParams, Simulation, wall_gap};
+use crate::contact::{BondCheck, wall_gap};
+use crate::dynamics::{DemParams, critical_step};
 use crate::error::{Error, Result, check_range};
 use crate::model::{Model, Wall};
 use crate::portable;
@@ -412,7 +412,7 @@ impl IdtTest {
                 "force scale k·Δ (N)",
             )?;
         }
-        let dt_s = Simulation::new(&model, &dem)?.dt_s;
+        let dt_s = dem.time_step_s(critical_step(&model, &dem)?)?;
         let rmin = model.balls.radius_m.iter().copied().fold(f64::INFINITY, f64::min);
         let plan = self.plan_rate(
             "idt.rate_mm_per_s",

@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use super::executor::run_dem as execute_dem;
 use super::{BoxTest, Drive, LoadGauge, Protocol, Sampling, Termination, run_static};
-use crate::dynamics::Simulation;
+use crate::dynamics::critical_step;
 use crate::error::{Error, Result};
 use crate::scene::Scene;
 
@@ -107,7 +107,7 @@ pub fn constant_rate_run(scene: &Scene, strain_rate_per_s: f64, final_strain: f6
     let (height, sign) = (lattice.height_m, scene.load.kind.sign());
     let speed = strain_rate_per_s * height;
     let solver = p.solver();
-    let dt = Simulation::new(&model, &solver)?.dt_s;
+    let dt = solver.time_step_s(critical_step(&model, &solver)?)?;
     let total_steps = (final_strain / strain_rate_per_s / dt).ceil() as u64;
     if total_steps > p.max_steps {
         return Err(Error::OutOfRange {

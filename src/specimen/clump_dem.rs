@@ -9,7 +9,8 @@
 //!   (breadth × current scale): mass `ρ·t·A₁·L²`, moment `ρ·t·J₁·L⁴`.
 //! - **Contacts.** Pebble–pebble between different clumps: linear normal spring
 //!   `F = k_n·δ` (δ the overlap), frictionless (friction is not modelled: the expansion only has to
-//!   remove overlaps). Pebble–container: a rigid circular wall, `F = k_wall·δ` inward.
+//!   remove overlaps). Pebble–container: a rigid circular wall, `F = k_wall·δ` inward. Both are the
+//!   pebble penalty of [`crate::contact::pebble`].
 //! - **Broad phase.** A uniform cell grid over the clumps' bounding circles; each is entered in
 //!   every cell its bounding box touches, and a pair is tested only in the one cell holding the
 //!   lower-left corner of the intersection of their boxes (so once). For two clumps whose bounding
@@ -23,6 +24,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::templates::{Pebble, Template};
+use crate::contact::{pebble_container, pebble_pair};
 pub use crate::dynamics::CellGrid;
 use crate::dynamics::RigidState;
 use crate::error::{Error, Result, check_positive, check_range};
@@ -302,18 +304,12 @@ impl ClumpDem {
                 for &b in near_b.iter() {
                     pair_tests += 1;
                     let (pa, pb) = (pebbles[a as usize], pebbles[b as usize]);
-                    let (dx, dy) = (pb.x - pa.x, pb.y - pa.y);
-                    let d2 = dx * dx + dy * dy;
-                    let rs = pa.r + pb.r;
-                    if d2 >= rs * rs {
+                    let Some(push) = pebble_pair([pa.x, pa.y, pa.r], [pb.x, pb.y, pb.r], p.kn_n_per_m) else {
                         continue;
-                    }
-                    let d = d2.sqrt();
-                    let overlap = rs - d;
-                    let (nx, ny) = if d > 0.0 { (dx / d, dy / d) } else { (1.0, 0.0) };
-                    let fmag = p.kn_n_per_m * overlap;
+                    };
+                    let (overlap, fmag) = (push.overlap_m, push.force_n);
                     // on a: −F·n; on b: +F·n; torques about each centroid
-                    let (fx, fy) = (-fmag * nx, -fmag * ny);
+                    let [fx, fy] = push.on_first_n;
                     let (ra, rb) = (clumps[ca].body.pos_m, clumps[cb].body.pos_m);
                     force[ca][0] += fx;
                     force[ca][1] += fy;
@@ -330,13 +326,10 @@ impl ClumpDem {
         st.pair_tests = pair_tests;
         let (cx, cy, rc) = (p.container_centre_m[0], p.container_centre_m[1], p.container_radius_m);
         for (k, q) in self.pebbles.iter().enumerate() {
-            let (dx, dy) = (q.x - cx, q.y - cy);
-            let d = (dx * dx + dy * dy).sqrt();
-            let overlap = d + q.r - rc;
-            if overlap > 0.0 && d > 0.0 {
+            if let Some(push) = pebble_container([q.x, q.y, q.r], [cx, cy], rc, p.wall_kn_n_per_m) {
                 let c = self.owner[k] as usize;
-                let fmag = p.wall_kn_n_per_m * overlap;
-                let (fx, fy) = (-fmag * dx / d, -fmag * dy / d);
+                let (overlap, fmag) = (push.overlap_m, push.force_n);
+                let [fx, fy] = push.on_first_n;
                 let r0 = self.clumps[c].body.pos_m;
                 self.force[c][0] += fx;
                 self.force[c][1] += fy;

@@ -9,8 +9,8 @@ use faer::sparse::{Pair, SparseColMat, SymbolicSparseColMat};
 use serde::Serialize;
 
 use super::assemble::{contact_dofs, contact_frames, contact_rows, number_dofs};
+use crate::contact::wall_gap;
 use crate::contact::{BondCheck, ball_ball};
-use crate::dynamics::wall_gap;
 use crate::error::{Error, Result};
 use crate::model::{Model, WallContact};
 

@@ -1,6 +1,10 @@
 //! The DEM kernel (issue 10): the compact contact layout ([`layout`]), the lanes ([`simd`]) and
 //! the fused force–integrate pass ([`sweep`]), with the SIMD path chosen at run time.
 //!
+//! **The law it runs** is the scalar ball–ball contact-bond law of [`crate::contact::ball_ball`]
+//! ([`crate::contact::update_linear_bond`]), vectorised: the same operations lane by lane, checked
+//! against the scalar function by `tests/kernel.rs`.
+//!
 //! **Same bits on every path.** The pass is one generic function instantiated for 1, 4 and 8
 //! lanes. Each lane runs the same IEEE operations (no fused multiply–add, no approximate
 //! reciprocal); every sum that combines lanes or contacts runs in an order fixed by the layout

@@ -1,20 +1,9 @@
-//! The contact law shared by both solvers: kinematics of a ball–ball and a ball–wall contact, the
-//! PFC linear contact-bond law (springs, bond strength, Coulomb slip) as pure functions.
+//! Ball–ball: the PFC linear contact-bond law (normal and shear springs, bond strengths, Coulomb
+//! slip) and the kinematics of a ball pair. Signs: [module docs](super).
 //!
-//! # Sign convention (used everywhere in the crate)
-//! For a ball–ball contact `(i, j)`, `n` is the unit vector **from `i` to `j`** and
-//! `t = (−n_y, n_x)` (`n` turned 90° anticlockwise). The relative displacement of `j` with respect
-//! to `i` at the contact point is `δ = (u_j − u_i) − (R_i·ω_i + R_j·ω_j)·t` (PFC's linear-model
-//! convention); `δ_n = δ·n` is positive when the balls separate, `δ_s = δ·t`.
-//!
-//! Forces are **tension positive**: `F_n = k_n·δ_n > 0` pulls the balls together, `F_n < 0` is
-//! compression. `F_s = k_s·δ_s`. The force exerted **on `i` by `j`** is `F_n·n + F_s·t`; on `j` it
-//! is the opposite; the moment on `i` is `R_i·F_s` and on `j` is `R_j·F_s` (both anticlockwise
-//! positive).
-//!
-//! For a wall with inward unit normal `m`, the contact's gap is `g = (x − p)·m − R` (positive when
-//! the ball is clear of the wall) and the normal force is `F_n = k_n·g` (tension positive again;
-//! walls carry only normal force — they are frictionless).
+//! The scalar law [`update_linear_bond`] is the reference: the explicit DEM's kernel
+//! (`dynamics::kernel`) runs the same IEEE operations lane by lane, the static solvers use
+//! [`ball_ball`] for the contact frame and [`break_factor`] / [`check_bond`] for the strengths.
 
 use serde::{Deserialize, Serialize};
 
@@ -64,13 +53,6 @@ pub fn ball_ball(xi: f64, yi: f64, ri: f64, xj: f64, yj: f64, rj: f64) -> Option
     }
     let normal = [dx / distance_m, dy / distance_m];
     Some(BallBall { normal, tangent: [-normal[1], normal[0]], gap_m: distance_m - ri - rj, distance_m })
-}
-
-/// Gap between a ball (centre `x`, radius `r`) and a wall through `point` with inward unit
-/// normal `normal`: `(x − p)·m − r`, m.
-#[inline]
-pub fn ball_wall(x: [f64; 2], r: f64, point: [f64; 2], normal: [f64; 2]) -> f64 {
-    (x[0] - point[0]) * normal[0] + (x[1] - point[1]) * normal[1] - r
 }
 
 /// How a bond responds to a pair of forces (tension-positive normal force, shear force).
@@ -262,6 +244,5 @@ mod tests {
         assert_eq!(c.tangent, [0.0, 1.0]);
         assert_eq!(c.gap_m, 0.0);
         assert!(ball_ball(1.0, 1.0, 1.0, 1.0, 1.0, 1.0).is_none());
-        assert_eq!(ball_wall([0.0, 3.0], 1.0, [0.0, 0.0], [0.0, 1.0]), 2.0);
     }
 }
