@@ -214,68 +214,6 @@ impl CellGrid {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use rand::{RngExt, SeedableRng};
-    use rand_pcg::Pcg64;
-
-    #[test]
-    fn grid_finds_exactly_the_brute_force_pairs() {
-        let mut rng = Pcg64::seed_from_u64(7);
-        let n = 400;
-        let x: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..1.0)).collect();
-        let y: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..0.5)).collect();
-        let r: Vec<f64> = (0..n).map(|_| rng.random_range(0.005..0.03)).collect();
-        let skin = 0.004;
-        let mut brute = Vec::new();
-        for i in 0..n {
-            for j in i + 1..n {
-                let reach = r[i] + r[j] + skin;
-                if (x[j] - x[i]).powi(2) + (y[j] - y[i]).powi(2) < reach * reach {
-                    brute.push((i as u32, j as u32));
-                }
-            }
-        }
-        let mut out = Vec::new();
-        Grid::default().pairs_within(&x, &y, &r, skin, &[], &mut out);
-        assert!(!brute.is_empty());
-        assert_eq!(out, brute);
-    }
-
-    /// Skipped balls are in no pair, and the others' pairs are the brute-force ones, wherever the
-    /// skipped balls are (here one is 1e3 m away: it does not widen the grid).
-    #[test]
-    fn skipped_balls_take_no_part() {
-        let mut rng = Pcg64::seed_from_u64(8);
-        let n = 300;
-        let mut x: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..1.0)).collect();
-        let y: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..0.5)).collect();
-        let r: Vec<f64> = (0..n).map(|_| rng.random_range(0.005..0.03)).collect();
-        let skip: Vec<bool> = (0..n).map(|k| k % 7 == 3).collect();
-        x[3] = 1e3;
-        let skin = 0.004;
-        let mut brute = Vec::new();
-        for i in (0..n).filter(|&k| !skip[k]) {
-            for j in (i + 1..n).filter(|&k| !skip[k]) {
-                let reach = r[i] + r[j] + skin;
-                if (x[j] - x[i]).powi(2) + (y[j] - y[i]).powi(2) < reach * reach {
-                    brute.push((i as u32, j as u32));
-                }
-            }
-        }
-        let mut grid = Grid::default();
-        let mut out = Vec::new();
-        grid.pairs_within(&x, &y, &r, skin, &skip, &mut out);
-        assert!(!brute.is_empty());
-        assert_eq!(out, brute);
-        let cells_far = grid.cell_start.len();
-        x[3] = 0.5;
-        grid.pairs_within(&x, &y, &r, skin, &skip, &mut out);
-        assert_eq!(out, brute);
-        assert_eq!(grid.cell_start.len(), cells_far, "the far skipped ball widened the grid");
-    }
-}
 /// Merge the current contacts `old` (canonical `(i, j)` order) with the candidate `pairs` of a
 /// grid search into `merged`: a contact still near survives with its state, a bonded one survives
 /// however far, a new pair gets the law of its groups (`group_laws[g_i·n_groups + g_j]`) and zero
@@ -447,5 +385,68 @@ impl Simulation {
         self.ejected[k] = true;
         self.energy.ejected_j += kinetic_j;
         self.counters.ejected += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_pcg::Pcg64;
+
+    #[test]
+    fn grid_finds_exactly_the_brute_force_pairs() {
+        let mut rng = Pcg64::seed_from_u64(7);
+        let n = 400;
+        let x: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..1.0)).collect();
+        let y: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..0.5)).collect();
+        let r: Vec<f64> = (0..n).map(|_| rng.random_range(0.005..0.03)).collect();
+        let skin = 0.004;
+        let mut brute = Vec::new();
+        for i in 0..n {
+            for j in i + 1..n {
+                let reach = r[i] + r[j] + skin;
+                if (x[j] - x[i]).powi(2) + (y[j] - y[i]).powi(2) < reach * reach {
+                    brute.push((i as u32, j as u32));
+                }
+            }
+        }
+        let mut out = Vec::new();
+        Grid::default().pairs_within(&x, &y, &r, skin, &[], &mut out);
+        assert!(!brute.is_empty());
+        assert_eq!(out, brute);
+    }
+
+    /// Skipped balls are in no pair, and the others' pairs are the brute-force ones, wherever the
+    /// skipped balls are (here one is 1e3 m away: it does not widen the grid).
+    #[test]
+    fn skipped_balls_take_no_part() {
+        let mut rng = Pcg64::seed_from_u64(8);
+        let n = 300;
+        let mut x: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..1.0)).collect();
+        let y: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..0.5)).collect();
+        let r: Vec<f64> = (0..n).map(|_| rng.random_range(0.005..0.03)).collect();
+        let skip: Vec<bool> = (0..n).map(|k| k % 7 == 3).collect();
+        x[3] = 1e3;
+        let skin = 0.004;
+        let mut brute = Vec::new();
+        for i in (0..n).filter(|&k| !skip[k]) {
+            for j in (i + 1..n).filter(|&k| !skip[k]) {
+                let reach = r[i] + r[j] + skin;
+                if (x[j] - x[i]).powi(2) + (y[j] - y[i]).powi(2) < reach * reach {
+                    brute.push((i as u32, j as u32));
+                }
+            }
+        }
+        let mut grid = Grid::default();
+        let mut out = Vec::new();
+        grid.pairs_within(&x, &y, &r, skin, &skip, &mut out);
+        assert!(!brute.is_empty());
+        assert_eq!(out, brute);
+        let cells_far = grid.cell_start.len();
+        x[3] = 0.5;
+        grid.pairs_within(&x, &y, &r, skin, &skip, &mut out);
+        assert_eq!(out, brute);
+        assert_eq!(grid.cell_start.len(), cells_far, "the far skipped ball widened the grid");
     }
 }
