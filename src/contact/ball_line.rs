@@ -1,6 +1,6 @@
 //! Ball–line: a ball against a rigid wall line, and the spring law of every ball–wall contact
 //! (lines and segments alike; a segment only changes the gap and the normal, see
-//! [`super::ball_segment`]). Signs: [module docs](super).
+//! [`super::ball_segment`](mod@super::ball_segment)). Signs: [module docs](super).
 //!
 //! The wall takes the role of ball `i` of the ball–ball convention (it does not rotate), the ball
 //! the role of `j`: `n` points from the wall towards the ball, `t = (−n_y, n_x)`, and the force the

@@ -28,7 +28,7 @@
 //! `n` points from the wall towards the ball (`n = m` for a line), the wall playing ball `i`
 //! without rotation. The gap is `g = (x − p)·m − R` for a line ([`ball_wall`], positive when the
 //! ball is clear), the distance to the nearest point of the plate for a segment
-//! ([`ball_segment`]). The normal force is `F_n = k_n·g`, **tension positive** again (bilateral for
+//! ([`ball_segment`](fn@ball_segment)). The normal force is `F_n = k_n·g`, **tension positive** again (bilateral for
 //! the model's initial contacts, compression-only for later ones, [`wall_normal_force`]). A wall
 //! with `friction > 0` also carries an incremental shear spring `k_s` with Coulomb slip at
 //! `μ·|F_n|` in compression ([`wall_shear_force`]); a wall with `friction = 0` (every box scene)

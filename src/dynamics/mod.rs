@@ -1,6 +1,6 @@
 //! The explicit, deterministic DEM solver (issue 4): PFC-style staggered central-difference
 //! integration (forces → velocities → positions, translation and rotation, velocities half a step
-//! out of phase), the ball–ball contact-bond law of [`crate::contact::ball_ball`], Cundall local damping, rigid walls
+//! out of phase), the ball–ball contact-bond law of [`crate::contact::ball_ball`](mod@crate::contact::ball_ball), Cundall local damping, rigid walls
 //! (lines or finite segments) with prescribed positions or velocities or a stress servo, cell-grid contact detection behind a Verlet skin, energy bookkeeping
 //! and stability checks.
 //!
@@ -9,7 +9,7 @@
 //! confined tension); contacts with a wall that form later are compression-only. A wall with
 //! `friction > 0` also carries a shear spring with Coulomb slip (DEM only; every box scene's walls
 //! are frictionless). The laws are [`crate::contact::ball_line`] and
-//! [`crate::contact::ball_segment`]: walls are infinite lines unless the model gives a segment
+//! [`crate::contact::ball_segment`](mod@crate::contact::ball_segment): walls are infinite lines unless the model gives a segment
 //! (then the end caps act as points, see [`wall_gap`]); a wall moves by prescribed position,
 //! prescribed velocity or a stress servo ([`Servo`]).
 //!

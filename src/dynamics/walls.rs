@@ -1,6 +1,6 @@
 //! Walls and their drives: the solver's rigid walls (lines or segments), how they move (prescribed
 //! position, prescribed velocity, stress servo), and the ball–wall force pass, which applies the
-//! pair laws of [`crate::contact::ball_line`] and [`crate::contact::ball_segment`].
+//! pair laws of [`crate::contact::ball_line`] and [`crate::contact::ball_segment`](mod@crate::contact::ball_segment).
 
 use serde::Serialize;
 

@@ -719,7 +719,7 @@ pub struct IdtSummary {
     /// Critical time step, s (at the end).
     pub dt_crit_s: f64,
     /// Times the DEM reduced its step because contacts that formed during the run stiffened the
-    /// assembly ([`Simulation::dt_s`]); absent when 0.
+    /// assembly ([`Simulation::dt_s`](crate::dynamics::Simulation::dt_s)); absent when 0.
     #[serde(skip_serializing_if = "is_zero")]
     pub dt_reductions: u64,
     /// The step at the start, s, when it was reduced (absent otherwise).

@@ -1,7 +1,7 @@
 //! The DEM kernel (issue 10): the compact contact layout ([`layout`]), the lanes ([`simd`]) and
 //! the fused force–integrate pass ([`sweep`]), with the SIMD path chosen at run time.
 //!
-//! **The law it runs** is the scalar ball–ball contact-bond law of [`crate::contact::ball_ball`]
+//! **The law it runs** is the scalar ball–ball contact-bond law of [`crate::contact::ball_ball`](mod@crate::contact::ball_ball)
 //! ([`crate::contact::update_linear_bond`]), vectorised: the same operations lane by lane, checked
 //! against the scalar function by `tests/kernel.rs`.
 //!
