@@ -173,8 +173,8 @@ fn dt_above_critical_is_a_clear_error() {
 
 /// The free `dynamics::critical_step` (what `lab` plans a run with) is, bit for bit, the critical
 /// step `Simulation::new` computes, and `DemParams::time_step_s` its step: on a box lattice with
-/// frictional walls and unbonded contacts (so that the skin search adds pairs and wall candidates
-/// the model does not list) and on the CI IDT specimen (segment strips, three phases with their
+/// frictional walls and unbonded contacts, on the same lattice listing no contact (the skin search
+/// adds every pair and wall candidate) and on the CI IDT specimen (segment strips, three phases with their
 /// densities). Exact equality: both run the same operations on the same contacts in the same
 /// order; a different contact set, order, density or damping moves the bits.
 #[test]
@@ -187,13 +187,22 @@ fn free_critical_step_is_the_simulations_to_the_bit() {
     for c in model.contacts.iter_mut().step_by(3) {
         c.bonded = false;
     }
+    // the model lists no contact: the skin search adds the touching pairs and, walls 100 × stiffer
+    // than the balls (their rows set the bound), the wall candidates
+    let mut bare = model.clone();
+    bare.contacts.clear();
+    bare.wall_contacts.clear();
+    for w in &mut bare.walls {
+        w.kn_n_per_m = 1e7;
+    }
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/spec/scenes/idt/idt_ci_mix1_seed7.toml");
     let idt = match hcpdem::scene::AnyScene::from_file(std::path::Path::new(path)).unwrap() {
         hcpdem::scene::AnyScene::Idt(s) => lab::IdtTest::from_scene(&s).unwrap().setup(|_| {}).unwrap(),
         hcpdem::scene::AnyScene::Box(_) => panic!("the CI IDT scene was read as a box scene"),
     };
     let params = DemParams { local_damping: 0.3, dt_factor: 0.6, ..DemParams::default() };
-    for (name, model, params) in [("lattice", &model, &params), ("CI IDT", &idt.model, &idt.dem)] {
+    let cases = [("lattice", &model, &params), ("bare lattice", &bare, &params), ("CI IDT", &idt.model, &idt.dem)];
+    for (name, model, params) in cases {
         let sim = Simulation::new(model, params).unwrap();
         let crit = hcpdem::dynamics::critical_step(model, params).unwrap();
         assert_eq!(crit.to_bits(), sim.dt_crit_s().to_bits(), "{name}: {crit:e} against {:e}", sim.dt_crit_s());
