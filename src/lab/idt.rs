@@ -35,8 +35,8 @@ use serde::Serialize;
 use super::executor::run_dem;
 use super::measure::{Measurements, Observer};
 use super::protocol::{Drive, LoadGauge, Protocol, Sampling, Termination};
-use crate::contact::BondCheck;
-use crate::dynamics::{DemParams, Simulation, wall_gap};
+use crate::contact::{BondCheck, wall_gap};
+use crate::dynamics::{DemParams, critical_step};
 use crate::error::{Error, Result, check_range};
 use crate::model::{Model, Wall};
 use crate::portable;
@@ -412,7 +412,7 @@ impl IdtTest {
                 "force scale k·Δ (N)",
             )?;
         }
-        let dt_s = Simulation::new(&model, &dem)?.dt_s;
+        let dt_s = dem.time_step_s(critical_step(&model, &dem)?)?;
         let rmin = model.balls.radius_m.iter().copied().fold(f64::INFINITY, f64::min);
         let plan = self.plan_rate(
             "idt.rate_mm_per_s",
@@ -719,7 +719,7 @@ pub struct IdtSummary {
     /// Critical time step, s (at the end).
     pub dt_crit_s: f64,
     /// Times the DEM reduced its step because contacts that formed during the run stiffened the
-    /// assembly ([`Simulation::dt_s`]); absent when 0.
+    /// assembly ([`Simulation::dt_s`](crate::dynamics::Simulation::dt_s)); absent when 0.
     #[serde(skip_serializing_if = "is_zero")]
     pub dt_reductions: u64,
     /// The step at the start, s, when it was reduced (absent otherwise).
