@@ -12,8 +12,10 @@
 use hcpdem::cases::{
     DynamicBreak, DynamicProblem, DynamicRun, Method, MotionKind, Recorded, WallMotion, dynamic_suite,
 };
-use hcpdem::conformance::{self, Problem, Response, SolveError, Solver};
+use hcpdem::conformance::{self, SolveError};
 use hcpdem::contact::BondCheck;
+use hcpdem::exec::{Executor, Measurements, Observer, Protocol};
+use hcpdem::model::Model;
 
 /// One wrong implementation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -133,7 +135,7 @@ impl ZooDem {
     }
 }
 
-impl Solver for ZooDem {
+impl Executor for ZooDem {
     fn name(&self) -> String {
         match self.variant {
             Variant::Correct => "zoo DEM".into(),
@@ -144,11 +146,11 @@ impl Solver for ZooDem {
     fn method(&self) -> Method {
         Method::Dynamic
     }
-    fn solve(&mut self, _: &Problem<'_>) -> Result<Response, SolveError> {
-        Err("the zoo DEM runs only the dynamic cases".into())
+    fn run(&self, _: &Model, _: &Protocol, _: &mut dyn Observer) -> hcpdem::Result<Measurements> {
+        Err(hcpdem::Error::Invalid("the zoo DEM runs only the dynamic cases".into()))
     }
-    fn run_dynamic(&mut self, p: &DynamicProblem) -> Result<DynamicRun, SolveError> {
-        Ok(self.run(p))
+    fn run_dynamic(&self, p: &DynamicProblem) -> Result<DynamicRun, SolveError> {
+        Ok(ZooDem::run(self, p))
     }
 }
 

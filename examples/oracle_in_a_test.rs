@@ -6,7 +6,7 @@
 //! file's contents) — : the linear stiffness of the ball lattice and its wall springs, factored by
 //! a banded Cholesky of its own, the compression-only unbonded contacts by an active-set iteration,
 //! and, for a protocol that stops at the first bond break (the IDT case), the sequentially linear
-//! path with unilateral wall contacts. It implements [`conformance::Solver`] and passes the whole
+//! path with unilateral wall contacts. It implements [`Executor`] and passes the whole
 //! suite; [`Variant::Wrong`] makes it wrong on purpose, one [`Mutant`] (a mistake a real code can
 //! make) at a time, and the test `zoo_kill_table` runs every mutant through the neutral cases,
 //! grades its results with `hcpdem::cases` (the grader of `hcpdem check --results`) and asserts
@@ -24,7 +24,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use hcpdem::cases::{self, Method, NeutralCase, ResultRow, Results};
-use hcpdem::conformance::{self, ContactForce, FirstBreak, GaugePoint, Problem, Response, SolveError, Solver};
+use hcpdem::conformance::{self, ContactForce, GaugePoint, SolveError};
+use hcpdem::contact::BondCheck;
+use hcpdem::exec::{BondBreak, ContactForces, Executor, Measurements, Observer, Sample, StopReason, WallSample};
 use hcpdem::lab::{Drive, Protocol};
 use hcpdem::model::{Model, Wall};
 
@@ -488,7 +490,34 @@ fn gauge_load(protocol: &Protocol, wall_force_n: &[[f64; 2]]) -> f64 {
     -protocol.gauge.walls.iter().map(|&w| dot(wall_force_n[w as usize], protocol.gauge.direction)).sum::<f64>()
 }
 
-impl Solver for BandSolver {
+/// The answer as [`Measurements`]: the wall forces, every contact's forces, the gauge curve and
+/// the first break (what the suite reads).
+fn measurements(
+    stop: StopReason,
+    wall_force_n: Vec<[f64; 2]>,
+    contacts: Vec<ContactForce>,
+    curve: Vec<GaugePoint>,
+    first_break: Option<BondBreak>,
+) -> Measurements {
+    let mut m = Measurements::new("band solver", stop);
+    m.walls = wall_force_n
+        .into_iter()
+        .map(|f| WallSample { displacement_m: [0.0; 2], velocity_m_per_s: [0.0; 2], force_n: f })
+        .collect();
+    m.contacts = ContactForces {
+        i: contacts.iter().map(|c| c.i).collect(),
+        j: contacts.iter().map(|c| c.j).collect(),
+        origin: (0..contacts.len() as u32).collect(),
+        fn_n: contacts.iter().map(|c| c.fn_n).collect(),
+        fs_n: contacts.iter().map(|c| c.fs_n).collect(),
+        bonded: vec![true; contacts.len()],
+    };
+    m.history = curve.iter().enumerate().map(|(k, p)| Sample::gauge(k as u64, p.displacement_m, p.load_n)).collect();
+    m.breaks = first_break.into_iter().collect();
+    m
+}
+
+impl Executor for BandSolver {
     fn name(&self) -> String {
         match self.variant {
             Variant::Correct => "band solver (examples/oracle_in_a_test.rs)".into(),
@@ -501,26 +530,28 @@ impl Solver for BandSolver {
     fn method(&self) -> Method {
         Method::Static
     }
-    fn solve(&mut self, p: &Problem<'_>) -> Result<Response, SolveError> {
-        let disp = prescribed(p.model, p.protocol)?;
-        if p.protocol.termination.first_break {
-            return self.path(p, &disp);
+    fn run(&self, model: &Model, protocol: &Protocol, _: &mut dyn Observer) -> hcpdem::Result<Measurements> {
+        self.answer(model, protocol).map_err(|e| hcpdem::Error::Invalid(e.to_string()))
+    }
+}
+
+impl BandSolver {
+    fn answer(&self, model: &Model, protocol: &Protocol) -> Result<Measurements, SolveError> {
+        let disp = prescribed(model, protocol)?;
+        if protocol.termination.first_break {
+            return self.path(model, protocol, &disp);
         }
         // the linear problem: the prescribed displacements are δ = 1
-        let lattice = Lattice::new(p.model, self.variant, &disp, None)?;
+        let lattice = Lattice::new(model, self.variant, &disp, None)?;
         let (af, closed, _) = lattice.settled()?;
         let wall_force_n = lattice.wall_forces(&af, &closed, 1.0);
-        let g = &p.protocol.gauge;
+        let g = &protocol.gauge;
         let gauge_m = g.walls.iter().map(|&w| dot(disp[w as usize], g.direction)).sum::<f64>() / g.walls.len() as f64;
-        Ok(Response {
-            curve: vec![
-                GaugePoint { displacement_m: 0.0, load_n: 0.0 },
-                GaugePoint { displacement_m: gauge_m, load_n: gauge_load(p.protocol, &wall_force_n) },
-            ],
-            contacts: lattice.contacts(&af, 1.0),
-            wall_force_n,
-            first_break: None,
-        })
+        let curve = vec![
+            GaugePoint { displacement_m: 0.0, load_n: 0.0 },
+            GaugePoint { displacement_m: gauge_m, load_n: gauge_load(protocol, &wall_force_n) },
+        ];
+        Ok(measurements(StopReason::Solved, wall_force_n, lattice.contacts(&af, 1.0), curve, None))
     }
 }
 
@@ -529,8 +560,7 @@ impl BandSolver {
     /// everything is affine in the gauge displacement `δ`; the next event is the smallest `δ` at
     /// which a bond reaches `F_n = T` or `|F_s| = S`, an open wall contact's gap reaches 0 or a
     /// closed one's force does.
-    fn path(&self, p: &Problem<'_>, disp: &[[f64; 2]]) -> Result<Response, SolveError> {
-        let (model, protocol) = (p.model, p.protocol);
+    fn path(&self, model: &Model, protocol: &Protocol, disp: &[[f64; 2]]) -> Result<Measurements, SolveError> {
         let g = &protocol.gauge;
         let rate = g.walls.iter().map(|&w| dot(disp[w as usize], g.direction)).sum::<f64>() / g.walls.len() as f64;
         let direction: Vec<[f64; 2]> = disp.iter().map(|d| [d[0] / rate, d[1] / rate]).collect();
@@ -554,11 +584,28 @@ impl BandSolver {
         let mut af = lattice.solve(&closed, &bonded);
         let mut delta = 0.0f64;
         let mut curve = vec![GaugePoint { displacement_m: 0.0, load_n: load(&af, &closed, 0.0) }];
-        let respond = |af: &Affine, closed: &[bool], delta: f64, curve: Vec<GaugePoint>, first_break| Response {
-            wall_force_n: lattice.wall_forces(af, closed, delta),
-            contacts: lattice.contacts(af, delta),
-            curve,
-            first_break,
+        let respond = |af: &Affine, closed: &[bool], delta: f64, curve: Vec<GaugePoint>, first_break: Option<usize>| {
+            // the bond `k` that broke, with its forces at δ and the load just before
+            let first_break = first_break.map(|k| {
+                let c = model.contacts[k];
+                let (fnn, fs) = (af.fn0[k] + delta * af.fn1[k], af.fs0[k] + delta * af.fs1[k]);
+                let tensile = fnn >= strength[k].0 * (1.0 - 1e-9);
+                BondBreak {
+                    step: curve.len() as u64,
+                    time_s: None,
+                    contact: k as u32,
+                    i: c.i,
+                    j: c.j,
+                    groups: [model.balls.group[c.i as usize], model.balls.group[c.j as usize]],
+                    mode: if tensile { BondCheck::TensileBreak } else { BondCheck::ShearBreak },
+                    fn_n: fnn,
+                    fs_n: fs,
+                    load_n: load(af, closed, delta),
+                    displacement_m: delta,
+                }
+            });
+            let stop = if first_break.is_some() { StopReason::FirstBreak } else { StopReason::DisplacementLimit };
+            measurements(stop, lattice.wall_forces(af, closed, delta), lattice.contacts(af, delta), curve, first_break)
         };
         loop {
             // a bond over its strength at δ breaks now; an unilateral contact on the wrong side of
@@ -569,9 +616,7 @@ impl BandSolver {
                     || (af.fs0[k] + delta * af.fs1[k]).abs() > s * (1.0 + 1e-12)
             });
             if let Some(k) = over {
-                let c = model.contacts[k];
-                let fb = FirstBreak { i: c.i, j: c.j, load_n: load(&af, &closed, delta), displacement_m: delta };
-                return Ok(respond(&af, &closed, delta, curve, Some(fb)));
+                return Ok(respond(&af, &closed, delta, curve, Some(k)));
             }
             let wrong = (0..lattice.springs.len())
                 .filter(|&m| !lattice.springs[m].bilateral)
@@ -621,9 +666,7 @@ impl BandSolver {
             curve.push(GaugePoint { displacement_m: delta, load_n: before });
             match event {
                 Event::Bond(k) => {
-                    let c = model.contacts[k];
-                    let fb = FirstBreak { i: c.i, j: c.j, load_n: before, displacement_m: delta };
-                    return Ok(respond(&af, &closed, delta, curve, Some(fb)));
+                    return Ok(respond(&af, &closed, delta, curve, Some(k)));
                 }
                 Event::Wall(m) => {
                     closed[m] = !closed[m];
@@ -714,7 +757,7 @@ fn main() -> Result<(), SolveError> {
     for variant in
         [Variant::Correct, Variant::Wrong(Mutant::OneSidedRotationSign), Variant::Wrong(Mutant::MissingWall("left"))]
     {
-        let report = conformance::run(&mut BandSolver::new(variant), |_| true)?;
+        let report = conformance::run(&BandSolver::new(variant), |_| true)?;
         println!("{report}");
     }
     let cases = zoo_cases(usize::MAX)?;
@@ -732,7 +775,7 @@ mod tests {
 
     fn assert_fails_readably(variant: Variant, id: &str, quantity: conformance::Quantity, at_least: f64) {
         let case = conformance::case(id).unwrap();
-        let report = conformance::run_case(&mut BandSolver::new(variant), &case);
+        let report = conformance::run_case(&BandSolver::new(variant), &case);
         let text = report.to_string();
         eprintln!("{text}");
         assert!(!report.pass(), "the wrong variant {variant:?} passed {id}");
@@ -776,7 +819,7 @@ mod tests {
     fn the_wrong_variants_pass_where_their_defect_does_not_act() {
         let case = conformance::case("scene.sec2.1.3_scc_ks0_5x10").unwrap();
         for variant in [Variant::Wrong(Mutant::OneSidedRotationSign), Variant::Wrong(Mutant::MissingWall("left"))] {
-            let report = conformance::run_case(&mut BandSolver::new(variant), &case);
+            let report = conformance::run_case(&BandSolver::new(variant), &case);
             assert!(report.pass(), "{report}");
         }
     }

@@ -4,7 +4,8 @@
 //! the hexagonal close-packed (triangular) ball lattice, after Zhou et al., *Materials* 2023, 16,
 //! 3073: the paper's micro-parameter equations and the exact lattice theory they should agree with
 //! ([`theory`], [`calibrate`]), regular lattices ([`lattice`]), the model both solvers consume
-//! ([`model`], [`contact`]), two oracles ([`statics`], [`dynamics`]), experiments ([`lab`])
+//! ([`model`], [`contact`]), two oracles ([`statics`], [`dynamics`]) run through one executor
+//! interface ([`exec`]), experiments ([`lab`])
 //! described by scene files ([`scene`]), asphalt specimens ([`specimen`]), reported by
 //! [`report`]; golden curves and their review diffs ([`golden`]); and the oracle for other implementations ([`conformance`] for a Rust crate's
 //! `cargo test`, [`cases`] for any language, [`export`] for LAMMPS).
@@ -34,15 +35,16 @@
 //!
 //! # The experiment core
 //! An experiment ([`lab::BoxTest`], [`lab::IdtTest`]) builds a [`Model`](model::Model) and a
-//! [`Protocol`](lab::Protocol) — one [`Drive`](lab::Drive) per wall, a
-//! [`LoadGauge`](lab::LoadGauge), a [`Termination`](lab::Termination) —; an executor
-//! ([`lab::run_static_protocol`], [`lab::run_dem_protocol`]) runs it with either oracle; reports
-//! read the experiment, the model and the measurements. The paper's Sec. 2.2.3 box, both ways:
+//! [`Protocol`](exec::Protocol) — one [`Drive`](exec::Drive) per wall, a
+//! [`LoadGauge`](exec::LoadGauge), a [`Termination`](exec::Termination) —; an
+//! [`Executor`](exec::Executor) runs it ([`exec::LinearStatic`], [`exec::SequentiallyLinear`],
+//! [`exec::Dem`]); reports read the experiment, the model and the
+//! [`Measurements`](exec::Measurements). The paper's Sec. 2.2.3 box, both ways:
 //!
 //! ```
+//! use hcpdem::exec::{Dem, Executor, LinearStatic};
 //! use hcpdem::lab::{self, BoxTest};
 //! use hcpdem::scene::Scene;
-//! use hcpdem::statics::RotationDofs;
 //!
 //! let scene = Scene::from_toml(
 //!     "[lattice]\nkind = \"hcp\"\ncolumns = 5\nrows = 10\nradius_m = 0.01\n\
@@ -52,9 +54,9 @@
 //! let test = BoxTest::from_scene(&scene);
 //! let (lattice, model) = test.build()?; // 50 balls, 4 walls, bonded contacts
 //! let static_protocol = test.static_protocol(&lattice, &model);
-//! let (linear, _) = lab::run_static_protocol(&model, &static_protocol, RotationDofs::Auto, &mut lab::Quiet)?;
+//! let linear = LinearStatic::default().run(&model, &static_protocol, &mut lab::Quiet)?;
 //! let dem_protocol = test.dem_protocol(&lattice, &model)?; // the same wall displacement, ramped in time
-//! let (dem, _) = lab::run_dem_protocol(&model, &dem_protocol, &test.dem.solver(), &mut lab::Quiet)?;
+//! let dem = Dem::new(test.dem.solver()).run(&model, &dem_protocol, &mut lab::Quiet)?;
 //!
 //! // the twins agree
 //! assert!(dem.converged());
@@ -67,7 +69,7 @@
 //! ```
 //!
 //! # The oracle for other implementations
-//! [`conformance`]: implement [`conformance::Solver`] and
+//! [`conformance`]: implement [`exec::Executor`] and
 //! [`conformance_tests!`] runs the suite (every spec scene, the bond tests, generated extremes, the
 //! model vectors of `spec/cases.json`, an IDT) as `#[test]`s of your crate. `examples/` holds the
 //! three uses: `oracle_in_a_test.rs` (an independent solver that passes and its wrong variants
@@ -85,6 +87,7 @@ pub mod conformance;
 pub mod contact;
 pub mod dynamics;
 pub mod error;
+pub mod exec;
 pub mod export;
 pub mod fsio;
 pub mod golden;

@@ -7,7 +7,9 @@
 //! `cargo test` too).
 
 use hcpdem::cases::Method;
-use hcpdem::conformance::{self, Problem, Quantity, Response, SolveError, Solver, StaticOracle};
+use hcpdem::conformance::{self, Quantity, StaticOracle};
+use hcpdem::exec::{Executor, Measurements, Observer, Protocol};
+use hcpdem::model::Model;
 
 mod static_oracle {
     hcpdem::conformance_tests!(hcpdem::conformance::StaticOracle);
@@ -17,20 +19,20 @@ mod dem {
     hcpdem::conformance_tests!(hcpdem::conformance::DemOracle, heavy: #[ignore = "heavy for the DEM: cargo test --release --test lib -- --ignored conformance::dem"]);
 }
 
-/// The static oracle with its answer edited: `edit` changes the response.
-struct Edited<F: FnMut(&mut Response)>(F);
+/// The static oracle with its answer edited: `edit` changes the measurements.
+struct Edited<F: Fn(&mut Measurements)>(F);
 
-impl<F: FnMut(&mut Response)> Solver for Edited<F> {
+impl<F: Fn(&mut Measurements)> Executor for Edited<F> {
     fn name(&self) -> String {
         "edited static oracle".into()
     }
     fn method(&self) -> Method {
         Method::Static
     }
-    fn solve(&mut self, p: &Problem<'_>) -> Result<Response, SolveError> {
-        let mut r = StaticOracle.solve(p)?;
-        (self.0)(&mut r);
-        Ok(r)
+    fn run(&self, model: &Model, protocol: &Protocol, observer: &mut dyn Observer) -> hcpdem::Result<Measurements> {
+        let mut m = StaticOracle.run(model, protocol, observer)?;
+        (self.0)(&mut m);
+        Ok(m)
     }
 }
 
@@ -43,9 +45,9 @@ const CASE: &str = "scene.sec2.2.3_hcp_ks_eq_kn_5x10";
 fn a_small_error_fails_with_a_readable_report() {
     let case = conformance::case(CASE).unwrap();
     let report = conformance::run_case(
-        &mut Edited(|r: &mut Response| {
-            for f in &mut r.wall_force_n {
-                f[1] *= 1.0 + 3e-6;
+        &Edited(|m: &mut Measurements| {
+            for w in &mut m.walls {
+                w.force_n[1] *= 1.0 + 3e-6;
             }
         }),
         &case,
@@ -75,9 +77,9 @@ fn a_small_error_fails_with_a_readable_report() {
 fn an_error_within_the_tolerance_passes() {
     let case = conformance::case(CASE).unwrap();
     let report = conformance::run_case(
-        &mut Edited(|r: &mut Response| {
-            for f in &mut r.wall_force_n {
-                f[1] *= 1.0 + 3e-7;
+        &Edited(|m: &mut Measurements| {
+            for w in &mut m.walls {
+                w.force_n[1] *= 1.0 + 3e-7;
             }
         }),
         &case,
@@ -92,15 +94,16 @@ fn an_error_within_the_tolerance_passes() {
 fn contact_forces_are_graded_per_contact() {
     let case = conformance::case(CASE).unwrap();
     let largest = case.contacts.as_ref().unwrap().fn_n.iter().fold(0.0f64, |m, f| m.max(f.abs()));
-    let report = conformance::run_case(&mut Edited(|r: &mut Response| r.contacts[7].fs_n += 1e-3 * largest), &case);
+    let report = conformance::run_case(&Edited(|m: &mut Measurements| m.contacts.fs_n[7] += 1e-3 * largest), &case);
     let c = report.checks.iter().find(|c| c.quantity == Quantity::ContactForces).unwrap();
     let k = case.model.contacts[7];
     assert!(!c.pass && c.detail.contains(&format!("contact ({}, {}) fs_n", k.i, k.j)), "{c}");
     assert!(c.detail.contains("1 of "), "{c}");
     let swapped = conformance::run_case(
-        &mut Edited(|r: &mut Response| {
-            for c in &mut r.contacts {
-                (c.i, c.j, c.fs_n) = (c.j, c.i, -c.fs_n);
+        &Edited(|m: &mut Measurements| {
+            let c = &mut m.contacts;
+            for k in 0..c.len() {
+                (c.i[k], c.j[k], c.fs_n[k]) = (c.j[k], c.i[k], -c.fs_n[k]);
             }
         }),
         &case,
@@ -113,9 +116,15 @@ fn contact_forces_are_graded_per_contact() {
 fn missing_results_and_solver_errors_fail_readably() {
     let case = conformance::case(CASE).unwrap();
     let report = conformance::run_case(
-        &mut Edited(|r: &mut Response| {
-            r.contacts.pop();
-            r.wall_force_n.clear();
+        &Edited(|m: &mut Measurements| {
+            let c = &mut m.contacts;
+            c.i.pop();
+            c.j.pop();
+            c.origin.pop();
+            c.fn_n.pop();
+            c.fs_n.pop();
+            c.bonded.pop();
+            m.walls.clear();
         }),
         &case,
     );
@@ -124,18 +133,21 @@ fn missing_results_and_solver_errors_fail_readably() {
     assert!(text.contains("the response has 0 wall forces for the model's 4 walls"), "{text}");
     assert!(text.contains("the response has no force for 1 of the model's"), "{text}");
     struct Refuses;
-    impl Solver for Refuses {
+    impl Executor for Refuses {
         fn name(&self) -> String {
             "refuses".into()
         }
         fn method(&self) -> Method {
             Method::Static
         }
-        fn solve(&mut self, p: &Problem<'_>) -> Result<Response, SolveError> {
-            Err(format!("cannot do {}", p.case_id).into())
+        fn run(&self, _: &Model, _: &Protocol, _: &mut dyn Observer) -> hcpdem::Result<Measurements> {
+            unreachable!("the suite runs a problem")
+        }
+        fn run_problem(&self, p: &conformance::Problem<'_>) -> hcpdem::Result<Measurements> {
+            Err(hcpdem::Error::Invalid(format!("cannot do {}", p.case_id)))
         }
     }
-    let report = conformance::run_case(&mut Refuses, &case);
+    let report = conformance::run_case(&Refuses, &case);
     assert!(!report.pass());
     assert!(report.to_string().contains("the solver returned an error: cannot do scene.sec2.2.3_hcp_ks_eq_kn_5x10"));
 }

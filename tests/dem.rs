@@ -4,6 +4,7 @@
 use hcpdem::Error;
 use hcpdem::contact::ContactLaw;
 use hcpdem::dynamics::{DemParams, Simulation};
+use hcpdem::exec::Dem;
 use hcpdem::lab::{self, TWIN_TOLERANCE};
 use hcpdem::lattice::{BoxLattice, LatticeKind};
 use hcpdem::model::Model;
@@ -302,7 +303,7 @@ fn contrast_case(contrast: f64) {
     let sol = statics::solve(&model, &[[0.0; 2], [0.0, target], [0.0; 2], [0.0; 2]], RotationDofs::Auto, &[]).unwrap();
     // ramp over ~ a few periods of the slowest (soft) mode
     let protocol = ramp_protocol(&model, 1, target, 20 * contrast.sqrt() as u64 * 10, 1e-7, 3_000_000);
-    let (m, sim) = lab::run_dem_protocol(&model, &protocol, &DemParams::default(), &mut lab::Quiet).unwrap();
+    let (m, sim) = Dem::default().run_with_state(&model, &protocol, &mut lab::Quiet).unwrap();
     assert!(m.converged(), "contrast {contrast}: ratio {}", m.final_ratio);
     let (fs, fd) = (sol.wall_force_n[1][1], sim.walls[1].force_n[1]);
     eprintln!("contrast {contrast}: rel {:e}, {} steps", fd / fs - 1.0, sim.counters.steps);
@@ -643,7 +644,7 @@ fn box_of_segments_gives_the_bits_of_the_box_of_lines() {
     }
     let run = |m: &Model| {
         let protocol = ramp_protocol(m, 1, 1e-4 * h, 400, s.dem.unbalanced_ratio, 600);
-        lab::run_dem_protocol(m, &protocol, &s.dem.solver(), &mut lab::Quiet).unwrap().1.digest()
+        Dem::new(s.dem.solver()).run_with_state(m, &protocol, &mut lab::Quiet).unwrap().1.digest()
     };
     assert_eq!(run(&model), run(&segs));
     // the same with the top wall on a servo (the segment moves with its wall)

@@ -8,6 +8,7 @@
 
 use hcpdem::contact::{BondStrength, ContactEvent, ContactLaw, ContactState, update_linear_bond};
 use hcpdem::dynamics::{DemParams, SimdPath, Simulation, bench};
+use hcpdem::exec::Dem;
 use hcpdem::lab;
 use hcpdem::model::{BallContact, BallFix, Balls, Model, Wall, WallContact};
 use hcpdem::scene::{AnyScene, IdtScene};
@@ -67,7 +68,7 @@ fn every_path_gives_the_same_bits_when_bonds_break() {
     let (breaks, _) = same_on_every_path("breaking confined tension", |p| {
         let params = DemParams { simd_path: Some(p), track_energy: true, ..s.dem.solver() };
         let protocol = ramp_protocol(&model, 1, target, 800, 1e-9, 1200);
-        let (mut m, sim) = lab::run_dem_protocol(&model, &protocol, &params, &mut lab::Quiet).unwrap();
+        let (mut m, sim) = Dem::new(params).run_with_state(&model, &protocol, &mut lab::Quiet).unwrap();
         m.dem = None; // wall-clock timings
         (m.breaks.len(), (sim.digest(), format!("{m:?}")))
     });
@@ -173,7 +174,7 @@ fn every_path_gives_the_same_bits_on_the_ci_idt_with_friction_supports_and_break
     protocol.termination.post_peak_fraction = None;
     let (breaks, _) = same_on_every_path("CI IDT", |p| {
         let params = DemParams { simd_path: Some(p), track_energy: true, ..setup.dem.clone() };
-        let (mut m, sim) = lab::run_dem_protocol(&setup.model, &protocol, &params, &mut lab::Quiet).unwrap();
+        let (mut m, sim) = Dem::new(params).run_with_state(&setup.model, &protocol, &mut lab::Quiet).unwrap();
         m.dem = None; // wall-clock timings
         let shear: Vec<u64> = sim.wall_links.iter().map(|l| l.fs_n.to_bits()).collect();
         (m.breaks.len(), (sim.digest(), shear, format!("{m:?}")))

@@ -192,12 +192,13 @@ const ORACLE_UNILATERAL: &str = "hcpdem static oracle (statics::solve_unilateral
 /// The static oracle's answer for a box setup: the solution (every contact's forces, the wall
 /// forces) and the gauge load, N. A model with compression-only contacts (unbonded ball–ball
 /// contacts, unilateral wall contacts) is solved by [`crate::statics::solve_unilateral`], any
-/// other by [`lab::run_static_protocol`].
+/// other by [`LinearStatic`](crate::exec::LinearStatic).
 pub fn oracle_solve(setup: &BoxSetup) -> Result<(StaticSolution, f64)> {
     let model = &setup.model;
     let protocol = &setup.static_protocol;
     if !has_unilateral(model) {
-        let (m, sol) = lab::run_static_protocol(model, protocol, setup.rotation, &mut lab::Quiet)?;
+        let (m, sol) =
+            crate::exec::LinearStatic::new(setup.rotation).run_with_solution(model, protocol, &mut lab::Quiet)?;
         return Ok((sol, m.load_n));
     }
     protocol.check(model)?;

@@ -4,16 +4,16 @@
 use std::sync::OnceLock;
 
 use super::check::read;
-use super::solver::{Problem, Solver, StaticOracle};
+use super::solver::{Problem, Response, StaticOracle};
 use crate::cases::{self, Method, NeutralCase, Origin, SuiteCase, Tolerance};
 use crate::contact::{BondStrength, ContactLaw};
 use crate::dynamics::DemParams;
 use crate::error::{Error, Result};
+use crate::exec::Executor;
 use crate::lab::{self, BoxTest, IdtTest, Protocol, RampDuration, Sampling};
 use crate::lattice::LatticeKind;
 use crate::model::Model;
 use crate::scene::{DemTable, IdtScene, LoadKind};
-use crate::statics::PathStop;
 
 /// A graded quantity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -388,8 +388,10 @@ fn bimaterial(height_m: f64, model: &mut Model, stiff: ContactLaw) {
 
 /// The static oracle's readings of `case` (every quantity in `quantities`, and the contacts).
 fn oracle_readings(case: &Case, quantities: &[Quantity]) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>)> {
-    let response =
-        StaticOracle.solve(&case.problem(Method::Static)).map_err(|e| Error::Solve(format!("{}: {e}", case.id)))?;
+    let m = StaticOracle
+        .run_problem(&case.problem(Method::Static))
+        .map_err(|e| Error::Solve(format!("{}: {e}", case.id)))?;
+    let response = Response::from(&m);
     let mut probe = case.clone();
     probe.expected = quantities.iter().map(|&q| Expected { quantity: q, value: 0.0, source: String::new() }).collect();
     let r = read(&probe, &response);
@@ -398,7 +400,7 @@ fn oracle_readings(case: &Case, quantities: &[Quantity]) -> Result<(Vec<f64>, Ve
     Ok((values, fnn, fs))
 }
 
-const ORACLE: &str = "hcpdem static oracle (lab::run_static_protocol)";
+const ORACLE: &str = "hcpdem static oracle (exec::LinearStatic)";
 
 fn extreme_case(id: &str) -> Result<Case> {
     let strong = |t: f64| Some(BondStrength { tensile_n: t, shear_n: t });
@@ -493,7 +495,7 @@ fn extreme_case(id: &str) -> Result<Case> {
 
 /// The CI-size IDT (spec/scenes/idt/idt_ci_mix1_seed7.toml), strengths × its `[check]
 /// strength_scale`, supports of [`lab::idt_supports`]; expected values from the static path of
-/// the IDT twin check ([`lab::idt_static`]).
+/// the IDT twin check ([`lab::idt_static`], the [`crate::exec::SequentiallyLinear`] executor).
 fn idt_case() -> Result<Case> {
     let scene = IdtScene::from_toml(IDT_SCENE)?;
     let test = IdtTest::from_scene(&scene)?;
@@ -505,24 +507,23 @@ fn idt_case() -> Result<Case> {
             b.shear_n *= scale;
         }
     }
-    let path = lab::idt_static(&setup, PathStop::FirstBreak, test.max_displacement_m(), 100_000)?;
-    let fb = *path
-        .breaks
-        .first()
-        .ok_or_else(|| Error::Invalid(format!("{IDT_CASE}: the static path reached no bond break ({:?})", path.end)))?;
-    let half = 0.5 * fb.delta_m;
-    let stiffness = lab::path_load_at(&path, half) / half;
+    let path = lab::idt_static(&setup, true, 100_000)?;
+    let fb = *path.breaks.first().ok_or_else(|| {
+        Error::Invalid(format!("{IDT_CASE}: the static path reached no bond break ({:?})", path.stop))
+    })?;
+    let half = 0.5 * fb.displacement_m;
+    let stiffness = path.load_at(half) / half;
     let v = scene.check.rates_mm_per_s.iter().copied().fold(f64::INFINITY, f64::min) * 1e-3;
     let mut protocol = setup.protocol.clone();
     for &w in &setup.top_walls {
         protocol.drives[w as usize] = lab::Drive::Velocity { velocity_m_per_s: [0.0, -v] };
     }
-    let limit = 3.0 * fb.delta_m;
+    let limit = 3.0 * fb.displacement_m;
     protocol.termination.first_break = true;
     protocol.termination.post_peak_fraction = None;
     protocol.termination.displacement_limit_m = Some(limit);
     protocol.termination.max_steps = (limit / (v * setup.dt_s)).ceil() as u64 + 1000;
-    protocol.sampling = Sampling::Over { duration: RampDuration::Seconds(fb.delta_m / v), samples: 4000 };
+    protocol.sampling = Sampling::Over { duration: RampDuration::Seconds(fb.displacement_m / v), samples: 4000 };
     let (bi, bj) = {
         let c = setup.model.contacts[fb.contact as usize];
         (c.i, c.j)
@@ -552,7 +553,7 @@ fn idt_case() -> Result<Case> {
             setup.model.laws.iter().map(|l| l.kn_n_per_m).fold(0.0, f64::max)
                 / setup.model.laws.iter().map(|l| l.kn_n_per_m).fold(f64::INFINITY, f64::min),
             v * 1e3,
-            fb.delta_m
+            fb.displacement_m
         ),
         model: setup.model,
     })

@@ -6,8 +6,9 @@ use std::fmt;
 use std::time::Instant;
 
 use super::case::{Case, Geometry, Quantity, case, ids};
-use super::solver::{Response, Solver};
+use super::solver::Response;
 use crate::cases::{Method, Scale, Tolerance};
+use crate::exec::Executor;
 use crate::lab;
 use crate::model::Model;
 
@@ -254,14 +255,14 @@ pub fn grade(case: &Case, method: Method, response: &Response) -> Vec<Check> {
     checks
 }
 
-/// Solve `case` with `solver` and grade the result.
-pub fn run_case(solver: &mut dyn Solver, case: &Case) -> CaseReport {
+/// Run `case` with `solver` ([`Executor::run_problem`]) and grade its measurements.
+pub fn run_case(solver: &dyn Executor, case: &Case) -> CaseReport {
     let method = solver.method();
     let started = Instant::now();
-    let outcome = solver.solve(&case.problem(method));
+    let outcome = solver.run_problem(&case.problem(method));
     let seconds = started.elapsed().as_secs_f64();
     let (checks, solver_error) = match outcome {
-        Ok(response) => (grade(case, method, &response), None),
+        Ok(m) => (grade(case, method, &Response::from(&m)), None),
         Err(e) => (Vec::new(), Some(e.to_string())),
     };
     CaseReport {
@@ -277,9 +278,9 @@ pub fn run_case(solver: &mut dyn Solver, case: &Case) -> CaseReport {
 
 /// Build the case `id`, solve and grade it; panic with the [`CaseReport`] when it fails (print it
 /// when it passes). What [`crate::conformance_tests!`] calls in each test.
-pub fn assert_case(mut solver: impl Solver, id: &str) {
+pub fn assert_case(solver: impl Executor, id: &str) {
     let case = case(id).unwrap_or_else(|e| panic!("conformance: cannot build case {id}: {e}"));
-    let report = run_case(&mut solver, &case);
+    let report = run_case(&solver, &case);
     if !report.pass() {
         panic!("\n{report}");
     }
@@ -307,7 +308,7 @@ impl Report {
 }
 
 /// Run every case for which `select` is true (e.g. `|c| !c.heavy()`) and grade it.
-pub fn run(solver: &mut dyn Solver, select: impl Fn(&Case) -> bool) -> crate::Result<Report> {
+pub fn run(solver: &dyn Executor, select: impl Fn(&Case) -> bool) -> crate::Result<Report> {
     let mut cases = Vec::new();
     let mut not_run = Vec::new();
     for id in ids()? {

@@ -1,5 +1,5 @@
 //! The dynamic cases in the conformance suite (`spec/cases-dynamic.md`): an explicit code runs a
-//! [`DynamicProblem`] through [`Solver::run_dynamic`] and returns a [`DynamicRun`] (every recorded
+//! [`DynamicProblem`] through [`Executor::run_dynamic`] and returns a [`DynamicRun`] (every recorded
 //! series and the bond breaks); [`run_dynamic_case`] grades it — every series sample and every
 //! read-off — with the same rows as `hcpdem check --results`.
 //!
@@ -20,13 +20,13 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::time::Instant;
 
-use super::solver::Solver;
 use crate::cases::{
     self, DynamicBreak, DynamicCase, DynamicProblem, DynamicRun, GradedRow, Recorded, ResultRow, Verdict, WallMotion,
 };
 use crate::contact::{BondStrength, ContactLaw};
 use crate::dynamics::{DemParams, Simulation};
 use crate::error::{Error, Result};
+use crate::exec::Executor;
 use crate::lab::ramp_fraction;
 use crate::model::{BallContact, Balls, Model, Wall, WallContact};
 
@@ -240,8 +240,8 @@ pub fn grade_run(case: &DynamicCase, run: &DynamicRun) -> Vec<GradedRow> {
     cases::grade_dynamic(case, &refs)
 }
 
-/// Run `case` with `solver` ([`Solver::run_dynamic`]) and grade it.
-pub fn run_dynamic_case(solver: &mut dyn Solver, case: &DynamicCase) -> DynamicReport {
+/// Run `case` with `solver` ([`Executor::run_dynamic`]) and grade it.
+pub fn run_dynamic_case(solver: &dyn Executor, case: &DynamicCase) -> DynamicReport {
     let started = Instant::now();
     let outcome = solver.run_dynamic(&case.problem);
     let seconds = started.elapsed().as_secs_f64();
@@ -261,9 +261,9 @@ pub fn run_dynamic_case(solver: &mut dyn Solver, case: &DynamicCase) -> DynamicR
 
 /// Build the dynamic case `id`, run and grade it; panic with the report when it fails (print it
 /// when it passes). What [`crate::dynamic_conformance_tests!`] calls in each test.
-pub fn assert_dynamic_case(mut solver: impl Solver, id: &str) {
+pub fn assert_dynamic_case(solver: impl Executor, id: &str) {
     let case = dynamic_case(id).unwrap_or_else(|e| panic!("conformance: cannot build dynamic case {id}: {e}"));
-    let report = run_dynamic_case(&mut solver, &case);
+    let report = run_dynamic_case(&solver, &case);
     if !report.pass() {
         panic!("\n{report}");
     }
@@ -303,15 +303,15 @@ impl fmt::Display for DynamicReport {
 }
 
 /// The error a dynamic problem gives a solver that cannot run it.
-pub(super) fn not_dynamic(name: &str) -> Error {
+pub(crate) fn not_dynamic(name: &str) -> Error {
     Error::Invalid(format!(
-        "{name} does not run dynamic cases (implement hcpdem::conformance::Solver::run_dynamic, spec/cases-dynamic.md)"
+        "{name} does not run dynamic cases (implement hcpdem::conformance::Executor::run_dynamic, spec/cases-dynamic.md)"
     ))
 }
 
 /// One `#[test]` per dynamic case (`spec/cases-dynamic.md`) for the explicit solver `$solver` (an
 /// expression evaluated afresh in each test), which implements
-/// [`Solver::run_dynamic`](crate::conformance::Solver::run_dynamic).
+/// [`Executor::run_dynamic`](crate::conformance::Executor::run_dynamic).
 ///
 /// ```ignore
 /// // tests/conformance.rs of another explicit code, next to `hcpdem::conformance_tests!(MyDem::new());`

@@ -1,33 +1,36 @@
 //! The conformance suite: hcpdem as the oracle another implementation runs in its own
 //! `cargo test`.
 //!
-//! An implementation implements [`Solver`] on the crate's own types — a [`Problem`] (a
-//! [`Model`](crate::model::Model) and a [`Protocol`](crate::lab::Protocol)) in, a [`Response`] out
-//! ([`Measurements`](crate::lab::Measurements) converts into one) — and
-//! [`conformance_tests!`](crate::conformance_tests) turns the suite into one `#[test]` per case:
+//! An implementation implements [`Executor`](crate::exec::Executor) — the trait hcpdem's own
+//! three solvers implement — on the crate's own types: a [`Model`](crate::model::Model) and a
+//! [`Protocol`](crate::exec::Protocol) in (a [`Problem`] of the suite), [`Measurements`] out (the
+//! grader reads them as a [`Response`]); [`conformance_tests!`](crate::conformance_tests) turns
+//! the suite into one `#[test]` per case:
 //!
 //! ```
-//! use hcpdem::conformance::{self, Problem, Response, SolveError, Solver};
 //! use hcpdem::cases::Method;
+//! use hcpdem::conformance;
+//! use hcpdem::exec::{Executor, Measurements, Observer, Protocol};
+//! use hcpdem::model::Model;
 //!
 //! /// Here hcpdem's own static oracle stands in for the implementation under test.
 //! struct MySolver;
 //!
-//! impl Solver for MySolver {
+//! impl Executor for MySolver {
 //!     fn name(&self) -> String {
 //!         "my solver".into()
 //!     }
 //!     fn method(&self) -> Method {
 //!         Method::Static // a linear solve: tight tolerances; `Method::Dynamic` for explicit codes
 //!     }
-//!     fn solve(&mut self, p: &Problem<'_>) -> Result<Response, SolveError> {
-//!         conformance::StaticOracle.solve(p)
+//!     fn run(&self, model: &Model, protocol: &Protocol, observer: &mut dyn Observer) -> hcpdem::Result<Measurements> {
+//!         conformance::StaticOracle.run(model, protocol, observer)
 //!     }
 //! }
 //!
 //! // in a test file: hcpdem::conformance_tests!(MySolver);  — or one case, or a report:
 //! let case = conformance::case("scene.sec2.2.3_hcp_ks_eq_kn_5x10")?;
-//! let report = conformance::run_case(&mut MySolver, &case);
+//! let report = conformance::run_case(&MySolver, &case);
 //! assert!(report.pass(), "{report}");
 //! # Ok::<(), hcpdem::Error>(())
 //! ```
@@ -53,7 +56,8 @@
 //!
 //! - the dynamic cases ([`DYNAMIC_CASES`], `spec/cases-dynamic.md`): tiny models run in time with
 //!   closed-form answers (periods, bond breaks, slip, a rigid rotation, local damping) and the
-//!   CI-size box as a regression; an explicit code runs them through [`Solver::run_dynamic`], and
+//!   CI-size box as a regression; an explicit code runs them through
+//!   [`Executor::run_dynamic`](crate::exec::Executor::run_dynamic), and
 //!   [`dynamic_conformance_tests!`](crate::dynamic_conformance_tests) writes their tests.
 //!
 //! # How a solver reads a problem
@@ -66,14 +70,15 @@
 //!   their degrees of freedom. When the termination stops at the **first break**
 //!   ([`Termination::first_break`](crate::lab::Termination::first_break), the IDT), the answer is
 //!   the sequentially linear path of that model up to the first bond reaching a strength
-//!   ([`crate::statics::sequentially_linear`]): wall contacts are unilateral and form when a gap
+//!   ([`SequentiallyLinear`](crate::exec::SequentiallyLinear), the protocol read once by
+//!   [`crate::exec::path_spec`]): wall contacts are unilateral and form when a gap
 //!   reaches zero (candidates: balls within `displacement_limit + 2·R_max` of a wall; a seated
 //!   contact with gap ≤ 1e-9·R is closed at the start).
 //! - **Dynamic** ([`Method::Dynamic`](crate::cases::Method::Dynamic)): run the protocol in time (the
-//!   semantics of [`crate::lab::run_dem_protocol`]: ramps, velocities, the stop criteria) with the case's densities
+//!   semantics of [`Dem`](crate::exec::Dem): ramps, velocities, the stop criteria) with the case's densities
 //!   ([`Problem::dem`]).
 //!
-//! The response needs, for a box case, the final wall forces and every initial contact's forces
+//! The measurements need, for a box case, the final wall forces and every initial contact's forces
 //! (and the first break, if a bond broke during the run); for an IDT case, the gauge curve up to
 //! the first break and the first break.
 //!
@@ -99,13 +104,13 @@ pub use self::case::{
     IDT_STATIC_REL, Quantity, case, ids, suite,
 };
 pub use self::check::{CaseReport, Check, Report, assert_case, grade, run, run_case};
+pub(crate) use self::dynamic::not_dynamic;
 pub use self::dynamic::{
     DYNAMIC_CASES, DynamicReport, assert_dynamic_case, dynamic_case, dynamic_suite, grade_run, model_of,
     run_dynamic_case, run_hcpdem,
 };
-pub use self::solver::{
-    ContactForce, DemOracle, FirstBreak, GaugePoint, Problem, Response, SolveError, Solver, StaticOracle,
-};
+pub use self::solver::{ContactForce, DemOracle, FirstBreak, GaugePoint, Problem, Response, StaticOracle};
+pub use crate::exec::{Executor, SolveError};
 
 /// One `#[test]` per case of the conformance suite, for the solver `$solver` (an expression
 /// evaluated afresh in each test, e.g. `MySolver` or `MySolver::new()`).

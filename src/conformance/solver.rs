@@ -1,16 +1,13 @@
-//! The interface an implementation under test provides: a [`Solver`] reads a [`Problem`] (the
-//! crate's own [`Model`] and [`Protocol`]) and returns a [`Response`]; hcpdem's two oracles
-//! implement it ([`StaticOracle`], [`DemOracle`]).
+//! What an implementation under test is given and what the grader reads of its answer: an
+//! [`Executor`] runs a [`Problem`] (the crate's own [`Model`] and [`Protocol`]) and returns
+//! [`Measurements`], which the grader reads as a [`Response`]; hcpdem's oracles are executors too
+//! ([`StaticOracle`], [`DemOracle`]).
 
-use crate::cases::Method;
+use crate::cases::{DynamicProblem, DynamicRun, Method};
 use crate::dynamics::DemParams;
-use crate::error::Error;
-use crate::lab::{self, Measurements, Protocol, Quiet};
+use crate::error::Result;
+use crate::exec::{Dem, Executor, LinearStatic, Measurements, Observer, Protocol, SequentiallyLinear, SolveError};
 use crate::model::Model;
-use crate::statics::{self, PathSpec, PathStop, RotationDofs};
-
-/// The error a solver may return: anything that implements [`std::error::Error`] (`?` converts).
-pub type SolveError = Box<dyn std::error::Error + Send + Sync>;
 
 /// What a solver is asked to compute for one case.
 #[derive(Debug, Clone, Copy)]
@@ -63,8 +60,9 @@ pub struct FirstBreak {
     pub displacement_m: f64,
 }
 
-/// What a solver returns: the smallest set of results every case of the suite can be graded on.
-/// [`Measurements`] (what hcpdem's solvers return) converts into it.
+/// What the grader reads of an executor's [`Measurements`]: the smallest set of results every
+/// case of the suite can be graded on (the wall forces, the initial contacts' forces, the gauge
+/// curve, the first break).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Response {
     /// Force the balls exert on each wall at the end of the run, N, in the model's wall order
@@ -104,136 +102,48 @@ impl From<&Measurements> for Response {
     }
 }
 
-/// An implementation under test.
-pub trait Solver {
-    /// Name in reports.
-    fn name(&self) -> String;
-    /// Static (a linear small-strain solve) or dynamic (an explicit code run in time): decides
-    /// the protocol the solver is given and the tolerances it is held to.
-    fn method(&self) -> Method;
-    /// Solve one problem.
-    fn solve(&mut self, problem: &Problem<'_>) -> Result<Response, SolveError>;
-    /// Run one dynamic case (`spec/cases-dynamic.md`, [`super::dynamic_case`]): every recorded
-    /// series and the bond breaks. The default says the solver does not run dynamic cases.
-    fn run_dynamic(&mut self, problem: &crate::cases::DynamicProblem) -> Result<crate::cases::DynamicRun, SolveError> {
-        let _ = problem;
-        Err(super::dynamic::not_dynamic(&self.name()).into())
-    }
-}
-
-impl<S: Solver + ?Sized> Solver for &mut S {
-    fn name(&self) -> String {
-        (**self).name()
-    }
-    fn method(&self) -> Method {
-        (**self).method()
-    }
-    fn solve(&mut self, problem: &Problem<'_>) -> Result<Response, SolveError> {
-        (**self).solve(problem)
-    }
-    fn run_dynamic(&mut self, problem: &crate::cases::DynamicProblem) -> Result<crate::cases::DynamicRun, SolveError> {
-        (**self).run_dynamic(problem)
-    }
-}
-
-/// hcpdem's static oracle as a [`Solver`]: the linear solve [`lab::run_static_protocol`], or, for
-/// a protocol that stops at the first break, the sequentially linear path
-/// [`statics::sequentially_linear`] (see the [module docs](super#how-a-solver-reads-a-problem)).
+/// hcpdem's static oracle as an [`Executor`]: the linear solve ([`LinearStatic`], with the
+/// active-set iteration for compression-only contacts), or, for a protocol that stops at the first
+/// break, the sequentially linear path ([`SequentiallyLinear`], see the
+/// [module docs](super#how-a-solver-reads-a-problem)).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct StaticOracle;
 
-impl Solver for StaticOracle {
+impl Executor for StaticOracle {
     fn name(&self) -> String {
         "hcpdem static oracle".into()
     }
     fn method(&self) -> Method {
         Method::Static
     }
-    fn solve(&mut self, problem: &Problem<'_>) -> Result<Response, SolveError> {
-        if problem.protocol.termination.first_break {
-            return Ok(static_path(problem.model, problem.protocol)?);
+    fn run(&self, model: &Model, protocol: &Protocol, observer: &mut dyn Observer) -> Result<Measurements> {
+        if protocol.termination.first_break {
+            SequentiallyLinear::default().run(model, protocol, observer)
+        } else {
+            LinearStatic::default().run(model, protocol, observer)
         }
-        if statics::has_unilateral(problem.model) {
-            return Ok(unilateral(problem.model, problem.protocol)?);
-        }
-        let (m, _) = lab::run_static_protocol(problem.model, problem.protocol, RotationDofs::Auto, &mut Quiet)?;
-        Ok(Response::from(&m))
     }
 }
 
-/// hcpdem's explicit DEM as a [`Solver`]: [`lab::run_dem_protocol`] with the case's settings.
+/// hcpdem's explicit DEM as an [`Executor`] ([`Dem`]) with each case's settings
+/// ([`Problem::dem`]); [`Executor::run`] outside the suite uses the default settings.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct DemOracle;
 
-impl Solver for DemOracle {
+impl Executor for DemOracle {
     fn name(&self) -> String {
         "hcpdem DEM".into()
     }
     fn method(&self) -> Method {
         Method::Dynamic
     }
-    fn solve(&mut self, problem: &Problem<'_>) -> Result<Response, SolveError> {
-        let (m, _) = lab::run_dem_protocol(problem.model, problem.protocol, problem.dem, &mut Quiet)?;
-        Ok(Response::from(&m))
+    fn run(&self, model: &Model, protocol: &Protocol, observer: &mut dyn Observer) -> Result<Measurements> {
+        Dem::default().run(model, protocol, observer)
     }
-    fn run_dynamic(&mut self, problem: &crate::cases::DynamicProblem) -> Result<crate::cases::DynamicRun, SolveError> {
+    fn run_problem(&self, problem: &Problem<'_>) -> Result<Measurements> {
+        Dem::new(problem.dem.clone()).run(problem.model, problem.protocol, &mut crate::exec::Quiet)
+    }
+    fn run_dynamic(&self, problem: &DynamicProblem) -> std::result::Result<DynamicRun, SolveError> {
         Ok(super::dynamic::run_hcpdem(problem)?)
     }
-}
-
-/// The static reading of a box protocol on a model with compression-only contacts
-/// ([`statics::solve_unilateral`]): the wall forces and every initial contact's forces.
-fn unilateral(model: &Model, protocol: &Protocol) -> Result<Response, Error> {
-    protocol.check(model)?;
-    let disp = lab::static_displacements(model, protocol)?;
-    let sol = statics::solve_unilateral(model, &disp, RotationDofs::Auto)?.solution;
-    let contacts = model
-        .contacts
-        .iter()
-        .enumerate()
-        .map(|(k, c)| ContactForce { i: c.i, j: c.j, fn_n: sol.contact_fn_n[k], fs_n: sol.contact_fs_n[k] })
-        .collect();
-    Ok(Response { wall_force_n: sol.wall_force_n, contacts, curve: Vec::new(), first_break: None })
-}
-
-/// The static reading of a protocol that stops at the first break: the drives' displacements per
-/// unit gauge displacement `δ`, contacts may form with every ball within
-/// `displacement_limit + 2·R_max` of a wall, the path up to the first break.
-fn static_path(model: &Model, protocol: &Protocol) -> Result<Response, Error> {
-    protocol.check(model)?;
-    let disp = lab::static_displacements(model, protocol)?;
-    let g = &protocol.gauge;
-    let rate = g.walls.iter().map(|&w| disp[w as usize][0] * g.direction[0] + disp[w as usize][1] * g.direction[1]);
-    let rate = rate.sum::<f64>() / g.walls.len() as f64;
-    if !(rate.is_finite() && rate > 0.0) {
-        return Err(Error::Invalid(format!(
-            "protocol.gauge: the drives move the gauge walls by {rate} along the gauge direction (must be > 0)"
-        )));
-    }
-    let limit = protocol.termination.displacement_limit_m.ok_or_else(|| {
-        Error::Invalid("protocol.termination: a first-break protocol needs displacement_limit_m (static path)".into())
-    })?;
-    let r_max = model.balls.radius_m.iter().copied().fold(0.0, f64::max);
-    let spec = PathSpec {
-        wall_direction: disp.iter().map(|d| [d[0] / rate, d[1] / rate]).collect(),
-        gauge_walls: g.walls.clone(),
-        gauge_direction: g.direction,
-        candidate_gap_m: limit + 2.0 * r_max,
-        stop: PathStop::FirstBreak,
-        max_displacement_m: limit,
-        max_events: 100_000,
-    };
-    let path = statics::sequentially_linear(model, &spec)?;
-    let mut curve = Vec::with_capacity(2 * path.points.len());
-    for p in &path.points {
-        if p.index > 0 {
-            curve.push(GaugePoint { displacement_m: p.delta_m, load_n: p.load_before_n });
-        }
-        curve.push(GaugePoint { displacement_m: p.delta_m, load_n: p.load_n });
-    }
-    let first_break = path.breaks.first().map(|b| {
-        let c = model.contacts[b.contact as usize];
-        FirstBreak { i: c.i, j: c.j, load_n: b.load_n, displacement_m: b.delta_m }
-    });
-    Ok(Response { wall_force_n: Vec::new(), contacts: Vec::new(), curve, first_break })
 }

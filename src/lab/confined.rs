@@ -2,12 +2,13 @@
 
 use serde::Serialize;
 
-use super::executor::{run_dem as execute_dem, run_static as execute_static};
-use super::measure::{Measurements, Observer, Sample};
-use super::protocol::{Drive, LoadGauge, Protocol, RampDuration, Sampling, Termination};
 use crate::contact::{BondCheck, ContactLaw, break_factor};
 use crate::dynamics::{Energy, Servo, Simulation};
 use crate::error::{Error, Result};
+use crate::exec::{
+    Dem, Drive, LinearStatic, LoadGauge, Measurements, Observer, Protocol, RampDuration, Sample, Sampling, StaticCost,
+    Termination,
+};
 use crate::lattice::{BoxLattice, LatticeKind};
 use crate::model::Model;
 use crate::scene::{DemTable, LoadKind, Scene};
@@ -262,44 +263,6 @@ pub fn confined_theory(
     }
 }
 
-/// What a static confined run cost and what was modelled.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct StaticCost {
-    /// Unknowns solved for.
-    pub dofs: usize,
-    /// Whether rotation DOFs were modelled (dropped when `ks = 0`: they are then decoupled).
-    pub rotation_modelled: bool,
-    /// Stored lower-triangle matrix entries.
-    pub matrix_nonzeros: usize,
-    /// Assembly seconds.
-    pub assembly_s: f64,
-    /// Factorisation seconds.
-    pub factor_s: f64,
-    /// Solve + post-processing seconds.
-    pub solve_s: f64,
-    /// Equilibrium residual (see [`StaticSolution::relative_residual`]).
-    pub relative_residual: f64,
-    /// Balls whose rotation was pinned to remove a force-free counter-rotating (gear) mechanism:
-    /// one per bipartite component of the contact graph (the square lattice; never HCP with ≥ 2
-    /// columns). Forces are unaffected.
-    pub rotations_pinned: Vec<u32>,
-}
-
-impl StaticCost {
-    fn of(sol: &StaticSolution) -> Self {
-        StaticCost {
-            dofs: sol.dofs,
-            rotation_modelled: sol.rotation_modelled,
-            matrix_nonzeros: sol.matrix_nonzeros,
-            assembly_s: sol.assembly_s,
-            factor_s: sol.factor_s,
-            solve_s: sol.solve_s,
-            relative_residual: sol.relative_residual,
-            rotations_pinned: sol.gear_pins.clone(),
-        }
-    }
-}
-
 /// Result of a confined compression/tension run. Field names are a stable interface.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ConfinedReport {
@@ -439,17 +402,40 @@ fn confined_report(
     }
 }
 
-/// Run a confined scene with the static oracle. Returns the report, the model and the full
-/// solution (displacements, every contact force).
-pub fn run_static(scene: &Scene) -> Result<(ConfinedReport, Model, StaticSolution)> {
+/// A box run: the report, the model and what the executor measured (every contact force, the
+/// walls, the breaks).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoxRun<R> {
+    /// The report ([`ConfinedReport`] for the static oracle, [`DemReport`] for the DEM).
+    pub report: R,
+    /// The model that was solved.
+    pub model: Model,
+    /// The executor's measurements.
+    pub measurements: Measurements,
+}
+
+fn static_run(scene: &Scene) -> Result<(ConfinedReport, Model, Measurements, StaticSolution)> {
     let test = BoxTest::from_scene(scene);
     let (lattice, model) = test.build()?;
     let rotation = if test.always_rotate { RotationDofs::Always } else { RotationDofs::Auto };
     let protocol = test.static_protocol(&lattice, &model);
-    let (m, sol) = execute_static(&model, &protocol, rotation, &mut super::Quiet)?;
+    let (m, sol) = LinearStatic::new(rotation).run_with_solution(&model, &protocol, &mut super::Quiet)?;
     let mut report = confined_report(&test, &lattice, &model, &m, m.load_n, test.strain, test.load);
-    report.static_cost = Some(StaticCost::of(&sol));
+    report.static_cost = m.statics.clone();
+    Ok((report, model, m, sol))
+}
+
+/// Run a confined scene with the static oracle ([`LinearStatic`]). Returns the report, the model
+/// and the full solution (displacements, every contact force).
+pub fn run_static(scene: &Scene) -> Result<(ConfinedReport, Model, StaticSolution)> {
+    let (report, model, _, sol) = static_run(scene)?;
     Ok((report, model, sol))
+}
+
+/// [`run_static`], returning the measurements instead of the solver's solution.
+pub fn static_box_run(scene: &Scene) -> Result<BoxRun<ConfinedReport>> {
+    let (report, model, measurements, _) = static_run(scene)?;
+    Ok(BoxRun { report, model, measurements })
 }
 
 /// The loading schedule of a DEM run.
@@ -638,6 +624,20 @@ impl Observer for BoxHistory<'_> {
 /// fraction_done)` is called at every history sample (progress bars, CSV writers observe from
 /// outside).
 pub fn run_dem(scene: &Scene, observe: &mut dyn FnMut(&HistorySample, f64)) -> Result<(DemReport, Simulation)> {
+    let (report, _, _, sim) = dem_run(scene, observe)?;
+    Ok((report, sim))
+}
+
+/// [`run_dem`], returning the model and the measurements instead of the solver's final state.
+pub fn dem_box_run(scene: &Scene, observe: &mut dyn FnMut(&HistorySample, f64)) -> Result<BoxRun<DemReport>> {
+    let (report, model, measurements, _) = dem_run(scene, observe)?;
+    Ok(BoxRun { report, model, measurements })
+}
+
+fn dem_run(
+    scene: &Scene,
+    observe: &mut dyn FnMut(&HistorySample, f64),
+) -> Result<(DemReport, Model, Measurements, Simulation)> {
     let test = BoxTest::from_scene(scene);
     let (lattice, model) = test.build()?;
     let protocol = test.dem_protocol(&lattice, &model)?;
@@ -649,7 +649,7 @@ pub fn run_dem(scene: &Scene, observe: &mut dyn FnMut(&HistorySample, f64)) -> R
         None => lattice.width_m * test.thickness_m,
     };
     let mut obs = BoxHistory { wall: gauge, normal, area_m2: area, servo: servo.is_some(), observe };
-    let (m, sim) = execute_dem(&model, &protocol, &test.dem.solver(), &mut obs)?;
+    let (m, sim) = Dem::new(test.dem.solver()).run_with_state(&model, &protocol, &mut obs)?;
     let d = m.dem.expect("the DEM executor reports its run");
     let wave_speed = test.wave_speed_m_per_s();
     let (confined, schedule) = match servo {
@@ -725,5 +725,5 @@ pub fn run_dem(scene: &Scene, observe: &mut dyn FnMut(&HistorySample, f64)) -> R
         measured_first_break_stress_pa: m.breaks.first().map(|b| b.load_n / area),
         peak_stress_pa: m.peak_load_n / area,
     };
-    Ok((report, sim))
+    Ok((report, model, m, sim))
 }

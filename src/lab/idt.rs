@@ -32,12 +32,10 @@
 
 use serde::Serialize;
 
-use super::executor::run_dem;
-use super::measure::{Measurements, Observer};
-use super::protocol::{Drive, LoadGauge, Protocol, Sampling, Termination};
 use crate::contact::BondCheck;
 use crate::dynamics::{DemParams, Simulation, wall_gap};
 use crate::error::{Error, Result, check_range};
+use crate::exec::{Dem, Drive, Executor, LoadGauge, Measurements, Observer, Protocol, Sampling, Termination};
 use crate::model::{Model, Wall};
 use crate::portable;
 use crate::scene::{IdtDemSpec, IdtScene, IdtSpec, SpecimenSpec, StripShape};
@@ -466,8 +464,8 @@ impl IdtTest {
 /// wall's displacement, velocity and force.
 pub(crate) fn check_history_memory(model: &Model, max_steps: u64, every: u64) -> Result<()> {
     let samples = (max_steps / every.max(1)).saturating_add(2);
-    let per_sample = (std::mem::size_of::<super::measure::Sample>()
-        + model.walls.len() * std::mem::size_of::<super::measure::WallSample>()) as u64;
+    let per_sample = (std::mem::size_of::<crate::exec::Sample>()
+        + model.walls.len() * std::mem::size_of::<crate::exec::WallSample>()) as u64;
     crate::budget::check_memory(
         &format!("the curve of {samples} samples (one every {every} steps over a budget of {max_steps} steps)"),
         samples.saturating_mul(per_sample),
@@ -802,7 +800,7 @@ fn load_on(walls: &[u32], f: impl Fn(usize) -> [f64; 2], d: [f64; 2]) -> f64 {
 
 /// Run the IDT with the DEM. `observer` sees the run (progress bars, writers).
 pub fn run_idt(test: &IdtTest, setup: IdtSetup, observer: &mut dyn Observer) -> Result<IdtRun> {
-    let (m, sim) = run_dem(&setup.model, &setup.protocol, &setup.dem, observer)?;
+    let m = Dem::new(setup.dem.clone()).run(&setup.model, &setup.protocol, observer)?;
     let curve: Vec<CurvePoint> = m
         .history
         .iter()
@@ -824,7 +822,7 @@ pub fn run_idt(test: &IdtTest, setup: IdtSetup, observer: &mut dyn Observer) -> 
         )));
     }
     let mut summary = summarise(test, &setup, &m, &d, &curve);
-    summary.final_state_digest = format!("{:016x}", sim.digest());
+    summary.final_state_digest = format!("{:016x}", d.final_state_digest);
     Ok(IdtRun { test: test.clone(), setup, measurements: m, curve, summary })
 }
 
@@ -842,7 +840,7 @@ fn summarise(
     test: &IdtTest,
     setup: &IdtSetup,
     m: &Measurements,
-    d: &super::measure::DemRun,
+    d: &crate::exec::DemRun,
     curve: &[CurvePoint],
 ) -> IdtSummary {
     let p = &test.specimen;

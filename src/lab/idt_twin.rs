@@ -1,5 +1,6 @@
-//! The twin check of the IDT: the static oracle's rate-free path ([`crate::statics::sequentially_linear`])
-//! against the DEM at several loading rates, on the same specimen model.
+//! The twin check of the IDT: the static oracle's rate-free path (the
+//! [`SequentiallyLinear`] executor) against the DEM ([`Dem`]) at several loading rates, on the
+//! same specimen model and the same protocol.
 //!
 //! Compared, up to the first bond break (the elastic range, where both oracles model the same
 //! physics up to the DEM's inertia and the static oracle's small-displacement geometry):
@@ -17,13 +18,10 @@
 
 use serde::Serialize;
 
-use super::executor::run_dem;
 use super::idt::{IdtSetup, IdtTest};
-use super::measure::Quiet;
-use super::protocol::{Drive, Sampling};
 use crate::error::{Error, Result};
+use crate::exec::{Dem, Drive, Executor, Measurements, Quiet, Sampling, SequentiallyLinear};
 use crate::model::BallFix;
-use crate::statics::{PathResult, PathSpec, PathStop, sequentially_linear};
 
 /// Stiffness tolerance of the IDT twin check (relative).
 pub const IDT_TWIN_STIFFNESS_TOLERANCE: f64 = 5e-3;
@@ -56,37 +54,21 @@ pub fn with_supports(setup: &IdtSetup) -> IdtSetup {
     s
 }
 
-/// The static oracle's path on an IDT setup: the top strip displaced downwards by δ, the bottom
-/// strip fixed, candidate strip contacts within `max_displacement_m + 2R`. The model must hold its
-/// rigid-body modes (see [`with_supports`]).
-pub fn idt_static(setup: &IdtSetup, stop: PathStop, max_displacement_m: f64, max_events: u64) -> Result<PathResult> {
-    let model = &setup.model;
-    let mut wall_direction = vec![[0.0, 0.0]; model.walls.len()];
-    for &w in &setup.top_walls {
-        wall_direction[w as usize] = [0.0, -1.0];
-    }
-    let spec = PathSpec {
-        wall_direction,
-        gauge_walls: setup.top_walls.clone(),
-        gauge_direction: [0.0, -1.0],
-        candidate_gap_m: max_displacement_m + 2.0 * setup.specimen.params.ball_radius_m,
-        stop,
-        max_displacement_m,
-        max_events,
-    };
-    sequentially_linear(model, &spec)
+/// The static oracle's path on an IDT setup: the setup's protocol (the top strip driven
+/// downwards, the bottom strip fixed, the test's displacement limit) read by the
+/// [`SequentiallyLinear`] executor ([`crate::exec::path_spec`]: candidate strip contacts within
+/// the limit + 2R), stopped at the first break when `first_break`, else past the peak at the
+/// test's `stop_fraction_of_peak`. The model must hold its rigid-body modes (see
+/// [`with_supports`]).
+pub fn idt_static(setup: &IdtSetup, first_break: bool, max_events: u64) -> Result<Measurements> {
+    let mut protocol = setup.protocol.clone();
+    protocol.termination.first_break = first_break;
+    SequentiallyLinear::new(max_events).run(&setup.model, &protocol, &mut Quiet)
 }
 
-/// The static path's load at `delta_m` (piecewise linear between its events; before any break).
-pub fn path_load_at(path: &PathResult, delta_m: f64) -> f64 {
-    let p = &path.points;
-    for w in p.windows(2) {
-        if delta_m >= w[0].delta_m && delta_m <= w[1].delta_m && w[1].delta_m > w[0].delta_m {
-            let f = (delta_m - w[0].delta_m) / (w[1].delta_m - w[0].delta_m);
-            return w[0].load_n + f * (w[1].load_before_n - w[0].load_n);
-        }
-    }
-    p.last().map_or(0.0, |q| q.load_n)
+/// The path's own figures ([`crate::exec::PathRun`]) of a [`SequentiallyLinear`] run.
+fn path_figures(m: &Measurements) -> Result<crate::exec::PathRun> {
+    m.path.ok_or_else(|| Error::Invalid("the sequentially linear executor returned no path record".into()))
 }
 
 /// One DEM rate of the twin check.
@@ -177,12 +159,13 @@ pub fn idt_twin(test: &IdtTest, setup: &IdtSetup, rates_mm_per_s: &[f64], streng
         test.plan_rate(&format!("rates_mm_per_s[{k}]"), rate, setup.dt_s, skin, setup.rate.wave_speed_m_per_s)?;
     }
     let limit = test.max_displacement_m();
-    let path = idt_static(setup, PathStop::FirstBreak, limit, 100_000)?;
+    let path = idt_static(setup, true, 100_000)?;
+    let figures = path_figures(&path)?;
     let fb = *path.breaks.first().ok_or_else(|| {
-        Error::Invalid(format!("the static path reached no bond break within {limit} m ({:?})", path.end))
+        Error::Invalid(format!("the static path reached no bond break within {limit} m ({:?})", figures.end))
     })?;
-    let half = 0.5 * fb.delta_m;
-    let static_half = path_load_at(&path, half);
+    let half = 0.5 * fb.displacement_m;
+    let static_half = path.load_at(half);
     let mut rates: Vec<f64> = rates_mm_per_s.to_vec();
     rates.sort_by(f64::total_cmp);
     let mut out = Vec::new();
@@ -193,20 +176,20 @@ pub fn idt_twin(test: &IdtTest, setup: &IdtSetup, rates_mm_per_s: &[f64], streng
             protocol.drives[w as usize] = Drive::Velocity { velocity_m_per_s: [0.0, -v] };
         }
         // ~4000 samples up to the first break
-        let to_break = 3.0 * fb.delta_m / (v * setup.dt_s);
+        let to_break = 3.0 * fb.displacement_m / (v * setup.dt_s);
         let max_steps = crate::budget::step_count(
             &format!("the DEM at {} mm/s to 3× the static first-break displacement", crate::error::num(rate)),
             to_break + 1000.0,
             super::idt::DEFAULT_MAX_STEPS_CEILING,
             "rates_mm_per_s",
         )?;
-        let every = (fb.delta_m / 4000.0 / (v * setup.dt_s)).floor().clamp(1.0, max_steps as f64) as u64;
+        let every = (fb.displacement_m / 4000.0 / (v * setup.dt_s)).floor().clamp(1.0, max_steps as f64) as u64;
         protocol.sampling = Sampling::Every(every);
         protocol.termination.first_break = true;
         protocol.termination.post_peak_fraction = None;
-        protocol.termination.displacement_limit_m = Some(3.0 * fb.delta_m);
+        protocol.termination.displacement_limit_m = Some(3.0 * fb.displacement_m);
         protocol.termination.max_steps = max_steps;
-        let (m, _) = run_dem(&setup.model, &protocol, &setup.dem, &mut Quiet)?;
+        let m = Dem::new(setup.dem.clone()).run(&setup.model, &protocol, &mut Quiet)?;
         let first = m.breaks.first().copied().ok_or_else(|| {
             Error::Invalid(format!(
                 "the DEM at {rate} mm/s broke no bond within 3× the static first-break displacement"
@@ -247,16 +230,16 @@ pub fn idt_twin(test: &IdtTest, setup: &IdtSetup, rates_mm_per_s: &[f64], streng
         balls: setup.model.balls.len(),
         strength_scale,
         static_first_break_load_n: fb.load_n,
-        static_first_break_displacement_m: fb.delta_m,
+        static_first_break_displacement_m: fb.displacement_m,
         static_first_break_contact: fb.contact,
         half_displacement_m: half,
         static_secant_stiffness_n_per_m: static_half / half,
-        static_tangent_stiffness_n_per_m: path.tangent_stiffness_n_per_m,
-        static_events: path.points.len() as u64 - 1,
-        static_factorisations: path.factorisations,
-        static_pin_reaction_over_load: path.max_pin_reaction_over_load,
-        static_pin_reaction_at_first_break: path.end_pin_reaction_over_load,
-        static_seconds: path.seconds,
+        static_tangent_stiffness_n_per_m: figures.tangent_stiffness_n_per_m,
+        static_events: figures.events,
+        static_factorisations: figures.factorisations,
+        static_pin_reaction_over_load: figures.max_pin_reaction_over_load,
+        static_pin_reaction_at_first_break: figures.end_pin_reaction_over_load,
+        static_seconds: figures.seconds,
         rates: out,
         stiffness_tolerance: IDT_TWIN_STIFFNESS_TOLERANCE,
         first_break_tolerance: IDT_TWIN_FIRST_BREAK_TOLERANCE,
@@ -269,34 +252,80 @@ fn sweep_skin_m(setup: &IdtSetup) -> f64 {
     setup.dem.skin_fraction * setup.model.balls.radius_m.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
-/// One run of the rate-free against rate-dependent comparison.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// One run of the rate-free against rate-dependent comparison: a label and an executor's
+/// [`Measurements`]. Serialized (`idt --sla-rates … --json`) as the row `label`,
+/// `rate_mm_per_s`, `peak_load_n`, `displacement_at_peak_m`, `bonds_broken`, `stop`, `work`,
+/// `wall_s`, `curve`, read from the measurements by the methods below.
+#[derive(Debug, Clone, PartialEq)]
 pub struct SlaRun {
-    /// `static` (sequentially linear) or the DEM's rate, e.g. `dem 5 mm/s`.
+    /// `static (sequentially linear)` or the DEM's rate, e.g. `DEM 5 mm/s`.
     pub label: String,
     /// Strip speed, mm/s (0 for the static path).
     pub rate_mm_per_s: f64,
-    /// Peak load, N.
-    pub peak_load_n: f64,
-    /// Displacement at the peak, m.
-    pub displacement_at_peak_m: f64,
-    /// Bonds broken by the end.
-    pub bonds_broken: u64,
-    /// Why it stopped.
-    pub stop: String,
-    /// Steps (DEM) or linear solves (static).
-    pub work: u64,
-    /// Wall-clock seconds (machine-dependent).
-    pub wall_s: f64,
-    /// The load–displacement curve `(δ m, P N)` (the static path as its saw-tooth: each event's
-    /// load before and after).
-    pub curve: Vec<(f64, f64)>,
+    /// What the executor measured.
+    pub measurements: Measurements,
 }
 
-/// The rate-free static curve to the peak (sequentially linear analysis) against DEM curves at
-/// `rates_mm_per_s`, run under the static path's assumptions: the same supports, and friction 0
-/// on every contact law (the path's broken bond is a frictionless compression-only spring), to
-/// post-peak (the test's `stop_fraction_of_peak`).
+impl SlaRun {
+    /// Why it stopped: the path's end (`PostPeak`, `DisplacementLimit`, …) or the DEM's stop
+    /// (`post_peak`, …).
+    pub fn stop(&self) -> String {
+        match &self.measurements.path {
+            Some(p) => format!("{:?}", p.end),
+            None => self.measurements.stop.name().into(),
+        }
+    }
+    /// Linear solves (static) or DEM steps.
+    pub fn work(&self) -> u64 {
+        self.measurements.path.map_or(self.measurements.steps, |p| p.factorisations)
+    }
+    /// Wall-clock seconds (machine-dependent).
+    pub fn wall_s(&self) -> f64 {
+        let m = &self.measurements;
+        m.path.map(|p| p.seconds).or(m.dem.map(|d| d.wall_s)).unwrap_or(0.0)
+    }
+    /// The load–displacement curve `(δ m, P N)` (the static path as its saw-tooth: each event's
+    /// load before and after).
+    pub fn curve(&self) -> Vec<(f64, f64)> {
+        self.measurements.history.iter().map(|s| (s.displacement_m, s.load_n)).collect()
+    }
+}
+
+impl Serialize for SlaRun {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        #[derive(Serialize)]
+        struct Row<'a> {
+            label: &'a str,
+            rate_mm_per_s: f64,
+            peak_load_n: f64,
+            displacement_at_peak_m: f64,
+            bonds_broken: u64,
+            stop: String,
+            work: u64,
+            wall_s: f64,
+            curve: Vec<(f64, f64)>,
+        }
+        let m = &self.measurements;
+        Row {
+            label: &self.label,
+            rate_mm_per_s: self.rate_mm_per_s,
+            peak_load_n: m.peak_load_n,
+            displacement_at_peak_m: m.peak_displacement_m,
+            bonds_broken: m.breaks.len() as u64,
+            stop: self.stop(),
+            work: self.work(),
+            wall_s: self.wall_s(),
+            curve: self.curve(),
+        }
+        .serialize(serializer)
+    }
+}
+
+/// The rate-free static curve to the peak (the [`SequentiallyLinear`] executor) against DEM
+/// curves at `rates_mm_per_s`, run under the static path's assumptions: the same supports, and
+/// friction 0 on every contact law (the path's broken bond is a frictionless compression-only
+/// spring), to post-peak (the test's `stop_fraction_of_peak`; the path reads it without the
+/// hold).
 pub fn idt_sla_comparison(
     test: &IdtTest,
     setup: &IdtSetup,
@@ -316,24 +345,10 @@ pub fn idt_sla_comparison(
             test.plan_rate(&format!("rates_mm_per_s[{k}]"), rate, same.dt_s, skin, same.rate.wave_speed_m_per_s)
         })
         .collect::<Result<Vec<_>>>()?;
-    let limit = test.max_displacement_m();
-    let path = idt_static(&same, PathStop::PostPeak(test.idt.stop_fraction_of_peak), limit, max_events)?;
-    let mut curve = Vec::with_capacity(2 * path.points.len());
-    for p in &path.points {
-        curve.push((p.delta_m, p.load_before_n));
-        curve.push((p.delta_m, p.load_n));
-    }
-    let mut runs = vec![SlaRun {
-        label: "static (sequentially linear)".into(),
-        rate_mm_per_s: 0.0,
-        peak_load_n: path.peak_load_n,
-        displacement_at_peak_m: path.peak_delta_m,
-        bonds_broken: path.breaks.len() as u64,
-        stop: format!("{:?}", path.end),
-        work: path.factorisations,
-        wall_s: path.seconds,
-        curve,
-    }];
+    let path = idt_static(&same, false, max_events)?;
+    let mut runs =
+        vec![SlaRun { label: "static (sequentially linear)".into(), rate_mm_per_s: 0.0, measurements: path }];
+    let dem = Dem::new(same.dem.clone());
     for (&rate, plan) in rates_mm_per_s.iter().zip(&plans) {
         let v = plan.velocity_m_per_s;
         let mut protocol = same.protocol.clone();
@@ -342,19 +357,61 @@ pub fn idt_sla_comparison(
         }
         protocol.termination.max_steps = plan.max_steps;
         protocol.sampling = Sampling::Every(plan.every);
-        let (m, _) = run_dem(&same.model, &protocol, &same.dem, &mut Quiet)?;
-        let d = m.dem.ok_or_else(|| Error::Invalid("the DEM executor returned no run record".into()))?;
-        runs.push(SlaRun {
-            label: format!("DEM {rate} mm/s"),
-            rate_mm_per_s: rate,
-            peak_load_n: m.peak_load_n,
-            displacement_at_peak_m: m.peak_displacement_m,
-            bonds_broken: m.breaks.len() as u64,
-            stop: m.stop.name().into(),
-            work: m.steps,
-            wall_s: d.wall_s,
-            curve: m.history.iter().map(|s| (s.displacement_m, s.load_n)).collect(),
-        });
+        let m = dem.run(&same.model, &protocol, &mut Quiet)?;
+        if m.dem.is_none() {
+            return Err(Error::Invalid("the DEM executor returned no run record".into()));
+        }
+        runs.push(SlaRun { label: format!("DEM {rate} mm/s"), rate_mm_per_s: rate, measurements: m });
     }
     Ok(runs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::exec::path_spec;
+    use crate::scene::IdtScene;
+    use crate::statics::{PathSpec, PathStop};
+
+    /// The one Protocol → PathSpec conversion ([`path_spec`]) reads the CI IDT's protocol as the
+    /// twin check built its path before the conversion existed: the top strip's walls moved by
+    /// exactly (0, −1) per unit δ, the rest fixed, the gauge on the top strip along −y, candidates
+    /// within the limit + 2R, the stop and the limit of the protocol — bit for bit, so no number
+    /// of the twin check moved. A protocol that asks for neither a first break nor a post-peak
+    /// stop is refused.
+    #[test]
+    fn path_spec_reads_the_idt_protocol_as_the_twin_check_did() {
+        let scene = IdtScene::from_toml(include_str!("../../spec/scenes/idt/idt_ci_mix1_seed7.toml")).unwrap();
+        let test = IdtTest::from_scene(&scene).unwrap();
+        let setup = with_supports(&test.setup(|_| {}).unwrap());
+        let limit = test.max_displacement_m();
+        let built_by_hand = |stop| {
+            let mut wall_direction = vec![[0.0, 0.0]; setup.model.walls.len()];
+            for &w in &setup.top_walls {
+                wall_direction[w as usize] = [0.0, -1.0];
+            }
+            PathSpec {
+                wall_direction,
+                gauge_walls: setup.top_walls.clone(),
+                gauge_direction: [0.0, -1.0],
+                candidate_gap_m: limit + 2.0 * setup.specimen.params.ball_radius_m,
+                stop,
+                max_displacement_m: limit,
+                max_events: 100_000,
+            }
+        };
+        let mut protocol = setup.protocol.clone();
+        let post_peak = path_spec(&setup.model, &protocol, 100_000).unwrap();
+        assert_eq!(post_peak, built_by_hand(PathStop::PostPeak(test.idt.stop_fraction_of_peak)));
+        protocol.termination.first_break = true;
+        let first = path_spec(&setup.model, &protocol, 100_000).unwrap();
+        assert_eq!(first, built_by_hand(PathStop::FirstBreak));
+        for (a, b) in first.wall_direction.iter().zip(&built_by_hand(PathStop::FirstBreak).wall_direction) {
+            assert_eq!((a[0].to_bits(), a[1].to_bits()), (b[0].to_bits(), b[1].to_bits()), "-0 and 0 alike");
+        }
+        protocol.termination.first_break = false;
+        protocol.termination.post_peak_fraction = None;
+        let err = path_spec(&setup.model, &protocol, 100_000).unwrap_err().to_string();
+        assert!(err.contains("first_break or post_peak_fraction"), "{err}");
+    }
 }

@@ -1,31 +1,14 @@
-//! Experiments: an experiment builds a [`Model`](crate::model::Model)(crate::model::Model) and a [`Protocol`], a
-//! solver runs them and returns [`Measurements`], and the reports read the experiment, the model
-//! and the measurements — never a scene file. Each experiment states what it needs so the solver
-//! models only that.
+//! Experiments: an experiment builds a [`Model`](crate::model::Model) and a [`Protocol`], an
+//! [`Executor`](crate::exec::Executor) runs them and returns [`Measurements`], and the reports read
+//! the experiment, the model and the measurements — never a scene file. Each experiment states
+//! what it needs so the solver models only that. The protocol, the measurements, the observers
+//! and the three executors are the experiment core, [`crate::exec`] (re-exported here).
 //!
-//! - [`protocol`](Protocol): one [`Drive`] per wall (ramp, constant velocity, stress servo), the
-//!   [`LoadGauge`] and the [`Termination`];
-//! - [`executor`](run_dem_protocol): the DEM and the static oracle on any model and protocol;
-//! - [`measure`](Measurements): what both return, and the [`Observer`]s that watch a run;
 //! - [`BoxTest`]: the confined box tests of the paper's Section 2, the [`twin_check`] and the
-//!   [`tradeoff`] sweep; [`validate`] the Section 2 table.
-//!
-//! # The executors
-//! The executors: one runs a [`Protocol`] on a [`Model`](crate::model::Model) with the explicit DEM, one with the static
-//! oracle, and both return [`Measurements`]. Observers watch from outside.
-//!
-//! ## DEM
-//! Every step: each ramp drive sets its wall to `displacement·ramp_fraction(n + 1)` (velocity and
-//! servo drives move themselves inside [`Simulation::step`](crate::dynamics::Simulation::step)), the solver steps, then the gauge load
-//! is read, bond breaks are taken from the solver, and the stop criteria are tested in this order:
-//! equilibrium (every [`CHECK_EVERY`] steps once every ramp has ended; with a servo, also within
-//! its tolerance), post-peak, displacement limit, step budget.
-//!
-//! ## Static
-//! The linear oracle solves for the drives read as displacements: a ramp's final displacement, a
-//! constant velocity times one second (the problem is linear, so only the direction matters to
-//! stiffnesses and to proportional first-break factors). A servo drive is refused: hold a stress
-//! with the DEM, or scale the linear solution yourself.
+//!   [`tradeoff`] sweep; [`validate`] the Section 2 table;
+//! - [`IdtTest`]: the indirect tensile test of Section 4, [`run_idt`], its twin check
+//!   [`idt_twin`] and the rate-free comparison [`idt_sla_comparison`]; the paper's campaign
+//!   ([`paper_table`], [`idt_tradeoff`]).
 //!
 //! # The confined box tests
 //! The confined box tests of the paper's Section 2 (stiffness and bond strength): a
@@ -52,22 +35,18 @@
 //! `[bonds]`) and its wall contacts bilateral: the same model for both oracles.
 
 mod confined;
-mod executor;
 mod idt;
 mod idt_twin;
-mod measure;
 mod paper;
-mod protocol;
 mod rate;
 mod tradeoff;
 mod twin;
 pub(crate) mod validate;
 
 pub use self::confined::{
-    BoxTest, ConfinedReport, ConfinedTheory, DemCost, DemReport, FirstBreak, HistorySample, LoadSchedule, StaticCost,
-    confined_theory, first_break, run_dem, run_static,
+    BoxRun, BoxTest, ConfinedReport, ConfinedTheory, DemCost, DemReport, FirstBreak, HistorySample, LoadSchedule,
+    confined_theory, dem_box_run, first_break, run_dem, run_static, static_box_run,
 };
-pub use self::executor::{run_dem as run_dem_protocol, run_static as run_static_protocol, static_displacements};
 pub use self::idt::{
     BrokenByPair, CURVE_RESOLUTION_M, CurvePoint, DEFAULT_MAX_STEPS_CEILING, ForceBalance, IDT_SCENE_WORDS,
     IdtFirstBreak, IdtRun, IdtSetup, IdtSummary, IdtTest, IdtTiming, MAX_STRIP_CENTRE_LOSS, QUASI_STATIC_RATE_LIMIT,
@@ -75,18 +54,19 @@ pub use self::idt::{
 };
 pub use self::idt_twin::{
     IDT_TWIN_FIRST_BREAK_TOLERANCE, IDT_TWIN_STIFFNESS_TOLERANCE, IdtTwin, IdtTwinRate, SlaRun, idt_sla_comparison,
-    idt_static, idt_supports, idt_twin, path_load_at, with_supports,
-};
-pub use self::measure::{
-    BondBreak, ContactForces, DemRun, Measurements, Observer, OnSample, Quiet, Sample, StopReason, WallSample,
+    idt_static, idt_supports, idt_twin, with_supports,
 };
 pub use self::paper::{
     CurveBand, FIRST_SEED, IdtTradeoffPoint, IdtTradeoffRow, MeanSd, PAPER_DEM_PEAK_N, PAPER_LAB_PEAK_N,
     PAPER_RUN_CSV_HEADER, PAPER_SPECIMEN_M, PaperRun, PaperStat, curve_bands, idt_tradeoff, idt_tradeoff_grid,
     paper_st_pa, paper_table, paper_tests, run_paper_test, seed_noise_floor,
 };
-pub use self::protocol::{CHECK_EVERY, Drive, LoadGauge, Protocol, RampDuration, Sampling, Termination, ramp_fraction};
 pub use self::rate::{RateRun, RateSample, constant_rate_run};
 pub use self::tradeoff::{TradeoffRow, tradeoff};
 pub use self::twin::{TWIN_TOLERANCE, TwinCheck, twin_check};
 pub use self::validate::{FiniteSizeLaw, Validation, ValidationRow, validate, validate_with_dem};
+pub use crate::exec::{
+    BondBreak, CHECK_EVERY, ContactForces, DemRun, Drive, LoadGauge, Measurements, Observer, OnSample, PathRun,
+    Protocol, Quiet, RampDuration, Sample, Sampling, StaticCost, StopReason, Termination, WallSample, ramp_fraction,
+    static_displacements,
+};

@@ -16,8 +16,8 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use super::Observer;
 use super::idt::{IdtRun, IdtTest, QUASI_STATIC_RATE_LIMIT, run_idt};
-use super::measure::Observer;
 use crate::error::{Error, Result};
 use crate::scene::IdtScene;
 use crate::specimen::Calibration;
@@ -632,7 +632,7 @@ pub fn idt_tradeoff(
                 let test = IdtTest::from_scene(&scene)?;
                 let cpu0 = thread_cpu_s();
                 let setup = test.setup(|_| {})?;
-                let run = run_idt(&test, setup, &mut super::measure::Quiet)?;
+                let run = run_idt(&test, setup, &mut super::Quiet)?;
                 let cpu = cpu0.zip(thread_cpu_s()).map_or(f64::NAN, |(a, b)| b - a);
                 let s = &run.summary;
                 let row = IdtTradeoffRow {

@@ -7,10 +7,10 @@
 
 use serde::Serialize;
 
-use super::executor::run_dem as execute_dem;
 use super::{BoxTest, Drive, LoadGauge, Protocol, Sampling, Termination, run_static};
 use crate::dynamics::Simulation;
 use crate::error::{Error, Result};
+use crate::exec::{Dem, Executor};
 use crate::scene::Scene;
 
 /// One sample of a constant-rate run.
@@ -132,7 +132,7 @@ pub fn constant_rate_run(scene: &Scene, strain_rate_per_s: f64, final_strain: f6
         },
         sampling: Sampling::Every((total_steps / samples.max(1) as u64).max(1)),
     };
-    let (m, _) = execute_dem(&model, &protocol, &solver, &mut super::Quiet)?;
+    let m = Dem::new(solver).run(&model, &protocol, &mut super::Quiet)?;
     let area = lattice.width_m * scene.lattice.thickness_m;
     let mut out = vec![RateSample { time_s: 0.0, strain: 0.0, stress_pa: 0.0 }];
     out.extend(m.history.iter().map(|s| RateSample {

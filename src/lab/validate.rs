@@ -5,9 +5,10 @@
 use serde::Serialize;
 
 use crate::error::{Error, Result};
+use crate::exec::{Drive, Executor, LinearStatic, LoadGauge, Protocol, Quiet, RampDuration, Sampling, Termination};
 use crate::lattice::{LatticeKind, PeriodicLattice};
 use crate::scene::{BondsSpec, ContactsSpec, LatticeSpec, LoadKind, LoadSpec, Scene, StaticSpec, WallsSpec};
-use crate::statics::{self, RotationDofs, homogenise};
+use crate::statics::homogenise;
 use crate::theory;
 
 /// The paper's stiffness and bond tests use kn = 1e5 N/m, R = 0.01 m, t = 1 (Secs. 2.1.3, 2.3.3).
@@ -510,12 +511,30 @@ fn along_rows_box_row(ks_ratio: f64, columns: u32, rows: u32) -> Result<Validati
     let (lattice, model) = scene.build()?;
     let right =
         model.wall_index("right").ok_or_else(|| Error::Invalid("the box model has no wall called \"right\"".into()))?;
-    let mut disp = vec![[0.0; 2]; model.walls.len()];
-    disp[right] = [scene.load.strain * lattice.width_m, 0.0];
-    let sol = statics::solve(&model, &disp, RotationDofs::Auto, &[])?;
-    // the right wall moved out (+x); the balls pull it back
-    let stress_pa = -sol.wall_force_n[right][0] / (lattice.height_m * scene.lattice.thickness_m);
-    let first = super::first_break(&model, &sol.contact_fn_n, &sol.contact_fs_n).map(|(f, _)| f * stress_pa);
+    // the right wall moved out (+x) by strain·W, the others fixed; the gauge reads the right
+    // wall along +x, so its load is the pull the balls resist with (positive in tension,
+    // spec/conventions.md "Signs of forces")
+    let mut drives = vec![Drive::Fixed; model.walls.len()];
+    drives[right] =
+        Drive::Ramp { displacement_m: [scene.load.strain * lattice.width_m, 0.0], duration: RampDuration::Steps(1) };
+    let protocol = Protocol {
+        drives,
+        gauge: LoadGauge { name: "right wall".into(), walls: vec![right as u32], direction: [1.0, 0.0] },
+        termination: Termination {
+            equilibrium_ratio: Some(scene.dem.unbalanced_ratio),
+            servo_tolerance: None,
+            displacement_limit_m: None,
+            post_peak_fraction: None,
+            post_peak_hold_m: 0.0,
+            first_break: false,
+            max_steps: 1,
+        },
+        sampling: Sampling::Every(1),
+    };
+    let m = LinearStatic::default().run(&model, &protocol, &mut Quiet)?;
+    let stress_pa = m.load_n / (lattice.height_m * scene.lattice.thickness_m);
+    let first = super::first_break(&model, &m.contacts.fn_n, &m.contacts.fs_n).map(|(f, _)| f * stress_pa);
+    let cost = m.statics.ok_or_else(|| Error::Invalid("the linear static executor returned no cost record".into()))?;
     let bonds =
         scene.bonds.as_ref().map_or((f64::INFINITY, f64::INFINITY), |b| (b.tensile_strength_n, b.shear_strength_n));
     let lattice_bonds = theory::BondedHcp {
@@ -535,7 +554,7 @@ fn along_rows_box_row(ks_ratio: f64, columns: u32, rows: u32) -> Result<Validati
         first.unwrap_or(f64::NAN),
         None,
         model.balls.len(),
-        sol.dofs,
-        sol.assembly_s + sol.factor_s + sol.solve_s,
+        cost.dofs,
+        cost.seconds(),
     ))
 }

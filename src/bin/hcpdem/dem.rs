@@ -89,7 +89,7 @@ pub fn run_scene(
     let mut rows: Vec<HistorySample> = Vec::new();
     let started = std::time::Instant::now();
     let mut shown = false;
-    let (rep, sim) = lab::run_dem(scene, &mut |s, frac| {
+    let run = lab::dem_box_run(scene, &mut |s, frac| {
         rows.push(*s);
         if let Some(b) = &bar {
             // appear only once the run has lasted a couple of seconds
@@ -114,11 +114,13 @@ pub fn run_scene(
     }
     if let Some(path) = contact_forces {
         let mut text = String::from("i,j,fn_n,fs_n,bonded\n");
-        for c in &sim.contacts() {
-            text.push_str(&format!("{},{},{:.12e},{:.12e},{}\n", c.i, c.j, c.state.fn_n, c.state.fs_n, c.state.bonded));
+        let c = &run.measurements.contacts;
+        for k in 0..c.len() {
+            text.push_str(&format!("{},{},{:.12e},{:.12e},{}\n", c.i[k], c.j[k], c.fn_n[k], c.fs_n[k], c.bonded[k]));
         }
         hcpdem::fsio::write_atomic(path, text.as_bytes())?;
     }
+    let rep = &run.report;
     let d = &rep.dem;
     let verdict = (!d.converged).then(|| {
         format!(

@@ -400,7 +400,13 @@ fn sla(scene: &IdtScene, rates: &[f64], out: Option<&Path>, json: bool) -> Resul
             writeln!(
                 o,
                 "{:<30} {:>13.6e} {:>13.6e} {:>8} {:>18} {:>10} {:>9.2}",
-                r.label, r.peak_load_n, r.displacement_at_peak_m, r.bonds_broken, r.stop, r.work, r.wall_s
+                r.label,
+                r.measurements.peak_load_n,
+                r.measurements.peak_displacement_m,
+                r.measurements.breaks.len(),
+                r.stop(),
+                r.work(),
+                r.wall_s()
             )?;
         }
         writeln!(o, "work: linear solves (static) or DEM steps")?;
@@ -408,13 +414,13 @@ fn sla(scene: &IdtScene, rates: &[f64], out: Option<&Path>, json: bool) -> Resul
     if let Some(dir) = out {
         let mut csv = String::from("run,strip_displacement_m,load_n\n");
         for r in &runs {
-            for (d, p) in &r.curve {
+            for (d, p) in &r.curve() {
                 csv.push_str(&format!("{},{:.8e},{:.8e}\n", r.label, d, p));
             }
         }
         let series: Vec<(String, Vec<(f64, f64)>)> = runs
             .iter()
-            .map(|r| (r.label.clone(), r.curve.iter().map(|&(d, p)| (d * 1e3, p * 1e-3)).collect()))
+            .map(|r| (r.label.clone(), r.curve().iter().map(|&(d, p)| (d * 1e3, p * 1e-3)).collect()))
             .collect();
         let svg = report::xy_svg(
             "IDT: rate-free static path against the DEM",

@@ -306,8 +306,8 @@ fn run(cli: Cli) -> Result<()> {
                     return idt::run_scene(&s, out_dir.as_deref(), json, allow_unconverged);
                 }
             };
-            let (rep, model, sol) = match solver {
-                SolverArg::Static => lab::run_static(&scene)?,
+            let run = match solver {
+                SolverArg::Static => lab::static_box_run(&scene)?,
                 SolverArg::Dem => {
                     return dem::run_scene(
                         &scene,
@@ -318,13 +318,12 @@ fn run(cli: Cli) -> Result<()> {
                     );
                 }
             };
+            let rep = &run.report;
             if let Some(path) = contact_forces {
+                let c = &run.measurements.contacts;
                 let mut text = String::from("i,j,fn_n,fs_n\n");
-                for (k, c) in model.contacts.iter().enumerate() {
-                    text.push_str(&format!(
-                        "{},{},{:.12e},{:.12e}\n",
-                        c.i, c.j, sol.contact_fn_n[k], sol.contact_fs_n[k]
-                    ));
+                for k in 0..c.len() {
+                    text.push_str(&format!("{},{},{:.12e},{:.12e}\n", c.i[k], c.j[k], c.fn_n[k], c.fs_n[k]));
                 }
                 hcpdem::fsio::write_atomic(&path, text.as_bytes())?;
             }

@@ -1,16 +1,56 @@
-//! The executors (documented in the [`lab`](crate::lab) module docs, "The executors").
+//! The explicit DEM as an [`Executor`] (documented in the [`exec`](super) module docs, "DEM").
 
 use std::time::Instant;
 
+use super::Executor;
 use super::measure::{BondBreak, ContactForces, DemRun, Measurements, Observer, Sample, StopReason, WallSample};
 use super::protocol::{CHECK_EVERY, Drive, Protocol, ramp_fraction};
+use crate::cases::Method;
 use crate::dynamics::{DemParams, Simulation};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::model::Model;
-use crate::statics::{self, RotationDofs, StaticSolution};
 
-/// The gauge's load, N: `−Σ_w F_w·d` over the gauge walls.
-fn gauge_load(protocol: &Protocol, force: impl Fn(usize) -> [f64; 2]) -> f64 {
+/// The explicit DEM ([`crate::dynamics`]) as an [`Executor`]: the protocol's drives run in time
+/// with these solver settings (see the [`exec`](super) module docs).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Dem {
+    /// Time step, damping, contact search and kernel settings (and, until they move into the
+    /// model, the densities).
+    pub params: DemParams,
+}
+
+impl Dem {
+    /// The DEM with `params`.
+    pub fn new(params: DemParams) -> Self {
+        Dem { params }
+    }
+
+    /// [`Executor::run`], returning the solver's final state as well (digests, tests).
+    pub fn run_with_state(
+        &self,
+        model: &Model,
+        protocol: &Protocol,
+        observer: &mut dyn Observer,
+    ) -> Result<(Measurements, Simulation)> {
+        run_dem(model, protocol, &self.params, observer)
+    }
+}
+
+impl Executor for Dem {
+    fn name(&self) -> String {
+        "hcpdem DEM".into()
+    }
+    fn method(&self) -> Method {
+        Method::Dynamic
+    }
+    fn run(&self, model: &Model, protocol: &Protocol, observer: &mut dyn Observer) -> Result<Measurements> {
+        Ok(self.run_with_state(model, protocol, observer)?.0)
+    }
+}
+
+/// The gauge's load, N: `−Σ_w F_w·d` over the gauge walls (positive when the specimen resists,
+/// spec/conventions.md).
+pub(super) fn gauge_load(protocol: &Protocol, force: impl Fn(usize) -> [f64; 2]) -> f64 {
     let d = protocol.gauge.direction;
     let mut sum = 0.0;
     for &w in &protocol.gauge.walls {
@@ -21,7 +61,7 @@ fn gauge_load(protocol: &Protocol, force: impl Fn(usize) -> [f64; 2]) -> f64 {
 }
 
 /// The gauge's displacement, m: the mean of `Δp_w·d` over the gauge walls.
-fn gauge_displacement(protocol: &Protocol, disp: impl Fn(usize) -> [f64; 2]) -> f64 {
+pub(super) fn gauge_displacement(protocol: &Protocol, disp: impl Fn(usize) -> [f64; 2]) -> f64 {
     let d = protocol.gauge.direction;
     let mut sum = 0.0;
     for &w in &protocol.gauge.walls {
@@ -64,9 +104,9 @@ fn dem_contacts(sim: &Simulation) -> ContactForces {
     c
 }
 
-/// Run `protocol` on `model` with the explicit DEM (see the [`lab`](crate::lab) module docs). Returns the
-/// measurements and the final solver state.
-pub fn run_dem(
+/// Run `protocol` on `model` with the explicit DEM. Returns the measurements and the final solver
+/// state.
+fn run_dem(
     model: &Model,
     protocol: &Protocol,
     params: &DemParams,
@@ -272,6 +312,8 @@ pub fn run_dem(
         ejections,
         contacts: dem_contacts(&sim),
         energy: sim.track_energy.then_some(sim.energy),
+        statics: None,
+        path: None,
         dem: Some(DemRun {
             dt_s: sim.dt_s,
             dt_crit_s: sim.dt_crit_s,
@@ -284,6 +326,7 @@ pub fn run_dem(
             dt_reductions: sim.counters.dt_reductions,
             initial_dt_s: (sim.counters.dt_reductions > 0).then_some(sim.initial_dt_s),
             max_steps: budget,
+            final_state_digest: sim.digest(),
         }),
     };
     Ok((m, sim))
@@ -332,84 +375,4 @@ fn fraction_done(
         _ => 0.0,
     };
     by_disp.max(by_peak)
-}
-
-/// The wall displacements the static oracle prescribes for `protocol` (see the
-/// [`lab`](crate::lab) module docs).
-pub fn static_displacements(model: &Model, protocol: &Protocol) -> Result<Vec<[f64; 2]>> {
-    protocol
-        .drives
-        .iter()
-        .enumerate()
-        .map(|(w, d)| match d {
-            Drive::Fixed => Ok([0.0, 0.0]),
-            Drive::Ramp { displacement_m, .. } => Ok(*displacement_m),
-            Drive::Velocity { velocity_m_per_s } => Ok(*velocity_m_per_s),
-            Drive::Servo(_) => Err(Error::Invalid(format!(
-                "the static oracle cannot hold a stress: wall '{}' has a servo drive (run it with the DEM)",
-                model.walls[w].name
-            ))),
-        })
-        .collect()
-}
-
-/// Solve `protocol` on `model` with the linear static oracle (see the [`lab`](crate::lab) module docs).
-/// Returns the measurements (one history sample: the solution) and the full solution.
-pub fn run_static(
-    model: &Model,
-    protocol: &Protocol,
-    rotation: RotationDofs,
-    observer: &mut dyn Observer,
-) -> Result<(Measurements, StaticSolution)> {
-    protocol.check(model)?;
-    let disp = static_displacements(model, protocol)?;
-    // force-free counter-rotating (gear) modes are found and pinned by the solver itself
-    let sol = statics::solve(model, &disp, rotation, &[])?;
-    let walls: Vec<WallSample> = disp
-        .iter()
-        .zip(&sol.wall_force_n)
-        .map(|(d, f)| WallSample { displacement_m: *d, velocity_m_per_s: [0.0; 2], force_n: *f })
-        .collect();
-    let load = gauge_load(protocol, |w| sol.wall_force_n[w]);
-    let gauge_disp = gauge_displacement(protocol, |w| disp[w]);
-    let n = model.contacts.len();
-    let contacts = ContactForces {
-        i: model.contacts.iter().map(|c| c.i).collect(),
-        j: model.contacts.iter().map(|c| c.j).collect(),
-        origin: (0..n as u32).collect(),
-        fn_n: sol.contact_fn_n.clone(),
-        fs_n: sol.contact_fs_n.clone(),
-        bonded: model.contacts.iter().map(|c| c.bonded).collect(),
-    };
-    let s = Sample {
-        step: 1,
-        time_s: 0.0,
-        load_n: load,
-        displacement_m: gauge_disp,
-        walls: walls.clone(),
-        bonds_broken: [0, 0],
-        unbalanced_ratio: 0.0,
-        energy: None,
-    };
-    observer.sample(&s, 1.0);
-    let m = Measurements {
-        solver: "static",
-        stop: StopReason::Solved,
-        steps: 1,
-        time_s: 0.0,
-        walls,
-        load_n: load,
-        displacement_m: gauge_disp,
-        peak_load_n: load,
-        peak_step: 1,
-        peak_displacement_m: gauge_disp,
-        final_ratio: 0.0,
-        history: vec![s],
-        breaks: Vec::new(),
-        ejections: Vec::new(),
-        contacts,
-        energy: None,
-        dem: None,
-    };
-    Ok((m, sol))
 }

@@ -1,11 +1,13 @@
-//! Measurements: what either solver returns for a [`super::Protocol`] on a [`crate::model::Model`],
-//! in one shape, so that reports and theory never need to know which solver ran. Observers see
-//! samples and events while a run goes (progress bars, history writers live outside `lab`).
+//! Measurements: what every [`Executor`](super::Executor) returns for a [`super::Protocol`] on a
+//! [`crate::model::Model`], in one shape, so that reports, graders and theory never need to know
+//! which solver ran. Observers see samples and events while a run goes (progress bars, history
+//! writers live outside the library). Signs: `spec/conventions.md`.
 
 use serde::Serialize;
 
 use crate::contact::BondCheck;
 use crate::dynamics::Energy;
+use crate::statics::{PathEnd, StaticSolution};
 
 /// State of one wall at a sample.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -18,7 +20,7 @@ pub struct WallSample {
     pub force_n: [f64; 2],
 }
 
-/// One history sample of a run.
+/// One history sample of a run (a DEM sample, the linear solution, or one side of a path event).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Sample {
     /// Step (DEM), or the event index of a static path.
@@ -29,7 +31,8 @@ pub struct Sample {
     pub load_n: f64,
     /// The gauge's displacement along its direction, m.
     pub displacement_m: f64,
-    /// Every wall, in the model's order.
+    /// Every wall, in the model's order (empty for the sequentially linear path, which does not
+    /// compute wall forces).
     pub walls: Vec<WallSample>,
     /// Bonds broken so far `[tensile, shear]`.
     pub bonds_broken: [u64; 2],
@@ -39,6 +42,23 @@ pub struct Sample {
     /// Energies, J, when the solver tracks them.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub energy: Option<Energy>,
+}
+
+impl Sample {
+    /// A sample of the gauge alone (no walls, time 0, no energies): what another implementation
+    /// reports for one point of its load–displacement curve.
+    pub fn gauge(step: u64, displacement_m: f64, load_n: f64) -> Self {
+        Sample {
+            step,
+            time_s: 0.0,
+            load_n,
+            displacement_m,
+            walls: Vec::new(),
+            bonds_broken: [0, 0],
+            unbalanced_ratio: 0.0,
+            energy: None,
+        }
+    }
 }
 
 /// A bond that broke.
@@ -123,8 +143,10 @@ pub enum StopReason {
     PostPeak,
     /// The first bond broke.
     FirstBreak,
-    /// The step budget ran out before any criterion was met.
+    /// The step budget (the path's event budget) ran out before any criterion was met.
     MaxSteps,
+    /// The sequentially linear path found no further event and has no displacement limit.
+    NoEvent,
 }
 
 impl StopReason {
@@ -137,6 +159,7 @@ impl StopReason {
             StopReason::PostPeak => "post_peak",
             StopReason::FirstBreak => "first_break",
             StopReason::MaxSteps => "max_steps",
+            StopReason::NoEvent => "no_event",
         }
     }
 }
@@ -171,16 +194,87 @@ pub struct DemRun {
     /// ratio of the steps when the step was reduced (the same simulated time).
     #[serde(skip)]
     pub max_steps: u64,
+    /// FNV-1a digest of the final state ([`crate::dynamics::Simulation::digest`]).
+    #[serde(skip)]
+    pub final_state_digest: u64,
+}
+
+/// What the linear static solve cost and what was modelled.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StaticCost {
+    /// Unknowns solved for.
+    pub dofs: usize,
+    /// Whether rotation DOFs were modelled (dropped when `ks = 0`: they are then decoupled).
+    pub rotation_modelled: bool,
+    /// Stored lower-triangle matrix entries.
+    pub matrix_nonzeros: usize,
+    /// Assembly seconds.
+    pub assembly_s: f64,
+    /// Factorisation seconds.
+    pub factor_s: f64,
+    /// Solve + post-processing seconds.
+    pub solve_s: f64,
+    /// Equilibrium residual (see [`StaticSolution::relative_residual`]).
+    pub relative_residual: f64,
+    /// Balls whose rotation was pinned to remove a force-free counter-rotating (gear) mechanism:
+    /// one per bipartite component of the contact graph (the square lattice; never HCP with ≥ 2
+    /// columns). Forces are unaffected.
+    pub rotations_pinned: Vec<u32>,
+}
+
+impl StaticCost {
+    /// The cost of a solution.
+    pub fn of(sol: &StaticSolution) -> Self {
+        StaticCost {
+            dofs: sol.dofs,
+            rotation_modelled: sol.rotation_modelled,
+            matrix_nonzeros: sol.matrix_nonzeros,
+            assembly_s: sol.assembly_s,
+            factor_s: sol.factor_s,
+            solve_s: sol.solve_s,
+            relative_residual: sol.relative_residual,
+            rotations_pinned: sol.gear_pins.clone(),
+        }
+    }
+    /// Seconds of assembly, factorisation and solve (machine-dependent).
+    pub fn seconds(&self) -> f64 {
+        self.assembly_s + self.factor_s + self.solve_s
+    }
+}
+
+/// The sequentially linear path's own figures of a run ([`crate::statics::PathResult`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PathRun {
+    /// Why the path ended, in the path's own words.
+    pub end: PathEnd,
+    /// Events after the start.
+    pub events: u64,
+    /// Tangent stiffness `dP/dδ` of the segment ending at the first break (or the last one), N/m.
+    pub tangent_stiffness_n_per_m: f64,
+    /// Numeric factorisations (linear solves).
+    pub factorisations: u64,
+    /// Largest support reaction over the path divided by the load at that point.
+    pub max_pin_reaction_over_load: f64,
+    /// Largest support reaction at the end divided by the load there.
+    pub end_pin_reaction_over_load: f64,
+    /// Candidate wall contacts.
+    pub candidates: usize,
+    /// Unknowns.
+    pub dofs: usize,
+    /// Seconds spent (machine-dependent).
+    pub seconds: f64,
 }
 
 fn is_zero(v: &u64) -> bool {
     *v == 0
 }
 
-/// What a solver measured over a protocol.
+/// What an executor measured over a protocol: the same shape for the DEM, the linear solve and the
+/// sequentially linear path (each fills what it computes; its own figures are in `dem`, `statics`
+/// or `path`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Measurements {
-    /// `static` or `dem`.
+    /// `static`, `sequentially_linear` or `dem` (another implementation: its own name).
     pub solver: &'static str,
     /// Why the run ended.
     pub stop: StopReason,
@@ -202,22 +296,56 @@ pub struct Measurements {
     pub peak_displacement_m: f64,
     /// The last mean force ratio computed (0 for the static oracle).
     pub final_ratio: f64,
-    /// History samples (every `sample_every` steps and at the end).
+    /// History samples (every `sample_every` steps and at the end; the linear solution; the
+    /// path's saw-tooth, each event's load before and after it).
     pub history: Vec<Sample>,
     /// Bond breaks in the order they happened.
     pub breaks: Vec<BondBreak>,
     /// Balls that broke loose and left the domain, taken out of the run (DEM only; see
     /// [`crate::dynamics::Simulation::take_ejections`]).
     pub ejections: Vec<crate::dynamics::EjectionRecord>,
-    /// Contact forces at the end.
+    /// Contact forces at the end (tension positive, spec/conventions.md).
     pub contacts: ContactForces,
     /// Energies at the end, J (when tracked).
     pub energy: Option<Energy>,
-    /// DEM figures (`None` for the static oracle).
+    /// The linear solve's figures (`None` for the other executors).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub statics: Option<StaticCost>,
+    /// The sequentially linear path's figures (`None` for the other executors).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path: Option<PathRun>,
+    /// DEM figures (`None` for the static executors).
     pub dem: Option<DemRun>,
 }
 
 impl Measurements {
+    /// An empty record that stopped for `stop`: no walls, contacts, history or breaks, every load
+    /// and displacement 0 — what another implementation starts from and fills in with what it
+    /// computes (the [`conformance`](crate::conformance) suite reads the wall forces, the
+    /// contact forces, the history's gauge curve and the first break).
+    pub fn new(solver: &'static str, stop: StopReason) -> Self {
+        Measurements {
+            solver,
+            stop,
+            steps: 0,
+            time_s: 0.0,
+            walls: Vec::new(),
+            load_n: 0.0,
+            displacement_m: 0.0,
+            peak_load_n: 0.0,
+            peak_step: 0,
+            peak_displacement_m: 0.0,
+            final_ratio: 0.0,
+            history: Vec::new(),
+            breaks: Vec::new(),
+            ejections: Vec::new(),
+            contacts: ContactForces::default(),
+            energy: None,
+            statics: None,
+            path: None,
+            dem: None,
+        }
+    }
     /// Bonds broken `[tensile, shear]`.
     pub fn bonds_broken(&self) -> [u64; 2] {
         let t = self.breaks.iter().filter(|b| b.mode == BondCheck::TensileBreak).count() as u64;
@@ -226,6 +354,22 @@ impl Measurements {
     /// The equilibrium criterion was met (always true for a linear static solve).
     pub fn converged(&self) -> bool {
         matches!(self.stop, StopReason::Equilibrium | StopReason::Solved)
+    }
+    /// The gauge load at `displacement_m`, N: linear between consecutive history samples that are
+    /// apart in displacement (the first such pair that brackets it; a path's jumps at one
+    /// displacement are skipped), else the last sample's load (0 without history).
+    pub fn load_at(&self, displacement_m: f64) -> f64 {
+        for w in self.history.windows(2) {
+            let (a, b) = (&w[0], &w[1]);
+            if displacement_m >= a.displacement_m
+                && displacement_m <= b.displacement_m
+                && b.displacement_m > a.displacement_m
+            {
+                let f = (displacement_m - a.displacement_m) / (b.displacement_m - a.displacement_m);
+                return a.load_n + f * (b.load_n - a.load_n);
+            }
+        }
+        self.history.last().map_or(0.0, |s| s.load_n)
     }
 }
 
