@@ -514,10 +514,10 @@ pub struct KillRow {
 
 /// Run every dynamic case with `variant`.
 pub fn kill_row(variant: Variant) -> KillRow {
-    let mut solver = ZooDem::new(variant);
+    let solver = ZooDem::new(variant);
     let mut row = KillRow { variant, killed_by: Vec::new(), closest_pass: 0.0 };
     for case in dynamic_suite().expect("the dynamic suite builds") {
-        let report = conformance::run_dynamic_case(&mut solver, &case);
+        let report = conformance::run_dynamic_case(&solver, &case);
         if report.pass() {
             row.closest_pass = row.closest_pass.max(report.worst_ratio());
         } else {
@@ -575,9 +575,9 @@ mod tests {
     /// The correct zoo DEM's worst |error|/tolerance on every case (printed with --nocapture).
     #[test]
     fn correct_zoo_errors() {
-        let mut solver = ZooDem::new(Variant::Correct);
+        let solver = ZooDem::new(Variant::Correct);
         for case in dynamic_suite().unwrap() {
-            let report = conformance::run_dynamic_case(&mut solver, &case);
+            let report = conformance::run_dynamic_case(&solver, &case);
             for r in &report.rows {
                 eprintln!(
                     "{:<45} {:<28} error {:>10}",

@@ -178,7 +178,7 @@ fn extremes_stress_contrast_and_scale() {
 #[test]
 fn idt_case_static_reading_is_the_twin_check_path() {
     let case = conformance::case(conformance::IDT_CASE).unwrap();
-    let report = conformance::run_case(&mut StaticOracle, &case);
+    let report = conformance::run_case(&StaticOracle, &case);
     eprintln!("{report}");
     assert!(report.pass());
     for c in &report.checks {

@@ -23,7 +23,7 @@ fn temp_dir(name: &str) -> std::path::PathBuf {
 #[test]
 fn hcpdem_errors_on_every_dynamic_case() {
     for case in conformance::dynamic_suite().expect("suite") {
-        let report = conformance::run_dynamic_case(&mut DemOracle, &case);
+        let report = conformance::run_dynamic_case(&DemOracle, &case);
         for r in &report.rows {
             eprintln!(
                 "{:<45} {:<24} error {:>10} tolerance {:.0e}",
@@ -209,7 +209,7 @@ fn dynamic_export_reads_back() {
 #[test]
 fn a_solver_without_run_dynamic_fails_with_a_message() {
     let case = cases::dynamic_case("dyn.normal_period_pair").unwrap();
-    let report = conformance::run_dynamic_case(&mut StaticOracle, &case);
+    let report = conformance::run_dynamic_case(&StaticOracle, &case);
     assert!(!report.pass());
     let text = report.to_string();
     assert!(text.contains("run_dynamic") && text.contains("spec/cases-dynamic.md"), "{text}");

@@ -7,7 +7,7 @@
 //! use hcpdem::conformance::{self, DemOracle};
 //!
 //! let case = conformance::dynamic_case("dyn.tension_break")?;
-//! let report = conformance::run_dynamic_case(&mut DemOracle, &case);
+//! let report = conformance::run_dynamic_case(&DemOracle, &case);
 //! assert!(report.pass(), "{report}");
 //! # Ok::<(), hcpdem::Error>(())
 //! ```

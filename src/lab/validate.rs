@@ -502,6 +502,28 @@ fn first_break_rows() -> Result<(Vec<ValidationRow>, Vec<ValidationRow>)> {
     Ok((strength, idt))
 }
 
+/// The right wall moved out (+x) by `displacement_m`, the others fixed; the gauge reads the right
+/// wall along +x, so its load is the pull the balls resist with (positive in tension,
+/// spec/conventions.md "Signs of forces").
+fn along_rows_protocol(model: &crate::model::Model, right: usize, displacement_m: f64, ratio: f64) -> Protocol {
+    let mut drives = vec![Drive::Fixed; model.walls.len()];
+    drives[right] = Drive::Ramp { displacement_m: [displacement_m, 0.0], duration: RampDuration::Steps(1) };
+    Protocol {
+        drives,
+        gauge: LoadGauge { name: "right wall".into(), walls: vec![right as u32], direction: [1.0, 0.0] },
+        termination: Termination {
+            equilibrium_ratio: Some(ratio),
+            servo_tolerance: None,
+            displacement_limit_m: None,
+            post_peak_fraction: None,
+            post_peak_hold_m: 0.0,
+            first_break: false,
+            max_steps: 1,
+        },
+        sampling: Sampling::Every(1),
+    }
+}
+
 /// `bond.hcp.<ks>.along_rows.<size>`: the paper's bond test turned through 90° — the same confined
 /// box pulled along the rows (right wall moved out by `strain·W`, the others fixed), the static
 /// oracle's first-break stress (right-wall force / (H·t), scaled to the first break) against
@@ -511,26 +533,7 @@ fn along_rows_box_row(ks_ratio: f64, columns: u32, rows: u32) -> Result<Validati
     let (lattice, model) = scene.build()?;
     let right =
         model.wall_index("right").ok_or_else(|| Error::Invalid("the box model has no wall called \"right\"".into()))?;
-    // the right wall moved out (+x) by strain·W, the others fixed; the gauge reads the right
-    // wall along +x, so its load is the pull the balls resist with (positive in tension,
-    // spec/conventions.md "Signs of forces")
-    let mut drives = vec![Drive::Fixed; model.walls.len()];
-    drives[right] =
-        Drive::Ramp { displacement_m: [scene.load.strain * lattice.width_m, 0.0], duration: RampDuration::Steps(1) };
-    let protocol = Protocol {
-        drives,
-        gauge: LoadGauge { name: "right wall".into(), walls: vec![right as u32], direction: [1.0, 0.0] },
-        termination: Termination {
-            equilibrium_ratio: Some(scene.dem.unbalanced_ratio),
-            servo_tolerance: None,
-            displacement_limit_m: None,
-            post_peak_fraction: None,
-            post_peak_hold_m: 0.0,
-            first_break: false,
-            max_steps: 1,
-        },
-        sampling: Sampling::Every(1),
-    };
+    let protocol = along_rows_protocol(&model, right, scene.load.strain * lattice.width_m, scene.dem.unbalanced_ratio);
     let m = LinearStatic::default().run(&model, &protocol, &mut Quiet)?;
     let stress_pa = m.load_n / (lattice.height_m * scene.lattice.thickness_m);
     let first = super::first_break(&model, &m.contacts.fn_n, &m.contacts.fs_n).map(|(f, _)| f * stress_pa);
@@ -557,4 +560,30 @@ fn along_rows_box_row(ks_ratio: f64, columns: u32, rows: u32) -> Result<Validati
         cost.dofs,
         cost.seconds(),
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::statics::{RotationDofs, solve};
+
+    /// The along-rows row reads its stress from the executor's gauge: bit for bit `−F_x` of the
+    /// right wall in the solve with that wall moved out (the sign the row chose at its call site
+    /// before it went through the executor), positive in tension, and the contact forces are the
+    /// solve's.
+    #[test]
+    fn along_rows_gauge_is_the_right_walls_pull() {
+        let scene = paper_scene(LatticeKind::Hcp, 5, 10, 1.0, LoadKind::ConfinedTension, true);
+        let (lattice, model) = scene.build().unwrap();
+        let right = model.wall_index("right").unwrap();
+        let d = scene.load.strain * lattice.width_m;
+        let m = LinearStatic::default().run(&model, &along_rows_protocol(&model, right, d, 1e-4), &mut Quiet).unwrap();
+        let mut disp = vec![[0.0; 2]; model.walls.len()];
+        disp[right] = [d, 0.0];
+        let sol = solve(&model, &disp, RotationDofs::Auto, &[]).unwrap();
+        assert!(m.load_n > 0.0, "a wall pulled out is resisted: {}", m.load_n);
+        assert_eq!(m.load_n.to_bits(), (-sol.wall_force_n[right][0]).to_bits());
+        assert_eq!(m.contacts.fn_n, sol.contact_fn_n);
+        assert_eq!(m.contacts.fs_n, sol.contact_fs_n);
+    }
 }

@@ -328,9 +328,9 @@ fn run(cli: Cli) -> Result<()> {
                 hcpdem::fsio::write_atomic(&path, text.as_bytes())?;
             }
             if json {
-                writeln!(out, "{}", serde_json::to_string_pretty(&rep)?)?;
+                writeln!(out, "{}", serde_json::to_string_pretty(rep)?)?;
             } else {
-                write!(out, "{}", report::confined_text(&rep))?;
+                write!(out, "{}", report::confined_text(rep))?;
             }
         }
         Command::Calibrate {
