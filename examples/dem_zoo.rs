@@ -12,8 +12,10 @@
 use hcpdem::cases::{
     DynamicBreak, DynamicProblem, DynamicRun, Method, MotionKind, Recorded, WallMotion, dynamic_suite,
 };
-use hcpdem::conformance::{self, Problem, Response, SolveError, Solver};
+use hcpdem::conformance::{self, SolveError};
 use hcpdem::contact::BondCheck;
+use hcpdem::exec::{Executor, Measurements, Observer, Protocol};
+use hcpdem::model::Model;
 
 /// One wrong implementation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -133,7 +135,7 @@ impl ZooDem {
     }
 }
 
-impl Solver for ZooDem {
+impl Executor for ZooDem {
     fn name(&self) -> String {
         match self.variant {
             Variant::Correct => "zoo DEM".into(),
@@ -144,10 +146,10 @@ impl Solver for ZooDem {
     fn method(&self) -> Method {
         Method::Dynamic
     }
-    fn solve(&mut self, _: &Problem<'_>) -> Result<Response, SolveError> {
-        Err("the zoo DEM runs only the dynamic cases".into())
+    fn run(&self, _: &Model, _: &Protocol, _: &mut dyn Observer) -> hcpdem::Result<Measurements> {
+        Err(hcpdem::Error::Invalid("the zoo DEM runs only the dynamic cases".into()))
     }
-    fn run_dynamic(&mut self, p: &DynamicProblem) -> Result<DynamicRun, SolveError> {
+    fn run_dynamic(&self, p: &DynamicProblem) -> Result<DynamicRun, SolveError> {
         // the IDT case's features (spec/cases-dynamic.md Sec. 9) are not implemented here: refuse
         // rather than run something else
         let velocity = p.walls.iter().any(|w| matches!(w.motion, Some(WallMotion::Velocity { .. })));
@@ -156,7 +158,7 @@ impl Solver for ZooDem {
                 "the zoo DEM has no contact detection, segment walls or velocity drive (the heavy IDT case)".into()
             );
         }
-        Ok(self.run(p))
+        Ok(ZooDem::run(self, p))
     }
 }
 
@@ -521,11 +523,11 @@ pub struct KillRow {
 
 /// Run every dynamic case with `variant`.
 pub fn kill_row(variant: Variant) -> KillRow {
-    let mut solver = ZooDem::new(variant);
+    let solver = ZooDem::new(variant);
     let mut row = KillRow { variant, killed_by: Vec::new(), closest_pass: 0.0 };
     // the heavy IDT case needs what this DEM does not implement; its strip variants are below
     for case in dynamic_suite().expect("the dynamic suite builds").into_iter().filter(|c| !c.heavy) {
-        let report = conformance::run_dynamic_case(&mut solver, &case);
+        let report = conformance::run_dynamic_case(&solver, &case);
         if report.pass() {
             row.closest_pass = row.closest_pass.max(report.worst_ratio());
         } else {
@@ -575,7 +577,7 @@ pub fn strip_kills() -> String {
     let case = hcpdem::cases::dynamic_case(hcpdem::cases::IDT_CASE).expect("the IDT case builds");
     let mut s = String::new();
     for d in conformance::StripDefect::ALL {
-        let report = conformance::run_dynamic_case(&mut conformance::StripMutant(d), &case);
+        let report = conformance::run_dynamic_case(&conformance::StripMutant(d), &case);
         let worst = report.worst_ratio();
         let what = if worst.is_finite() { format!("{worst:.1e}") } else { "unreadable".into() };
         let verdict = if report.pass() { "no" } else { "yes" };
@@ -603,9 +605,9 @@ mod tests {
     /// The correct zoo DEM's worst |error|/tolerance on every case (printed with --nocapture).
     #[test]
     fn correct_zoo_errors() {
-        let mut solver = ZooDem::new(Variant::Correct);
+        let solver = ZooDem::new(Variant::Correct);
         for case in dynamic_suite().unwrap().into_iter().filter(|c| !c.heavy) {
-            let report = conformance::run_dynamic_case(&mut solver, &case);
+            let report = conformance::run_dynamic_case(&solver, &case);
             for r in &report.rows {
                 eprintln!(
                     "{:<45} {:<28} error {:>10}",

@@ -1095,7 +1095,13 @@ pub fn sla_text(name: &str, runs: &[crate::lab::SlaRun]) -> String {
         let _ = writeln!(
             o,
             "{:<30} {:>13.6e} {:>13.6e} {:>8} {:>18} {:>10} {:>9.2}",
-            r.label, r.peak_load_n, r.displacement_at_peak_m, r.bonds_broken, r.stop, r.work, r.wall_s
+            r.label,
+            r.measurements.peak_load_n,
+            r.measurements.peak_displacement_m,
+            r.measurements.breaks.len(),
+            r.stop(),
+            r.work(),
+            r.wall_s()
         );
     }
     let _ = writeln!(o, "work: linear solves (static) or DEM steps");

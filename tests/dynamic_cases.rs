@@ -33,7 +33,7 @@ fn temp_dir(name: &str) -> std::path::PathBuf {
 fn hcpdem_errors_on_every_dynamic_case() {
     // the heavy IDT case: idt_case_through_export_and_check
     for case in light_suite() {
-        let report = conformance::run_dynamic_case(&mut DemOracle, &case);
+        let report = conformance::run_dynamic_case(&DemOracle, &case);
         for r in &report.rows {
             eprintln!(
                 "{:<45} {:<24} error {:>10} tolerance {:.0e}",
@@ -232,7 +232,7 @@ fn dynamic_export_reads_back() {
 #[test]
 fn a_solver_without_run_dynamic_fails_with_a_message() {
     let case = cases::dynamic_case("dyn.normal_period_pair").unwrap();
-    let report = conformance::run_dynamic_case(&mut StaticOracle, &case);
+    let report = conformance::run_dynamic_case(&StaticOracle, &case);
     assert!(!report.pass());
     let text = report.to_string();
     assert!(text.contains("run_dynamic") && text.contains("spec/cases-dynamic.md"), "{text}");
@@ -564,7 +564,7 @@ fn idt_rounding_spread() {
 fn idt_kills_the_strip_variants() {
     let case = cases::dynamic_case(cases::IDT_CASE).expect("case");
     for d in conformance::StripDefect::ALL {
-        let report = conformance::run_dynamic_case(&mut conformance::StripMutant(d), &case);
+        let report = conformance::run_dynamic_case(&conformance::StripMutant(d), &case);
         eprintln!("{:<16} killed {:<5} worst |error|/tolerance {:.2e}", d.name(), !report.pass(), report.worst_ratio());
         assert!(!report.pass(), "{report}");
     }
@@ -597,7 +597,7 @@ const IDT_KILL_STEPS: u64 = 20_000;
 fn idt_prefix_kills_the_strip_variants() {
     let case = idt_prefix(&cases::dynamic_case(cases::IDT_CASE).expect("case"), IDT_KILL_STEPS);
     for d in [conformance::StripDefect::TensionStrips, conformance::StripDefect::InfiniteStrips] {
-        let report = conformance::run_dynamic_case(&mut conformance::StripMutant(d), &case);
+        let report = conformance::run_dynamic_case(&conformance::StripMutant(d), &case);
         eprintln!("{:<16} killed {:<5} worst |error|/tolerance {:.2e}", d.name(), !report.pass(), report.worst_ratio());
         assert!(!report.pass(), "{report}");
     }

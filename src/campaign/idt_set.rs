@@ -45,12 +45,12 @@ pub fn write_idt_outputs(run: &IdtRun, dir: &Path) -> Result<()> {
 pub fn write_sla_outputs(runs: &[SlaRun], dir: &Path) -> Result<()> {
     let mut csv = String::from("run,strip_displacement_m,load_n\n");
     for r in runs {
-        for (d, p) in &r.curve {
+        for (d, p) in &r.curve() {
             csv.push_str(&format!("{},{:.8e},{:.8e}\n", r.label, d, p));
         }
     }
     let series: Vec<(String, Vec<(f64, f64)>)> =
-        runs.iter().map(|r| (r.label.clone(), r.curve.iter().map(|&(d, p)| (d * 1e3, p * 1e-3)).collect())).collect();
+        runs.iter().map(|r| (r.label.clone(), r.curve().iter().map(|&(d, p)| (d * 1e3, p * 1e-3)).collect())).collect();
     let svg =
         report::xy_svg("IDT: rate-free static path against the DEM", "strip displacement, mm", "load, kN", &series)?;
     let mut set = OutputSet::create(dir, &SLA_FILES)?;

@@ -4,8 +4,9 @@
 //! defect through [`run_hcpdem_model`]; on a problem without segment walls it is hcpdem's DEM.
 
 use super::dynamic::{model_of, run_hcpdem_model};
-use super::solver::{Problem, Response, SolveError, Solver};
 use crate::cases::{DynamicProblem, DynamicRun, Method};
+use crate::exec::{Executor, Measurements, Observer, Protocol, SolveError};
+use crate::model::Model;
 use crate::model::WallContact;
 
 /// One defect of the loading strips.
@@ -42,17 +43,17 @@ impl StripDefect {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StripMutant(pub StripDefect);
 
-impl Solver for StripMutant {
+impl Executor for StripMutant {
     fn name(&self) -> String {
         format!("hcpdem DEM with {}", self.0.name())
     }
     fn method(&self) -> Method {
         Method::Dynamic
     }
-    fn solve(&mut self, _: &Problem<'_>) -> Result<Response, SolveError> {
-        Err(format!("{} runs only dynamic cases", self.name()).into())
+    fn run(&self, _: &Model, _: &Protocol, _: &mut dyn Observer) -> crate::error::Result<Measurements> {
+        Err(crate::error::Error::Invalid(format!("{} runs only dynamic cases", self.name())))
     }
-    fn run_dynamic(&mut self, p: &DynamicProblem) -> Result<DynamicRun, SolveError> {
+    fn run_dynamic(&self, p: &DynamicProblem) -> Result<DynamicRun, SolveError> {
         let mut model = model_of(p)?;
         let segments: Vec<usize> = (0..model.walls.len()).filter(|&w| model.walls[w].segment_m.is_some()).collect();
         match self.0 {
@@ -61,7 +62,7 @@ impl Solver for StripMutant {
                     let wall = &model.walls[w];
                     for k in 0..model.balls.len() {
                         let (x, r) = ([model.balls.x_m[k], model.balls.y_m[k]], model.balls.radius_m[k]);
-                        let gap = crate::dynamics::wall_gap(x, r, wall.point_m, wall.normal, wall.segment_m).0;
+                        let gap = crate::contact::wall_gap(x, r, wall.point_m, wall.normal, wall.segment_m).0;
                         if gap < r {
                             model.wall_contacts.push(WallContact { wall: w as u32, ball: k as u32, bilateral: true });
                         }
