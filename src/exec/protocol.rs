@@ -109,6 +109,22 @@ pub struct Termination {
     pub max_steps: u64,
 }
 
+impl Termination {
+    /// Stop at equilibrium only (mean force ratio below `ratio`), giving up after `max_steps`:
+    /// the termination of a box test. The static oracle ignores it and solves once.
+    pub fn equilibrium(ratio: f64, max_steps: u64) -> Self {
+        Termination {
+            equilibrium_ratio: Some(ratio),
+            servo_tolerance: None,
+            displacement_limit_m: None,
+            post_peak_fraction: None,
+            post_peak_hold_m: 0.0,
+            first_break: false,
+            max_steps,
+        }
+    }
+}
+
 /// A complete protocol.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Protocol {

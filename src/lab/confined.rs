@@ -89,15 +89,7 @@ impl BoxTest {
         Protocol {
             drives,
             gauge: self.gauge_top(model),
-            termination: Termination {
-                equilibrium_ratio: Some(self.dem.unbalanced_ratio),
-                servo_tolerance: None,
-                displacement_limit_m: None,
-                post_peak_fraction: None,
-                post_peak_hold_m: 0.0,
-                first_break: false,
-                max_steps: 1,
-            },
+            termination: Termination::equilibrium(self.dem.unbalanced_ratio, 1),
             sampling: Sampling::Every(1),
         }
     }
@@ -121,15 +113,7 @@ impl BoxTest {
             drives[w] = Drive::Velocity { velocity_m_per_s: *v };
         }
         let wave_speed = self.wave_speed_m_per_s();
-        let termination = Termination {
-            equilibrium_ratio: Some(p.unbalanced_ratio),
-            servo_tolerance: None,
-            displacement_limit_m: None,
-            post_peak_fraction: None,
-            post_peak_hold_m: 0.0,
-            first_break: false,
-            max_steps: p.max_steps,
-        };
+        let termination = Termination::equilibrium(p.unbalanced_ratio, p.max_steps);
         let sampling = |duration: RampDuration| {
             if p.history_every > 0 {
                 Sampling::Every(p.history_every)

@@ -511,15 +511,7 @@ fn along_rows_protocol(model: &crate::model::Model, right: usize, displacement_m
     Protocol {
         drives,
         gauge: LoadGauge { name: "right wall".into(), walls: vec![right as u32], direction: [1.0, 0.0] },
-        termination: Termination {
-            equilibrium_ratio: Some(ratio),
-            servo_tolerance: None,
-            displacement_limit_m: None,
-            post_peak_fraction: None,
-            post_peak_hold_m: 0.0,
-            first_break: false,
-            max_steps: 1,
-        },
+        termination: Termination::equilibrium(ratio, 1),
         sampling: Sampling::Every(1),
     }
 }
