@@ -9,19 +9,10 @@ use std::path::{Path, PathBuf};
 use hcpdem::Error;
 use hcpdem::campaign::{self, PaperCampaign};
 use hcpdem::lab::{self, IdtTest};
-use hcpdem::scene::{IdtDemSpec, IdtScene, IdtSpec, SpecimenSpec};
+use hcpdem::scene::{IdtScene, IdtSpec};
 use hcpdem::specimen::Calibration;
 
-/// Mix 1 at R = 2 mm, the paper's strips and rate, 0.2 mm of strip travel.
-fn tiny_scene() -> IdtScene {
-    IdtScene {
-        name: None,
-        specimen: SpecimenSpec { ball_radius_m: Some(2e-3), ..Default::default() },
-        idt: IdtSpec { max_displacement_m: Some(2e-4), ..Default::default() },
-        dem: IdtDemSpec::default(),
-        check: Default::default(),
-    }
-}
+use crate::paper::tiny_scene;
 
 fn tiny(calibrations: Vec<Calibration>, seeds: Vec<u64>, out: Option<PathBuf>, resume: bool) -> PaperCampaign {
     PaperCampaign { conditions: tiny_scene(), calibrations, mixes: vec![1], seeds, out, resume }

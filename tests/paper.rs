@@ -9,8 +9,9 @@ use hcpdem::lattice::LatticeKind;
 use hcpdem::scene::{IdtDemSpec, IdtScene, IdtSpec, SpecimenSpec};
 use hcpdem::specimen::Calibration;
 
-/// Mix 1 at R = 2 mm, the paper's strips and rate, 0.2 mm of strip travel.
-fn tiny_scene() -> IdtScene {
+/// Mix 1 at R = 2 mm, the paper's strips and rate, 0.2 mm of strip travel (also the campaign
+/// tests' conditions, tests/campaign.rs).
+pub(crate) fn tiny_scene() -> IdtScene {
     IdtScene {
         name: None,
         specimen: SpecimenSpec { ball_radius_m: Some(2e-3), ..Default::default() },
